@@ -1,0 +1,3 @@
+"""fleet package."""
+
+__all__: list[str] = []

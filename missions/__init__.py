@@ -1,0 +1,3 @@
+"""missions package."""
+
+__all__: list[str] = []

@@ -1,0 +1,20 @@
+"""3D path planning over buildings and no-fly zones.
+
+The world model (:class:`World`, :class:`Prism`), coordinate conversions (:mod:`planner.geo`), importers
+of GeoJSON and OpenStreetMap, and the planners.
+"""
+
+from planner.errors import NoPathError, PlanningError, WorldError, WorldWarning
+from planner.geo import Origin
+from planner.world import Bounds, Prism, World
+
+__all__ = [
+    "World",
+    "Prism",
+    "Bounds",
+    "Origin",
+    "WorldError",
+    "WorldWarning",
+    "PlanningError",
+    "NoPathError",
+]

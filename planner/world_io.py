@@ -1,0 +1,159 @@
+"""Parsing and validation of world JSON (version 1) into :class:`planner.world.World`.
+
+Every rejection is a :class:`WorldError` whose message starts with the file, then the obstacle (its
+list, index and id) and the field, for instance
+``city.json: obstacles[3] (id 'b17'): zmax 5.0 is not above zmin 10.0``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from shapely.geometry import Polygon
+
+from planner.errors import WorldError
+from planner.geo import Origin
+from planner.world import FORMAT_VERSION, Bounds, Prism, World, warn_clipped
+
+__all__ = ["parse_world", "clip_to_bounds"]
+
+_PRISM_KEYS = {"box", "polygon", "circle", "zmin", "zmax", "id", "tags"}
+
+
+def _number(value: Any, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise WorldError(f"{where} must be a number, got {value!r}")
+    if not math.isfinite(value):
+        raise WorldError(f"{where} must be finite, got {value!r}")
+    return float(value)
+
+
+def _numbers(value: Any, n: int, where: str) -> list[float]:
+    if not isinstance(value, list) or len(value) != n:
+        raise WorldError(f"{where} must be a list of {n} numbers, got {value!r}")
+    return [_number(v, f"{where}[{i}]") for i, v in enumerate(value)]
+
+
+def parse_world(data: Any, source: str) -> World:
+    if not isinstance(data, dict):
+        raise WorldError(f"{source}: a world is a JSON object, got {type(data).__name__}")
+    version = data.get("version")
+    if version != FORMAT_VERSION:
+        raise WorldError(f"{source}: version: unknown world format version {version!r} (expected 1)")
+    unknown = set(data) - {"version", "origin", "bounds", "obstacles", "no_fly"}
+    if unknown:
+        raise WorldError(f"{source}: unknown field(s) {sorted(unknown)}")
+    origin = _parse_origin(data.get("origin"), source)
+    b = _numbers(data.get("bounds"), 6, f"{source}: bounds")
+    bounds = Bounds(*b)
+    if not (bounds.xmax > bounds.xmin and bounds.ymax > bounds.ymin and bounds.zmax > bounds.zmin):
+        raise WorldError(f"{source}: bounds {b} are empty (each max must exceed its min)")
+    groups = {}
+    for group in ("obstacles", "no_fly"):
+        items = data.get(group, [])
+        if not isinstance(items, list):
+            raise WorldError(f"{source}: {group} must be a list")
+        groups[group] = tuple(_parse_prism(item, i, group, source, bounds) for i, item in enumerate(items))
+    return World(origin, bounds, groups["obstacles"], groups["no_fly"], source=source)
+
+
+def _parse_origin(o: Any, source: str) -> Origin:
+    if not isinstance(o, dict):
+        raise WorldError(f"{source}: origin must be an object with lat, lon and alt")
+    lat = _number(o.get("lat"), f"{source}: origin.lat")
+    lon = _number(o.get("lon"), f"{source}: origin.lon")
+    alt = _number(o.get("alt", 0.0), f"{source}: origin.alt")
+    if not -90.0 <= lat <= 90.0:
+        raise WorldError(f"{source}: origin.lat {lat} is outside [-90, 90]")
+    if not -180.0 <= lon <= 180.0:
+        raise WorldError(f"{source}: origin.lon {lon} is outside [-180, 180]")
+    return Origin(lat, lon, alt)
+
+
+def _parse_prism(item: Any, index: int, group: str, source: str, bounds: Bounds) -> Prism:
+    where = f"{source}: {group}[{index}]"
+    if not isinstance(item, dict):
+        raise WorldError(f"{where}: must be an object with box, polygon or circle")
+    pid = item.get("id")
+    if pid is not None and not isinstance(pid, (str, int)):
+        raise WorldError(f"{where}: id must be a string, got {pid!r}")
+    pid = None if pid is None else str(pid)
+    if pid is not None:
+        where += f" (id {pid!r})"
+    unknown = set(item) - _PRISM_KEYS
+    if unknown:
+        raise WorldError(f"{where}: unknown field(s) {sorted(unknown)}")
+    tags = item.get("tags", {})
+    if not isinstance(tags, dict) or not all(isinstance(k, str) and isinstance(v, str) for k, v in tags.items()):
+        raise WorldError(f"{where}: tags must be an object of strings")
+    kinds = [k for k in ("box", "polygon", "circle") if k in item]
+    if len(kinds) != 1:
+        raise WorldError(f"{where}: needs exactly one of box, polygon or circle, has {kinds or 'none'}")
+    kind = kinds[0]
+    if kind == "box":
+        x0, y0, z0, x1, y1, z1 = _numbers(item["box"], 6, f"{where}: box")
+        if "zmin" in item or "zmax" in item:
+            raise WorldError(f"{where}: a box carries its heights; zmin/zmax are not allowed beside it")
+        if not (x1 > x0 and y1 > y0):
+            raise WorldError(f"{where}: box {item['box']} has an empty footprint (xmax <= xmin or ymax <= ymin)")
+        if not z1 > z0:
+            raise WorldError(f"{where}: box zmax {z1} is not above zmin {z0}")
+        prism = Prism.box(x0, y0, z0, x1, y1, z1, pid)
+    else:
+        zmin = _number(item.get("zmin"), f"{where}: zmin")
+        zmax = _number(item.get("zmax"), f"{where}: zmax")
+        if not zmax > zmin:
+            raise WorldError(f"{where}: zmax {zmax} is not above zmin {zmin}")
+        if kind == "circle":
+            cx, cy, r = _numbers(item["circle"], 3, f"{where}: circle")
+            if not r > 0:
+                raise WorldError(f"{where}: circle radius {r} must be > 0")
+            prism = Prism.circular(cx, cy, r, zmin, zmax, pid)
+        else:
+            prism = _parse_polygon(item["polygon"], zmin, zmax, pid, where)
+        if tags:
+            prism = Prism(prism.footprint, prism.zmin, prism.zmax, prism.id, prism.kind, prism.circle, dict(tags))
+    return clip_to_bounds(prism, bounds, where)
+
+
+def _parse_polygon(points: Any, zmin: float, zmax: float, pid: str | None, where: str) -> Prism:
+    if not isinstance(points, list):
+        raise WorldError(f"{where}: polygon must be a list of [x, y] points")
+    pts = [_numbers(p, 2, f"{where}: polygon[{i}]") for i, p in enumerate(points)]
+    if len(pts) >= 2 and pts[0] == pts[-1]:
+        raise WorldError(f"{where}: polygon repeats its first point at the end; list each corner once")
+    if len(pts) < 3:
+        raise WorldError(f"{where}: polygon has {len(pts)} point(s); a footprint needs at least 3")
+    poly = Polygon(pts)
+    if not poly.is_valid or poly.area <= 0:
+        from shapely.validation import explain_validity
+
+        raise WorldError(f"{where}: polygon is not simple ({explain_validity(poly)})")
+    return Prism(np.asarray(pts, dtype=float), zmin, zmax, pid, "polygon")
+
+
+def clip_to_bounds(prism: Prism, bounds: Bounds, where: str) -> Prism:
+    """Clip a footprint that straddles the bounds (with a warning); reject a prism wholly outside.
+
+    Heights are kept as written (lossless): a top above the ceiling or a bottom below the floor changes
+    nothing for planning, which treats the ceiling and the floor as closed.
+    """
+    x0, y0, z0, x1, y1, z1 = prism.bbox
+    b = bounds
+    if z0 >= b.zmax or z1 <= b.zmin:
+        raise WorldError(f"{where}: lies wholly outside the bounds {list(b.as_tuple())} (heights {z0}..{z1})")
+    if x0 >= b.xmin and y0 >= b.ymin and x1 <= b.xmax and y1 <= b.ymax:
+        return prism
+    footprint = prism.shape.intersection(b.footprint)
+    if footprint.is_empty or footprint.area <= 0:
+        raise WorldError(f"{where}: lies wholly outside the bounds {list(b.as_tuple())}")
+    if footprint.geom_type != "Polygon":
+        footprint = max(footprint.geoms, key=lambda g: g.area)
+    warn_clipped(f"{where}: straddles the bounds; footprint clipped to them")
+    if prism.kind == "box":
+        fx0, fy0, fx1, fy1 = footprint.bounds
+        return Prism.box(fx0, fy0, z0, fx1, fy1, z1, prism.id)
+    ring = np.asarray(footprint.exterior.coords)[:-1]
+    return Prism(ring, z0, z1, prism.id, "polygon", None, dict(prism.tags))

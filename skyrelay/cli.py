@@ -1,0 +1,66 @@
+"""The ``skyrelay`` command line.
+
+Errors: any exception with an ``exit_code`` attribute (``WorldError``, ``PlanningError``, the missions and
+fleet errors) is printed as one line ``skyrelay: error: ...`` on stderr and its code is returned; so are
+files that cannot be read. Warnings (for instance an obstacle clipped to the bounds) are one line each.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import pkgutil
+import sys
+import warnings
+
+from skyrelay import __version__, commands
+
+__all__ = ["main", "build_parser"]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="skyrelay",
+        description="Plan, schedule and fly parcel relays for drone fleets over MAVLink.",
+    )
+    parser.add_argument("--version", action="version", version=f"skyrelay {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
+        module = importlib.import_module(f"{commands.__name__}.{info.name}")
+        register = getattr(module, "register", None)
+        if register is not None:
+            register(sub)
+    return parser
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"skyrelay: warning: {message}", file=sys.stderr)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if getattr(args, "func", None) is None:
+        parser.print_help()
+        return 2
+    warnings.showwarning = _show_warning
+    try:
+        return int(args.func(args) or 0)
+    except KeyboardInterrupt:
+        print("skyrelay: interrupted", file=sys.stderr)
+        return 130
+    except OSError as exc:
+        name = getattr(exc, "filename", None)
+        where = f"{name}: " if name else ""
+        print(f"skyrelay: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:  # noqa: BLE001 - only errors that declare an exit code are the user's
+        code = getattr(exc, "exit_code", None)
+        if code is None:
+            raise
+        print(f"skyrelay: error: {exc}", file=sys.stderr)
+        return int(code)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
