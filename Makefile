@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/skyrelay demo
+	$(VENV)/bin/skyrelay world info data/helsinki.json
 
 test: $(STAMP)
 	$(PY) -m pytest

@@ -39,7 +39,8 @@ from typing import Any
 
 import numpy as np
 import shapely
-from shapely.geometry import Polygon, box as shapely_box
+from shapely.geometry import Polygon
+from shapely.geometry import box as shapely_box
 
 from planner.errors import WorldError, WorldWarning
 from planner.geo import Origin, enu_to_geodetic, geodetic_to_enu

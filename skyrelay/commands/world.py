@@ -1,0 +1,105 @@
+"""``skyrelay world``: inspect, validate, import and export world files."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from planner import Origin, World
+from planner.importers import world_from_geojson, world_from_osm, world_to_geojson
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    world = sub.add_parser("world", help="inspect, validate, import and export world files")
+    wsub = world.add_subparsers(dest="world_command", metavar="ACTION", required=True)
+
+    p = wsub.add_parser("info", help="summary of a world: bounds, counts, footprint area, tallest obstacle")
+    p.add_argument("file", help="world JSON (version 1)")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.set_defaults(func=_info)
+
+    p = wsub.add_parser("validate", help="check a world file; exit 2 with the problem named when it is bad")
+    p.add_argument("file")
+    p.set_defaults(func=_validate)
+
+    for name, helptext in (("import-osm", "buildings of an OpenStreetMap extract (.osm.pbf, .osm)"),
+                           ("import-geojson", "footprints of a GeoJSON FeatureCollection with heights")):
+        p = wsub.add_parser(name, help=f"make a world from the {helptext}")
+        p.add_argument("file")
+        p.add_argument("-o", "--output", required=True, help="world JSON to write")
+        p.add_argument("--default-height", type=float, default=10.0, metavar="M",
+                       help="height of a building without height tags, metres (default 10)")
+        p.add_argument("--origin", type=_origin, metavar="LAT,LON,ALT",
+                       help="geodetic origin of the local frame (default: centre of the data, alt 0)")
+        p.add_argument("--margin", type=float, default=50.0, metavar="M",
+                       help="padding of the bounds around the footprints, metres (default 50)")
+        p.set_defaults(func=_import_osm if name == "import-osm" else _import_geojson)
+
+    p = wsub.add_parser("export-geojson", help="write a world as GeoJSON (lon/lat) for QGIS and web maps")
+    p.add_argument("file")
+    p.add_argument("-o", "--output", required=True)
+    p.set_defaults(func=_export_geojson)
+
+
+def _origin(text: str) -> Origin:
+    try:
+        parts = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not LAT,LON[,ALT]: {text!r}") from None
+    if len(parts) not in (2, 3) or not -90 <= parts[0] <= 90 or not -180 <= parts[1] <= 180:
+        raise argparse.ArgumentTypeError(f"not a valid LAT,LON[,ALT]: {text!r}")
+    return Origin(*parts)
+
+
+def _info(args: argparse.Namespace) -> int:
+    s = World.load(args.file).summary()
+    if args.json:
+        print(json.dumps(s))
+        return 0
+    b = s["bounds"]
+    o = s["origin"]
+    print(f"world      {s['source']}")
+    print(f"origin     lat {o['lat']:.7f}  lon {o['lon']:.7f}  alt {o['alt']:.1f} m")
+    print(f"bounds     x {b[0]:g}..{b[3]:g}  y {b[1]:g}..{b[4]:g}  z {b[2]:g}..{b[5]:g} m"
+          f"  ({b[3] - b[0]:g} x {b[4] - b[1]:g} x {b[5] - b[2]:g} m)")
+    print(f"obstacles  {s['obstacles']} ({s['boxes']} boxes, {s['polygons']} polygon prisms)")
+    print(f"no-fly     {s['no_fly']} zones")
+    print(f"footprint  {s['footprint_area_m2']:.0f} m^2 ({s['floor_covered_pct']:.1f} % of the floor)")
+    t = s["tallest"]
+    if t is not None:
+        print(f"tallest    {t['zmax']:g} m" + (f" (id {t['id']})" if t["id"] else ""))
+    return 0
+
+
+def _validate(args: argparse.Namespace) -> int:
+    w = World.load(args.file)
+    print(f"{args.file}: ok ({len(w.obstacles)} obstacles, {len(w.no_fly)} no-fly zones)")
+    return 0
+
+
+def _import_osm(args: argparse.Namespace) -> int:
+    w = world_from_osm(args.file, default_height=args.default_height, origin=args.origin, margin_m=args.margin)
+    return _write(w, args.output)
+
+
+def _import_geojson(args: argparse.Namespace) -> int:
+    w = world_from_geojson(args.file, origin=args.origin, default_height=args.default_height,
+                           margin_m=args.margin)
+    return _write(w, args.output)
+
+
+def _write(w: World, output: str) -> int:
+    w.save(output)
+    print(f"{output}: {len(w.obstacles)} obstacles, {len(w.no_fly)} no-fly zones", file=sys.stderr)
+    return 0
+
+
+def _export_geojson(args: argparse.Namespace) -> int:
+    w = World.load(args.file)
+    Path(args.output).write_text(json.dumps(world_to_geojson(w)) + "\n", encoding="utf-8")
+    return 0
+
+
+__all__ = ["register"]
