@@ -4,6 +4,7 @@ The world model (:class:`World`, :class:`Prism`), coordinate conversions (:mod:`
 of GeoJSON and OpenStreetMap, and the planners.
 """
 
+from planner.cost import LENGTH_ONLY, EnergyCost, PathCost
 from planner.errors import NoPathError, PlanningError, WorldError, WorldWarning
 from planner.geo import Origin
 from planner.world import Bounds, Prism, World
@@ -17,4 +18,7 @@ __all__ = [
     "WorldWarning",
     "PlanningError",
     "NoPathError",
+    "EnergyCost",
+    "PathCost",
+    "LENGTH_ONLY",
 ]
