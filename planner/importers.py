@@ -273,7 +273,7 @@ def world_to_geojson(world: World) -> dict[str, Any]:
 def _feature(world: World, xy: np.ndarray, kind: str, pid: str | None, zmin: float, zmax: float,
              tags: dict[str, str]) -> dict[str, Any]:
     lat, lon, _ = enu_to_geodetic(xy[:, 0], xy[:, 1], np.zeros(len(xy)), world.origin)
-    ring = [geojson_coordinate(round(float(a), 8), round(float(o), 8)) for a, o in zip(lat, lon, strict=True)]
+    ring = [geojson_coordinate(round(float(a), 9), round(float(o), 9)) for a, o in zip(lat, lon, strict=True)]
     ring.append(ring[0])
     props: dict[str, Any] = dict(tags)
     props.update({"kind": kind, "height": zmax, "min_height": zmin})
