@@ -4,6 +4,7 @@ The world model (:class:`World`, :class:`Prism`), coordinate conversions (:mod:`
 of GeoJSON and OpenStreetMap, and the planners.
 """
 
+from planner.collision import CollisionChecker, CollisionStats
 from planner.cost import LENGTH_ONLY, EnergyCost, PathCost
 from planner.errors import NoPathError, PlanningError, WorldError, WorldWarning
 from planner.geo import Origin
@@ -21,4 +22,6 @@ __all__ = [
     "EnergyCost",
     "PathCost",
     "LENGTH_ONLY",
+    "CollisionChecker",
+    "CollisionStats",
 ]

@@ -1,0 +1,241 @@
+"""The one collision checker of every planner: exact segment-versus-prism tests.
+
+Give it a world whose obstacles are already inflated by drone radius + clearance (thesis 5.1)::
+
+    checker = CollisionChecker(world.inflated(radius_m + clearance_m))
+    checker.segment_free((0, 0, 10), (1500, 1500, 10))          # bool
+    checker.segments_free(A, B)                                 # (m,) bool for (m, 3) endpoints
+    checker.point_free((5, 5, 10))
+    checker.stats                                               # CollisionStats counters
+
+Frame and units: ENU metres. Everything is exact; nothing is sampled along a segment.
+
+Semantics (the choices, and why):
+
+* A point or segment is in collision when it enters an inflated prism by more than ``tol_m`` (default
+  1e-6 m), that is when it meets the closed prism shrunk by ``tol_m``. Touching a face, running along a
+  face or through a corner is free: the layered graph and the visibility graph put their nodes exactly
+  on inflated corners and faces, and the inflation already holds the clearance, so with a clearance of
+  zero a path may touch the real building and with a positive clearance it stays that far away.
+* A prism whose bottom is on the floor of the bounds extends to ``-inf`` (nothing passes under it along
+  z = zmin), and one whose top reaches the ceiling extends to ``+inf`` (it cannot be overflown).
+* Leaving the bounds is a collision too (the bounds are convex: a segment is inside iff its endpoints
+  are).
+
+Method: a broad phase (a shapely ``STRtree`` over the footprints) turns each query into the few
+obstacles whose footprint envelope meets the segment's envelope and whose heights overlap it; then a
+narrow phase. Axis-aligned boxes take a vectorised slab test (numpy, all candidate pairs at once).
+General polygon prisms (non-convex OSM footprints, circles as 32-gons) are clipped to the prism's height
+range along the segment, and the remaining 2D sub-segment is tested against the shrunk footprint with
+GEOS's exact ``intersects`` (vectorised over pairs by shapely). python-fcl was considered: it has no
+segment primitive (a zero-radius capsule is not supported and thin boxes are not exact), so it is not
+used for these queries.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+
+from planner.world import Bounds, World
+
+__all__ = ["CollisionChecker", "CollisionStats", "DEFAULT_TOLERANCE_M"]
+
+DEFAULT_TOLERANCE_M = 1e-6
+
+
+@dataclass
+class CollisionStats:
+    """Counters since construction (or :meth:`CollisionChecker.reset_stats`).
+
+    ``segment_queries``: segments asked about; ``point_queries``: points asked about;
+    ``obstacles_tested``: (segment or point, obstacle) pairs that reached the narrow phase;
+    ``collisions``: queries answered "not free".
+    """
+
+    segment_queries: int = 0
+    point_queries: int = 0
+    obstacles_tested: int = 0
+    collisions: int = 0
+
+    def as_dict(self) -> dict[str, int]:
+        return dict(self.__dict__)
+
+
+class CollisionChecker:
+    """Exact collision queries against the (already inflated) prisms of ``world_inflated``.
+
+    Parameters
+    ----------
+    world_inflated:
+        The world after :meth:`World.inflated`; its obstacles and no-fly zones are both avoided.
+    tol_m:
+        Penetration allowed before a contact counts as a collision (metres), see the module docstring.
+    """
+
+    def __init__(self, world_inflated: World, tol_m: float = DEFAULT_TOLERANCE_M):
+        self.world = world_inflated
+        self.bounds: Bounds = world_inflated.bounds
+        self.tol_m = float(tol_m)
+        self.stats = CollisionStats()
+        prisms = world_inflated.prisms
+        self.prisms = prisms
+        b = self.bounds
+        eps = self.tol_m
+        n = len(prisms)
+        # heights, shrunk by the tolerance; floor and ceiling prisms are unbounded there
+        zlo = np.array([p.zmin for p in prisms], dtype=float).reshape(n)
+        zhi = np.array([p.zmax for p in prisms], dtype=float).reshape(n)
+        self._zlo = np.where(zlo <= b.zmin + 1e-9, -np.inf, zlo + eps)
+        self._zhi = np.where(zhi >= b.zmax - 1e-9, np.inf, zhi - eps)
+        self._is_box = np.array([p.is_box for p in prisms], dtype=bool).reshape(n)
+        bb = np.array([p.bbox for p in prisms], dtype=float).reshape(n, 6)
+        self._xy_lo = bb[:, :2] + eps
+        self._xy_hi = bb[:, 3:5] - eps
+        shrunk = []
+        for p in prisms:
+            if p.is_box:
+                x0, y0, _, x1, y1, _ = p.bbox
+                shrunk.append(shapely.box(x0 + eps, y0 + eps, x1 - eps, y1 - eps))
+            else:
+                g = shapely.buffer(p.shape, -eps, join_style="mitre")
+                shrunk.append(g)
+        self._shapes = np.array(shrunk, dtype=object)
+        shapely.prepare(self._shapes)
+        self._tree = shapely.STRtree(self._shapes) if n else None
+
+    # ---- public queries ---------------------------------------------------------------------------
+    def point_free(self, p: Sequence[float]) -> bool:
+        """True when ``p`` (3,) metres is inside the bounds and not inside any inflated prism."""
+        return bool(self.points_free(np.asarray(p, dtype=float).reshape(1, 3))[0])
+
+    def points_free(self, P: np.ndarray) -> np.ndarray:
+        """Vectorised :meth:`point_free`: (m, 3) -> (m,) bool."""
+        P = np.asarray(P, dtype=float).reshape(-1, 3)
+        self.stats.point_queries += len(P)
+        free = self._in_bounds(P)
+        if self._tree is not None and len(P):
+            idx = np.nonzero(free)[0]
+            if len(idx):
+                pts = shapely.points(P[idx, :2])
+                qi, oj = self._tree.query(pts, predicate="intersects")
+                z = P[idx[qi], 2]
+                hit = (z >= self._zlo[oj]) & (z <= self._zhi[oj])
+                self.stats.obstacles_tested += len(qi)
+                free[idx[qi[hit]]] = False
+        self.stats.collisions += int((~free).sum())
+        return free
+
+    def segment_free(self, a: Sequence[float], b: Sequence[float]) -> bool:
+        """True when the straight segment ``a -> b`` (metres) stays in the bounds and out of all prisms."""
+        A = np.asarray(a, dtype=float).reshape(1, 3)
+        B = np.asarray(b, dtype=float).reshape(1, 3)
+        return bool(self.segments_free(A, B)[0])
+
+    def segments_free(self, A: np.ndarray, B: np.ndarray) -> np.ndarray:
+        """Vectorised :meth:`segment_free`: endpoints (m, 3) and (m, 3) -> (m,) bool."""
+        A = np.asarray(A, dtype=float).reshape(-1, 3)
+        B = np.asarray(B, dtype=float).reshape(-1, 3)
+        m = len(A)
+        self.stats.segment_queries += m
+        free = self._in_bounds(A) & self._in_bounds(B)
+        if self._tree is None or m == 0:
+            self.stats.collisions += int((~free).sum())
+            return free
+        qi, oj = self._candidates(A, B, np.nonzero(free)[0])
+        if len(qi):
+            self.stats.obstacles_tested += len(qi)
+            hit = self._narrow(A[qi], B[qi], oj)
+            free[qi[hit]] = False
+        self.stats.collisions += int((~free).sum())
+        return free
+
+    def path_free(self, path: np.ndarray) -> bool:
+        """True when every segment of an (n, 3) polyline is free (a single point: :meth:`point_free`)."""
+        p = np.asarray(path, dtype=float).reshape(-1, 3)
+        if len(p) == 1:
+            return self.point_free(p[0])
+        return bool(np.all(self.segments_free(p[:-1], p[1:])))
+
+    def blocking(self, a: Sequence[float], b: Sequence[float]) -> list[int]:
+        """Indices into ``world.prisms`` of every prism the segment ``a -> b`` enters (for messages)."""
+        A = np.asarray(a, dtype=float).reshape(1, 3)
+        B = np.asarray(b, dtype=float).reshape(1, 3)
+        if self._tree is None:
+            return []
+        qi, oj = self._candidates(A, B, np.array([0]))
+        if not len(qi):
+            return []
+        return sorted(int(j) for j in oj[self._narrow(A[qi], B[qi], oj)])
+
+    def reset_stats(self) -> None:
+        self.stats = CollisionStats()
+
+    # ---- phases -------------------------------------------------------------------------------
+    def _in_bounds(self, P: np.ndarray) -> np.ndarray:
+        b = self.bounds
+        t = 1e-9
+        return ((P[:, 0] >= b.xmin - t) & (P[:, 0] <= b.xmax + t) & (P[:, 1] >= b.ymin - t)
+                & (P[:, 1] <= b.ymax + t) & (P[:, 2] >= b.zmin - t) & (P[:, 2] <= b.zmax + t))
+
+    def _candidates(self, A: np.ndarray, B: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Broad phase: (query index, prism index) pairs whose envelopes and height ranges overlap."""
+        if not len(idx):
+            return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+        a, b = A[idx], B[idx]
+        lo = np.minimum(a, b)
+        hi = np.maximum(a, b)
+        envelopes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
+        qi, oj = self._tree.query(envelopes)
+        keep = (hi[qi, 2] >= self._zlo[oj]) & (lo[qi, 2] <= self._zhi[oj])
+        return idx[qi[keep]], oj[keep]
+
+    def _narrow(self, a: np.ndarray, b: np.ndarray, oj: np.ndarray) -> np.ndarray:
+        """Exact test of each (segment a[k] -> b[k], prism oj[k]) pair: True where they collide."""
+        d = b - a
+        # clip the parameter range to the prism's (shrunk) height slab
+        t0, t1 = _slab(a[:, 2], d[:, 2], self._zlo[oj], self._zhi[oj], np.zeros(len(a)), np.ones(len(a)))
+        box = self._is_box[oj]
+        hit = np.zeros(len(a), dtype=bool)
+        if box.any():
+            k = box
+            s0, s1 = t0[k], t1[k]
+            for axis in (0, 1):
+                s0, s1 = _slab(a[k, axis], d[k, axis], self._xy_lo[oj[k], axis], self._xy_hi[oj[k], axis], s0, s1)
+            hit[k] = s0 <= s1
+        poly = ~box & (t0 <= t1)
+        if poly.any():
+            k = np.nonzero(poly)[0]
+            p0 = a[k, :2] + t0[k, None] * d[k, :2]
+            p1 = a[k, :2] + t1[k, None] * d[k, :2]
+            lines = shapely.linestrings(np.stack([p0, p1], axis=1))
+            degenerate = np.all(np.abs(p1 - p0) < 1e-12, axis=1)
+            if degenerate.any():
+                lines[degenerate] = shapely.points(p0[degenerate])
+            hit[k] = shapely.intersects(self._shapes[oj[k]], lines)
+        return hit
+
+
+def _slab(o: np.ndarray, d: np.ndarray, lo: np.ndarray, hi: np.ndarray, t0: np.ndarray,
+          t1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Intersect parameter intervals [t0, t1] with {t : lo <= o + t d <= hi} (closed, vectorised).
+
+    An empty result has t0 > t1. Infinite ``lo``/``hi`` are allowed.
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = 1.0 / d
+        ta = (lo - o) * inv
+        tb = (hi - o) * inv
+    moving = d != 0
+    near = np.where(moving, np.minimum(ta, tb), -np.inf)
+    far = np.where(moving, np.maximum(ta, tb), np.inf)
+    # a coordinate that does not move is either always inside the slab or never
+    inside = (o >= lo) & (o <= hi)
+    near = np.where(moving | inside, near, np.inf)
+    far = np.where(moving | inside, far, -np.inf)
+    near = np.nan_to_num(near, nan=-np.inf)
+    far = np.nan_to_num(far, nan=np.inf)
+    return np.maximum(t0, near), np.minimum(t1, far)
