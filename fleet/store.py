@@ -1,0 +1,243 @@
+"""The dispatcher's durable state: jobs, operations, vehicles, parcel custody and every event, in SQLite.
+
+One SQLite file in WAL mode; every state change is one transaction that updates the row(s) and appends
+an event, so a dispatcher killed at any instant (even with SIGKILL) leaves a file that says exactly
+what had happened, and :meth:`DispatchStore.open` on it resumes from there.
+
+Tables:
+
+* ``meta(key, value)``: the run's inputs as JSON (instance, schedule, vehicles, options).
+* ``jobs(id, status, handoffs, delivered_at_s, lost_x, lost_y, lost_z)``: status ``pending``,
+  ``in_transit``, ``delivered`` or ``lost``.
+* ``operations(job, idx, drone, status, attempt, started_at_s, ended_at_s)``: status ``pending``,
+  ``active`` (uploaded and flying), ``done`` or ``failed``.
+* ``vehicles(id, status, reason)``: ``ok`` or ``out``.
+* ``custody(parcel, seq, holder_kind, holder, x, y, z, t_s)``: append-only; holder_kind is ``depot``,
+  ``station``, ``drone``, ``point`` (dropped somewhere) or ``destination``.
+* ``events(seq, t_s, kind, vehicle, job, data)``: append-only log; ``data`` is JSON.
+
+Times ``*_s`` are seconds on the vehicles' clock (simulated time against the simulator), positions are
+ENU metres of the world.
+"""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from fleet.errors import FleetError
+
+__all__ = ["DispatchStore", "Custody", "StoreError"]
+
+SCHEMA = """
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS jobs (
+    id TEXT PRIMARY KEY, status TEXT NOT NULL DEFAULT 'pending', handoffs INTEGER NOT NULL DEFAULT 0,
+    delivered_at_s REAL, lost_x REAL, lost_y REAL, lost_z REAL);
+CREATE TABLE IF NOT EXISTS operations (
+    job TEXT NOT NULL, idx INTEGER NOT NULL, drone TEXT, status TEXT NOT NULL DEFAULT 'pending',
+    attempt INTEGER NOT NULL DEFAULT 0, started_at_s REAL, ended_at_s REAL, PRIMARY KEY (job, idx));
+CREATE TABLE IF NOT EXISTS vehicles (id TEXT PRIMARY KEY, status TEXT NOT NULL DEFAULT 'ok', reason TEXT);
+CREATE TABLE IF NOT EXISTS custody (
+    parcel TEXT NOT NULL, seq INTEGER NOT NULL, holder_kind TEXT NOT NULL, holder TEXT,
+    x REAL, y REAL, z REAL, t_s REAL, PRIMARY KEY (parcel, seq));
+CREATE TABLE IF NOT EXISTS events (
+    seq INTEGER PRIMARY KEY AUTOINCREMENT, t_s REAL, kind TEXT NOT NULL, vehicle TEXT, job TEXT, data TEXT);
+"""
+
+
+class StoreError(FleetError):
+    """A dispatch database that cannot be opened or does not hold a run."""
+
+
+@dataclass(frozen=True)
+class Custody:
+    """Where a parcel is: ``kind`` in depot/station/drone/point/destination, ``holder`` its id."""
+
+    kind: str
+    holder: str | None
+    position: tuple[float, float, float] | None
+    t_s: float | None
+
+
+class DispatchStore:
+    """SQLite-backed state of one dispatch run. Not shared between threads: one owner calls it."""
+
+    def __init__(self, conn: sqlite3.Connection, path: str) -> None:
+        self._conn = conn
+        self.path = path
+
+    # ---- opening ----------------------------------------------------------------------------------
+    @classmethod
+    def create(cls, path: str | Path, meta: dict[str, Any], jobs: list[str],
+               operations: list[tuple[str, int, str | None]], vehicles: list[str]) -> DispatchStore:
+        """A new run in a new (or emptied) file: ``operations`` are (job, index, drone)."""
+        path = Path(path)
+        for suffix in ("", "-wal", "-shm"):
+            Path(str(path) + suffix).unlink(missing_ok=True)
+        store = cls._connect(path)
+        with store._tx() as c:
+            c.executemany("INSERT INTO meta VALUES (?, ?)", [(k, json.dumps(v)) for k, v in meta.items()])
+            c.executemany("INSERT INTO jobs (id) VALUES (?)", [(j,) for j in jobs])
+            c.executemany("INSERT INTO operations (job, idx, drone) VALUES (?, ?, ?)", operations)
+            c.executemany("INSERT INTO vehicles (id) VALUES (?)", [(v,) for v in vehicles])
+            c.execute("INSERT INTO events (t_s, kind, data) VALUES (0, 'run-created', ?)",
+                      (json.dumps({"jobs": len(jobs), "operations": len(operations)}),))
+        return store
+
+    @classmethod
+    def open(cls, path: str | Path) -> DispatchStore:
+        """An existing run, to resume it."""
+        path = Path(path)
+        if not path.is_file():
+            raise StoreError(f"{path}: no such dispatch database")
+        try:
+            store = cls._connect(path)
+            store._conn.execute("SELECT count(*) FROM jobs").fetchone()
+        except sqlite3.DatabaseError as exc:
+            raise StoreError(f"{path}: not a dispatch database ({exc})") from None
+        if not store.meta():
+            raise StoreError(f"{path}: holds no dispatch run")
+        return store
+
+    @classmethod
+    def _connect(cls, path: Path) -> DispatchStore:
+        conn = sqlite3.connect(str(path), isolation_level=None, check_same_thread=False)
+        conn.execute("PRAGMA journal_mode=WAL")
+        conn.execute("PRAGMA synchronous=NORMAL")
+        conn.executescript(SCHEMA)
+        return cls(conn, str(path))
+
+    def close(self) -> None:
+        self._conn.close()
+
+    @contextmanager
+    def _tx(self) -> Iterator[sqlite3.Connection]:
+        c = self._conn
+        c.execute("BEGIN IMMEDIATE")
+        try:
+            yield c
+        except BaseException:
+            c.execute("ROLLBACK")
+            raise
+        c.execute("COMMIT")
+
+    def _event(self, c: sqlite3.Connection, t_s: float | None, kind: str, vehicle: str | None = None,
+               job: str | None = None, **data: Any) -> None:
+        c.execute("INSERT INTO events (t_s, kind, vehicle, job, data) VALUES (?, ?, ?, ?, ?)",
+                  (t_s, kind, vehicle, job, json.dumps(data)))
+
+    # ---- reading ----------------------------------------------------------------------------------
+    def meta(self) -> dict[str, Any]:
+        return {k: json.loads(v) for k, v in self._conn.execute("SELECT key, value FROM meta")}
+
+    def jobs(self) -> dict[str, dict[str, Any]]:
+        rows = self._conn.execute("SELECT id, status, handoffs, delivered_at_s, lost_x, lost_y, lost_z FROM jobs")
+        return {r[0]: {"status": r[1], "handoffs": r[2], "delivered_at_s": r[3],
+                       "lost_at": None if r[4] is None else [r[4], r[5], r[6]]} for r in rows}
+
+    def operations(self) -> list[dict[str, Any]]:
+        rows = self._conn.execute(
+            "SELECT job, idx, drone, status, attempt, started_at_s, ended_at_s FROM operations ORDER BY job, idx")
+        keys = ("job", "index", "drone", "status", "attempt", "started_at_s", "ended_at_s")
+        return [dict(zip(keys, r, strict=True)) for r in rows]
+
+    def vehicles(self) -> dict[str, dict[str, Any]]:
+        return {r[0]: {"status": r[1], "reason": r[2]}
+                for r in self._conn.execute("SELECT id, status, reason FROM vehicles")}
+
+    def custody(self, parcel: str) -> Custody | None:
+        r = self._conn.execute("SELECT holder_kind, holder, x, y, z, t_s FROM custody WHERE parcel = ? "
+                               "ORDER BY seq DESC LIMIT 1", (parcel,)).fetchone()
+        if r is None:
+            return None
+        return Custody(r[0], r[1], None if r[2] is None else (r[2], r[3], r[4]), r[5])
+
+    def custody_chain(self, parcel: str) -> list[Custody]:
+        rows = self._conn.execute("SELECT holder_kind, holder, x, y, z, t_s FROM custody WHERE parcel = ? "
+                                  "ORDER BY seq", (parcel,))
+        return [Custody(r[0], r[1], None if r[2] is None else (r[2], r[3], r[4]), r[5]) for r in rows]
+
+    def events(self, kind: str | None = None) -> list[dict[str, Any]]:
+        sql = "SELECT seq, t_s, kind, vehicle, job, data FROM events"
+        rows = self._conn.execute(sql + (" WHERE kind = ? ORDER BY seq" if kind else " ORDER BY seq"),
+                                  (kind,) if kind else ())
+        return [{"seq": r[0], "t_s": r[1], "kind": r[2], "vehicle": r[3], "job": r[4],
+                 **json.loads(r[5] or "{}")} for r in rows]
+
+    # ---- state changes: one transaction each --------------------------------------------------------
+    def set_meta(self, key: str, value: Any) -> None:
+        with self._tx() as c:
+            c.execute("INSERT OR REPLACE INTO meta VALUES (?, ?)", (key, json.dumps(value)))
+
+    def record_custody(self, parcel: str, kind: str, holder: str | None, position: tuple[float, float, float] | None,
+                       t_s: float, event: str = "custody") -> None:
+        with self._tx() as c:
+            self._custody(c, parcel, kind, holder, position, t_s)
+            self._event(c, t_s, event, holder if kind == "drone" else None, parcel, holder_kind=kind, holder=holder)
+
+    def _custody(self, c: sqlite3.Connection, parcel: str, kind: str, holder: str | None,
+                 position: tuple[float, float, float] | None, t_s: float) -> None:
+        seq = c.execute("SELECT coalesce(max(seq), -1) + 1 FROM custody WHERE parcel = ?", (parcel,)).fetchone()[0]
+        x, y, z = position if position is not None else (None, None, None)
+        c.execute("INSERT INTO custody VALUES (?, ?, ?, ?, ?, ?, ?, ?)", (parcel, seq, kind, holder, x, y, z, t_s))
+
+    def start_operation(self, job: str, idx: int, drone: str, t_s: float) -> None:
+        with self._tx() as c:
+            c.execute("UPDATE operations SET status = 'active', drone = ?, attempt = attempt + 1, started_at_s = ? "
+                      "WHERE job = ? AND idx = ?", (drone, t_s, job, idx))
+            c.execute("UPDATE jobs SET status = 'in_transit' WHERE id = ? AND status = 'pending'", (job,))
+            self._event(c, t_s, "operation-started", drone, job, index=idx)
+
+    def finish_operation(self, job: str, idx: int, drone: str, t_s: float, parcel_at: tuple[str, str | None],
+                         position: tuple[float, float, float], final: bool) -> None:
+        """The leg is flown and the parcel is put down at ``parcel_at`` (kind, id); ``final``: delivered."""
+        with self._tx() as c:
+            c.execute("UPDATE operations SET status = 'done', ended_at_s = ? WHERE job = ? AND idx = ?",
+                      (t_s, job, idx))
+            self._custody(c, job, parcel_at[0], parcel_at[1], position, t_s)
+            if final:
+                n = c.execute("UPDATE jobs SET status = 'delivered', delivered_at_s = ? "
+                              "WHERE id = ? AND status != 'delivered'", (t_s, job)).rowcount
+                if n != 1:
+                    raise StoreError(f"{self.path}: parcel {job} would be delivered twice")
+            else:
+                c.execute("UPDATE jobs SET handoffs = handoffs + 1 WHERE id = ?", (job,))
+            self._event(c, t_s, "delivered" if final else "handed-off", drone, job, index=idx,
+                        at=list(parcel_at))
+
+    def fail_operation(self, job: str, idx: int, drone: str, t_s: float, reason: str) -> None:
+        with self._tx() as c:
+            c.execute("UPDATE operations SET status = 'pending', drone = NULL WHERE job = ? AND idx = ?", (job, idx))
+            self._event(c, t_s, "operation-failed", drone, job, index=idx, reason=reason)
+
+    def assign(self, assignments: list[tuple[str, int, str]], t_s: float, reason: str) -> None:
+        """New drones for pending operations (after a re-schedule): (job, index, drone)."""
+        with self._tx() as c:
+            c.executemany("UPDATE operations SET drone = ? WHERE job = ? AND idx = ? AND status = 'pending'",
+                          [(d, j, i) for j, i, d in assignments])
+            self._event(c, t_s, "rescheduled", None, None, reason=reason, operations=len(assignments))
+
+    def vehicle_out(self, vehicle: str, t_s: float, kind: str, handled_by: str) -> None:
+        with self._tx() as c:
+            c.execute("UPDATE vehicles SET status = 'out', reason = ? WHERE id = ?", (kind, vehicle))
+            self._event(c, t_s, "failure", vehicle, None, failure=kind, handled_by=handled_by)
+
+    def parcel_lost(self, job: str, t_s: float, position: tuple[float, float, float], reason: str) -> None:
+        with self._tx() as c:
+            c.execute("UPDATE jobs SET status = 'lost', lost_x = ?, lost_y = ?, lost_z = ? WHERE id = ?",
+                      (*position, job))
+            c.execute("UPDATE operations SET status = 'failed' WHERE job = ? AND status != 'done'", (job,))
+            self._custody(c, job, "point", None, position, t_s)
+            self._event(c, t_s, "parcel-lost", None, job, reason=reason, position=list(position))
+
+    def log(self, kind: str, t_s: float | None, vehicle: str | None = None, job: str | None = None,
+            **data: Any) -> None:
+        """An event that changes no state (progress, re-plans, warnings)."""
+        with self._tx() as c:
+            self._event(c, t_s, kind, vehicle, job, **data)
