@@ -1,0 +1,192 @@
+"""A delivery instance (cells, stations, drones, jobs, battery and speed) and its JSON file.
+
+Instance file (JSON, version 1)::
+
+    {"version": 1, "kind": "skyrelay-instance",
+     "speed": 1.0,            # cruise speed, m/s
+     "capacity": 30.0,        # flight time of a full charge, s
+     "charge_rate": 1.0,      # flight time regained per second at home
+     "handoff": "home",       # when a job's next leg may start: "home" or "dropped" (see fleet.decoder)
+     "legs": {"source": "euclidean"},   # or {"source": "planner", "world": "city.json", "altitude": 30}
+     "cells": {...},          # fleet.cells.CellModel.to_dict(): side_m, origin, region, cells, stations, depots
+     "jobs": [{"id": "j0", "destination": [x, y], "priority": 0, "depot": "depot", "release": 0.0}]}
+
+Units: metres (ENU), seconds. A ``"planner"`` legs source loads its world relative to the instance file.
+
+The thesis' experiment (:func:`thesis_instance`): :meth:`CellModel.thesis`, speed 1, capacity 30 (the cell
+perimeter), charge rate 1 (a full recharge takes as long as a full flight), jobs uniform over the cells
+(never on a station or the depot), handoff "home".
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fleet.cells import CellModel
+from fleet.errors import InstanceError
+from fleet.jobs import Job, OperationTable, build_operations
+from fleet.legs import EuclideanLegs, LegSource, PlannedLegs
+
+__all__ = ["Instance", "thesis_instance", "random_jobs", "world_instance"]
+
+
+@dataclass
+class Instance:
+    """Everything a scheduler needs; :meth:`table` builds (once) the routes and operations."""
+
+    model: CellModel
+    jobs: tuple[Job, ...]
+    speed_mps: float = 1.0
+    capacity_s: float = 30.0
+    charge_rate: float = 1.0
+    handoff: str = "home"
+    legs: LegSource | None = None
+    _table: OperationTable | None = field(default=None, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if self.handoff not in ("home", "dropped"):
+            raise InstanceError(f"handoff must be 'home' or 'dropped', got {self.handoff!r}")
+        if self.legs is None:
+            self.legs = EuclideanLegs(self.speed_mps)
+
+    def table(self) -> OperationTable:
+        if self._table is None:
+            self._table = build_operations(self.model, self.jobs, self.legs, self.capacity_s, self.charge_rate)
+        return self._table
+
+    # ---- JSON -----------------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        describe = getattr(self.legs, "describe", None)
+        return {
+            "version": 1, "kind": "skyrelay-instance",
+            "speed": self.speed_mps, "capacity": self.capacity_s, "charge_rate": self.charge_rate,
+            "handoff": self.handoff,
+            "legs": describe() if describe else {"source": "euclidean"},
+            "cells": self.model.to_dict(),
+            "jobs": [{"id": j.id, "destination": list(j.destination), "priority": j.priority, "depot": j.depot,
+                      "release": j.release_s} for j in self.jobs],
+        }
+
+    def save(self, path: str | Path) -> None:
+        Path(path).write_text(json.dumps(self.to_dict(), indent=1) + "\n", encoding="utf-8")
+
+    @classmethod
+    def load(cls, path: str | Path) -> Instance:
+        path = Path(path)
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+        except json.JSONDecodeError as exc:
+            raise InstanceError(f"{path}: bad JSON at line {exc.lineno} column {exc.colno}: {exc.msg}") from None
+        except UnicodeDecodeError as exc:
+            raise InstanceError(f"{path}: not a UTF-8 text file ({exc.reason})") from None
+        return cls.from_dict(data, source=str(path), base=path.parent)
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str = "<instance>", base: Path | None = None) -> Instance:
+        if not isinstance(data, dict) or data.get("kind", "skyrelay-instance") != "skyrelay-instance":
+            raise InstanceError(f"{source}: not a skyrelay instance (expected an object with kind "
+                                f"'skyrelay-instance')")
+        if data.get("version", 1) != 1:
+            raise InstanceError(f"{source}: version {data.get('version')!r} is not supported (expected 1)")
+        if "cells" not in data:
+            raise InstanceError(f"{source}: missing field 'cells'")
+        model = CellModel.from_dict(data["cells"], source)
+        speed = _positive(data, "speed", 1.0, source)
+        jobs = []
+        for i, j in enumerate(data.get("jobs", [])):
+            try:
+                dest = [float(v) for v in j["destination"]]
+                jobs.append(Job(str(j.get("id", f"j{i}")), (dest[0], dest[1], dest[2] if len(dest) > 2 else 0.0),
+                                str(j.get("depot", "depot")), int(j.get("priority", 0)),
+                                float(j.get("release", 0.0))))
+            except (KeyError, TypeError, ValueError, IndexError):
+                raise InstanceError(f"{source}: jobs[{i}]: needs a destination [x, y]") from None
+        legs_spec = data.get("legs", {"source": "euclidean"})
+        legs = _legs_from(legs_spec, speed, source, base)
+        return cls(model, tuple(jobs), speed, _positive(data, "capacity", 30.0, source),
+                   _positive(data, "charge_rate", 1.0, source), str(data.get("handoff", "home")), legs)
+
+
+def _positive(data: dict, key: str, default: float, source: str) -> float:
+    try:
+        v = float(data.get(key, default))
+    except (TypeError, ValueError):
+        raise InstanceError(f"{source}: field {key!r} must be a number") from None
+    if not (v > 0 and math.isfinite(v)):
+        raise InstanceError(f"{source}: field {key!r} must be > 0, got {v}")
+    return v
+
+
+def _legs_from(spec: Any, speed: float, source: str, base: Path | None) -> LegSource:
+    kind = spec.get("source", "euclidean") if isinstance(spec, dict) else None
+    if kind == "euclidean":
+        return EuclideanLegs(speed)
+    if kind == "planner":
+        from planner.world import World
+
+        if "world" not in spec:
+            raise InstanceError(f"{source}: legs: a planner source needs 'world'")
+        wpath = Path(spec["world"])
+        if base is not None and not wpath.is_absolute():
+            wpath = base / wpath
+        return PlannedLegs(World.load(wpath), speed, spec.get("altitude"), world_path=str(spec["world"]))
+    raise InstanceError(f"{source}: legs: source must be 'euclidean' or 'planner', got {kind!r}")
+
+
+def random_jobs(model: CellModel, n: int, rng: np.random.Generator, prefix: str = "j",
+                express: float = 0.0) -> tuple[Job, ...]:
+    """``n`` jobs with destinations uniform over the model's region, inside its cells and never on a
+    station or the depot (the thesis' rule); a share ``express`` of them get priority 1."""
+    xmin, ymin, xmax, ymax = model.region
+    taken = [s.xy for s in model.stations] + [d.xy for d in model.depots]
+    jobs: list[Job] = []
+    for _ in range(1000 * max(n, 1)):
+        if len(jobs) == n:
+            break
+        x, y = rng.uniform(xmin, xmax), rng.uniform(ymin, ymax)
+        if model.cell_at((x, y)) is None or any(math.hypot(x - a, y - b) < 1e-6 for a, b in taken):
+            continue
+        pri = 1 if express > 0 and rng.random() < express else 0
+        jobs.append(Job(f"{prefix}{len(jobs)}", (float(x), float(y), 0.0), model.depots[0].id, pri))
+    if len(jobs) < n:
+        raise InstanceError(f"could only place {len(jobs)} of {n} job destinations inside the cells")
+    return tuple(jobs)
+
+
+def thesis_instance(n_jobs: int, k: int, seed: int = 0, handoff: str = "home") -> Instance:
+    """The thesis' experiment (module docstring) with ``n_jobs`` random jobs and ``k`` drones a station."""
+    model = CellModel.thesis(k)
+    jobs = random_jobs(model, n_jobs, np.random.default_rng(seed))
+    return Instance(model, jobs, 1.0, 30.0, 1.0, handoff)
+
+
+def world_instance(world, world_path: str | None, side_m: float, n_jobs: int, k: int, seed: int = 0,
+                   speed_mps: float = 10.0, capacity_s: float | None = None, charge_rate: float = 1.0,
+                   planned: bool = False, altitude_m: float | None = None,
+                   placement: str = "ground") -> Instance:
+    """An instance over a world's bounds: cells of ``side_m``, ``capacity`` defaulting to the perimeter
+    at ``speed`` (s), jobs uniform over the cells outside buildings; legs straight or ``planned``."""
+    from shapely.geometry import Point
+
+    model = CellModel.for_world(world, side_m, k, placement=placement)
+    capacity = capacity_s if capacity_s is not None else 6.0 * side_m / speed_mps
+    rng = np.random.default_rng(seed)
+    shapes = [p.shape for p in world.prisms]
+    jobs: list[Job] = []
+    for _ in range(100):
+        for j in random_jobs(model, n_jobs, rng, prefix="c"):
+            pt = Point(j.destination[0], j.destination[1])
+            if not any(s.contains(pt) for s in shapes):
+                jobs.append(Job(f"j{len(jobs)}", j.destination, j.depot))
+            if len(jobs) == n_jobs:
+                break
+        if len(jobs) == n_jobs:
+            break
+    legs = PlannedLegs(world, speed_mps, altitude_m, world_path=world_path) if planned else None
+    return Instance(model, tuple(jobs), speed_mps, capacity, charge_rate, "home", legs)
