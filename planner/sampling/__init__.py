@@ -1,0 +1,39 @@
+"""The sampling-based planners of thesis chapter 5: RRT, RRT*, IB-RRT*, RRT*-AB and BiRRT*-AB.
+
+Each is a class with ``solve(problem, budget) -> PlanResult`` (:class:`~planner.problem.PlanningProblem`,
+:class:`~planner.problem.Budget`); :data:`PLANNERS` maps the registry names to them. Options come from
+``problem.options`` (``seed``, ``sampling=SamplingSettings(...)`` or any of its fields).
+"""
+
+from planner.sampling.birrt_star_ab import BiRRTStarAB
+from planner.sampling.driver import SamplingPlanner, SearchOutcome
+from planner.sampling.ib_rrt_star import IBRRTStar
+from planner.sampling.neighbours import NearIndex
+from planner.sampling.rrt import RRT
+from planner.sampling.rrt_star import RRTStar
+from planner.sampling.rrt_star_ab import RRTStarAB
+from planner.sampling.settings import SamplingSettings, gamma_lower_bound, near_radius
+
+#: registry name -> planner class
+PLANNERS: dict[str, type[SamplingPlanner]] = {
+    "rrt": RRT,
+    "rrt-star": RRTStar,
+    "ib-rrt-star": IBRRTStar,
+    "rrt-star-ab": RRTStarAB,
+    "birrt-star-ab": BiRRTStarAB,
+}
+
+__all__ = [
+    "PLANNERS",
+    "RRT",
+    "RRTStar",
+    "IBRRTStar",
+    "RRTStarAB",
+    "BiRRTStarAB",
+    "SamplingPlanner",
+    "SearchOutcome",
+    "SamplingSettings",
+    "NearIndex",
+    "gamma_lower_bound",
+    "near_radius",
+]
