@@ -1,0 +1,156 @@
+"""Errors raised by the missions package.
+
+One family, rooted at :class:`MissionError` (``exit_code`` 2, printed by the ``skyrelay`` command as one
+line). Every ``MAV_MISSION_RESULT`` a vehicle can answer has its own class, found with
+:func:`error_for_result`; transport failures are :class:`MissionTimeoutError` (exit code 4) and
+:class:`MissionProtocolError`; a failed verify step is :class:`MissionVerifyError`; a bad file is
+:class:`MissionFileError`, whose message names the file and the line or field.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "MissionError",
+    "MissionFileError",
+    "MissionBuildError",
+    "MissionTimeoutError",
+    "MissionProtocolError",
+    "MissionVerifyError",
+    "MissionConnectionError",
+    "MissionResultError",
+    "MissionGenericError",
+    "MissionUnsupportedFrameError",
+    "MissionUnsupportedError",
+    "MissionNoSpaceError",
+    "MissionInvalidError",
+    "MissionInvalidParam1Error",
+    "MissionInvalidParam2Error",
+    "MissionInvalidParam3Error",
+    "MissionInvalidParam4Error",
+    "MissionInvalidParam5XError",
+    "MissionInvalidParam6YError",
+    "MissionInvalidParam7Error",
+    "MissionInvalidSequenceError",
+    "MissionDeniedError",
+    "MissionCancelledError",
+    "error_for_result",
+    "RESULT_NAMES",
+]
+
+#: MAV_MISSION_RESULT values (common.xml) and their names.
+RESULT_NAMES = {
+    0: "MAV_MISSION_ACCEPTED",
+    1: "MAV_MISSION_ERROR",
+    2: "MAV_MISSION_UNSUPPORTED_FRAME",
+    3: "MAV_MISSION_UNSUPPORTED",
+    4: "MAV_MISSION_NO_SPACE",
+    5: "MAV_MISSION_INVALID",
+    6: "MAV_MISSION_INVALID_PARAM1",
+    7: "MAV_MISSION_INVALID_PARAM2",
+    8: "MAV_MISSION_INVALID_PARAM3",
+    9: "MAV_MISSION_INVALID_PARAM4",
+    10: "MAV_MISSION_INVALID_PARAM5_X",
+    11: "MAV_MISSION_INVALID_PARAM6_Y",
+    12: "MAV_MISSION_INVALID_PARAM7",
+    13: "MAV_MISSION_INVALID_SEQUENCE",
+    14: "MAV_MISSION_DENIED",
+    15: "MAV_MISSION_OPERATION_CANCELLED",
+}
+
+
+class MissionError(Exception):
+    """Base of every missions error; the message says what failed and where."""
+
+    exit_code = 2
+
+
+class MissionFileError(MissionError, ValueError):
+    """A mission, fence or rally file that cannot be read: the message names file and line/field."""
+
+
+class MissionBuildError(MissionError, ValueError):
+    """A path or world that cannot become a mission (too few points, a point outside the world...)."""
+
+
+class MissionConnectionError(MissionError):
+    """No vehicle answered on the connection, or the connection string is unusable."""
+
+    exit_code = 4
+
+
+class MissionTimeoutError(MissionError):
+    """The vehicle stopped answering during a transfer (after the spec's retries)."""
+
+    exit_code = 4
+
+
+class MissionProtocolError(MissionError):
+    """The vehicle broke the protocol (for instance an early MISSION_ACK ACCEPTED)."""
+
+    exit_code = 4
+
+
+class MissionVerifyError(MissionError):
+    """After an upload, the plan read back from the vehicle differs from what was sent."""
+
+    exit_code = 4
+
+
+class MissionResultError(MissionError):
+    """The vehicle answered with a MAV_MISSION_RESULT other than ACCEPTED.
+
+    ``result`` holds the numeric code, ``result_name`` its common.xml name.
+    """
+
+    exit_code = 4
+    result = 1
+
+    def __init__(self, message: str, result: int | None = None) -> None:
+        super().__init__(message)
+        if result is not None:
+            self.result = result
+
+    @property
+    def result_name(self) -> str:
+        return RESULT_NAMES.get(self.result, f"MAV_MISSION_RESULT({self.result})")
+
+
+def _result_class(name: str, code: int, doc: str) -> type[MissionResultError]:
+    return type(name, (MissionResultError,), {"result": code, "__doc__": doc})
+
+
+MissionGenericError = _result_class("MissionGenericError", 1, "MAV_MISSION_ERROR: generic error.")
+MissionUnsupportedFrameError = _result_class(
+    "MissionUnsupportedFrameError", 2, "MAV_MISSION_UNSUPPORTED_FRAME: the frame is not supported.")
+MissionUnsupportedError = _result_class(
+    "MissionUnsupportedError", 3, "MAV_MISSION_UNSUPPORTED: a command is not supported.")
+MissionNoSpaceError = _result_class(
+    "MissionNoSpaceError", 4, "MAV_MISSION_NO_SPACE: more items than the vehicle can store.")
+MissionInvalidError = _result_class("MissionInvalidError", 5, "MAV_MISSION_INVALID: an invalid item.")
+MissionInvalidParam1Error = _result_class("MissionInvalidParam1Error", 6, "MAV_MISSION_INVALID_PARAM1.")
+MissionInvalidParam2Error = _result_class("MissionInvalidParam2Error", 7, "MAV_MISSION_INVALID_PARAM2.")
+MissionInvalidParam3Error = _result_class("MissionInvalidParam3Error", 8, "MAV_MISSION_INVALID_PARAM3.")
+MissionInvalidParam4Error = _result_class("MissionInvalidParam4Error", 9, "MAV_MISSION_INVALID_PARAM4.")
+MissionInvalidParam5XError = _result_class(
+    "MissionInvalidParam5XError", 10, "MAV_MISSION_INVALID_PARAM5_X: x / latitude out of range.")
+MissionInvalidParam6YError = _result_class(
+    "MissionInvalidParam6YError", 11, "MAV_MISSION_INVALID_PARAM6_Y: y / longitude out of range.")
+MissionInvalidParam7Error = _result_class(
+    "MissionInvalidParam7Error", 12, "MAV_MISSION_INVALID_PARAM7: z / altitude out of range.")
+MissionInvalidSequenceError = _result_class(
+    "MissionInvalidSequenceError", 13, "MAV_MISSION_INVALID_SEQUENCE: item out of sequence.")
+MissionDeniedError = _result_class("MissionDeniedError", 14, "MAV_MISSION_DENIED: the vehicle refused.")
+MissionCancelledError = _result_class(
+    "MissionCancelledError", 15, "MAV_MISSION_OPERATION_CANCELLED: the transfer was cancelled.")
+
+_BY_CODE = {cls.result: cls for cls in (
+    MissionGenericError, MissionUnsupportedFrameError, MissionUnsupportedError, MissionNoSpaceError,
+    MissionInvalidError, MissionInvalidParam1Error, MissionInvalidParam2Error, MissionInvalidParam3Error,
+    MissionInvalidParam4Error, MissionInvalidParam5XError, MissionInvalidParam6YError,
+    MissionInvalidParam7Error, MissionInvalidSequenceError, MissionDeniedError, MissionCancelledError)}
+
+
+def error_for_result(result: int, message: str) -> MissionResultError:
+    """The named exception for a MAV_MISSION_RESULT code (unknown codes give MissionResultError)."""
+    cls = _BY_CODE.get(int(result))
+    return cls(message) if cls is not None else MissionResultError(message, int(result))
