@@ -1,3 +1,76 @@
-"""sim package."""
+"""A kinematic MAVLink vehicle swarm that MAVSDK, MAVProxy and QGroundControl take for PX4 SITL.
 
-__all__: list[str] = []
+One process, many vehicles, one event loop, a fixed-step clock (50 Hz by default) at ``speedup``
+times real time (``math.inf``: as fast as the CPU goes). Vehicle ``i`` (0-based) is system ``i + 1``,
+component 1, with PX4 SITL's UDP ports (GCS link 18570+i -> 14550, API link 14580+i -> 14540+i, the
+API remote clamped to 14549 from i = 10 as PX4 does); see :mod:`sim.config`. What a vehicle does is
+in :mod:`sim.navigator` (modes, missions), :mod:`sim.commands`, :mod:`sim.telemetry`,
+:mod:`sim.physics`, :mod:`sim.battery`, :mod:`sim.fence`, :mod:`sim.collision`, :mod:`sim.custody`,
+:mod:`sim.faults` and :mod:`sim.signing`.
+
+Python API
+----------
+>>> from sim import Swarm, SwarmConfig                        # doctest: +SKIP
+>>> with Swarm(SwarmConfig(vehicles=3, speedup=10, gcs_port_base=28570, api_port_base=24580,
+...                        api_remote_base=24540, gcs_remote_port=24550)) as swarm:
+...     swarm.add_parcel("p1", enu=(0, 0, 0))
+...     swarm.wait_for(lambda: swarm.vehicle(0).armed, timeout_s=30)
+...     swarm.custody("p1")
+
+``Swarm(config)`` binds every socket; ``start()`` runs the loop in a thread (also ``with``),
+``stop()`` ends it and closes the sockets; ``run_for(sim_s)`` steps in the caller's thread instead.
+The methods of :class:`~sim.swarm_api.SwarmApi` (``state``, ``set_link_faults``,
+``set_vehicle_faults``, ``add_parcel``, ``add_station``, ``custody``, ``parcels``, ``load_mission``,
+``energy``, ``event_log``, ``wait_for``, ``ports``) are safe from any thread.
+
+Control channel
+---------------
+``skyrelay sim --control-port PORT`` (``SwarmConfig.control_port``; 0 picks a free port, printed at
+start) listens on TCP 127.0.0.1. Each request is one JSON object on one line; each reply is one line
+``{"id": <the request's id>, "ok": true, "result": ...}`` or ``{"id": ..., "ok": false, "error": "..."}``.
+Vehicles are 0-based indices; positions ENU metres or lat/lon degrees. Ops:
+
+* ``{"op": "status"}`` -> ``{"t_s", "vehicles", "speedup", "ports": [{"gcs", "gcs_remote", "api", "api_remote"}]}``
+* ``{"op": "state", "vehicle": 0}`` -> mode, armed, airborne, crashed, enu, lat, lon, alt, battery, parcel, mission
+* ``{"op": "faults", "vehicle": 0 | null, "link": "gcs" | "api" | null, <fields>}`` with link fields
+  ``loss``, ``delay_s``, ``jitter_s``, ``duplicate``, ``reorder`` (probabilities / seconds),
+  ``outages`` (``[[start_s, end_s], ...]`` simulated time) and vehicle fields ``battery_failure``,
+  ``motor_failure``, ``gps_loss`` (booleans); ``vehicle: null`` means all -> ``null``
+* ``{"op": "add_parcel", "parcel": "p1", "lat": .., "lon": ..}`` (or ``"enu": [x, y, z]``) -> ``null``
+* ``{"op": "add_station", "lat": .., "lon": .., "radius_m": 5}`` -> ``null``
+* ``{"op": "custody", "parcel": "p1" | null}`` -> ``[{"t_s", "parcel", "action" (placed | grabbed |
+  released), "vehicle" (sysid or null), "x", "y", "z", "lat", "lon", "alt", "how", "release_alt_m"}]``
+* ``{"op": "parcels"}`` -> ``{"p1": {"holder": sysid | null, "position": [x, y, z]}}``
+* ``{"op": "events", "since": 0}`` -> ``[{"t_s", "sysid", "text", "severity"}]`` from that index on
+
+:class:`~sim.control.ControlClient` is a blocking client: ``ControlClient(port).request("custody")``.
+"""
+
+from sim.config import PX4_HOME, SwarmConfig, load_homes, parse_home, parse_speedup
+from sim.control import ControlClient
+from sim.custody import CustodyEvent, ParcelLedger
+from sim.errors import ControlError, SimConfigError, SimError
+from sim.faults import LinkFaults, VehicleFaults
+from sim.signing import SignatureVerifier, key_from_passphrase, load_key
+from sim.swarm import Swarm, VehicleEvent
+
+__all__ = [
+    "Swarm",
+    "SwarmConfig",
+    "VehicleEvent",
+    "PX4_HOME",
+    "load_homes",
+    "parse_home",
+    "parse_speedup",
+    "ControlClient",
+    "CustodyEvent",
+    "ParcelLedger",
+    "LinkFaults",
+    "VehicleFaults",
+    "SignatureVerifier",
+    "load_key",
+    "key_from_passphrase",
+    "SimError",
+    "SimConfigError",
+    "ControlError",
+]

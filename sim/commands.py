@@ -1,0 +1,196 @@
+"""COMMAND_LONG / COMMAND_INT: every command gets a COMMAND_ACK addressed to its sender, never silence.
+
+Handlers return a MAV_RESULT: 0 ACCEPTED, 1 TEMPORARILY_REJECTED, 2 DENIED, 3 UNSUPPORTED, 4 FAILED.
+COMMAND_INT carries param5/6 as ``x``/``y`` (degE7) and param7 as ``z``; both arrive here as
+``p[0..6]`` with x/y scaled back to degrees.
+
+PX4 details kept: NAV_TAKEOFF's param7 is an AMSL altitude (NaN: ``MIS_TAKEOFF_ALT`` above home);
+disarming in the air needs the force magic ``param2 = 21196`` (the vehicle then falls);
+DO_SET_MODE refuses AUTO.MISSION without a mission and the manual modes (no RC in a simulator);
+REQUEST_MESSAGE answers the ACK first, then the message.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+from pymavlink.dialects.v20 import common as mavlink
+
+from sim import modes
+from sim.telemetry import PRODUCIBLE, build_message
+
+if TYPE_CHECKING:
+    from sim.vehicle import Vehicle
+
+__all__ = ["handle_command", "ACCEPTED", "TEMPORARILY_REJECTED", "DENIED", "UNSUPPORTED", "FAILED"]
+
+ACCEPTED, TEMPORARILY_REJECTED, DENIED, UNSUPPORTED, FAILED = 0, 1, 2, 3, 4
+_FORCE_DISARM = 21196
+
+
+def handle_command(v: Vehicle, msg, link, addr) -> None:
+    """Run one command message and answer it with COMMAND_ACK (plus whatever it asked for)."""
+    if msg.get_type() == "COMMAND_INT":
+        p = [msg.param1, msg.param2, msg.param3, msg.param4, msg.x / 1e7, msg.y / 1e7, msg.z]
+    else:
+        p = [msg.param1, msg.param2, msg.param3, msg.param4, msg.param5, msg.param6, msg.param7]
+    handler = _HANDLERS.get(msg.command)
+    after: list = []
+    result = UNSUPPORTED if handler is None else handler(v, p, link, addr, after)
+    ack = mavlink.MAVLink_command_ack_message(msg.command, result, 0, 0, msg.get_srcSystem(),
+                                              msg.get_srcComponent())
+    v.reply(link, addr, ack)
+    for m in after:
+        v.reply(link, addr, m)
+
+
+def _arm(v: Vehicle, p, link, addr, after) -> int:
+    if p[0] >= 0.5:
+        return ACCEPTED if v.arm() is None else DENIED
+    return ACCEPTED if v.disarm(force=int(p[1]) == _FORCE_DISARM) else DENIED
+
+
+def _set_mode(v: Vehicle, p, link, addr, after) -> int:
+    if not int(p[0]) & 1:
+        return DENIED
+    mode = modes.mode_from_main_sub(int(p[1]), int(p[2]))
+    return _switch(v, mode)
+
+
+def _switch(v: Vehicle, mode: modes.Mode | None) -> int:
+    if mode is None or mode in (modes.MANUAL, modes.ALTCTL, modes.STABILIZED, modes.AUTO_READY):
+        return DENIED
+    if v.crashed:
+        return DENIED
+    if mode == modes.AUTO_MISSION and not v.nav.items:
+        v.event("mission rejected: no mission", "error")
+        return DENIED
+    if mode == modes.OFFBOARD and v.swarm.t - v.swarm.offboard_seen[v.i] > 1.0:
+        v.event("offboard rejected: no setpoints", "error")
+        return DENIED
+    if mode == modes.AUTO_TAKEOFF and not v.armed:
+        return DENIED
+    v.set_mode(mode)
+    return ACCEPTED
+
+
+def _mission_start(v: Vehicle, p, link, addr, after) -> int:
+    first = int(p[0]) if math.isfinite(p[0]) else 0
+    if not v.nav.items:
+        return DENIED
+    if 0 < first < len(v.nav.items):
+        v.nav.current = first
+    return _switch(v, modes.AUTO_MISSION)
+
+
+def _takeoff(v: Vehicle, p, link, addr, after) -> int:
+    if not v.armed:
+        v.event("takeoff denied: disarmed", "error")
+        return DENIED
+    alt = v.params["MIS_TAKEOFF_ALT"]
+    if math.isfinite(p[6]):
+        alt = max(p[6] - v.home_geo[2], 0.5)
+    v.takeoff_alt = alt
+    return _switch(v, modes.AUTO_TAKEOFF)
+
+
+def _land(v: Vehicle, p, link, addr, after) -> int:
+    return _switch(v, modes.AUTO_LAND)
+
+
+def _rtl(v: Vehicle, p, link, addr, after) -> int:
+    return _switch(v, modes.AUTO_RTL)
+
+
+def _set_interval(v: Vehicle, p, link, addr, after) -> int:
+    msg_id, interval_us = int(p[0]), p[1]
+    name = PRODUCIBLE.get(msg_id)
+    if name is None:
+        return UNSUPPORTED
+    table = v.streams[v.links.index(link)]
+    if interval_us == 0:
+        table.reset(name)
+    elif interval_us < 0:
+        table.set(name, 0.0)
+    else:
+        table.set(name, interval_us / 1e6)
+    v.swarm.reschedule(v, v.links.index(link), name)
+    return ACCEPTED
+
+
+def _request_message(v: Vehicle, p, link, addr, after) -> int:
+    name = PRODUCIBLE.get(int(p[0]))
+    if name is None:
+        return UNSUPPORTED
+    after.append(build_message(name, v))
+    return ACCEPTED
+
+
+def _autopilot_capabilities(v: Vehicle, p, link, addr, after) -> int:
+    after.append(build_message("AUTOPILOT_VERSION", v))
+    return ACCEPTED
+
+
+def _home_position(v: Vehicle, p, link, addr, after) -> int:
+    after.append(build_message("HOME_POSITION", v))
+    return ACCEPTED
+
+
+def _set_mission_current(v: Vehicle, p, link, addr, after) -> int:
+    seq = int(p[0]) if math.isfinite(p[0]) else -1
+    if int(p[1]) == 1:
+        v.nav.jumps.clear()
+    if seq < 0:
+        return ACCEPTED
+    if v.nav.set_current(seq):
+        return ACCEPTED
+    v.event(f"mission: no item {seq}", "error")
+    return DENIED
+
+
+def _change_speed(v: Vehicle, p, link, addr, after) -> int:
+    v.change_speed(p[1])
+    return ACCEPTED
+
+
+def _gripper(v: Vehicle, p, link, addr, after) -> int:
+    return ACCEPTED if v.gripper(int(p[1])) else FAILED
+
+
+def _set_home(v: Vehicle, p, link, addr, after) -> int:
+    if int(p[0]) == 1:
+        pos = v.kin.pos[v.i]
+        v.home_enu = pos.copy()
+        v.home_geo = tuple(float(x) for x in v.swarm.geodetic_of(pos))
+    else:
+        if not (math.isfinite(p[4]) and math.isfinite(p[5]) and abs(p[4]) <= 90 and abs(p[5]) <= 180):
+            return DENIED
+        v.home_geo = (p[4], p[5], p[6])
+        v.home_enu = v.swarm.to_enu([[p[4], p[5], p[6]]])[0]
+    v.broadcast(build_message("HOME_POSITION", v))
+    return ACCEPTED
+
+
+def _fence_enable(v: Vehicle, p, link, addr, after) -> int:
+    v.fence_enabled = int(p[0]) == 1
+    return ACCEPTED
+
+
+_HANDLERS = {
+    400: _arm,
+    176: _set_mode,
+    300: _mission_start,
+    22: _takeoff,
+    21: _land,
+    20: _rtl,
+    511: _set_interval,
+    512: _request_message,
+    520: _autopilot_capabilities,
+    410: _home_position,
+    224: _set_mission_current,
+    178: _change_speed,
+    211: _gripper,
+    179: _set_home,
+    207: _fence_enable,
+}

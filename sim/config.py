@@ -1,0 +1,151 @@
+"""How a swarm is set up: vehicle count, homes, ports, clock, world, faults at start, signing.
+
+Ports follow PX4 SITL (``px4-rc.mavlink``) for vehicle ``i`` (0-based): the GCS link binds
+``gcs_port_base + i`` (18570) and streams to ``gcs_remote_port`` (14550); the API link binds
+``api_port_base + i`` (14580) and streams to ``api_remote_base + min(i, api_remote_span - 1)``
+(14540..14549: PX4 sends every instance above 9 to 14549, because 14540 + i would run into the
+bound ports from i = 40 on). Every port is an option, so tests run on free ports.
+
+Homes: ``homes`` (one per vehicle) or one ``home`` from which vehicle ``i`` is placed on a grid,
+``spacing_m`` apart, ten to a row (east, then north). Default home: PX4's, Zurich Irchel
+47.397742, 8.545594, 488 m AMSL. A homes file is JSON (a list of ``[lat, lon, alt]`` or of
+``{"lat", "lon", "alt"}``) or text with one ``lat,lon,alt`` per line (``#`` comments).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from planner.cost import EnergyCost
+from planner.world import World
+from sim.errors import SimConfigError
+
+__all__ = ["SwarmConfig", "PX4_HOME", "load_homes", "parse_home", "parse_speedup"]
+
+PX4_HOME = (47.397742, 8.545594, 488.0)
+
+
+@dataclass
+class SwarmConfig:
+    """Everything a :class:`~sim.swarm.Swarm` needs; see the module docstring for ports and homes.
+
+    ``speedup`` is simulated seconds per wall second (``math.inf`` = as fast as the CPU allows);
+    ``rate_hz`` the physics step rate; ``loss`` / ``latency_s`` apply to every link at start;
+    ``control_port`` opens the JSON control channel on 127.0.0.1 (0 = any free port, None = none).
+    """
+
+    vehicles: int = 1
+    home: tuple[float, float, float] = PX4_HOME
+    homes: list[tuple[float, float, float]] | None = None
+    spacing_m: float = 5.0
+    speedup: float = 1.0
+    rate_hz: float = 50.0
+    host: str = "127.0.0.1"
+    remote_host: str = "127.0.0.1"
+    gcs_port_base: int = 18570
+    gcs_remote_port: int = 14550
+    api_port_base: int = 14580
+    api_remote_base: int = 14540
+    api_remote_span: int = 10
+    world: World | None = None
+    signing_key: bytes | None = None
+    loss: float = 0.0
+    latency_s: float = 0.0
+    seed: int = 0
+    control_port: int | None = None
+    params: dict[str, float] = field(default_factory=dict)
+    cost: EnergyCost = field(default_factory=EnergyCost)
+    wind_en: tuple[float, float] = (0.0, 0.0)
+    stations: list[tuple[float, float, float]] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        if int(self.vehicles) < 1:
+            raise SimConfigError(f"--vehicles must be at least 1, got {self.vehicles}")
+        if not (self.speedup > 0):
+            raise SimConfigError(f"--speedup must be > 0 or 'max', got {self.speedup}")
+        if not (0 < self.rate_hz <= 1000):
+            raise SimConfigError(f"the physics rate must be in (0, 1000] Hz, got {self.rate_hz}")
+        if self.homes is not None and len(self.homes) < self.vehicles:
+            raise SimConfigError(f"{len(self.homes)} homes given for {self.vehicles} vehicles")
+        if self.signing_key is not None and len(self.signing_key) != 32:
+            raise SimConfigError(f"a signing key has 32 bytes, got {len(self.signing_key)}")
+        for lat, lon, _alt in [self.home, *(self.homes or [])]:
+            _check_latlon(lat, lon, "home")
+
+    def gcs_port(self, i: int) -> int:
+        return self.gcs_port_base + i
+
+    def api_port(self, i: int) -> int:
+        return self.api_port_base + i
+
+    def api_remote_port(self, i: int) -> int:
+        return self.api_remote_base + min(i, self.api_remote_span - 1)
+
+
+def _check_latlon(lat: float, lon: float, what: str) -> None:
+    if not (math.isfinite(lat) and math.isfinite(lon) and -90 <= lat <= 90 and -180 <= lon <= 180):
+        raise SimConfigError(f"{what}: latitude/longitude out of range: {lat}, {lon}")
+
+
+def parse_home(text: str) -> tuple[float, float, float]:
+    """``"lat,lon,alt"`` (alt optional, default 0) -> a home tuple."""
+    parts = [p.strip() for p in text.split(",")]
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        raise SimConfigError(f"home {text!r}: expected lat,lon[,alt] in degrees and metres") from None
+    if len(values) not in (2, 3):
+        raise SimConfigError(f"home {text!r}: expected lat,lon[,alt]")
+    lat, lon, alt = (values + [0.0])[:3]
+    _check_latlon(lat, lon, f"home {text!r}")
+    return lat, lon, alt
+
+
+def parse_speedup(text: str) -> float:
+    """``--speedup`` value: a positive number or ``max`` (infinity)."""
+    if str(text).strip().lower() == "max":
+        return math.inf
+    try:
+        v = float(text)
+    except ValueError:
+        raise SimConfigError(f"--speedup must be a number or 'max', got {text!r}") from None
+    if not v > 0:
+        raise SimConfigError(f"--speedup must be > 0, got {text!r}")
+    return v
+
+
+def load_homes(path: str | Path) -> list[tuple[float, float, float]]:
+    """Read a homes file (JSON or ``lat,lon,alt`` lines); errors name the file and line."""
+    path = Path(path)
+    text = path.read_text(encoding="utf-8")
+    homes: list[tuple[float, float, float]] = []
+    if text.lstrip().startswith("["):
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise SimConfigError(f"{path}: bad JSON at line {exc.lineno}: {exc.msg}") from None
+        for k, h in enumerate(data):
+            try:
+                if isinstance(h, dict):
+                    lat, lon, alt = float(h["lat"]), float(h["lon"]), float(h.get("alt", 0.0))
+                else:
+                    lat, lon, alt = (list(map(float, h)) + [0.0])[:3]
+            except (KeyError, TypeError, ValueError):
+                raise SimConfigError(f"{path}: home {k}: expected [lat, lon, alt] or "
+                                     "{{lat, lon, alt}}") from None
+            _check_latlon(lat, lon, f"{path}: home {k}")
+            homes.append((lat, lon, alt))
+    else:
+        for n, line in enumerate(text.splitlines(), 1):
+            line = line.split("#", 1)[0].strip()
+            if line:
+                try:
+                    homes.append(parse_home(line))
+                except SimConfigError as exc:
+                    raise SimConfigError(f"{path}: line {n}: {exc}") from None
+    if not homes:
+        raise SimConfigError(f"{path}: no homes in the file")
+    return homes

@@ -1,0 +1,97 @@
+"""The vehicle's parameter server: PX4 names, PX4 defaults, PARAM_VALUE encoding.
+
+Values travel as C-cast floats (AUTOPILOT_VERSION advertises ``PARAM_FLOAT``), so an INT32 parameter
+``3`` is sent as ``3.0`` with ``param_type`` 6. Units are PX4's: metres, m/s, m/s^2, deg/s, seconds,
+fractions of the battery (0..1). The ``SIM_*`` parameters belong to this simulator, not to PX4.
+
+Choices: ``COM_LOW_BAT_ACT`` defaults to 3 (return at the critical level, land at the emergency level)
+rather than PX4's 0 (warn only) because a delivery drone that only warns is lost; ``GF_ACTION`` to 2
+(hold). The battery model's constants (capacity, hover power, energy per level-metre of the planner's
+cost) are parameters so that a test can shorten a flight's endurance without code.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+__all__ = ["ParameterTable", "DEFAULTS", "REAL32", "INT32"]
+
+REAL32 = 9  # MAV_PARAM_TYPE_REAL32
+INT32 = 6  # MAV_PARAM_TYPE_INT32
+
+#: name -> (default, MAV_PARAM_TYPE)
+DEFAULTS: dict[str, tuple[float, int]] = {
+    "MAV_SYS_ID": (1, INT32),
+    "MAV_TYPE": (2, INT32),
+    "MIS_TAKEOFF_ALT": (2.5, REAL32),   # m above home for NAV_TAKEOFF without altitude / action.takeoff
+    "MIS_MAX_ITEMS": (500, INT32),      # this simulator's mission storage, per plan type
+    "NAV_ACC_RAD": (2.0, REAL32),       # m, default waypoint acceptance radius
+    "MPC_XY_CRUISE": (5.0, REAL32),     # m/s, horizontal speed in AUTO modes
+    "MPC_XY_VEL_MAX": (12.0, REAL32),   # m/s, hard horizontal limit (DO_CHANGE_SPEED is clipped to it)
+    "MPC_ACC_HOR": (3.0, REAL32),       # m/s^2
+    "MPC_ACC_UP_MAX": (4.0, REAL32),    # m/s^2, vertical acceleration limit (both ways)
+    "MPC_Z_VEL_MAX_UP": (3.0, REAL32),  # m/s climb
+    "MPC_Z_VEL_MAX_DN": (1.5, REAL32),  # m/s descent
+    "MPC_LAND_SPEED": (0.7, REAL32),    # m/s descent in the last MPC_LAND_ALT1 metres
+    "MPC_LAND_ALT1": (10.0, REAL32),    # m
+    "MPC_YAWRAUTO_MAX": (45.0, REAL32),  # deg/s
+    "RTL_RETURN_ALT": (60.0, REAL32),   # m above home: RTL climbs to this first
+    "COM_DISARM_LAND": (2.0, REAL32),   # s on the ground after landing before auto-disarm
+    "COM_LOW_BAT_ACT": (3, INT32),      # 0 warn, 2 land, 3 RTL at critical then land at emergency
+    "BAT_LOW_THR": (0.15, REAL32),      # fraction: warning
+    "BAT_CRIT_THR": (0.07, REAL32),     # fraction: failsafe
+    "BAT_EMERGEN_THR": (0.05, REAL32),  # fraction: land now
+    "BAT_N_CELLS": (4, INT32),
+    "BAT1_CAPACITY": (5000.0, REAL32),  # mAh at 3.7 V per cell
+    "GF_ACTION": (2, INT32),            # 0 none, 1 warn, 2 hold, 3 RTL, 5 land
+    "SIM_HOVER_W": (150.0, REAL32),     # W drawn while airborne, whatever the motion
+    "SIM_J_PER_M": (6.0, REAL32),       # J per level-metre of the planner's EnergyCost
+    "SIM_CHARGE_W": (500.0, REAL32),    # W into the battery while landed disarmed on a station
+    "SIM_GRAB_RAD": (5.0, REAL32),      # m, how near a parcel must be (horizontally) for a grab
+    "SIM_GRAB_ALT": (3.0, REAL32),      # m above the ground at most, for a grab
+}
+
+
+class ParameterTable:
+    """Ordered PX4-style parameters of one vehicle (name up to 16 characters, float value)."""
+
+    def __init__(self, overrides: dict[str, float] | None = None) -> None:
+        self._values: dict[str, float] = {k: float(v) for k, (v, _t) in DEFAULTS.items()}
+        self._types: dict[str, int] = {k: t for k, (_v, t) in DEFAULTS.items()}
+        for k, v in (overrides or {}).items():
+            self.set(k, v)
+
+    def __getitem__(self, name: str) -> float:
+        return self._values[name]
+
+    def __contains__(self, name: str) -> bool:
+        return name in self._values
+
+    def __len__(self) -> int:
+        return len(self._values)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._values)
+
+    def get(self, name: str, default: float | None = None) -> float | None:
+        return self._values.get(name, default)
+
+    def set(self, name: str, value: float) -> float:
+        """Set a known parameter; INT32 values are rounded. Unknown names raise KeyError."""
+        if name not in self._values:
+            raise KeyError(name)
+        v = float(value)
+        if self._types[name] == INT32:
+            v = float(round(v))
+        self._values[name] = v
+        return v
+
+    def index(self, name: str) -> int:
+        return list(self._values).index(name)
+
+    def by_index(self, i: int) -> str | None:
+        names = list(self._values)
+        return names[i] if 0 <= i < len(names) else None
+
+    def type_of(self, name: str) -> int:
+        return self._types[name]

@@ -1,0 +1,432 @@
+"""The swarm: every vehicle, one fixed-step clock, one event loop serving every socket.
+
+Each tick (``1 / rate_hz`` simulated seconds) the loop: reads every socket that has data (one
+``selectors`` call over all of them), delivers the datagrams the link faults let through, runs the
+mission servers' timers, steps the physics of all vehicles together (numpy), drains batteries, checks
+crashes, arrivals, touchdowns, fences and failsafes, fires due timers, sends due telemetry and flushes
+every link. At a finite ``speedup`` it then waits (serving sockets) until the tick's wall deadline; at
+``speedup = inf`` it never waits. If the CPU cannot keep up, simulated time simply runs slower than
+asked (the clock never skips physics steps).
+
+Threading: :meth:`Swarm.start` runs the loop in a background thread; every public method is then
+executed *inside* the loop between two ticks (a call queue), so callers never race the simulation.
+Without :meth:`start`, :meth:`run_for` steps the swarm in the caller's thread.
+
+Mission protocol timers (re-requests, give-up) run on the wall clock: they are about the peer's
+latency, which is real; everything else (physics, rates, hold times, faults) runs on simulated time.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+import random
+import selectors
+import socket
+import threading
+import time
+from collections import deque
+from collections.abc import Callable
+from concurrent.futures import Future
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.geo import Origin, enu_to_geodetic, geodetic_to_enu
+from sim.battery import Batteries, capacity_j
+from sim.collision import BuildingChecker
+from sim.config import SwarmConfig
+from sim.custody import ParcelLedger
+from sim.faults import LinkFaults
+from sim.link import Link
+from sim.physics import Kinematics
+from sim.swarm_api import SwarmApi
+from sim.telemetry import StreamTable, build_message
+from sim.vehicle import Vehicle
+
+__all__ = ["Swarm", "VehicleEvent"]
+
+_AIRBORNE_M = 0.05
+_FENCE_EVERY = 5
+
+
+@dataclass(frozen=True)
+class VehicleEvent:
+    """One line of what happened: simulated time (s), system id, text, STATUSTEXT severity."""
+
+    t_s: float
+    sysid: int
+    text: str
+    severity: int
+
+    def __str__(self) -> str:
+        return f"t={self.t_s:9.2f}s vehicle {self.sysid}: {self.text}"
+
+
+class Swarm(SwarmApi):
+    """``n`` simulated PX4 vehicles in one process (see the package docstring for the API)."""
+
+    def __init__(self, config: SwarmConfig | None = None, **options) -> None:
+        self.config = config or SwarmConfig(**options)
+        cfg = self.config
+        n = int(cfg.vehicles)
+        self.n = n
+        self.dt = 1.0 / cfg.rate_hz
+        self.t = 0.0
+        self.ticks = 0
+        homes = self._homes()
+        self.origin = cfg.world.origin if cfg.world is not None else Origin(*homes[0])
+        home_enu = self.to_enu(np.array(homes))
+        self.kin = Kinematics(n, home_enu)
+        self.kin.wind[:2] = cfg.wind_en
+        self.batteries = Batteries(n, np.zeros(n), cfg.cost)
+        self.airborne = np.zeros(n, dtype=bool)
+        self.offboard_seen = np.full(n, -math.inf)
+        self.custody_ledger = ParcelLedger()
+        self.buildings = BuildingChecker(cfg.world)
+        self.stations = np.array([list(s) for s in cfg.stations], dtype=float).reshape(-1, 3)
+        self.events: deque[VehicleEvent] = deque(maxlen=100_000)
+        self.listeners: list[Callable[[VehicleEvent], None]] = []
+        self._timers: list = []
+        self._streams: list = []
+        self._seq = 0
+        self._watch = np.zeros(n, dtype=bool)
+        self._watch_r = np.zeros(n)
+        self._watch_dz = np.zeros(n)
+        self._watch_fn: list = [None] * n
+        self._touch = np.zeros(n, dtype=bool)
+        self._touch_fn: list = [None] * n
+        self._battery_level = np.zeros(n, dtype=np.int8)
+        self._geo_tick = -1
+        self._geo = np.zeros((n, 3))
+        self.dirty: set[Link] = set()
+        self._pending: set[Link] = set()
+        self._busy_missions: set[Vehicle] = set()
+        self._calls: deque = deque()
+        self._thread: threading.Thread | None = None
+        self._stop = threading.Event()
+        self.selector = selectors.DefaultSelector()
+        self.vehicles = [Vehicle(self, i, homes[i], home_enu[i], cfg.params) for i in range(n)]
+        rng = random.Random(cfg.seed)
+        try:
+            for v in self.vehicles:
+                self._open_links(v, rng)
+                cap = capacity_j(v.params["BAT_N_CELLS"], v.params["BAT1_CAPACITY"])
+                self.batteries.capacity[v.i] = self.batteries.energy[v.i] = cap
+            self.control = None
+            if cfg.control_port is not None:
+                from sim.control import ControlChannel
+
+                self.control = ControlChannel(self, cfg.control_port)
+        except BaseException:
+            self.close()
+            raise
+        self._wall0 = time.monotonic()
+
+    # ---- set-up ------------------------------------------------------------------------------------
+    def _homes(self) -> list[tuple[float, float, float]]:
+        cfg = self.config
+        if cfg.homes is not None:
+            return [tuple(map(float, h)) for h in cfg.homes[: cfg.vehicles]]
+        o = Origin(*cfg.home)
+        out = []
+        for i in range(cfg.vehicles):
+            e, nth = (i % 10) * cfg.spacing_m, (i // 10) * cfg.spacing_m
+            lat, lon, alt = enu_to_geodetic(e, nth, 0.0, o)
+            out.append((float(lat), float(lon), float(cfg.home[2])))
+        return out
+
+    def _open_links(self, v: Vehicle, rng: random.Random) -> None:
+        cfg = self.config
+        specs = [("gcs", cfg.gcs_port(v.i), cfg.gcs_remote_port), ("api", cfg.api_port(v.i), cfg.api_remote_port(v.i))]
+        for k, (name, local, remote) in enumerate(specs):
+            sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            try:
+                sock.setblocking(False)
+                sock.bind((cfg.host, local))
+            except OSError as exc:
+                sock.close()
+                from sim.errors import SimConfigError
+
+                raise SimConfigError(f"vehicle {v.sysid}: cannot bind UDP {cfg.host}:{local} ({name} link): "
+                                     f"{exc.strerror or exc}") from None
+            faults = LinkFaults(loss=cfg.loss, delay_s=cfg.latency_s)
+            link = Link(name, sock, (cfg.remote_host, remote), v.sysid, faults, random.Random(rng.random()),
+                        cfg.signing_key, link_id=k)
+            link.dirty = self.dirty
+            link.owner = v
+            v.links.append(link)
+            v.streams.append(StreamTable())
+            self.selector.register(sock, selectors.EVENT_READ, (v, link))
+            for name_, interval in v.streams[k].interval.items():
+                if interval > 0:
+                    self._push_stream(rng.random() * interval, v.i, k, name_, 0)
+
+    # ---- clocks, conversions -----------------------------------------------------------------------
+    def wall_s(self) -> float:
+        return time.monotonic()
+
+    def to_enu(self, latlonalt) -> np.ndarray:
+        """(m, 3) [lat deg, lon deg, alt m AMSL] -> (m, 3) ENU metres of the swarm frame."""
+        p = np.atleast_2d(np.asarray(latlonalt, dtype=float))
+        x, y, z = geodetic_to_enu(p[:, 0], p[:, 1], p[:, 2], self.origin)
+        return np.column_stack([x, y, z])
+
+    def geodetic_of(self, point) -> tuple[float, float, float]:
+        lat, lon, alt = enu_to_geodetic(float(point[0]), float(point[1]), float(point[2]), self.origin)
+        return float(lat), float(lon), float(alt)
+
+    def geodetic(self, i: int) -> np.ndarray:
+        """lat, lon (deg), alt (m AMSL) of vehicle row ``i`` now (all rows converted once per tick)."""
+        if self._geo_tick != self.ticks:
+            p = self.kin.pos
+            lat, lon, alt = enu_to_geodetic(p[:, 0], p[:, 1], p[:, 2], self.origin)
+            self._geo = np.column_stack([lat, lon, alt])
+            self._geo_tick = self.ticks
+        return self._geo[i]
+
+    # ---- services for the vehicles -----------------------------------------------------------------
+    def schedule(self, delay_s: float, fn: Callable[[], None]) -> None:
+        self._seq += 1
+        heapq.heappush(self._timers, (self.t + max(0.0, delay_s), self._seq, fn))
+
+    def watch(self, i: int, radius_m: float, dz_m: float, then: Callable[[], None]) -> None:
+        """Call ``then`` once vehicle ``i`` is within ``radius_m`` horizontally and ``dz_m`` vertically
+        of its target (replaces an earlier watch)."""
+        self._watch[i], self._watch_r[i], self._watch_dz[i], self._watch_fn[i] = True, radius_m, dz_m, then
+        self._touch[i] = False
+
+    def watch_touchdown(self, i: int, then: Callable[[], None]) -> None:
+        self._touch[i], self._touch_fn[i] = True, then
+        self._watch[i] = False
+
+    def record_event(self, v: Vehicle, text: str, severity: int) -> None:
+        ev = VehicleEvent(round(self.t, 3), v.sysid, text, severity)
+        self.events.append(ev)
+        for fn in self.listeners:
+            fn(ev)
+
+    def reschedule(self, v: Vehicle, k: int, name: str) -> None:
+        table = v.streams[k]
+        if table.interval.get(name, 0) > 0:
+            self._push_stream(self.t, v.i, k, name, table.generation.get(name, 0))
+
+    def _push_stream(self, due: float, i: int, k: int, name: str, gen: int) -> None:
+        self._seq += 1
+        heapq.heappush(self._streams, (due, self._seq, i, k, name, gen))
+
+    # ---- the loop ----------------------------------------------------------------------------------
+    def step(self) -> None:
+        """One tick (see the module docstring)."""
+        self._run_calls()
+        self._read_sockets(0.0)
+        self._deliver()
+        self._physics()
+        self._fire_timers()
+        self._send_streams()
+        if self.ticks % int(round(1.0 / self.dt)) == 0:
+            for v in self.vehicles:
+                v.slow_tick()
+        for link in list(self.dirty):
+            link.flush(self.t)
+            if link.idle:
+                self.dirty.discard(link)
+
+    def _read_sockets(self, timeout: float) -> None:
+        for key, _ in self.selector.select(timeout):
+            if key.data is None:
+                continue
+            if callable(key.data):
+                key.data()
+                continue
+            _v, link = key.data
+            link.read_socket(self.t)
+            self._pending.add(link)
+
+    def _deliver(self) -> None:
+        for link in list(self._pending):
+            v = link.owner
+            for msg, addr in link.receive(self.t):
+                try:
+                    v.handle(msg, link, addr)
+                except Exception as exc:  # noqa: BLE001 - a bad message must not stop the swarm
+                    v.event(f"error handling {msg.get_type()}: {exc}", "error")
+                if msg.get_type().startswith("MISSION_"):
+                    self._busy_missions.add(v)
+            if not link.inbound.pending:
+                self._pending.discard(link)
+        for v in list(self._busy_missions):
+            v.poll_missions()
+            if v.missions.next_deadline() is None:
+                self._busy_missions.discard(v)
+
+    def _physics(self) -> None:
+        kin, bat, dt = self.kin, self.batteries, self.dt
+        air = kin.step(dt)
+        self.t += dt
+        self.ticks += 1
+        agl = kin.pos[:, 2] - kin.ground
+        was_airborne = self.airborne
+        self.airborne = (agl > _AIRBORNE_M) | (kin.falling & (agl > 0.0))
+        bat.drain(air, self.airborne & ~kin.frozen, dt)
+        if len(self.stations):
+            st = self.stations
+            d = np.hypot(kin.pos[:, None, 0] - st[None, :, 0], kin.pos[:, None, 1] - st[None, :, 1])
+            on_station = (d <= self.stations[None, :, 2]).any(axis=1)
+            charging = on_station & ~self.airborne & ~kin.active & ~kin.frozen
+            bat.recharge(charging, dt)
+        self._battery_failsafes(was_airborne)
+        landed_hard = np.nonzero(kin.falling & ~self.airborne & was_airborne)[0]
+        for i in landed_hard:
+            self.vehicles[i].crash("hit the ground without thrust")
+        for i, k in self.buildings.hits(kin.pos, self.airborne & ~kin.frozen):
+            self.vehicles[i].crash(f"hit building {self.buildings.name(k)}")
+        self._arrivals()
+        if self.ticks % _FENCE_EVERY == 0:
+            for v in self.vehicles:
+                if v.fence_enabled and not v.fence.empty and self.airborne[v.i]:
+                    what = v.fence.check(kin.pos[v.i])
+                    if what:
+                        v.fence_breached(what)
+
+    def _battery_failsafes(self, was_airborne: np.ndarray) -> None:
+        bat = self.batteries
+        frac = bat.fraction
+        level = np.zeros(self.n, dtype=np.int8)
+        level[frac <= bat.low_thr] = 1
+        level[frac <= bat.crit_thr] = 2
+        level[frac <= bat.emergency_thr] = 3
+        for i in np.nonzero(level != self._battery_level)[0]:
+            v = self.vehicles[i]
+            if level[i] > self._battery_level[i]:
+                v.check_battery(float(frac[i]))
+            else:
+                v.battery_recharged()
+            self._battery_level[i] = level[i]
+        empty = np.nonzero((self.batteries.energy <= 0) & self.airborne & ~self.kin.falling)[0]
+        for i in empty:
+            self.vehicles[i].event("battery empty: motors stopped", "emergency")
+            self.kin.falling[i] = True
+            self.kin.active[i] = False
+
+    def _arrivals(self) -> None:
+        kin = self.kin
+        if self._watch.any():
+            err = kin.target - kin.pos
+            near = self._watch & (np.hypot(err[:, 0], err[:, 1]) <= self._watch_r) \
+                & (np.abs(err[:, 2]) <= self._watch_dz)
+            for i in np.nonzero(near)[0]:
+                self._watch[i] = False
+                fn, self._watch_fn[i] = self._watch_fn[i], None
+                fn()
+        if self._touch.any():
+            down = self._touch & ~self.airborne
+            for i in np.nonzero(down)[0]:
+                self._touch[i] = False
+                fn, self._touch_fn[i] = self._touch_fn[i], None
+                fn()
+
+    def _fire_timers(self) -> None:
+        while self._timers and self._timers[0][0] <= self.t:
+            _, _, fn = heapq.heappop(self._timers)
+            fn()
+
+    def _send_streams(self) -> None:
+        q, t = self._streams, self.t
+        while q and q[0][0] <= t:
+            due, _, i, k, name, gen = heapq.heappop(q)
+            v = self.vehicles[i]
+            table = v.streams[k]
+            if table.generation.get(name, 0) != gen:
+                continue
+            interval = table.interval.get(name, 0.0)
+            if interval <= 0:
+                continue
+            msg = build_message(name, v)
+            if msg is not None:
+                v.links[k].send(msg)
+            self._push_stream(max(due + interval, t), i, k, name, gen)
+
+    # ---- running -----------------------------------------------------------------------------------
+    def run_for(self, sim_seconds: float) -> None:
+        """Step for ``sim_seconds`` of simulated time in this thread, at the configured speedup."""
+        end = self.t + sim_seconds
+        while self.t < end - 1e-9 and not self._stop.is_set():
+            self._tick_paced()
+
+    def _tick_paced(self) -> None:
+        speedup = self.config.speedup
+        if math.isinf(speedup):
+            self.step()
+            return
+        deadline = self._wall0 + (self.t + self.dt) / speedup
+        self.step()
+        while True:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                if left < -1.0:  # far behind (CPU starved): do not try to catch up in a burst
+                    self._wall0 += -left
+                return
+            self._read_sockets(left)
+            self._run_calls()
+
+    def start(self) -> Swarm:
+        """Run the loop in a background thread until :meth:`stop`."""
+        if self._thread is not None:
+            return self
+        self._stop.clear()
+        self._wall0 = time.monotonic() - self.t / (self.config.speedup if math.isfinite(self.config.speedup) else 1)
+        self._thread = threading.Thread(target=self._run, name="skyrelay-sim", daemon=True)
+        self._thread.start()
+        return self
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            self._tick_paced()
+
+    def stop(self) -> None:
+        """Stop the loop thread (if any) and close every socket."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=10)
+            self._thread = None
+        self.close()
+
+    def close(self) -> None:
+        for v in getattr(self, "vehicles", []):
+            for link in v.links:
+                try:
+                    self.selector.unregister(link.sock)
+                except (KeyError, ValueError):
+                    pass
+                link.close()
+        if getattr(self, "control", None) is not None:
+            self.control.close()
+            self.control = None
+        self.selector.close()
+        while self._calls:
+            fn, fut = self._calls.popleft()
+            fut.set_exception(RuntimeError("the swarm was stopped"))
+
+    def __enter__(self) -> Swarm:
+        return self.start()
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+
+    # ---- calls from other threads ------------------------------------------------------------------
+    def call(self, fn: Callable, timeout_s: float = 10.0):
+        """Run ``fn()`` inside the loop (between ticks) and return its result."""
+        if self._thread is None or threading.current_thread() is self._thread:
+            return fn()
+        fut: Future = Future()
+        self._calls.append((fn, fut))
+        return fut.result(timeout=timeout_s)
+
+    def _run_calls(self) -> None:
+        while self._calls:
+            fn, fut = self._calls.popleft()
+            try:
+                fut.set_result(fn())
+            except Exception as exc:  # noqa: BLE001 - handed to the caller
+                fut.set_exception(exc)

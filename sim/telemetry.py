@@ -1,0 +1,180 @@
+"""Telemetry: the messages a vehicle streams, their default rates, and how each one is filled.
+
+Default rates (Hz) are PX4's for a *normal* (GCS) link (``mavlink_main.cpp``
+``configure_streams_to_default``), used on both links: PX4's onboard link streams up to 250 Hz, which
+a swarm of hundreds cannot afford and which no client here needs; SET_MESSAGE_INTERVAL raises any of
+them per link. Rates are in simulated time.
+
+Field conventions: lat/lon degE7, altitudes mm (AMSL, or relative to home), speeds cm/s NED in
+GLOBAL_POSITION_INT, metres and m/s NED relative to home in LOCAL_POSITION_NED, heading centidegrees.
+Without a GPS fix (fault ``gps_loss``) GLOBAL_POSITION_INT is not sent and GPS_RAW_INT reports fix 0.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+from pymavlink.dialects.v20 import common as mavlink
+
+from sim import modes
+
+if TYPE_CHECKING:
+    from sim.vehicle import Vehicle
+
+__all__ = ["DEFAULT_RATES_HZ", "PRODUCIBLE", "StreamTable", "build_message", "CAPABILITIES"]
+
+DEFAULT_RATES_HZ: dict[str, float] = {
+    "HEARTBEAT": 1.0,
+    "SYS_STATUS": 1.0,
+    "BATTERY_STATUS": 0.5,
+    "EXTENDED_SYS_STATE": 1.0,
+    "GLOBAL_POSITION_INT": 5.0,
+    "GPS_RAW_INT": 1.0,
+    "HOME_POSITION": 0.5,
+    "LOCAL_POSITION_NED": 1.0,
+    "VFR_HUD": 4.0,
+    "ATTITUDE": 15.0,
+    "MISSION_CURRENT": 1.0,
+}
+
+#: message id -> name, for every message SET_MESSAGE_INTERVAL / REQUEST_MESSAGE can ask for.
+PRODUCIBLE: dict[int, str] = {
+    0: "HEARTBEAT", 1: "SYS_STATUS", 147: "BATTERY_STATUS", 245: "EXTENDED_SYS_STATE",
+    33: "GLOBAL_POSITION_INT", 24: "GPS_RAW_INT", 242: "HOME_POSITION", 32: "LOCAL_POSITION_NED",
+    74: "VFR_HUD", 30: "ATTITUDE", 42: "MISSION_CURRENT", 148: "AUTOPILOT_VERSION",
+}
+
+#: MISSION_FLOAT | PARAM_FLOAT | MISSION_INT | COMMAND_INT | MAVLINK2 | MISSION_FENCE | MISSION_RALLY
+CAPABILITIES = 1 | 2 | 4 | 8 | 8192 | 16384 | 32768
+_PX4_VERSION = (1 << 24) | (15 << 16) | (0 << 8) | 255  # v1.15.0, FIRMWARE_VERSION_TYPE_OFFICIAL
+# gyro, accel, mag, baro, GPS, angular rate ctl, attitude, yaw, z/alt ctl, xy ctl, motors, AHRS, battery
+_SENSORS = 1 | 2 | 4 | 8 | 32 | 1024 | 2048 | 4096 | 8192 | 16384 | 32768 | 0x200000 | 0x2000000
+_GPS_BIT = 32
+_PREARM_BIT = 0x10000000
+_UINT16_MAX = 65535
+
+
+class StreamTable:
+    """Interval (seconds, 0 = off) of every streamed message on one link, with a generation counter."""
+
+    def __init__(self) -> None:
+        self.interval: dict[str, float] = {k: 1.0 / v for k, v in DEFAULT_RATES_HZ.items()}
+        self.generation: dict[str, int] = {}
+
+    def set(self, name: str, interval_s: float) -> None:
+        self.interval[name] = max(0.0, interval_s)
+        self.generation[name] = self.generation.get(name, 0) + 1
+
+    def reset(self, name: str) -> None:
+        rate = DEFAULT_RATES_HZ.get(name)
+        self.set(name, 1.0 / rate if rate else 0.0)
+
+
+def build_message(name: str, v: Vehicle):
+    """The current ``name`` message of vehicle ``v`` (pymavlink object), or None if it has none now."""
+    return _BUILDERS[name](v)
+
+
+def _time_ms(v: Vehicle) -> int:
+    return int(v.swarm.t * 1000) & 0xFFFFFFFF
+
+
+def _heartbeat(v: Vehicle):
+    status = 6 if v.crashed else (4 if v.armed else 3)
+    return mavlink.MAVLink_heartbeat_message(2, 12, modes.base_mode(v.mode, v.armed), modes.custom_mode(v.mode),
+                                             status, 3)
+
+
+def _sys_status(v: Vehicle):
+    b = v.swarm.batteries
+    health = _SENSORS & ~(_GPS_BIT if v.faults.gps_loss else 0)
+    if v.arm_denied_reason() is None:
+        health |= _PREARM_BIT
+    present = _SENSORS | _PREARM_BIT
+    return mavlink.MAVLink_sys_status_message(present, present, health, 100, int(b.voltage()[v.i] * 1000), -1,
+                                              int(round(b.fraction[v.i] * 100)), 0, 0, 0, 0, 0, 0)
+
+
+def _battery_status(v: Vehicle):
+    b, i = v.swarm.batteries, v.i
+    cells = [min(int(b.voltage()[i] * 1000), _UINT16_MAX - 1)] + [_UINT16_MAX] * 9
+    used_j = b.capacity[i] - b.energy[i]
+    consumed_mah = int(used_j / (b.n_cells[i] * 3.7 * 3.6))
+    return mavlink.MAVLink_battery_status_message(0, 0, 3, 32767, cells, -1, consumed_mah, int(used_j / 100),
+                                                  int(round(b.fraction[i] * 100)))
+
+
+def _extended_sys_state(v: Vehicle):
+    return mavlink.MAVLink_extended_sys_state_message(0, v.landed_state())
+
+
+def _global_position_int(v: Vehicle):
+    if v.faults.gps_loss:
+        return None
+    lat, lon, alt = v.swarm.geodetic(v.i)
+    vel = v.kin.vel[v.i]
+    rel = v.kin.pos[v.i][2] - v.home_enu[2]
+    hdg = int(round(math.degrees(v.kin.heading[v.i]) * 100)) % 36000
+    return mavlink.MAVLink_global_position_int_message(
+        _time_ms(v), int(round(lat * 1e7)), int(round(lon * 1e7)), int(round(alt * 1000)), int(round(rel * 1000)),
+        int(round(vel[1] * 100)), int(round(vel[0] * 100)), int(round(-vel[2] * 100)), hdg)
+
+
+def _gps_raw_int(v: Vehicle):
+    lat, lon, alt = v.swarm.geodetic(v.i)
+    vel = v.kin.vel[v.i]
+    speed = math.hypot(vel[0], vel[1])
+    cog = int(round(math.degrees(math.atan2(vel[0], vel[1])) * 100)) % 36000 if speed > 0.2 else _UINT16_MAX
+    if v.faults.gps_loss:
+        return mavlink.MAVLink_gps_raw_int_message(int(v.swarm.t * 1e6), 0, 0, 0, 0, _UINT16_MAX, _UINT16_MAX,
+                                                   _UINT16_MAX, _UINT16_MAX, 0)
+    return mavlink.MAVLink_gps_raw_int_message(int(v.swarm.t * 1e6), 3, int(round(lat * 1e7)), int(round(lon * 1e7)),
+                                               int(round(alt * 1000)), 80, 120, int(speed * 100), cog, 12)
+
+
+def _local_position_ned(v: Vehicle):
+    p, h, vel = v.kin.pos[v.i], v.home_enu, v.kin.vel[v.i]
+    return mavlink.MAVLink_local_position_ned_message(_time_ms(v), p[1] - h[1], p[0] - h[0], h[2] - p[2],
+                                                      vel[1], vel[0], -vel[2])
+
+
+def _vfr_hud(v: Vehicle):
+    vel = v.kin.vel[v.i]
+    air = vel - v.kin.wind
+    _, _, alt = v.swarm.geodetic(v.i)
+    throttle = 50 if v.airborne and v.kin.active[v.i] else 0
+    return mavlink.MAVLink_vfr_hud_message(math.hypot(air[0], air[1]), math.hypot(vel[0], vel[1]),
+                                           int(round(math.degrees(v.kin.heading[v.i]))) % 360, throttle,
+                                           alt, vel[2])
+
+
+def _attitude(v: Vehicle):
+    yaw = (v.kin.heading[v.i] + math.pi) % (2 * math.pi) - math.pi
+    return mavlink.MAVLink_attitude_message(_time_ms(v), 0.0, 0.0, yaw, 0.0, 0.0, 0.0)
+
+
+def _home_position(v: Vehicle):
+    lat, lon, alt = v.home_geo
+    return mavlink.MAVLink_home_position_message(int(round(lat * 1e7)), int(round(lon * 1e7)), int(round(alt * 1000)),
+                                                 0.0, 0.0, 0.0, [1.0, 0.0, 0.0, 0.0], 0.0, 0.0, 0.0)
+
+
+def _mission_current(v: Vehicle):
+    nav = v.nav
+    mission_mode = 1 if v.mode == modes.AUTO_MISSION else 2
+    return mavlink.MAVLink_mission_current_message(nav.current, len(nav.items), v.mission_state(), mission_mode)
+
+
+def _autopilot_version(v: Vehicle):
+    return mavlink.MAVLink_autopilot_version_message(CAPABILITIES, _PX4_VERSION, 0, 0, 0, [0] * 8, [0] * 8,
+                                                     [0] * 8, 0x26AC, 0x0011, 0x5EED0000 + v.sysid)
+
+
+_BUILDERS = {
+    "HEARTBEAT": _heartbeat, "SYS_STATUS": _sys_status, "BATTERY_STATUS": _battery_status,
+    "EXTENDED_SYS_STATE": _extended_sys_state, "GLOBAL_POSITION_INT": _global_position_int,
+    "GPS_RAW_INT": _gps_raw_int, "LOCAL_POSITION_NED": _local_position_ned, "VFR_HUD": _vfr_hud,
+    "ATTITUDE": _attitude, "HOME_POSITION": _home_position, "MISSION_CURRENT": _mission_current,
+    "AUTOPILOT_VERSION": _autopilot_version,
+}
