@@ -17,7 +17,7 @@ import time
 from pymavlink.dialects.v20 import common as mavlink
 
 from sim.faults import FaultyPipe, LinkFaults
-from sim.framing import FrameDecoder
+from sim.framing import FrameDecoder, FrameEncoder
 from sim.signing import SignatureVerifier, setup_outgoing
 
 __all__ = ["Link", "PEER_TTL_S", "MAX_DATAGRAM"]
@@ -40,6 +40,7 @@ class Link:
         self.faults = faults
         self.mav = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=1)
         self.decoder = FrameDecoder()
+        self.encoder = FrameEncoder(self.mav)
         self.verifier = SignatureVerifier(key) if key else None
         if key:
             setup_outgoing(self.mav, key, link_id)
@@ -58,6 +59,8 @@ class Link:
         return self.sock.getsockname()[1]
 
     def destinations(self) -> list[Address]:
+        if not self.peers:
+            return [self.remote]
         now = time.monotonic()
         out = [self.remote]
         for addr, seen in list(self.peers.items()):
@@ -69,7 +72,7 @@ class Link:
 
     def send(self, msg, to: Address | None = None) -> None:
         """Queue a message: to one address, or (``to`` None) to the remote and every live peer."""
-        frame = msg.pack(self.mav)
+        frame = self.encoder.encode(msg)
         for dest in ([to] if to is not None else self.destinations()):
             self._batches.setdefault(dest, []).append(frame)
         if self.dirty is not None:
@@ -77,24 +80,35 @@ class Link:
 
     def flush(self, t_s: float) -> None:
         """Pack this tick's frames into datagrams, pass them through the faults, send what is due."""
-        if self._batches:
-            for dest, frames in self._batches.items():
-                buf = b""
-                for f in frames:
-                    if buf and len(buf) + len(f) > MAX_DATAGRAM:
-                        self.outbound.push(t_s, (dest, buf))
-                        buf = b""
-                    buf += f
-                if buf:
-                    self.outbound.push(t_s, (dest, buf))
-            self._batches.clear()
+        direct = not self.faults.active and not self.outbound.pending
+        for dest, frames in self._batches.items():
+            buf = b""
+            for f in frames:
+                if buf and len(buf) + len(f) > MAX_DATAGRAM:
+                    self._out(t_s, dest, buf, direct)
+                    buf = b""
+                buf += f
+            if buf:
+                self._out(t_s, dest, buf, direct)
+        self._batches.clear()
+        if direct:
+            return
         self.outbound.flush_held(t_s)
         for dest, data in self.outbound.due(t_s):
-            try:
-                self.sock.sendto(data, dest)
-                self.sent_datagrams += 1
-            except OSError:
-                self.send_errors += 1
+            self._sendto(data, dest)
+
+    def _out(self, t_s: float, dest: Address, data: bytes, direct: bool) -> None:
+        if direct:
+            self._sendto(data, dest)
+        else:
+            self.outbound.push(t_s, (dest, data))
+
+    def _sendto(self, data: bytes, dest: Address) -> None:
+        try:
+            self.sock.sendto(data, dest)
+            self.sent_datagrams += 1
+        except OSError:
+            self.send_errors += 1
 
     def read_socket(self, t_s: float) -> None:
         """Move every datagram waiting on the socket into the inbound fault pipe."""

@@ -139,6 +139,9 @@ class Swarm(SwarmApi):
     def _open_links(self, v: Vehicle, rng: random.Random) -> None:
         cfg = self.config
         specs = [("gcs", cfg.gcs_port(v.i), cfg.gcs_remote_port), ("api", cfg.api_port(v.i), cfg.api_remote_port(v.i))]
+        # all streams of a vehicle start together: they share datagrams (PX4's send cycle) and each
+        # message is built once for both links
+        phase = rng.random()
         for k, (name, local, remote) in enumerate(specs):
             sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
             try:
@@ -160,7 +163,7 @@ class Swarm(SwarmApi):
             self.selector.register(sock, selectors.EVENT_READ, (v, link))
             for name_, interval in v.streams[k].interval.items():
                 if interval > 0:
-                    self._push_stream(rng.random() * interval, v.i, k, name_, 0)
+                    self._push_stream(phase, v.i, k, name_, 0)
 
     # ---- clocks, conversions -----------------------------------------------------------------------
     def wall_s(self) -> float:
@@ -333,19 +336,25 @@ class Swarm(SwarmApi):
 
     def _send_streams(self) -> None:
         q, t = self._streams, self.t
+        built: dict = {}
+        vehicles = self.vehicles
         while q and q[0][0] <= t:
             due, _, i, k, name, gen = heapq.heappop(q)
-            v = self.vehicles[i]
+            v = vehicles[i]
             table = v.streams[k]
             if table.generation.get(name, 0) != gen:
                 continue
             interval = table.interval.get(name, 0.0)
             if interval <= 0:
                 continue
-            msg = build_message(name, v)
+            key = (i, name)
+            msg = built.get(key)
+            if msg is None:
+                msg = built[key] = build_message(name, v)
             if msg is not None:
                 v.links[k].send(msg)
-            self._push_stream(max(due + interval, t), i, k, name, gen)
+            self._seq += 1
+            heapq.heappush(q, (max(due + interval, t), self._seq, i, k, name, gen))
 
     # ---- running -----------------------------------------------------------------------------------
     def run_for(self, sim_seconds: float) -> None:

@@ -1,0 +1,128 @@
+"""Benchmark of the simulator: vehicle-seconds simulated per CPU-second, vehicles flying missions.
+
+Every vehicle flies a 4-waypoint square (80 m sides, 20 m up, DO_JUMP forever) with full telemetry at
+PX4's GCS-link rates on both of its links (31 messages per simulated second per link, see
+``sim.telemetry.DEFAULT_RATES_HZ``), sent over real UDP to bound sockets that never read (the kernel
+drops what overflows, as with a ground station that is not listening). The swarm runs at
+``speedup = max`` in this process; CPU time is this process's (``time.process_time``), so the
+figure is per core.
+
+Baseline named by the issue: PX4 SITL needs about one core per vehicle at 1x real time, i.e. about
+1 vehicle-second per CPU-second. The target is 1,000 at 100 vehicles.
+
+Prints a table, the largest swarm measured that holds 10x real time on one core, and one JSON line.
+``--quick`` measures fewer simulated seconds and skips 500 vehicles.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import random
+import socket
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from missions.items import MissionItem  # noqa: E402
+from planner.geo import Origin, enu_to_geodetic  # noqa: E402
+from sim import Swarm, SwarmConfig  # noqa: E402
+from sim.errors import SimConfigError  # noqa: E402
+
+
+def square_mission(home: tuple[float, float, float]) -> list[MissionItem]:
+    o = Origin(*home)
+    items = []
+    for k, (e, n) in enumerate([(80, 0), (80, 80), (0, 80), (0, 0)]):
+        lat, lon, _ = enu_to_geodetic(e, n, 0.0, o)
+        items.append(MissionItem.at(k, 16, float(lat), float(lon), 20.0, current=int(k == 0)))
+    items.append(MissionItem(4, 2, 177, param1=0, param2=-1))
+    return items
+
+
+def _sinks(base: int, count: int) -> list[socket.socket]:
+    out = []
+    for p in range(base, base + count):
+        s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        s.bind(("127.0.0.1", p))
+        out.append(s)
+    return out
+
+
+def open_swarm(n: int, seed: int) -> tuple[Swarm, list[socket.socket]]:
+    """A swarm of ``n`` on free ports (random bases, retried)."""
+    rng = random.Random(seed)
+    for _ in range(20):
+        base = rng.randrange(20000, 60000 - 2 * n - 40, 10)
+        sinks: list[socket.socket] = []
+        try:
+            sinks = _sinks(base, 11)
+            cfg = SwarmConfig(vehicles=n, speedup=float("inf"), gcs_remote_port=base, api_remote_base=base + 1,
+                              gcs_port_base=base + 20, api_port_base=base + 20 + n, seed=seed)
+            return Swarm(cfg), sinks
+        except (OSError, SimConfigError):
+            for s in sinks:
+                s.close()
+    raise RuntimeError("no free port range found")
+
+
+def measure(n: int, sim_s: float, seed: int = 1) -> dict:
+    swarm, sinks = open_swarm(n, seed)
+    try:
+        for v in swarm.vehicles:
+            v.load_plan(square_mission(v.home_geo))
+            v.arm()
+            from sim import modes
+
+            v.set_mode(modes.AUTO_MISSION)
+        swarm.run_for(2.0)  # warm-up: take-off transients, first conversions
+        sent0 = sum(ln.sent_datagrams for v in swarm.vehicles for ln in v.links)
+        c0, w0 = time.process_time(), time.perf_counter()
+        swarm.run_for(sim_s)
+        cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+        sent = sum(ln.sent_datagrams for v in swarm.vehicles for ln in v.links) - sent0
+        flying = int(swarm.airborne.sum())
+    finally:
+        swarm.close()
+        for s in sinks:
+            s.close()
+    return {"vehicles": n, "sim_s": sim_s, "cpu_s": round(cpu, 3), "wall_s": round(wall, 3),
+            "vehicle_s_per_cpu_s": round(n * sim_s / cpu, 1), "realtime_factor": round(sim_s / cpu, 2),
+            "datagrams_per_sim_s": round(sent / sim_s, 1), "airborne": flying}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="shorter runs, no 500-vehicle swarm")
+    args = ap.parse_args(argv)
+    sizes = [1, 10, 100] if args.quick else [1, 10, 100, 500]
+    rows = []
+    for n in sizes:
+        sim_s = (20.0 if args.quick else 60.0) if n <= 10 else (5.0 if args.quick else 20.0)
+        if n >= 500:
+            sim_s = 10.0
+        rows.append(measure(n, sim_s))
+    print(f"{'vehicles':>8} {'sim s':>6} {'cpu s':>7} {'veh-s/cpu-s':>12} {'x realtime':>11} {'datagrams/s':>12}")
+    for r in rows:
+        print(f"{r['vehicles']:>8} {r['sim_s']:>6.0f} {r['cpu_s']:>7.2f} {r['vehicle_s_per_cpu_s']:>12.1f} "
+              f"{r['realtime_factor']:>11.2f} {r['datagrams_per_sim_s']:>12.1f}")
+    holds = [r["vehicles"] for r in rows if r["realtime_factor"] >= 10.0]
+    at100 = next((r["vehicle_s_per_cpu_s"] for r in rows if r["vehicles"] == 100), None)
+    largest = max(holds) if holds else 0
+    # beyond the measured sizes: throughput is roughly flat in n, so n_max ~ throughput / 10
+    best = max(rows, key=lambda r: r["vehicles"])
+    estimate = int(best["vehicle_s_per_cpu_s"] / 10.0)
+    print(f"largest measured swarm holding 10x real time on one core: {largest} vehicles "
+          f"(estimate from the largest run: ~{estimate})")
+    if at100 is not None:
+        print(f"at 100 vehicles: {at100:.0f} vehicle-s per CPU-s = {at100:.0f}x PX4 SITL (~1 per core at 1x); "
+              f"target 1000")
+    print(json.dumps({"bench": "sim", "rows": rows, "largest_10x_measured": largest, "largest_10x_estimate": estimate,
+                      "vehicle_s_per_cpu_s_at_100": at100, "baseline_px4_sitl_vehicle_s_per_cpu_s": 1.0}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
