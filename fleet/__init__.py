@@ -1,3 +1,30 @@
-"""fleet package."""
+"""The delivery fleet: hexagonal cells and charging stations, jobs and operations, Algorithm 9 and the
+schedulers of thesis chapter 7 (FCFS, FJF, PSO, GA, and our GA with local search), re-scheduling.
 
-__all__: list[str] = []
+Typical use::
+
+    from fleet import thesis_instance, solve
+    schedule = solve(thesis_instance(n_jobs=50, k=5, seed=1), "ga", seed=0)
+    schedule.makespan, schedule.idle_drones_pct
+    schedule.save("schedule.json")
+"""
+
+from fleet.cells import THESIS_REGION, THESIS_SIDE, Cell, CellModel, Depot, Station, hex_side_for_flight
+from fleet.decoder import HANDOFF, Decoder, DecoderState, initial_state
+from fleet.errors import FleetError, FleetWarning, InstanceError, ScheduleError
+from fleet.instance import Instance, random_jobs, thesis_instance, world_instance
+from fleet.jobs import Job, Operation, OperationOption, OperationTable, StationGraph, build_operations
+from fleet.legs import CachedLegSource, EuclideanLegs, Leg, LegSource, PlannedLegs
+from fleet.schedule import Schedule, ScheduledOperation, from_decoded
+from fleet.schedulers import ALGORITHMS, lower_bound, reschedule, solve, solve_decoder
+
+__all__ = [
+    "Cell", "CellModel", "Depot", "Station", "hex_side_for_flight", "THESIS_REGION", "THESIS_SIDE",
+    "Decoder", "DecoderState", "initial_state", "HANDOFF",
+    "FleetError", "FleetWarning", "InstanceError", "ScheduleError",
+    "Instance", "random_jobs", "thesis_instance", "world_instance",
+    "Job", "Operation", "OperationOption", "OperationTable", "StationGraph", "build_operations",
+    "Leg", "LegSource", "CachedLegSource", "EuclideanLegs", "PlannedLegs",
+    "Schedule", "ScheduledOperation", "from_decoded",
+    "ALGORITHMS", "solve", "solve_decoder", "lower_bound", "reschedule",
+]

@@ -312,7 +312,7 @@ def _tile(origin: tuple[float, float], rect: tuple[float, float, float, float], 
                 key = (round(vx, _KEY_DIGITS), round(vy, _KEY_DIGITS))
                 if key not in keys:
                     keys[key] = len(points)
-                    points.append((float(vx), float(vy)))
+                    points.append((min(max(float(vx), xmin), xmax), min(max(float(vy), ymin), ymax)))
                 ids.append(keys[key])
             if ids:
                 raw.append((q, r, (cx, cy), ids))

@@ -86,7 +86,7 @@ def _repair(order, op_job, op_class, n_classes, next_op, out):
 
 @njit(cache=True)
 def _decode(order, op_job, opt_ptr, opt_station, opt_time, opt_energy, opt_drop, drone_ptr,
-            capacity, rate, handoff, ready0, full0, release0, slots0,
+            capacity, rate, handoff, energy_weight, ready0, full0, release0, slots0,
             start, end, drone, option):
     ready = ready0.copy()
     full_at = full0.copy()
@@ -97,13 +97,15 @@ def _decode(order, op_job, opt_ptr, opt_station, opt_time, opt_energy, opt_drop,
         o = order[i]
         j = op_job[o]
         r = release[j]
-        best = np.inf
+        best = np.inf  # finish time + energy_weight * energy of the best choice so far
+        best_end = 0.0
         best_slot = -1
         best_c = -1
         best_start = 0.0
         for c in range(opt_ptr[o], opt_ptr[o + 1]):
             p = opt_time[c]
-            if r + p >= best:
+            penalty = energy_weight * opt_energy[c]
+            if r + p + penalty >= best:
                 continue
             slack = (capacity - opt_energy[c]) / rate
             s = opt_station[c]
@@ -120,8 +122,9 @@ def _decode(order, op_job, opt_ptr, opt_station, opt_time, opt_energy, opt_drop,
                     g_best = g
                     t = r if r > g else g
                     f = t + p
-                    if f < best:
-                        best = f
+                    if f + penalty < best:
+                        best = f + penalty
+                        best_end = f
                         best_slot = k
                         best_c = c
                         best_start = t
@@ -134,6 +137,7 @@ def _decode(order, op_job, opt_ptr, opt_station, opt_time, opt_energy, opt_drop,
         if deficit < 0.0:
             deficit = 0.0
         battery_end = capacity - rate * deficit - opt_energy[best_c]
+        best = best_end
         ready[d] = best
         full_at[d] = best + (capacity - battery_end) / rate
         release[j] = best if handoff == 0 else best_start + opt_drop[best_c]
@@ -155,8 +159,8 @@ def _decode(order, op_job, opt_ptr, opt_station, opt_time, opt_energy, opt_drop,
 
 @njit(cache=True)
 def _decode_many(orders, needs, op_job, op_class, n_classes, next_op, opt_ptr, opt_station, opt_time,
-                 opt_energy, opt_drop, drone_ptr, capacity, rate, handoff, ready0, full0, release0, slots0,
-                 n_total, out_makespan):
+                 opt_energy, opt_drop, drone_ptr, capacity, rate, handoff, energy_weight, ready0, full0,
+                 release0, slots0, n_total, out_makespan):
     m = orders.shape[1]
     fixed = np.empty(m, dtype=np.int64)
     start = np.empty(n_total, dtype=np.float64)
@@ -169,18 +173,20 @@ def _decode_many(orders, needs, op_job, op_class, n_classes, next_op, opt_ptr, o
         _repair(orders[k], op_job, op_class, n_classes, next_op, fixed)
         orders[k, :] = fixed
         out_makespan[k] = _decode(fixed, op_job, opt_ptr, opt_station, opt_time, opt_energy, opt_drop,
-                                  drone_ptr, capacity, rate, handoff, ready0, full0, release0, slots0,
-                                  start, end, drone, option)
+                                  drone_ptr, capacity, rate, handoff, energy_weight, ready0, full0,
+                                  release0, slots0, start, end, drone, option)
 
 
 class Decoder:
     """Algorithm 9 bound to one operation table and one starting state (see the module docstring)."""
 
-    def __init__(self, table, handoff: str = "home", state: DecoderState | None = None):
+    def __init__(self, table, handoff: str = "home", state: DecoderState | None = None,
+                 energy_weight: float = 0.0):
         if handoff not in HANDOFF:
             raise ValueError(f"handoff must be one of {sorted(HANDOFF)}, got {handoff!r}")
         self.table = table
         self.handoff = handoff
+        self.energy_weight = float(energy_weight)
         self.state = state if state is not None else initial_state(table)
         pri = table.priority[table.op_job]
         levels = np.unique(pri)[::-1]
@@ -203,7 +209,7 @@ class Decoder:
     def _args(self):
         t = self.table
         return (t.opt_ptr, t.opt_station, t.opt_time, t.opt_energy, t.opt_drop, t.drone_ptr,
-                t.capacity_s, t.charge_rate, HANDOFF[self.handoff])
+                t.capacity_s, t.charge_rate, HANDOFF[self.handoff], self.energy_weight)
 
     def repair(self, order: np.ndarray) -> np.ndarray:
         """A precedence- (and priority-) respecting copy of an order of the remaining operation ids."""

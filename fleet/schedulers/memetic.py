@@ -1,6 +1,13 @@
-"""Ours, beyond the thesis: the GA with a local search on its best chromosome (a memetic GA).
+"""Ours, beyond the thesis: the GA with an energy-aware decoder and a local search (a memetic GA).
 
-Every generation the best chromosome gets ``tries`` moves, each kept only when the decoded makespan
+**Energy-aware decoding.** Algorithm 9 gives an operation to the drone that finishes it first, even when
+that drone's round trip is much longer than another's that finishes a little later; at k = 1 the depot
+cell's six drones are the bottleneck and their energy is what runs out. The decoder can instead
+minimise ``finish + energy_weight * energy`` (:class:`fleet.decoder.Decoder`); ``energy_weight`` is
+chosen per instance from :data:`ENERGY_WEIGHTS` by decoding the same probe population (FJF plus random
+orders) with each and keeping the best (0, plain Algorithm 9, is among them).
+
+**Local search.** Every generation the best chromosome gets ``tries`` moves, each kept only when the decoded makespan
 does not get worse (ties are kept, to drift across plateaus):
 
 * **critical move** (half of the tries): the job that finishes last is the one to speed up; one of its
@@ -18,7 +25,9 @@ import numpy as np
 from fleet.decoder import Decoder
 from fleet.schedulers.ga import ga_orders
 
-__all__ = ["memetic_orders", "LocalSearch"]
+__all__ = ["memetic_orders", "LocalSearch", "pick_energy_weight", "ENERGY_WEIGHTS"]
+
+ENERGY_WEIGHTS = (0.0, 0.5, 1.0, 2.0, 4.0)
 
 
 class LocalSearch:
@@ -63,9 +72,35 @@ class LocalSearch:
         return best, best_f
 
 
-def memetic_orders(decoder: Decoder, seed: int = 0, tries: int = 24, **ga_params) -> tuple[np.ndarray, float, dict]:
-    """The GA (``ga_params`` as :func:`fleet.schedulers.ga.ga_orders`) with :class:`LocalSearch`."""
-    search = LocalSearch(decoder, tries)
-    order, makespan, stats = ga_orders(decoder, seed=seed, improve=search, **ga_params)
+def pick_energy_weight(decoder: Decoder, seed: int = 0, probes: int = 150,
+                       weights: tuple[float, ...] = ENERGY_WEIGHTS) -> float:
+    """The weight in ``weights`` whose decoder gives the best makespan over one probe population."""
+    from fleet.schedulers.greedy import fjf_order
+
+    rng = np.random.default_rng(seed + 7919)
+    pop = np.empty((probes, decoder.n), dtype=np.int64)
+    for i in range(probes):
+        pop[i] = rng.permutation(decoder.remaining)
+    pop[0] = fjf_order(decoder)
+    best_w, best_f = 0.0, np.inf
+    for w in weights:
+        spans = Decoder(decoder.table, decoder.handoff, decoder.state, w).makespans(pop.copy())
+        spans = spans[spans >= 0]
+        if len(spans) and spans.min() < best_f - 1e-9:
+            best_w, best_f = w, float(spans.min())
+    return best_w
+
+
+def memetic_orders(decoder: Decoder, seed: int = 0, tries: int = 24, energy_weight: float | None = None,
+                   **ga_params) -> tuple[np.ndarray, float, dict]:
+    """The GA (``ga_params`` as :func:`fleet.schedulers.ga.ga_orders`) with :class:`LocalSearch`, over
+    a decoder with ``energy_weight`` (chosen by :func:`pick_energy_weight` when None). The order is
+    meant for a decoder with that weight: the stats name it."""
+    if energy_weight is None:
+        energy_weight = pick_energy_weight(decoder, seed)
+    weighted = Decoder(decoder.table, decoder.handoff, decoder.state, energy_weight)
+    search = LocalSearch(weighted, tries)
+    order, makespan, stats = ga_orders(weighted, seed=seed, improve=search, **ga_params)
     stats["local_search_decodes"] = search.decodes
+    stats["energy_weight"] = energy_weight
     return order, makespan, stats

@@ -58,6 +58,8 @@ def solve(instance: Instance, algorithm: str = "ga", seed: int = 0, **params: An
     if algorithm in ("ga", "ga-ls", "pso"):
         params.setdefault("stop_at", bound)
     order, _, stats = solve_decoder(decoder, algorithm, seed, **params)
+    if stats.get("energy_weight"):
+        decoder = Decoder(table, instance.handoff, None, stats["energy_weight"])
     decoded = decoder.decode(order)
     stats["time_s"] = time.perf_counter() - t0
     stats["speed"] = instance.speed_mps
