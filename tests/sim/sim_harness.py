@@ -1,0 +1,85 @@
+"""Helpers of the simulator tests: swarms on free ports, pymavlink clients, bounded waits.
+
+Every swarm here binds ports from a random base that was free a moment ago (retried if someone took
+it meanwhile), never PX4's defaults, because other test modules run at the same time on this machine.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MAVLINK20", "1")  # before pymavlink's mavutil is imported anywhere
+
+import random  # noqa: E402
+import socket  # noqa: E402
+import time  # noqa: E402
+
+from pymavlink import mavutil  # noqa: E402
+
+from sim import Swarm, SwarmConfig  # noqa: E402
+from sim.errors import SimConfigError  # noqa: E402
+
+_rng = random.Random(os.getpid() ^ int(time.time() * 1000))
+
+
+def _free(ports: list[int]) -> bool:
+    socks = []
+    try:
+        for p in ports:
+            s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            socks.append(s)
+            s.bind(("127.0.0.1", p))
+        return True
+    except OSError:
+        return False
+    finally:
+        for s in socks:
+            s.close()
+
+
+def open_swarm(vehicles: int = 1, **options) -> Swarm:
+    """A swarm on free ports: remotes at base..base+10, GCS links from base+20, API links after them."""
+    for _ in range(50):
+        base = _rng.randrange(21000, 59000 - 2 * vehicles, 10)
+        ports = list(range(base, base + 20 + 2 * vehicles))
+        if not _free(ports):
+            continue
+        cfg = SwarmConfig(vehicles=vehicles, gcs_remote_port=base, api_remote_base=base + 1,
+                          gcs_port_base=base + 20, api_port_base=base + 20 + vehicles,
+                          **{"speedup": float("inf"), **options})
+        try:
+            return Swarm(cfg)
+        except SimConfigError:
+            continue
+    raise RuntimeError("no free UDP port range found")
+
+
+
+def connect(swarm: Swarm, i: int = 0, link: str = "gcs", source_system: int = 255, source_component: int = 190):
+    """A pymavlink ``udpout`` client of vehicle ``i``'s link; it announces itself with a HEARTBEAT."""
+    port = swarm.ports(i)[link]
+    conn = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=source_system,
+                                      source_component=source_component)
+    conn.mav.heartbeat_send(6, 8, 0, 0, 0)
+    return conn
+
+
+def recv(conn, kind, timeout_s: float = 5.0, where=None):
+    """The next message of type(s) ``kind`` satisfying ``where`` within ``timeout_s`` wall seconds."""
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        m = conn.recv_match(type=kind, blocking=True, timeout=max(0.01, end - time.monotonic()))
+        if m is not None and (where is None or where(m)):
+            return m
+    return None
+
+
+def command(conn, cmd: int, *params, target: int = 1, timeout_s: float = 5.0):
+    """Send COMMAND_LONG and return its COMMAND_ACK (or None)."""
+    p = (list(params) + [0.0] * 7)[:7]
+    conn.mav.command_long_send(target, 1, cmd, 0, *p)
+    return recv(conn, "COMMAND_ACK", timeout_s, where=lambda m: m.command == cmd)
+
+
+def heartbeat(conn, timeout_s: float = 5.0, sysid: int | None = None):
+    return recv(conn, "HEARTBEAT", timeout_s, where=lambda m: sysid is None or m.get_srcSystem() == sysid)
