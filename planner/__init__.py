@@ -8,6 +8,8 @@ from planner.collision import CollisionChecker, CollisionStats
 from planner.cost import LENGTH_ONLY, EnergyCost, PathCost
 from planner.errors import NoPathError, PlanningError, WorldError, WorldWarning
 from planner.geo import Origin
+from planner.plan import PLANNERS, plan, register_planner
+from planner.problem import Budget, PlanningProblem, PlanResult
 from planner.world import Bounds, Prism, World
 
 __all__ = [
@@ -24,4 +26,10 @@ __all__ = [
     "LENGTH_ONLY",
     "CollisionChecker",
     "CollisionStats",
+    "plan",
+    "PLANNERS",
+    "register_planner",
+    "Budget",
+    "PlanningProblem",
+    "PlanResult",
 ]

@@ -93,8 +93,11 @@ class CollisionChecker:
         self._zhi = np.where(zhi >= b.zmax - 1e-9, np.inf, zhi - eps)
         self._is_box = np.array([p.is_box for p in prisms], dtype=bool).reshape(n)
         bb = np.array([p.bbox for p in prisms], dtype=float).reshape(n, 6)
-        self._xy_lo = bb[:, :2] + eps
-        self._xy_hi = bb[:, 3:5] - eps
+        # per-prism slab limits: boxes in x, y, z; polygons only in z (x, y are left to GEOS)
+        self._lo3 = np.column_stack([np.where(self._is_box, bb[:, 0] + eps, -np.inf),
+                                     np.where(self._is_box, bb[:, 1] + eps, -np.inf), self._zlo])
+        self._hi3 = np.column_stack([np.where(self._is_box, bb[:, 3] - eps, np.inf),
+                                     np.where(self._is_box, bb[:, 4] - eps, np.inf), self._zhi])
         shrunk = []
         for p in prisms:
             if p.is_box:
@@ -106,6 +109,9 @@ class CollisionChecker:
         self._shapes = np.array(shrunk, dtype=object)
         shapely.prepare(self._shapes)
         self._tree = shapely.STRtree(self._shapes) if n else None
+        # segments whose ground track spans more than this (m) use the exact-track broad phase
+        sizes = bb[:, 3:5] - bb[:, :2]
+        self._long_m = float(4.0 * np.median(sizes.max(axis=1))) if n else np.inf
 
     # ---- public queries ---------------------------------------------------------------------------
     def point_free(self, p: Sequence[float]) -> bool:
@@ -171,6 +177,21 @@ class CollisionChecker:
             return []
         return sorted(int(j) for j in oj[self._narrow(A[qi], B[qi], oj)])
 
+    def containing(self, p: Sequence[float]) -> list[int]:
+        """Indices into ``world.prisms`` of every inflated prism that ``p`` (3,) metres is inside."""
+        P = np.asarray(p, dtype=float).reshape(1, 3)
+        if self._tree is None:
+            return []
+        _, oj = self._tree.query(shapely.points(P[:, :2]), predicate="intersects")
+        z = P[0, 2]
+        return sorted(int(j) for j in oj[(z >= self._zlo[oj]) & (z <= self._zhi[oj])])
+
+    def prisms_near(self, xmin: float, ymin: float, xmax: float, ymax: float) -> np.ndarray:
+        """Indices into ``world.prisms`` of the prisms whose footprint envelope meets a rectangle (m)."""
+        if self._tree is None:
+            return np.zeros(0, dtype=np.intp)
+        return np.sort(self._tree.query(shapely.box(xmin, ymin, xmax, ymax)))
+
     def reset_stats(self) -> None:
         self.stats = CollisionStats()
 
@@ -188,25 +209,35 @@ class CollisionChecker:
         a, b = A[idx], B[idx]
         lo = np.minimum(a, b)
         hi = np.maximum(a, b)
-        envelopes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
-        qi, oj = self._tree.query(envelopes)
+        span = np.maximum(hi[:, 0] - lo[:, 0], hi[:, 1] - lo[:, 1])
+        long = span > self._long_m
+        if long.any():
+            # long diagonal segments: their envelope holds many prisms, let GEOS keep only the footprints
+            # the segment's ground track meets (exact for the shrunk footprints)
+            qi_s, oj_s = self._envelope_query(lo[~long], hi[~long])
+            qi_s = np.nonzero(~long)[0][qi_s]
+            tracks = shapely.linestrings(np.stack([a[long, :2], b[long, :2]], axis=1))
+            qi_l, oj_l = self._tree.query(tracks, predicate="intersects")
+            qi_l = np.nonzero(long)[0][qi_l]
+            qi, oj = np.concatenate([qi_s, qi_l]), np.concatenate([oj_s, oj_l])
+        else:
+            qi, oj = self._envelope_query(lo, hi)
         keep = (hi[qi, 2] >= self._zlo[oj]) & (lo[qi, 2] <= self._zhi[oj])
         return idx[qi[keep]], oj[keep]
+
+    def _envelope_query(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if not len(lo):
+            return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+        qi, oj = self._tree.query(shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]))
+        return qi, oj
 
     def _narrow(self, a: np.ndarray, b: np.ndarray, oj: np.ndarray) -> np.ndarray:
         """Exact test of each (segment a[k] -> b[k], prism oj[k]) pair: True where they collide."""
         d = b - a
-        # clip the parameter range to the prism's (shrunk) height slab
-        t0, t1 = _slab(a[:, 2], d[:, 2], self._zlo[oj], self._zhi[oj], np.zeros(len(a)), np.ones(len(a)))
-        box = self._is_box[oj]
-        hit = np.zeros(len(a), dtype=bool)
-        if box.any():
-            k = box
-            s0, s1 = t0[k], t1[k]
-            for axis in (0, 1):
-                s0, s1 = _slab(a[k, axis], d[k, axis], self._xy_lo[oj[k], axis], self._xy_hi[oj[k], axis], s0, s1)
-            hit[k] = s0 <= s1
-        poly = ~box & (t0 <= t1)
+        # one slab test over x, y, z: boxes are decided by it, polygons get their height range clipped
+        t0, t1 = _slab3(a, d, self._lo3[oj], self._hi3[oj])
+        hit = t0 <= t1
+        poly = hit & ~self._is_box[oj]
         if poly.any():
             k = np.nonzero(poly)[0]
             p0 = a[k, :2] + t0[k, None] * d[k, :2]
@@ -219,23 +250,20 @@ class CollisionChecker:
         return hit
 
 
-def _slab(o: np.ndarray, d: np.ndarray, lo: np.ndarray, hi: np.ndarray, t0: np.ndarray,
-          t1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Intersect parameter intervals [t0, t1] with {t : lo <= o + t d <= hi} (closed, vectorised).
-
-    An empty result has t0 > t1. Infinite ``lo``/``hi`` are allowed.
-    """
-    with np.errstate(divide="ignore", invalid="ignore"):
+def _slab3(a: np.ndarray, d: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Parameter interval [t0, t1] within [0, 1] where a + t d lies in the closed boxes [lo, hi] ((k, 3)
+    arrays, infinite limits allowed); empty when t0 > t1."""
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         inv = 1.0 / d
-        ta = (lo - o) * inv
-        tb = (hi - o) * inv
-    moving = d != 0
-    near = np.where(moving, np.minimum(ta, tb), -np.inf)
-    far = np.where(moving, np.maximum(ta, tb), np.inf)
-    # a coordinate that does not move is either always inside the slab or never
-    inside = (o >= lo) & (o <= hi)
-    near = np.where(moving | inside, near, np.inf)
-    far = np.where(moving | inside, far, -np.inf)
-    near = np.nan_to_num(near, nan=-np.inf)
-    far = np.nan_to_num(far, nan=np.inf)
-    return np.maximum(t0, near), np.minimum(t1, far)
+        ta = (lo - a) * inv
+        tb = (hi - a) * inv
+        near = np.fmin(ta, tb)
+        far = np.fmax(ta, tb)
+    still = d == 0
+    if still.any():
+        inside = (a >= lo) & (a <= hi)
+        near = np.where(still, np.where(inside, -np.inf, np.inf), near)
+        far = np.where(still, np.where(inside, np.inf, -np.inf), far)
+    t0 = np.maximum(near.max(axis=1), 0.0)
+    t1 = np.minimum(far.min(axis=1), 1.0)
+    return t0, t1

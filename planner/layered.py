@@ -1,0 +1,243 @@
+"""The layered-graph planner of thesis chapter 6: A* over a lazily built layered graph, then pruning.
+
+``solve_layered(problem, budget) -> PlanResult`` is registered as ``"layered"`` in :mod:`planner.plan`.
+
+Search. A* from the start node to the goal node of :class:`~planner.layered_graph.LayeredGraph`, edges
+checked by the shared collision checker when first needed. Options (``PlanningProblem.options``):
+
+* ``heuristic``: ``"admissible"`` (default) is ``EnergyCost.heuristic``, the cost of the straight move to
+  the goal, a consistent lower bound; ``"squared"`` is the thesis' squared Euclidean distance (6.1),
+  much greedier, with no bound on the result.
+* ``any_angle`` (default True): when a node is reached, it may take its predecessor's parent as parent
+  if that straight segment is free (Theta*). The node's cost is then the cost of a real, nearly taut
+  path instead of a staircase on the grid, which keeps ``f = g + h`` tight along the best corridor so
+  the admissible heuristic does not flood the ellipse of grid paths that are a few per cent longer.
+  ``any_angle=False`` is the thesis' plain A* on the graph's edges.
+* Turns (``w_turn > 0``): the cost of a move includes the turn at its first end, measured from the
+  parent's incoming segment, so the search ranks states by (node, incoming direction of the kept
+  parent). This is exact for the kept parent chain but, like Theta*, does not keep several headings
+  per node; pruning re-evaluates every turn afterwards on the whole path.
+* ``max_planes`` (default 48): the cap of 8.1. ``pad_m``: first padding of the search region.
+* ``refine_rounds`` (default 12): rounds of :func:`planner.prune.refine` after shortcutting.
+
+Region. The search runs in the padded region of chapter 4 (:mod:`planner.search_region`), widened when it
+is exhausted; a start or goal whose reachable set never touches an open side of the region is walled in
+and reported at once (no widening needed: no path exists anywhere). A found path whose cost exceeds the
+lower bound of any path leaving the region triggers one more search over the ellipse that holds every
+cheaper path.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.collision import CollisionChecker
+from planner.cost import EnergyCost
+from planner.errors import NoPathError
+from planner.layered_graph import DEFAULT_MAX_PLANES, LayeredGraph
+from planner.problem import Budget, PeakMemory, PlanningProblem, PlanResult
+from planner.prune import prune
+from planner.search_region import ellipse_region, exit_bound, initial_region, widened
+
+__all__ = ["solve_layered", "SearchOutcome", "astar", "DEFAULT_WEIGHT"]
+
+DEFAULT_WEIGHT = 1.02
+
+
+@dataclass
+class SearchOutcome:
+    """One A* run: the node path (or None), expansions and whether an open region side was reached."""
+
+    path: np.ndarray | None
+    expanded: int
+    touched_open_side: bool
+    generated: int
+
+
+def astar(graph: LayeredGraph, checker: CollisionChecker, cost: EnergyCost, source: int, target: int,
+          deadline: float, max_expansions: int | None = None, heuristic: str = "admissible",
+          any_angle: bool = True, weight: float = 1.0) -> SearchOutcome:
+    """A* (Theta* relaxation when ``any_angle``) from ``source`` to ``target`` over ``graph``.
+
+    Raises :class:`NoPathError` when ``deadline`` (perf_counter seconds) or ``max_expansions`` is hit.
+    """
+    goal_p = graph.point(target)
+    start_p = graph.point(source)
+    w_len = cost.w_length
+    turns = cost.has_turn_cost
+
+    def h_of(P: np.ndarray) -> np.ndarray:
+        if heuristic == "squared":
+            d = goal_p - P
+            return w_len * np.einsum("ij,ij->i", d, d)
+        return weight * cost.heuristic(P, goal_p)
+
+    g: dict[int, float] = {source: 0.0}
+    parent: dict[int, int] = {source: source}
+    pos: dict[int, np.ndarray] = {source: start_p}
+    closed: set[int] = set()
+    heap: list[tuple[float, float, int]] = [(float(h_of(start_p[None])[0]), 0.0, source)]
+    expanded = 0
+    generated = 1
+    touched = False
+    while heap:
+        _, _, u = heapq.heappop(heap)
+        if u in closed:
+            continue
+        closed.add(u)
+        if u == target:
+            return SearchOutcome(_trace(parent, pos, u), expanded, touched, generated)
+        expanded += 1
+        if expanded & 255 == 0 and time.perf_counter() > deadline:
+            raise NoPathError(f"layered planner: time budget ran out after {expanded} expansions")
+        if max_expansions is not None and expanded > max_expansions:
+            raise NoPathError(f"layered planner: expansion budget of {max_expansions} ran out")
+        if not touched and graph.on_open_side(u):
+            touched = True
+        nb = [v for v in graph.neighbours(u).tolist() if v not in closed]
+        if not nb:
+            continue
+        V = graph.coords(np.array(nb))
+        pu = pos[u]
+        gu = g[u]
+        gv = np.array([g.get(v, math.inf) for v in nb])
+        p = parent[u]
+        c_u = gu + cost.move_cost(V - pu)
+        if turns and p != u:
+            c_u = c_u + _turns(cost, pu - pos[p], V - pu)
+        best = np.minimum(gv, math.inf)
+        new_parent = np.full(len(nb), -1, dtype=np.int64)
+        if any_angle and p != u:
+            pp = pos[p]
+            c_p = g[p] + cost.move_cost(V - pp)
+            if turns and parent[p] != p:
+                c_p = c_p + _turns(cost, pp - pos[parent[p]], V - pp)
+            m1 = np.nonzero((c_p < gv) & (c_p <= c_u))[0]
+            if len(m1):
+                ok = checker.segments_free(np.repeat(pp[None], len(m1), axis=0), V[m1])
+                win = m1[ok]
+                best[win] = c_p[win]
+                new_parent[win] = p
+        m2 = np.nonzero((new_parent < 0) & (c_u < gv))[0]
+        if len(m2):
+            ok = checker.segments_free(np.repeat(pu[None], len(m2), axis=0), V[m2])
+            win = m2[ok]
+            best[win] = c_u[win]
+            new_parent[win] = u
+        upd = np.nonzero(new_parent >= 0)[0]
+        if len(upd):
+            hv = h_of(V[upd])
+            for r, idx in enumerate(upd.tolist()):
+                v = nb[idx]
+                g[v] = float(best[idx])
+                parent[v] = int(new_parent[idx])
+                pos[v] = V[idx]
+                heapq.heappush(heap, (g[v] + float(hv[r]), float(hv[r]), v))
+                generated += 1
+    return SearchOutcome(None, expanded, touched, generated)
+
+
+def _turns(cost: EnergyCost, d_in: np.ndarray, D: np.ndarray) -> np.ndarray:
+    n_in = float(np.linalg.norm(d_in))
+    n_out = np.linalg.norm(D, axis=1)
+    if n_in <= 0:
+        return np.zeros(len(D))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = (D @ d_in) / (n_out * n_in)
+    ang = np.degrees(np.arccos(np.clip(np.nan_to_num(cos, nan=1.0), -1.0, 1.0)))
+    return cost.turn_costs(ang)
+
+
+def _trace(parent: dict[int, int], pos: dict[int, np.ndarray], node: int) -> np.ndarray:
+    out = [pos[node]]
+    while parent[node] != node:
+        node = parent[node]
+        out.append(pos[node])
+    return np.array(out[::-1])
+
+
+def solve_layered(problem: PlanningProblem, budget: Budget) -> PlanResult:
+    """Plan with the layered graph (see the module docstring); raises :class:`NoPathError`."""
+    t0 = time.perf_counter()
+    deadline = budget.deadline(t0)
+    opts = problem.options
+    checker = problem.checker
+    checker.reset_stats()
+    cost = problem.cost
+    s, goal = problem.start, problem.goal
+    b = problem.world.bounds
+    kw = dict(heuristic=opts.get("heuristic", "admissible"), any_angle=bool(opts.get("any_angle", True)),
+              weight=float(opts.get("weight", DEFAULT_WEIGHT)))
+    max_planes = int(opts.get("max_planes", DEFAULT_MAX_PLANES))
+    stats = {"expanded": 0, "generated": 0, "regions": [], "graph_nodes_max": 0}
+    best: np.ndarray | None = None
+    with PeakMemory() as mem:
+        if not checker.segment_free(s, goal):
+            region = initial_region(b, s, goal, opts.get("pad_m"))
+            while True:
+                out, graph = _search_region(problem, region, deadline, budget, max_planes, kw, stats)
+                if out.path is not None:
+                    best = prune(out.path, checker, cost, int(opts.get("refine_rounds", 12)))
+                    break
+                _raise_if_walled_in(problem, graph, out, deadline, budget, kw, stats)
+                if region.whole:
+                    raise NoPathError(f"no path from start to goal: the whole world was searched "
+                                      f"({stats['expanded']} nodes expanded)")
+                region = widened(region, s, goal)
+            c = cost.cost(best)
+            if c > cost.w_length * exit_bound(region, s, goal):
+                wider = region.union(ellipse_region(b, s, goal, c / cost.w_length))
+                if wider != region:
+                    out, _ = _search_region(problem, wider, deadline, budget, max_planes, kw, stats)
+                    if out.path is not None:
+                        other = prune(out.path, checker, cost, int(opts.get("refine_rounds", 12)))
+                        if cost.cost(other) < c:
+                            best = other
+        else:
+            best = np.array([s, goal])
+    stats.update(checker.stats.as_dict())
+    stats["collision_queries"] = stats["segment_queries"]
+    stats["time_s"] = time.perf_counter() - t0
+    stats["peak_mem_mb"] = mem.peak_mb
+    return PlanResult.from_path(best, "layered", cost, stats)
+
+
+def _search_region(problem: PlanningProblem, region, deadline: float, budget: Budget, max_planes: int,
+                   kw: dict, stats: dict) -> tuple[SearchOutcome, LayeredGraph]:
+    graph = LayeredGraph(problem.checker, region, problem.start, problem.goal, max_planes)
+    out = astar(graph, problem.checker, problem.cost, graph.start_id, graph.goal_id, deadline,
+                _remaining(budget, stats), **kw)
+    stats["expanded"] += out.expanded
+    stats["generated"] += out.generated
+    stats["graph_nodes_max"] = max(stats["graph_nodes_max"], graph.size)
+    stats["regions"].append({"region": region.as_list(), "lines_x": graph.nx, "lines_y": graph.ny,
+                             "planes": graph.nh, "obstacles": graph.obstacles_in_region,
+                             "expanded": out.expanded, "found": out.path is not None})
+    return out, graph
+
+
+def _remaining(budget: Budget, stats: dict) -> int | None:
+    if budget.max_expansions is None:
+        return None
+    return max(budget.max_expansions - stats["expanded"], 0)
+
+
+def _raise_if_walled_in(problem: PlanningProblem, graph: LayeredGraph, out: SearchOutcome, deadline: float,
+                        budget: Budget, kw: dict, stats: dict) -> None:
+    """No path in this region: is the start or the goal enclosed (then no region can help)?"""
+    if not graph.region.open_sides():
+        return
+    if not out.touched_open_side and graph.region.open_sides():
+        raise NoPathError("no path: the start is walled in (its reachable space is enclosed, "
+                          f"{out.expanded} nodes expanded)")
+    back = astar(graph, problem.checker, problem.cost, graph.goal_id, graph.start_id, deadline,
+                 _remaining(budget, stats), **kw)
+    stats["expanded"] += back.expanded
+    if not back.touched_open_side:
+        raise NoPathError("no path: the goal is walled in (its reachable space is enclosed, "
+                          f"{back.expanded} nodes expanded)")

@@ -1,0 +1,153 @@
+"""The layered graph of thesis 6.1, built lazily: only the nodes A* touches ever exist.
+
+Planes ``P_0 .. P_t+1`` at the distinct heights of start, goal, obstacle bottoms and tops and ``M * h_t``;
+on each plane the grid through the x and y coordinates of every obstacle corner, start and goal. A node
+is a grid crossing ``(i, j, k)`` (x line, y line, plane), numbered ``i + nx * (j + ny * k)``. Its
+neighbours are the other corners of the four grid rectangles around it on its plane (8) and the corners
+of the corresponding rectangles on the planes above and below (9 + 9). Whether an edge is collision-free
+is asked of the :class:`~planner.collision.CollisionChecker` by the search, when it needs it.
+
+Choices:
+
+* Only obstacles whose footprint envelope meets the search region contribute lines and heights (chapter
+  4's bounded region); the region's own sides are lines too, so the graph spans the region.
+* ``M = 1.2``: the top plane flies 20 % above the highest height, clipped to the ceiling of the bounds.
+* Heights are capped at ``max_planes`` (thesis 8.1: when heights are all distinct the graph degenerates
+  into a dense grid). The kept planes are start, goal, the lowest and the top plane and evenly spaced
+  quantiles of the other heights. This is conservative: every edge is still checked exactly, a dropped
+  top is flown over at the next kept plane above it (the top plane exists), a dropped bottom is flown
+  under at the next kept plane below it.
+* Grid coordinates closer than 1 mm are merged (keeping the outermost, so lines stay outside obstacles).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from planner.collision import CollisionChecker
+from planner.search_region import Region
+
+__all__ = ["LayeredGraph", "DEFAULT_MAX_PLANES", "TOP_FACTOR"]
+
+DEFAULT_MAX_PLANES = 12
+TOP_FACTOR = 1.2
+_MERGE_M = 1e-3
+
+_OFFSETS = np.array([(di, dj, dk) for dk in (-1, 0, 1) for dj in (-1, 0, 1) for di in (-1, 0, 1)
+                     if (di, dj, dk) != (0, 0, 0)], dtype=np.int64)
+
+
+class LayeredGraph:
+    """Grid lines ``X``, ``Y`` and plane heights ``H`` (metres) of a region; nodes are computed on demand."""
+
+    def __init__(self, checker: CollisionChecker, region: Region, start: np.ndarray, goal: np.ndarray,
+                 max_planes: int = DEFAULT_MAX_PLANES):
+        self.region = region
+        b = checker.bounds
+        near = checker.prisms_near(region.xmin, region.ymin, region.xmax, region.ymax)
+        prisms = [checker.prisms[i] for i in near]
+        xs = [np.array([region.xmin, region.xmax, start[0], goal[0]])]
+        ys = [np.array([region.ymin, region.ymax, start[1], goal[1]])]
+        for p in prisms:
+            xs.append(p.footprint[:, 0])
+            ys.append(p.footprint[:, 1])
+        x = np.concatenate(xs)
+        y = np.concatenate(ys)
+        self.X = _lines(x[(x >= region.xmin) & (x <= region.xmax)], (start[0], goal[0]))
+        self.Y = _lines(y[(y >= region.ymin) & (y <= region.ymax)], (start[1], goal[1]))
+        heights = [start[2], goal[2]]
+        for p in prisms:
+            if b.zmin < p.zmin < b.zmax:
+                heights.append(p.zmin)
+            if b.zmin <= p.zmax < b.zmax:
+                heights.append(p.zmax)
+        top = min(TOP_FACTOR * max(heights), b.zmax)
+        self.H = _planes(np.array(heights + [top]), (start[2], goal[2], top), max_planes)
+        self.nx, self.ny, self.nh = len(self.X), len(self.Y), len(self.H)
+        self.obstacles_in_region = len(prisms)
+        self.start_id = self.node_id(_index(self.X, start[0]), _index(self.Y, start[1]), _index(self.H, start[2]))
+        self.goal_id = self.node_id(_index(self.X, goal[0]), _index(self.Y, goal[1]), _index(self.H, goal[2]))
+        # exact start and goal positions (they are grid crossings, up to merging)
+        self._exact = {self.start_id: np.asarray(start, float), self.goal_id: np.asarray(goal, float)}
+        self._open_sides = region.open_sides()
+
+    @property
+    def size(self) -> int:
+        """Number of nodes the full graph would have (never built)."""
+        return self.nx * self.ny * self.nh
+
+    def node_id(self, i: int, j: int, k: int) -> int:
+        return int(i + self.nx * (j + self.ny * k))
+
+    def decode(self, ids: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        ids = np.asarray(ids, dtype=np.int64)
+        i = ids % self.nx
+        j = (ids // self.nx) % self.ny
+        k = ids // (self.nx * self.ny)
+        return i, j, k
+
+    def coords(self, ids: np.ndarray) -> np.ndarray:
+        """(m,) node ids -> (m, 3) ENU metres."""
+        i, j, k = self.decode(ids)
+        P = np.column_stack([self.X[i], self.Y[j], self.H[k]])
+        if self._exact:
+            for r, n in enumerate(np.asarray(ids).reshape(-1).tolist()):
+                e = self._exact.get(n)
+                if e is not None:
+                    P[r] = e
+        return P
+
+    def point(self, node: int) -> np.ndarray:
+        return self.coords(np.array([node]))[0]
+
+    def neighbours(self, node: int) -> np.ndarray:
+        """Ids of the 26 grid neighbours of ``node`` that exist (in-plane 8, 9 above, 9 below)."""
+        i, j, k = self.decode(np.array([node]))
+        ii = i[0] + _OFFSETS[:, 0]
+        jj = j[0] + _OFFSETS[:, 1]
+        kk = k[0] + _OFFSETS[:, 2]
+        ok = (ii >= 0) & (ii < self.nx) & (jj >= 0) & (jj < self.ny) & (kk >= 0) & (kk < self.nh)
+        return ii[ok] + self.nx * (jj[ok] + self.ny * kk[ok])
+
+    def on_open_side(self, node: int) -> bool:
+        """True when the node lies on a side of the region through which a path could leave it."""
+        if not self._open_sides:
+            return False
+        i, j, _ = self.decode(np.array([node]))
+        s = self._open_sides
+        return bool(("xmin" in s and i[0] == 0) or ("xmax" in s and i[0] == self.nx - 1)
+                    or ("ymin" in s and j[0] == 0) or ("ymax" in s and j[0] == self.ny - 1))
+
+
+def _lines(v: np.ndarray, keep: tuple[float, ...]) -> np.ndarray:
+    v = np.unique(np.concatenate([v, np.asarray(keep, dtype=float)]))
+    if len(v) < 2:
+        return v
+    out = [v[0]]
+    for x in v[1:]:
+        if x - out[-1] < _MERGE_M:
+            # keep the start/goal coordinate exactly when it is involved
+            if any(abs(x - k) < 1e-12 for k in keep):
+                out[-1] = x
+            continue
+        out.append(x)
+    return np.array(out)
+
+
+def _planes(h: np.ndarray, mandatory: tuple[float, ...], max_planes: int) -> np.ndarray:
+    h = _lines(h, mandatory)
+    if len(h) <= max_planes:
+        return h
+    must = set(float(m) for m in mandatory) | {float(h[0]), float(h[-1])}
+    rest = np.array([x for x in h if float(x) not in must])
+    n_free = max(max_planes - len(must), 0)
+    if n_free and len(rest):
+        q = np.linspace(0, len(rest) - 1, n_free).round().astype(int)
+        chosen = set(rest[np.unique(q)].tolist())
+    else:
+        chosen = set()
+    return np.array(sorted(must | chosen))
+
+
+def _index(lines: np.ndarray, v: float) -> int:
+    return int(np.argmin(np.abs(lines - v)))

@@ -1,0 +1,185 @@
+"""Path pruning (thesis 5.3.4), shared by every planner: shortcuts until none lowers the cost.
+
+:func:`shortcut` walks the path from the start; from each kept vertex it asks the collision checker, in
+one vectorised call, which later vertices it sees, and jumps to the farthest one whose shortcut does not
+raise the path's cost (turns included, re-evaluated on the whole path). Passes repeat until one changes
+nothing. :func:`refine` then alternates subdividing the segments and shortcutting, so the bends can
+slide off the graph's nodes onto obstacle edges (the optimal 3D path bends on edges, not only at
+corners); it stops when a round improves the cost by less than ``rel_tol``.
+
+Both never increase the cost (a change is accepted only when the cost does not rise) and never leave the
+free space (every new segment is checked exactly).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from planner.collision import CollisionChecker
+from planner.cost import EnergyCost
+
+__all__ = ["shortcut", "refine", "tighten", "prune"]
+
+_STEPS = np.array([1.0, 0.5, 0.25, 0.125, 0.0625, 0.03125])
+
+_EPS = 1e-9
+
+
+def shortcut(path: np.ndarray, checker: CollisionChecker, cost: EnergyCost, max_passes: int = 50) -> np.ndarray:
+    """Remove vertices while a straight, collision-free shortcut does not raise the cost."""
+    p = _dedupe(np.asarray(path, dtype=float).reshape(-1, 3))
+    for _ in range(max_passes):
+        q, changed = _one_pass(p, checker, cost)
+        p = q
+        if not changed:
+            break
+    return p
+
+
+def _one_pass(p: np.ndarray, checker: CollisionChecker, cost: EnergyCost) -> tuple[np.ndarray, bool]:
+    changed = False
+    i = 0
+    while i < len(p) - 2:
+        js = np.arange(len(p) - 1, i + 1, -1)             # farthest first
+        free = checker.segments_free(np.repeat(p[i:i + 1], len(js), axis=0), p[js])
+        base = cost.cost(p) if cost.has_turn_cost else None
+        for j in js[free]:
+            q = np.concatenate([p[:i + 1], p[j:]])
+            if base is None or cost.cost(q) <= base + _EPS:
+                p = q
+                changed = True
+                break
+        i += 1
+    return p, changed
+
+
+def refine(path: np.ndarray, checker: CollisionChecker, cost: EnergyCost, rounds: int = 12,
+           rel_tol: float = 1e-6, pieces: int = 4) -> np.ndarray:
+    """Subdivide each segment into ``pieces`` and shortcut again, while the cost keeps dropping."""
+    p = shortcut(path, checker, cost)
+    c = cost.cost(p)
+    for _ in range(rounds):
+        q = shortcut(_subdivide(p, pieces), checker, cost)
+        cq = cost.cost(q)
+        if cq > c - rel_tol * max(c, 1.0):
+            if cq <= c:
+                p = q
+            break
+        p, c = q, cq
+    return p
+
+
+def tighten(path: np.ndarray, checker: CollisionChecker, cost: EnergyCost, sweeps: int = 40,
+            rel_tol: float = 1e-7) -> np.ndarray:
+    """Pull each bend towards the chord of its neighbours while the cost falls and the segments stay free.
+
+    Shortcuts only delete vertices, so a bend placed on a graph node (say 12 m too high on a building's
+    corner) can never move. Here each interior vertex ``v`` tries ``v + a (T - v)`` for the targets ``T``
+    = its projection on the chord of its neighbours, the same with only its height changed (sliding
+    along a vertical edge) and with only its x, y changed, and steps ``a`` = 1, 1/2, ... 1/32; it keeps the
+    cheapest free candidate that lowers the cost of its two segments and the turns around them. Sweeps
+    repeat (then a shortcut pass drops the vertices that became collinear) until a sweep gains less than
+    ``rel_tol`` of the cost.
+    """
+    p = shortcut(path, checker, cost)
+    c = cost.cost(p)
+    for _ in range(sweeps):
+        for i in range(1, len(p) - 1):
+            p = _tighten_vertex(p, i, checker, cost)
+        p = shortcut(p, checker, cost)
+        cp = cost.cost(p)
+        if cp > c - rel_tol * max(c, 1.0):
+            c = min(c, cp)
+            break
+        c = cp
+    return p
+
+
+def _tighten_vertex(p: np.ndarray, i: int, checker: CollisionChecker, cost: EnergyCost) -> np.ndarray:
+    a, v, b = p[i - 1], p[i], p[i + 1]
+    ab = b - a
+    n2 = float(ab @ ab)
+    if n2 <= _EPS:
+        return p
+    t = float(np.clip((v - a) @ ab / n2, 0.0, 1.0))
+    proj = a + t * ab
+    z_only = v.copy()
+    z_only[2] = proj[2]
+    xy_only = proj.copy()
+    xy_only[2] = v[2]
+    targets = np.array([proj, z_only, xy_only])
+    cand = (v[None, None, :] + _STEPS[None, :, None] * (targets[:, None, :] - v[None, None, :])).reshape(-1, 3)
+    costs = _local_costs(p, i, cand, cost)
+    base = float(_local_costs(p, i, v[None], cost)[0])
+    better = np.nonzero(costs < base - _EPS)[0]
+    if not len(better):
+        return p
+    better = better[np.argsort(costs[better])]
+    m = len(better)
+    A = np.concatenate([np.repeat(a[None], m, axis=0), cand[better]])
+    B = np.concatenate([cand[better], np.repeat(b[None], m, axis=0)])
+    ok = checker.segments_free(A, B)
+    ok = ok[:m] & ok[m:]
+    if not ok.any():
+        return p
+    q = p.copy()
+    q[i] = cand[better[np.argmax(ok)]]
+    return q
+
+
+def _local_costs(p: np.ndarray, i: int, Q: np.ndarray, cost: EnergyCost) -> np.ndarray:
+    """Cost of the part of ``p`` that moving vertex ``i`` to each row of ``Q`` changes (vectorised).
+
+    Its two segments, and with turn costs the turns at ``i - 1``, ``i`` and ``i + 1``.
+    """
+    a, b = p[i - 1], p[i + 1]
+    c = cost.move_cost(Q - a) + cost.move_cost(b - Q)
+    if cost.has_turn_cost:
+        c = c + cost.turn_costs(_angles(a - Q, b - Q, flip=True))
+        if i - 2 >= 0:
+            c = c + cost.turn_costs(_angles(np.broadcast_to(a - p[i - 2], Q.shape), Q - a))
+        if i + 2 < len(p):
+            c = c + cost.turn_costs(_angles(b - Q, np.broadcast_to(p[i + 2] - b, Q.shape)))
+    return c
+
+
+def _angles(u: np.ndarray, w: np.ndarray, flip: bool = False) -> np.ndarray:
+    """Heading change (degrees) from direction u to direction w, rows; ``flip`` when u points backwards."""
+    if flip:
+        u = -u
+    nu = np.linalg.norm(u, axis=-1)
+    nw = np.linalg.norm(w, axis=-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = np.einsum("...i,...i->...", u, w) / (nu * nw)
+    cos = np.where((nu > _EPS) & (nw > _EPS), cos, 1.0)
+    return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+
+
+def prune(path: np.ndarray, checker: CollisionChecker, cost: EnergyCost, refine_rounds: int = 12) -> np.ndarray:
+    """The planners' pruning step: :func:`shortcut`, :func:`tighten`, then :func:`refine` and
+    :func:`tighten` again (``refine_rounds=0`` stops after the first shortcut)."""
+    if refine_rounds <= 0:
+        return shortcut(path, checker, cost)
+    p = tighten(path, checker, cost)
+    p = refine(p, checker, cost, rounds=refine_rounds)
+    return tighten(p, checker, cost)
+
+
+def _subdivide(p: np.ndarray, pieces: int) -> np.ndarray:
+    if len(p) < 2:
+        return p
+    t = np.arange(pieces) / pieces
+    seg = p[:-1, None, :] + t[None, :, None] * (p[1:, None, :] - p[:-1, None, :])
+    return np.concatenate([seg.reshape(-1, 3), p[-1:]])
+
+
+def _dedupe(p: np.ndarray) -> np.ndarray:
+    if len(p) < 2:
+        return p
+    keep = np.ones(len(p), dtype=bool)
+    keep[1:] = np.linalg.norm(np.diff(p, axis=0), axis=1) > _EPS
+    keep[-1] = True
+    out = p[keep]
+    if len(out) >= 2 and np.linalg.norm(out[-1] - out[-2]) <= _EPS:
+        out = np.delete(out, -2, axis=0)
+    return out
