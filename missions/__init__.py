@@ -5,6 +5,7 @@ Coordinates: local ENU metres of a world (see :mod:`planner.geo`) in, degE7 lat/
 altitude relative to home out.
 """
 
+from missions.builder import DeliveryMission, FlightSettings, delivery_mission, path_to_mission, planner_paths
 from missions.errors import (
     MissionError,
     MissionFileError,
@@ -14,19 +15,46 @@ from missions.errors import (
     MissionVerifyError,
     error_for_result,
 )
+from missions.fence import Fence, FenceCircle, FencePolygon, fence_from_world, rally_items
 from missions.items import MissionItem, enu_item, items_match, renumber
+from missions.plan_file import MissionPlan, dumps_plan, loads_plan, read_plan, write_plan
+from missions.thinning import thin_path
+from missions.track_geojson import mission_geojson, read_mission_geojson, write_mission_geojson
 from missions.transfer import (
     MissionClientTransfer,
     MissionTransferServer,
     Step,
     TransferTimeouts,
 )
+from missions.wpl_file import WaypointFile, read_wpl, write_wpl
 
 __all__ = [
     "MissionItem",
     "enu_item",
     "items_match",
     "renumber",
+    "path_to_mission",
+    "delivery_mission",
+    "planner_paths",
+    "DeliveryMission",
+    "FlightSettings",
+    "thin_path",
+    "fence_from_world",
+    "rally_items",
+    "Fence",
+    "FencePolygon",
+    "FenceCircle",
+    "MissionPlan",
+    "read_plan",
+    "write_plan",
+    "loads_plan",
+    "dumps_plan",
+    "WaypointFile",
+    "read_wpl",
+    "write_wpl",
+    "mission_geojson",
+    "read_mission_geojson",
+    "write_mission_geojson",
     "MissionClientTransfer",
     "MissionTransferServer",
     "Step",

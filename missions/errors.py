@@ -12,6 +12,7 @@ from __future__ import annotations
 __all__ = [
     "MissionError",
     "MissionFileError",
+    "MissionFileWarning",
     "MissionBuildError",
     "MissionTimeoutError",
     "MissionProtocolError",
@@ -154,3 +155,7 @@ def error_for_result(result: int, message: str) -> MissionResultError:
     """The named exception for a MAV_MISSION_RESULT code (unknown codes give MissionResultError)."""
     cls = _BY_CODE.get(int(result))
     return cls(message) if cls is not None else MissionResultError(message, int(result))
+
+
+class MissionFileWarning(UserWarning):
+    """Something in a mission file was skipped or repaired (a survey item, an unknown version...)."""

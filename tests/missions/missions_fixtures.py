@@ -14,14 +14,10 @@ from collections.abc import Callable
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from missions.items import (
-    MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION,
-    MAV_CMD_NAV_RALLY_POINT,
-    MAV_CMD_NAV_WAYPOINT,
-    MAV_FRAME_GLOBAL_INT,
-    MissionItem,
-)
+from missions.fence import circle_items, rally_point
+from missions.items import MAV_CMD_NAV_WAYPOINT, MissionItem, renumber
 from missions.transfer import MissionClientTransfer, MissionTransferServer
+from planner.geo import to_e7
 
 GCS_IDS = (255, 190)
 VEHICLE_IDS = (1, 1)
@@ -36,12 +32,11 @@ def mission_plan(n: int, mission_type: int = 0) -> list[MissionItem]:
             item = MissionItem.at(i, MAV_CMD_NAV_WAYPOINT, lat, lon, 10.0 + i % 50,
                                   params=(0.0, 2.0, 0.0, float("nan")), current=int(i == 0))
         elif mission_type == 1:
-            item = MissionItem.at(i, MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION, lat, lon, 0.0,
-                                  frame=MAV_FRAME_GLOBAL_INT, params=(5.0 + i % 7,), mission_type=1)
+            item = circle_items((to_e7(lat), to_e7(lon)), 5.0 + i % 7, inclusion=False)[0]
         else:
-            item = MissionItem.at(i, MAV_CMD_NAV_RALLY_POINT, lat, lon, 30.0, mission_type=2)
+            item = rally_point(to_e7(lat), to_e7(lon), 30.0)
         items.append(item)
-    return items
+    return list(renumber(items, mission_type))
 
 
 class MemoryLink:
