@@ -90,6 +90,11 @@ class Fence:
         self._breached = True
         return what
 
+    @property
+    def breached(self) -> bool:
+        """True while the vehicle is outside the fence (since the last check)."""
+        return self._breached
+
     def reset_track(self) -> None:
         self._last = None
 

@@ -51,6 +51,7 @@ _PX4_VERSION = (1 << 24) | (15 << 16) | (0 << 8) | 255  # v1.15.0, FIRMWARE_VERS
 # gyro, accel, mag, baro, GPS, angular rate ctl, attitude, yaw, z/alt ctl, xy ctl, motors, AHRS, battery
 _SENSORS = 1 | 2 | 4 | 8 | 32 | 1024 | 2048 | 4096 | 8192 | 16384 | 32768 | 0x200000 | 0x2000000
 _GPS_BIT = 32
+_GEOFENCE_BIT = 0x100000
 _PREARM_BIT = 0x10000000
 _UINT16_MAX = 65535
 
@@ -91,7 +92,9 @@ def _sys_status(v: Vehicle):
     health = _SENSORS & ~(_GPS_BIT if v.faults.gps_loss else 0)
     if v.arm_denied_reason() is None:
         health |= _PREARM_BIT
-    present = _SENSORS | _PREARM_BIT
+    if not v.fence.breached:
+        health |= _GEOFENCE_BIT
+    present = _SENSORS | _PREARM_BIT | (_GEOFENCE_BIT if not v.fence.empty and v.fence_enabled else 0)
     return mavlink.MAVLink_sys_status_message(present, present, health, 100, int(b.voltage()[v.i] * 1000), -1,
                                               int(round(b.fraction[v.i] * 100)), 0, 0, 0, 0, 0, 0)
 
