@@ -159,7 +159,7 @@ class CellModel:
     @classmethod
     def for_world(cls, world: World, side_m: float, drones_per_station: int = 1,
                   depots: Sequence[Sequence[float]] | None = None, placement: str = "ground",
-                  clearance_m: float = 1.0) -> CellModel:
+                  clearance_m: float = 3.0) -> CellModel:
         """Cells over a world's bounds, stations moved out of buildings and no-fly zones (see module)."""
         b = world.bounds
         model = cls.rectangle(b.xmin, b.ymin, b.xmax, b.ymax, side_m, drones_per_station, depots)

@@ -6,7 +6,7 @@ message as one line and exits with that code. Messages name the file, the job, t
 
 from __future__ import annotations
 
-__all__ = ["FleetError", "InstanceError", "ScheduleError", "FleetWarning"]
+__all__ = ["FleetError", "InstanceError", "LegError", "ScheduleError", "FleetWarning"]
 
 
 class FleetError(ValueError):
@@ -18,6 +18,10 @@ class FleetError(ValueError):
 class InstanceError(FleetError):
     """A delivery instance that is malformed or impossible: a destination outside every cell, a leg
     longer than a full charge, a station with no drones, a bad field in an instance file."""
+
+
+class LegError(InstanceError):
+    """A leg the leg source cannot fly (e.g. the planner finds no path); that drone home is skipped."""
 
 
 class ScheduleError(FleetError):

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fleet.cells import CellModel
-from fleet.errors import InstanceError
+from fleet.errors import InstanceError, LegError
 from fleet.legs import LegSource
 
 __all__ = ["Job", "OperationOption", "Operation", "OperationTable", "StationGraph", "build_operations",
@@ -117,7 +117,10 @@ def _options(model: CellModel, legs: LegSource, homes: Sequence[int], pickup, dr
     out = []
     for x in homes:
         home = model.stations[x].position
-        out_leg, carry, back = legs.leg(home, pickup), legs.leg(pickup, dropoff), legs.leg(dropoff, home)
+        try:
+            out_leg, carry, back = legs.leg(home, pickup), legs.leg(pickup, dropoff), legs.leg(dropoff, home)
+        except LegError:
+            continue
         energy = out_leg.energy_s + carry.energy_s + back.energy_s
         if energy <= capacity_s + 1e-9:
             out.append(OperationOption(x, out_leg.time_s + carry.time_s + back.time_s, energy,

@@ -8,9 +8,12 @@ charge is ``capacity`` seconds of level cruise). Sources cache every answer by t
 
 * :class:`EuclideanLegs` (thesis assumption 6): time = distance / speed, energy = time.
 * :class:`PlannedLegs` (the thesis' future work): time = planned path length / cruise speed, energy =
-  ``EnergyCost.path_cost(path) / (w_length * speed)``, i.e. the planner's energy expressed as seconds of
-  level flight, so climbs and turns drain the battery more than their duration alone. Take-off and
+  the path's ``EnergyCost`` cost (level-metre equivalents) ``/ (w_length * speed)``, i.e. the planner's
+  energy expressed as seconds of level flight, so climbs and turns drain the battery more than their
+  duration alone. Take-off and
   landing are not timed: legs are planned between the points lifted to ``altitude_m`` when given.
+  A leg the planner cannot fly raises :class:`~fleet.errors.LegError`: the operation option that needs
+  it is dropped (another home may still fly the operation), and a failure is cached like a leg.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
-from fleet.errors import InstanceError
+from fleet.errors import InstanceError, LegError
 
 if TYPE_CHECKING:
     from planner.world import World
@@ -49,15 +52,21 @@ class CachedLegSource:
     """Base class: caches :meth:`compute` by the ordered pair of points rounded to 1 mm."""
 
     def __init__(self) -> None:
-        self._cache: dict[tuple[tuple[float, ...], tuple[float, ...]], Leg] = {}
+        self._cache: dict[tuple[tuple[float, ...], tuple[float, ...]], Leg | LegError] = {}
         self.computed = 0
 
     def leg(self, a: Point, b: Point) -> Leg:
         key = (_key(a), _key(b))
         hit = self._cache.get(key)
         if hit is None:
-            hit = self._cache[key] = self.compute(_point3(a), _point3(b))
             self.computed += 1
+            try:
+                hit = self.compute(_point3(a), _point3(b))
+            except LegError as exc:
+                hit = exc
+            self._cache[key] = hit
+        if isinstance(hit, LegError):
+            raise hit
         return hit
 
     def compute(self, a: tuple[float, float, float], b: tuple[float, float, float]) -> Leg:
@@ -88,7 +97,7 @@ class PlannedLegs(CachedLegSource):
     """Legs planned through ``world`` with ``planner.plan`` at ``speed_mps`` (see module docstring).
 
     ``plan_options`` go to ``planner.plan`` unchanged (algorithm, clearance, ...); ``cost`` defaults to
-    ``planner.cost.EnergyCost()``. A leg the planner cannot fly raises :class:`InstanceError` naming it.
+    ``planner.cost.EnergyCost()``. A leg the planner cannot fly raises :class:`LegError` naming it.
     """
 
     def __init__(self, world: World, speed_mps: float, altitude_m: float | None = None, cost: Any = None,
@@ -122,10 +131,13 @@ class PlannedLegs(CachedLegSource):
         try:
             result = self._plan(self.world, a, b, cost=self.cost, **self.plan_options)
         except PlanningError as exc:
-            raise InstanceError(f"leg ({a[0]:.1f}, {a[1]:.1f}) -> ({b[0]:.1f}, {b[1]:.1f}): {exc}") from None
+            raise LegError(f"leg ({a[0]:.1f}, {a[1]:.1f}) -> ({b[0]:.1f}, {b[1]:.1f}): {exc}") from None
         time_s = float(result.length) / self.speed_mps
         w_length = float(getattr(self.cost, "w_length", 1.0)) or 1.0
-        energy_s = float(self.cost.path_cost(result.path)) / (w_length * self.speed_mps)
+        cost = getattr(result, "cost", None)
+        if cost is None:
+            cost = getattr(self.cost.path_cost(result.path), "cost", 0.0)
+        energy_s = float(cost) / (w_length * self.speed_mps)
         return Leg(time_s, max(energy_s, 0.0))
 
     def describe(self) -> dict[str, Any]:

@@ -4,8 +4,9 @@ Frame: ENU metres. A station whose vertex lies inside an obstacle footprint (gro
 moves to the nearest point outside every grown footprint and inside the bounds (``placement="ground"``,
 z = the floor of the bounds), or, with ``placement="roof"``, onto the roof of the building it is in
 (z = the roof height) when that roof is below the ceiling and outside every no-fly zone; otherwise to
-the ground. Each move warns once (:class:`~fleet.errors.FleetWarning`) and is kept in
-``Station.moved_from``.
+the ground. The default clearance, 3 m, exceeds the planner's default drone radius plus clearance
+(2.5 m), so planned legs can start at every station. Each move warns once
+(:class:`~fleet.errors.FleetWarning`) and is kept in ``Station.moved_from``.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ __all__ = ["place_stations"]
 
 
 def place_stations(stations: Sequence[Station], world: World, placement: str = "ground",
-                   clearance_m: float = 1.0) -> tuple[Station, ...]:
+                   clearance_m: float = 3.0) -> tuple[Station, ...]:
     """Stations moved out of buildings and no-fly zones (see the module docstring)."""
     if placement not in ("ground", "roof"):
         raise InstanceError(f"station placement must be 'ground' or 'roof', got {placement!r}")

@@ -19,7 +19,7 @@ def test_stations_leave_buildings_and_no_fly_zones():
     w = _world()
     with pytest.warns(FleetWarning, match="station"):
         m = CellModel.for_world(w, 20.0, 1)
-    grown = [p.shape.buffer(1.0) for p in w.prisms]
+    grown = [p.shape.buffer(3.0) for p in w.prisms]
     for s in m.stations:
         assert not any(g.contains(Point(s.x, s.y)) for g in grown), s
         assert 0 <= s.x <= 200 and 0 <= s.y <= 200
@@ -27,9 +27,8 @@ def test_stations_leave_buildings_and_no_fly_zones():
     assert moved
     top = min(moved, key=lambda s: abs(s.moved_from[0] - 100) + abs(s.moved_from[1] - 120))
     assert top.moved_from == pytest.approx((100.0, 120.0))
-    # nearest free ground point: just outside the grown building, less than 10 m away
-    assert 8.0 - 1e-6 <= abs(top.y - 120.0) or 8.0 - 1e-6 <= abs(top.x - 100.0)
-    assert Point(top.x, top.y).distance(Point(100, 120)) < 10.0
+    # nearest free ground point: on the building grown by 3 m, 11 m from the vertex (the nearest side)
+    assert Point(top.x, top.y).distance(Point(100, 120)) == pytest.approx(11.0, abs=0.01)
 
 
 def test_roof_placement_keeps_position_on_the_roof():

@@ -1,0 +1,82 @@
+"""``skyrelay fleet``: delivery instances for the scheduler.
+
+``skyrelay fleet generate --thesis --jobs N --k K --seed S -o INSTANCE.json`` writes the thesis'
+experiment (45 x 40 region, 37 hexagonal cells of side 5, 66 stations with K drones each, the depot at the
+centre, speed 1, capacity 30, charge rate 1) with N random jobs. ``--world W --cell-side M`` lays the
+cells over a world's bounds instead, stations moved out of buildings (one warning each), legs straight
+or, with ``--planned``, planned through the world at ``--speed``.
+Exit codes: 0 written, 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from fleet import Instance, thesis_instance, world_instance
+from fleet.errors import InstanceError
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("fleet", help="delivery instances: cells, stations, drones and jobs",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    group = p.add_subparsers(dest="fleet_command", metavar="COMMAND")
+    g = group.add_parser("generate", help="write a delivery instance (thesis layout or over a world)")
+    where = g.add_mutually_exclusive_group(required=True)
+    where.add_argument("--thesis", action="store_true", help="the thesis' 45 x 40 layout")
+    where.add_argument("--world", type=Path, metavar="WORLD", help="lay cells over this world JSON")
+    g.add_argument("--jobs", type=int, required=True, metavar="N", help="number of random jobs")
+    g.add_argument("--k", type=int, default=1, metavar="K", help="drones per station (default 1)")
+    g.add_argument("--seed", type=int, default=0, help="random seed of the job destinations (default 0)")
+    g.add_argument("--cell-side", type=float, metavar="M", help="hexagon side, metres (with --world)")
+    g.add_argument("--speed", type=float, default=10.0, metavar="MPS", help="cruise speed with --world (default 10)")
+    g.add_argument("--capacity", type=float, metavar="S",
+                   help="flight time of a full charge with --world (default: the cell perimeter at --speed)")
+    g.add_argument("--planned", action="store_true", help="legs planned through the world (default straight)")
+    g.add_argument("--altitude", type=float, metavar="M", help="cruise altitude of planned legs, metres")
+    g.add_argument("--placement", choices=("ground", "roof"), default="ground",
+                   help="where a station inside a building goes (default the nearest free ground point)")
+    g.add_argument("--handoff", choices=("home", "dropped"), default="home",
+                   help="when a job's next leg may start (default home, as the thesis)")
+    g.add_argument("--express", type=float, default=0.0, metavar="SHARE",
+                   help="share of jobs with priority 1 (express), 0..1 (default 0)")
+    g.add_argument("-o", "--out", type=Path, required=True, metavar="INSTANCE.json")
+    g.set_defaults(func=_generate)
+    p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
+
+
+def _generate(args: argparse.Namespace) -> int:
+    if args.jobs < 0 or args.k < 1:
+        raise InstanceError(f"--jobs must be >= 0 and --k >= 1, got {args.jobs} and {args.k}")
+    if not 0 <= args.express <= 1:
+        raise InstanceError(f"--express must be a share in 0..1, got {args.express}")
+    if args.thesis:
+        inst = thesis_instance(args.jobs, args.k, args.seed, args.handoff)
+    else:
+        from planner.world import World
+
+        if args.cell_side is None:
+            raise InstanceError("--world needs --cell-side M (the hexagon side in metres)")
+        world = World.load(args.world)
+        rel = Path(args.world).resolve()
+        try:
+            rel = rel.relative_to(Path(args.out).resolve().parent)
+        except ValueError:
+            pass
+        inst = world_instance(world, str(rel), args.cell_side, args.jobs, args.k, args.seed, args.speed,
+                              args.capacity, planned=args.planned, altitude_m=args.altitude,
+                              placement=args.placement)
+        inst.handoff = args.handoff
+    if args.express:
+        rng = np.random.default_rng(args.seed + 1)
+        jobs = tuple(type(j)(j.id, j.destination, j.depot, int(rng.random() < args.express), j.release_s)
+                     for j in inst.jobs)
+        inst = Instance(inst.model, jobs, inst.speed_mps, inst.capacity_s, inst.charge_rate, inst.handoff,
+                        inst.legs)
+    inst.table()  # fail now, naming the job, rather than at schedule time
+    inst.save(args.out)
+    print(f"{args.out}: {len(inst.model.cells)} cells, {len(inst.model.stations)} stations, "
+          f"{inst.model.drone_count} drones, {len(inst.jobs)} jobs, {inst.table().n_ops} operations")
+    return 0

@@ -1,0 +1,34 @@
+import json
+
+from feasibility import violations
+
+from skyrelay.cli import main
+
+
+def test_generate_then_schedule_writes_a_feasible_schedule_and_pictures(tmp_path, capsys):
+    inst = tmp_path / "i.json"
+    assert main(["fleet", "generate", "--thesis", "--jobs", "15", "--k", "2", "--seed", "3", "-o", str(inst)]) == 0
+    assert "66 stations" in capsys.readouterr().out
+    out, png, mp = tmp_path / "s.json", tmp_path / "g.png", tmp_path / "m.png"
+    code = main(["schedule", str(inst), "--algorithm", "ga", "--seed", "1", "--generations", "10",
+                 "--population", "10", "--out", str(out), "--gantt", str(png), "--map", str(mp)])
+    assert code == 0
+    d = json.loads(out.read_text())
+    assert violations(d) == [] and len(d["jobs"]) == 15
+    assert png.read_bytes()[:4] == b"\x89PNG" and mp.read_bytes()[:4] == b"\x89PNG"
+    assert main(["schedule", str(inst), "--algorithm", "fcfs", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert summary["algorithm"] == "fcfs" and summary["makespan"] >= summary["lower_bound"]
+
+
+def test_bad_instance_is_one_line_with_exit_2(tmp_path, capsys):
+    inst = tmp_path / "i.json"
+    assert main(["fleet", "generate", "--thesis", "--jobs", "3", "-o", str(inst)]) == 0
+    d = json.loads(inst.read_text())
+    d["jobs"][2]["destination"] = [-40.0, 3.0]
+    inst.write_text(json.dumps(d))
+    capsys.readouterr()
+    assert main(["schedule", str(inst)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "job j2" in err[0] and "outside every cell" in err[0]
+    assert main(["schedule", str(tmp_path / "missing.json")]) == 2
