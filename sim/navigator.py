@@ -16,7 +16,8 @@ Modes:
   when lat/lon are 0), NAV_LOITER_TIME (param1 s), NAV_LOITER_UNLIM, NAV_RETURN_TO_LAUNCH; DO_CHANGE_SPEED
   (param2 m/s; -1 keeps, -2 restores MPC_XY_CRUISE), DO_GRIPPER (param2 0 release, 1 grab) and DO_JUMP
   (param1 target seq, param2 repeat count, -1 forever) run at once. Every item done, DO items included,
-  is reported with MISSION_ITEM_REACHED and MISSION_CURRENT moves on, as PX4 does. After the last item
+  is reported with MISSION_ITEM_REACHED and MISSION_CURRENT moves on, as PX4 does; DO_JUMP itself is
+  not reported (it is control flow: PX4 moves the current item over it). After the last item
   the mission is COMPLETE (mission_state 5) and the vehicle holds (or has landed and disarms).
 * POSCTL and OFFBOARD hold position (no stick input exists; OFFBOARD follows position setpoints).
 

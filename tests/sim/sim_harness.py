@@ -83,3 +83,38 @@ def command(conn, cmd: int, *params, target: int = 1, timeout_s: float = 5.0):
 
 def heartbeat(conn, timeout_s: float = 5.0, sysid: int | None = None):
     return recv(conn, "HEARTBEAT", timeout_s, where=lambda m: sysid is None or m.get_srcSystem() == sysid)
+
+
+def run_until(swarm: Swarm, predicate, max_sim_s: float, step_s: float = 0.1) -> bool:
+    """Step a swarm that is not started until ``predicate()`` or ``max_sim_s`` simulated seconds."""
+    end = swarm.t + max_sim_s
+    while swarm.t < end:
+        if predicate():
+            return True
+        swarm.run_for(step_s)
+    return bool(predicate())
+
+
+def mission(home, rows, frame: int = 6):
+    """MissionItems from ``(command, east_m, north_m, alt_m, params)`` rows relative to ``home``."""
+    from missions.items import MissionItem
+    from planner.geo import Origin, enu_to_geodetic
+
+    o = Origin(*home)
+    out = []
+    for k, (cmd, e, n, alt, params) in enumerate(rows):
+        if e is None:
+            out.append(MissionItem(k, 2, cmd, *(list(params) + [0.0] * 4)[:4], current=int(k == 0)))
+            continue
+        lat, lon, _ = enu_to_geodetic(e, n, 0.0, o)
+        out.append(MissionItem.at(k, cmd, float(lat), float(lon), alt, frame=frame, params=params,
+                                  current=int(k == 0)))
+    return out
+
+
+def start_mission(swarm: Swarm, i: int = 0) -> None:
+    from sim import modes
+
+    v = swarm.vehicle(i)
+    assert v.arm() is None
+    v.set_mode(modes.AUTO_MISSION)

@@ -1,0 +1,109 @@
+"""``skyrelay sim``: run the kinematic MAVLink swarm until interrupted (or for ``--duration`` seconds).
+
+Prints one line per vehicle event (``t=  12.34s vehicle 3: mode AUTO.MISSION``) on stdout, after a
+first line ``skyrelay sim: N vehicles, GCS ports A..B -> R, API ports C..D, control port P`` that
+scripts can parse. The control channel is described in the ``sim`` package docstring.
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import threading
+
+__all__ = ["register"]
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("sim", help="run simulated PX4 vehicles (MAVLink over UDP, PX4 SITL ports)",
+                              description=__doc__.split("\n\n")[0])
+    p.add_argument("--vehicles", type=int, default=1, metavar="N", help="number of vehicles (default 1)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--home", metavar="LAT,LON,ALT", help="home of vehicle 0 (others on a 5 m grid); "
+                       "default PX4's 47.397742,8.545594,488")
+    where.add_argument("--homes", metavar="FILE", help="one home per vehicle: JSON list or lat,lon,alt lines")
+    p.add_argument("--speedup", default="1", metavar="S", help="simulated seconds per wall second, or 'max'")
+    p.add_argument("--rate", type=float, default=50.0, metavar="HZ", help="physics rate (default 50)")
+    p.add_argument("--world", metavar="FILE", help="world JSON: vehicles crash into its buildings")
+    p.add_argument("--loss", type=float, default=0.0, metavar="P", help="datagram loss probability, every link")
+    p.add_argument("--latency", type=float, default=0.0, metavar="MS", help="one-way link latency, milliseconds")
+    p.add_argument("--signing-key", metavar="FILE", help="MAVLink 2 signing key (32 bytes, 64 hex, or a passphrase)")
+    p.add_argument("--station", action="append", default=[], metavar="LAT,LON[,RADIUS]",
+                   help="a charging station (repeatable; radius metres, default 5)")
+    p.add_argument("--host", default="127.0.0.1", help="address the vehicles bind (default 127.0.0.1)")
+    p.add_argument("--remote-host", default="127.0.0.1", help="where the links stream to (default 127.0.0.1)")
+    p.add_argument("--gcs-port-base", type=int, default=18570)
+    p.add_argument("--gcs-remote-port", type=int, default=14550)
+    p.add_argument("--api-port-base", type=int, default=14580)
+    p.add_argument("--api-remote-base", type=int, default=14540)
+    p.add_argument("--control-port", type=int, default=None, metavar="PORT",
+                   help="JSON control channel on TCP 127.0.0.1:PORT (0 = any free port)")
+    p.add_argument("--duration", type=float, default=None, metavar="S", help="stop after S simulated seconds")
+    p.add_argument("--seed", type=int, default=0, help="seed of the fault random draws")
+    p.add_argument("--quiet", action="store_true", help="print only the first line")
+    p.set_defaults(func=run)
+
+
+def _stations(specs: list[str]) -> list[tuple[float, float, float]]:
+    from sim.errors import SimConfigError
+
+    out = []
+    for spec in specs:
+        try:
+            parts = [float(x) for x in spec.split(",")]
+        except ValueError:
+            raise SimConfigError(f"--station {spec!r}: expected LAT,LON[,RADIUS]") from None
+        if len(parts) not in (2, 3):
+            raise SimConfigError(f"--station {spec!r}: expected LAT,LON[,RADIUS]")
+        out.append((parts[0], parts[1], parts[2] if len(parts) == 3 else 5.0))
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    from planner.world import World
+    from sim import PX4_HOME, Swarm, SwarmConfig, load_homes, load_key, parse_home, parse_speedup
+    from sim.errors import SimConfigError
+
+    if not 0.0 <= args.loss <= 1.0:
+        raise SimConfigError(f"--loss must be a probability in [0, 1], got {args.loss}")
+    if args.latency < 0:
+        raise SimConfigError(f"--latency must be >= 0 ms, got {args.latency}")
+    world = World.load(args.world) if args.world else None
+    config = SwarmConfig(
+        vehicles=args.vehicles,
+        home=parse_home(args.home) if args.home else PX4_HOME,
+        homes=load_homes(args.homes) if args.homes else None,
+        speedup=parse_speedup(args.speedup), rate_hz=args.rate, world=world,
+        signing_key=load_key(args.signing_key) if args.signing_key else None,
+        loss=args.loss, latency_s=args.latency / 1000.0, seed=args.seed,
+        host=args.host, remote_host=args.remote_host, gcs_port_base=args.gcs_port_base,
+        gcs_remote_port=args.gcs_remote_port, api_port_base=args.api_port_base,
+        api_remote_base=args.api_remote_base, control_port=args.control_port)
+    swarm = Swarm(config)
+    stations = _stations(args.station)
+    for lat, lon, r in stations:
+        swarm.add_station(lat, lon, r)
+    n = config.vehicles
+    control = f", control port {swarm.control.port}" if swarm.control is not None else ""
+    print(f"skyrelay sim: {n} vehicles, GCS ports {config.gcs_port(0)}..{config.gcs_port(n - 1)} -> "
+          f"{config.gcs_remote_port}, API ports {config.api_port(0)}..{config.api_port(n - 1)} -> "
+          f"{config.api_remote_port(0)}..{config.api_remote_port(n - 1)}{control}", flush=True)
+    if not args.quiet:
+        swarm.listeners.append(lambda ev: print(str(ev), flush=True))
+    stop = threading.Event()
+    previous = signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    try:
+        if args.duration is not None:
+            swarm.run_for(args.duration)
+        else:
+            swarm.start()
+            while not stop.wait(0.2):
+                pass
+    except KeyboardInterrupt:
+        pass
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        swarm.stop()
+        sys.stdout.flush()
+    return 0

@@ -1,0 +1,151 @@
+"""Mission execution, modes and the gripper's chain of custody, in-process at ``speedup = max``."""
+
+from __future__ import annotations
+
+import numpy as np
+from sim_harness import connect, mission, recv, run_until, start_mission
+
+from sim import modes
+
+
+def test_waypoints_hold_jump_speed_and_item_reached_as_px4(swarms):
+    s = swarms(1)
+    v = s.vehicle(0)
+    rows = [(22, 0, 0, 10, ()), (16, 40, 0, 10, (3.0,)), (178, None, None, None, (1, 9.0)),
+            (16, 40, 60, 10, ()), (177, None, None, None, (1, 1)), (19, 0, 0, 10, (4.0,))]
+    v.load_plan(mission(s.config.home, rows))
+    reached, speeds, t_reached = [], [], {}
+    s.listeners.append(lambda ev: None)
+    orig = v.item_reached
+
+    def spy(seq):
+        reached.append(seq)
+        t_reached.setdefault(seq, []).append(s.t)
+        orig(seq)
+
+    v.item_reached = spy
+    start_mission(s)
+    assert run_until(s, lambda: (speeds.append(float(np.hypot(*s.kin.vel[0, :2]))) or v.nav.state == 5), 200)
+    # DO_JUMP (item 4, not reported: control flow) back to item 1 once: 1..3 twice, then 5
+    assert reached == [0, 1, 2, 3, 1, 2, 3, 5]
+    assert max(speeds) > 8.5 and max(speeds) <= 9.0 + 1e-6  # DO_CHANGE_SPEED 9 m/s
+    arrive_1 = t_reached[0][0]
+    assert t_reached[1][0] - arrive_1 >= 3.0  # hold 3 s at item 1 (plus the flight there)
+    assert v.mode == modes.AUTO_LOITER and v.airborne  # no land item: PX4 holds
+
+
+def test_mission_current_and_item_reached_on_the_wire(swarms):
+    s = swarms(1).start()
+    v = s.vehicle(0)
+    s.call(lambda: v.load_plan(mission(s.config.home, [(16, 0, 0, 5, ()), (16, 10, 0, 5, ()), (21, 10, 0, 0, ())])))
+    conn = connect(s)
+    assert recv(conn, "MISSION_CURRENT", where=lambda m: m.mission_state == 2 and m.total == 3)
+    s.call(lambda: start_mission(s))
+    seen = []
+    for _ in range(3):
+        m = recv(conn, "MISSION_ITEM_REACHED", 20, where=lambda m: m.seq not in seen)
+        assert m is not None
+        seen.append(m.seq)
+    assert seen == [0, 1, 2]
+    assert recv(conn, "MISSION_CURRENT", 20, where=lambda m: m.mission_state == 5) is not None
+    assert s.wait_for(lambda: not v.armed, 20)
+    conn.close()
+
+
+def test_gripper_relay_keeps_the_chain_of_custody(swarms):
+    s = swarms(2)
+    s.add_parcel("p7", enu=(0.0, 0.0, 0.0))
+    a, b = s.vehicle(0), s.vehicle(1)
+    drop = (30.0, 0.0)
+    # vehicle 1 grabs at its home, flies to the relay point, lands, releases
+    a.load_plan(mission(s.config.home, [(211, None, None, None, (1, 1)), (16, 30, 0, 10, ()),
+                                        (21, 30, 0, 0, ()), (211, None, None, None, (1, 0))]))
+    start_mission(s, 0)
+    assert run_until(s, lambda: a.nav.state == 5, 120)
+    assert a.parcel is None
+    assert s.parcels()["p7"]["holder"] is None
+    assert np.allclose(s.parcels()["p7"]["position"][:2], drop, atol=2.5)
+    # vehicle 2 (home 5 m east of vehicle 1's) picks it up there and releases it in flight over home
+    home_b = b.home_enu
+    b.load_plan(mission(s.config.home, [(16, 30, 0, 2, ()), (21, 30, 0, 0, ()), (211, None, None, None, (1, 1)),
+                                        (16, home_b[0], 0, 8, ()), (211, None, None, None, (1, 0))]))
+    start_mission(s, 1)
+    assert run_until(s, lambda: b.nav.state == 5, 120)
+    chain = s.custody("p7")
+    assert [(e["action"], e["vehicle"]) for e in chain] == [("placed", None), ("grabbed", 1), ("released", 1),
+                                                           ("grabbed", 2), ("released", 2)]
+    assert chain[-1]["release_alt_m"] > 7 and abs(chain[-1]["x"] - home_b[0]) < 2.5
+    assert abs(chain[2]["lat"] - chain[3]["lat"]) < 3e-5  # picked up where it was dropped
+
+
+def test_grab_with_nothing_in_reach_fails_and_says_so(swarms):
+    s = swarms(1).start()
+    s.add_parcel("far", enu=(100.0, 0.0, 0.0))
+    conn = connect(s)
+    conn.mav.command_long_send(1, 1, 211, 0, 1, 1, 0, 0, 0, 0, 0)
+    texts, ack = [], None
+    for _ in range(100):
+        m = recv(conn, ["COMMAND_ACK", "STATUSTEXT"], 5)
+        assert m is not None
+        if m.get_type() == "STATUSTEXT":
+            texts.append(m.text)
+        elif m.command == 211:
+            ack = m
+            break
+    assert ack.result == 4  # FAILED
+    assert any("no parcel in reach" in t for t in texts)  # the STATUSTEXT that says why comes first
+    assert s.parcels()["far"]["holder"] is None
+    conn.close()
+
+
+def test_mission_start_without_mission_is_denied_and_param_changes_behaviour(swarms):
+    s = swarms(1).start()
+    conn = connect(s)
+    conn.mav.command_long_send(1, 1, 176, 0, 1, 4, 4, 0, 0, 0, 0)
+    assert recv(conn, "COMMAND_ACK", where=lambda m: m.command == 176).result == 2
+    conn.mav.param_set_send(1, 1, b"MIS_TAKEOFF_ALT", 6.0, 9)
+    pv = recv(conn, "PARAM_VALUE", where=lambda m: m.param_id == "MIS_TAKEOFF_ALT")
+    assert abs(pv.param_value - 6.0) < 1e-6
+    conn.mav.param_request_read_send(1, 1, b"RTL_RETURN_ALT", -1)
+    assert recv(conn, "PARAM_VALUE", where=lambda m: m.param_id == "RTL_RETURN_ALT").param_value == 60.0
+    conn.mav.param_request_list_send(1, 1)
+    names = set()
+    for _ in range(200):
+        m = recv(conn, "PARAM_VALUE", 2.0)
+        if m is None:
+            break
+        names.add(m.param_id)
+        if len(names) == m.param_count:
+            break
+    assert {"MIS_TAKEOFF_ALT", "MPC_XY_CRUISE", "RTL_RETURN_ALT", "COM_DISARM_LAND", "BAT_CRIT_THR"} <= names
+    conn.mav.command_long_send(1, 1, 400, 0, 1, 0, 0, 0, 0, 0, 0)
+    conn.mav.command_long_send(1, 1, 22, 0, 0, 0, 0, float("nan"), 0, 0, float("nan"))
+    assert s.wait_for(lambda: s.vehicle(0).mode == modes.AUTO_LOITER and s.vehicle(0).airborne
+                      and s.vehicle(0).nav.v.kin.pos[0, 2] > 5.5, 20)
+    assert abs(s.state(0)["relative_alt"] - 6.0) < 0.5
+    conn.close()
+
+
+def test_set_message_interval_really_changes_the_rate(swarms):
+    s = swarms(1).start()
+    conn = connect(s)
+
+    def rate(name, window_ms=4000):
+        first = recv(conn, name, 5)
+        n, last = 0, first
+        while last is not None and last.time_boot_ms - first.time_boot_ms < window_ms:
+            last = recv(conn, name, 5)
+            n += 1
+        return n / ((last.time_boot_ms - first.time_boot_ms) / 1000.0)
+
+    assert 4.0 <= rate("GLOBAL_POSITION_INT") <= 6.0  # PX4 default 5 Hz
+    conn.mav.command_long_send(1, 1, 511, 0, 33, 50000, 0, 0, 0, 0, 0)  # 20 Hz
+    assert recv(conn, "COMMAND_ACK", where=lambda m: m.command == 511).result == 0
+    assert 18.0 <= rate("GLOBAL_POSITION_INT") <= 22.0
+    conn.mav.command_long_send(1, 1, 511, 0, 33, -1, 0, 0, 0, 0, 0)  # off
+    recv(conn, "COMMAND_ACK", where=lambda m: m.command == 511)
+    conn.recv_match(type="GLOBAL_POSITION_INT", blocking=True, timeout=0.2)
+    while conn.recv_match(blocking=False) is not None:
+        pass
+    assert recv(conn, "GLOBAL_POSITION_INT", 1.0) is None
+    conn.close()
