@@ -18,6 +18,7 @@ __all__ = [
     "MissionProtocolError",
     "MissionVerifyError",
     "MissionConnectionError",
+    "MissionCommandError",
     "MissionResultError",
     "MissionGenericError",
     "MissionUnsupportedFrameError",
@@ -95,6 +96,16 @@ class MissionVerifyError(MissionError):
     """After an upload, the plan read back from the vehicle differs from what was sent."""
 
     exit_code = 4
+
+
+class MissionCommandError(MissionError):
+    """The vehicle refused a command (COMMAND_ACK with a MAV_RESULT other than ACCEPTED)."""
+
+    exit_code = 4
+
+    def __init__(self, message: str, result: int | None = None) -> None:
+        super().__init__(message)
+        self.result = result
 
 
 class MissionResultError(MissionError):

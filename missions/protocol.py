@@ -160,7 +160,8 @@ class TransferFailed:
         what = f"{self.op.value} of {MISSION_TYPE_NAMES.get(self.mission_type, self.mission_type)}"
         text = f"{what} failed: {self.detail}" if self.detail else f"{what} failed"
         if self.reason is FailReason.RESULT and self.result is not None:
-            return error_for_result(self.result, f"{text} ({result_name(self.result)})")
+            name = result_name(self.result)
+            return error_for_result(self.result, text if name in text else f"{text} ({name})")
         if self.reason is FailReason.TIMEOUT:
             return MissionTimeoutError(text)
         if self.reason is FailReason.CANCELLED:

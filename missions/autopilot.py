@@ -1,0 +1,83 @@
+"""Where PX4 and ArduPilot differ for missions, in one place.
+
+:func:`profile_for` picks a :class:`AutopilotProfile` from a HEARTBEAT's ``autopilot`` field
+(MAV_AUTOPILOT_PX4 = 12, MAV_AUTOPILOT_ARDUPILOTMEGA = 3; anything else is treated as PX4, the spec's
+behaviour). What differs:
+
+* **Home at seq 0** (ArduPilot): the vehicle's mission item 0 is its home. :meth:`to_vehicle` inserts a
+  home item before an uploaded mission and :meth:`from_vehicle` removes it from a downloaded one, so
+  callers always see the mission as planned. Fence and rally plans have no home item.
+* **Atomic uploads** (PX4 keeps the old mission until the new one is accepted; ArduPilot writes items
+  as they arrive, so a failed upload can leave "a mix of the original and new mission"): a failed
+  ArduPilot upload says so in its error, and the client then clears the mission.
+* **Storage rounding** (ArduPilot stores some values with less precision): the verify step compares with
+  :attr:`verify_xy_tolerance` / :attr:`verify_z_tolerance_m`.
+* **Modes**: PX4 uses ``custom_mode`` main/sub modes (AUTO.MISSION = 4/4, AUTO.LOITER = 4/3) through
+  MAV_CMD_DO_SET_MODE; ArduCopter uses mode numbers (AUTO 3, LOITER 5, BRAKE 17).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from missions.items import MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL, MAV_MISSION_TYPE_MISSION, MissionItem, renumber
+
+__all__ = ["AutopilotProfile", "PX4", "ARDUPILOT", "profile_for"]
+
+MAV_AUTOPILOT_ARDUPILOTMEGA = 3
+MAV_AUTOPILOT_PX4 = 12
+MAV_MODE_FLAG_CUSTOM_MODE_ENABLED = 1
+
+
+@dataclass(frozen=True)
+class AutopilotProfile:
+    """Mission-related behaviour of one autopilot family.
+
+    ``mission_mode`` / ``hold_mode`` are the DO_SET_MODE (param2, param3) pairs that start and pause a
+    mission.
+    """
+
+    name: str
+    home_at_seq0: bool
+    atomic_upload: bool
+    verify_xy_tolerance: int
+    verify_z_tolerance_m: float
+    mission_mode: tuple[float, float]
+    hold_mode: tuple[float, float]
+
+    def to_vehicle(self, items: Sequence[MissionItem], mission_type: int,
+                   home: tuple[float, float, float] | None = None) -> tuple[MissionItem, ...]:
+        """The items as this autopilot wants them uploaded (ArduPilot: a home item at seq 0;
+        ``home`` is (lat deg, lon deg, alt m AMSL), the first item's position at 0 m if None)."""
+        if not (self.home_at_seq0 and mission_type == MAV_MISSION_TYPE_MISSION and items):
+            return tuple(items)
+        if home is None:
+            first = next((i for i in items if i.is_global), items[0])
+            home = (first.lat, first.lon, 0.0)
+        home_item = MissionItem.at(0, MAV_CMD_NAV_WAYPOINT, home[0], home[1], home[2], frame=MAV_FRAME_GLOBAL)
+        return renumber([home_item, *items], mission_type)
+
+    def from_vehicle(self, items: Sequence[MissionItem], mission_type: int) -> tuple[MissionItem, ...]:
+        """The downloaded items as planned (ArduPilot: item 0, the home, removed)."""
+        if self.home_at_seq0 and mission_type == MAV_MISSION_TYPE_MISSION and items:
+            return renumber(items[1:], mission_type)
+        return tuple(items)
+
+    def mission_seq(self, vehicle_seq: int) -> int:
+        """A vehicle's seq (MISSION_CURRENT, MISSION_ITEM_REACHED) as an index into the planned items."""
+        return vehicle_seq - 1 if self.home_at_seq0 else vehicle_seq
+
+    def vehicle_seq(self, mission_seq: int) -> int:
+        return mission_seq + 1 if self.home_at_seq0 else mission_seq
+
+
+PX4 = AutopilotProfile("PX4", home_at_seq0=False, atomic_upload=True, verify_xy_tolerance=0,
+                       verify_z_tolerance_m=0.0, mission_mode=(4.0, 4.0), hold_mode=(4.0, 3.0))
+ARDUPILOT = AutopilotProfile("ArduPilot", home_at_seq0=True, atomic_upload=False, verify_xy_tolerance=1,
+                             verify_z_tolerance_m=0.01, mission_mode=(3.0, 0.0), hold_mode=(5.0, 0.0))
+
+
+def profile_for(autopilot: int) -> AutopilotProfile:
+    """Profile from HEARTBEAT.autopilot (MAV_AUTOPILOT)."""
+    return ARDUPILOT if autopilot == MAV_AUTOPILOT_ARDUPILOTMEGA else PX4

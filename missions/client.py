@@ -1,0 +1,407 @@
+"""The mission-protocol client: one :class:`MissionClient` per MAVLink connection, any number of vehicles.
+
+Each vehicle (system id) on the connection gets its own :class:`~missions.transfer.MissionClientTransfer`;
+the connection's reader thread drives them all, so 100 vehicles upload at once from one process. Every
+operation has a ``*_async`` form returning a :class:`concurrent.futures.Future` (``await
+asyncio.wrap_future(f)`` in asyncio code) and a blocking form; both are thread-safe. One transfer at a
+time per vehicle (a second one raises :class:`~missions.errors.MissionError`).
+
+Upload, and why it is built this way (see the reference note on lossy uploads):
+
+* Items go through the vehicle's :class:`~missions.autopilot.AutopilotProfile` (ArduPilot's home at
+  seq 0 added on upload, removed on download).
+* If the transfer times out after every item was sent once, the final ACK may be all that was lost: we
+  read the plan back and call the upload good if it matches.
+* After a failed upload we send MISSION_ACK(OPERATION_CANCELLED) so that the vehicle stops its side at
+  once and its leftover requests cannot leak into the next upload.
+* ``verify=True`` downloads the plan after the ACK and raises :class:`~missions.errors.MissionVerifyError`
+  naming the first item that differs.
+
+Progress callbacks, ``progress(done, total)`` for transfers and ``progress(MissionProgress)`` for
+:meth:`MissionClient.follow`, run in the reader thread: keep them short.
+
+>>> with MissionClient("udpin:127.0.0.1:14540") as client:          # doctest: +SKIP
+...     sysid = client.wait_vehicle()
+...     client.upload(path_to_mission(path, world.origin), verify=True)
+...     client.arm(); client.start_mission(); client.follow(timeout_s=600)
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import Future
+from dataclasses import dataclass
+
+from pymavlink.dialects.v20 import common as mavlink
+
+from missions.autopilot import MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, PX4, AutopilotProfile, profile_for
+from missions.connection import MavlinkConnection
+from missions.errors import (
+    MissionCommandError,
+    MissionError,
+    MissionTimeoutError,
+    MissionVerifyError,
+)
+from missions.items import MISSION_TYPE_NAMES, MissionItem, items_match
+from missions.plan_file import MissionPlan
+from missions.protocol import (
+    MAV_MISSION_OPERATION_CANCELLED,
+    FailReason,
+    Step,
+    TransferDone,
+    TransferFailed,
+    TransferProgress,
+    TransferTimeouts,
+)
+from missions.transfer import MissionClientTransfer
+
+__all__ = ["MissionClient", "MissionProgress"]
+
+MAV_CMD_DO_SET_MODE, MAV_CMD_COMPONENT_ARM_DISARM = 176, 400
+MAV_RESULT_ACCEPTED, MAV_RESULT_IN_PROGRESS = 0, 5
+MISSION_STATE_ACTIVE, MISSION_STATE_PAUSED, MISSION_STATE_COMPLETE = 3, 4, 5
+TransferProgressCallback = Callable[[int, int], None]
+
+
+@dataclass(frozen=True)
+class MissionProgress:
+    """Where a vehicle is in its mission: planned item indices (ArduPilot's home not counted).
+
+    ``current`` is the item being flown, ``reached`` the last item reached (-1: none yet), ``total`` the
+    number of planned items, ``state`` MISSION_CURRENT.mission_state (0 unknown ... 5 complete).
+    """
+
+    current: int
+    reached: int
+    total: int
+    state: int
+
+    @property
+    def finished(self) -> bool:
+        return self.state == MISSION_STATE_COMPLETE or (self.state == 0 and self.total > 0
+                                                        and self.reached >= self.total - 1)
+
+
+class _Vehicle:
+    def __init__(self, system: int, transfer: MissionClientTransfer) -> None:
+        self.system = system
+        self.transfer = transfer
+        self.profile: AutopilotProfile = PX4
+        self.future: Future | None = None
+        self.progress: TransferProgressCallback | None = None
+        self.command: dict | None = None
+        self.current, self.reached, self.total, self.state = 0, -1, 0, 0
+        self.followers: list[dict] = []
+
+
+class MissionClient:
+    """Mission operations for the vehicles on one MAVLink connection (string or open connection).
+
+    ``system`` arguments default to the only vehicle heard (waiting up to 10 s for one).
+    ``command_timeout_s`` / ``command_retries`` pace COMMAND_LONG (MAVSDK's 0.5 s and 1 + 3 tries).
+    """
+
+    def __init__(self, connection: str | MavlinkConnection, *, source_system: int = 255,
+                 source_component: int = 190, timeouts: TransferTimeouts | None = None,
+                 command_timeout_s: float = 0.5, command_retries: int = 3) -> None:
+        if isinstance(connection, MavlinkConnection):
+            self.conn, self._owns_conn = connection, False
+        else:
+            self.conn = MavlinkConnection(connection, source_system=source_system,
+                                          source_component=source_component)
+            self._owns_conn = True
+        self.timeouts = timeouts or TransferTimeouts()
+        self.command_timeout_s, self.command_retries = command_timeout_s, command_retries
+        self._vehicles: dict[int, _Vehicle] = {}
+        self.conn.subscribe(self._on_message)
+        self.conn.add_ticker(self._on_tick)
+
+    def __enter__(self) -> MissionClient:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Stop; pending operations fail with MissionError. Closes the connection if we opened it."""
+        with self.conn.lock:
+            for v in self._vehicles.values():
+                for fut in [v.future] + [c["future"] for c in [v.command] if c] + [f["future"] for f in v.followers]:
+                    if fut is not None and not fut.done():
+                        fut.set_exception(MissionError(f"client closed (system {v.system})"))
+        if self._owns_conn:
+            self.conn.close()
+
+    # -- vehicles -----------------------------------------------------------------------------
+    def wait_vehicle(self, system: int | None = None, timeout_s: float = 10.0) -> int:
+        """Wait for a vehicle's HEARTBEAT; returns its system id and learns its autopilot."""
+        sysid = self.conn.wait_heartbeat(system, timeout_s)
+        self._vehicle(sysid)
+        return sysid
+
+    def profile(self, system: int | None = None) -> AutopilotProfile:
+        return self._vehicle(self._system(system)).profile
+
+    def mission_progress(self, system: int | None = None) -> MissionProgress:
+        with self.conn.lock:
+            return self._progress(self._vehicle(self._system(system)))
+
+    # -- transfers ----------------------------------------------------------------------------
+    def upload_async(self, items: Sequence[MissionItem], *, system: int | None = None,
+                     mission_type: int | None = None, progress: TransferProgressCallback | None = None,
+                     verify: bool = False, home: tuple[float, float, float] | None = None) -> Future:
+        """Upload one plan (items numbered 0..n-1, one mission_type); the future resolves to None."""
+        sysid = self._system(system)
+        mtype = (items[0].mission_type if items else 0) if mission_type is None else mission_type
+        v = self._vehicle(sysid)
+        wire = v.profile.to_vehicle(items, mtype, home)
+        outer: Future = Future()
+
+        def read_back(then: Callable[[tuple[MissionItem, ...]], None]) -> None:
+            f = self._transfer(v, lambda t, now: t.start_download(mtype, now), None)
+            f.add_done_callback(lambda f: outer.set_exception(f.exception()) if f.exception() else then(
+                v.profile.from_vehicle(f.result().items, mtype)))
+
+        def compare(got, failure: Exception | None) -> None:
+            tol = {"xy_tolerance": v.profile.verify_xy_tolerance, "z_tolerance_m": v.profile.verify_z_tolerance_m}
+            if items_match(got, items, **tol):
+                outer.set_result(None)
+            else:
+                outer.set_exception(failure or MissionVerifyError(_difference(items, got, sysid, mtype)))
+
+        def uploaded(f: Future) -> None:
+            exc = f.exception()
+            if exc is None:
+                return read_back(lambda got: compare(got, None)) if verify else outer.set_result(None)
+            event = getattr(exc, "event", None)
+            if isinstance(event, TransferFailed) and event.reason is FailReason.TIMEOUT and event.items_all_sent:
+                return read_back(lambda got: compare(got, exc))  # only the final ACK may be lost
+            self._send(v, mavlink.MAVLink_mission_ack_message(sysid, v.transfer.target_component,
+                                                              MAV_MISSION_OPERATION_CANCELLED, mtype))
+            if not v.profile.atomic_upload and mtype == 0:
+                exc = type(exc)(f"{exc}; {v.profile.name} may now hold a mix of the old and new mission")
+            outer.set_exception(exc)
+
+        self._transfer(v, lambda t, now: t.start_upload(wire, now, mtype), progress).add_done_callback(uploaded)
+        return outer
+
+    def upload(self, items: Sequence[MissionItem], **kwargs) -> None:
+        """Blocking :meth:`upload_async`; raises the named error of the failure."""
+        self.upload_async(items, **kwargs).result()
+
+    def download_async(self, mission_type: int = 0, *, system: int | None = None,
+                       progress: TransferProgressCallback | None = None) -> Future:
+        """Download one plan; the future resolves to a tuple of items as planned."""
+        v = self._vehicle(self._system(system))
+        outer: Future = Future()
+        f = self._transfer(v, lambda t, now: t.start_download(mission_type, now), progress)
+        f.add_done_callback(lambda f: outer.set_exception(f.exception()) if f.exception() else outer.set_result(
+            v.profile.from_vehicle(f.result().items, mission_type)))
+        return outer
+
+    def download(self, mission_type: int = 0, **kwargs) -> tuple[MissionItem, ...]:
+        return self.download_async(mission_type, **kwargs).result()
+
+    def clear_async(self, mission_type: int = 0, *, system: int | None = None) -> Future:
+        """Clear one plan type (255: all); resolves to the TransferDone event."""
+        v = self._vehicle(self._system(system))
+        return self._transfer(v, lambda t, now: t.start_clear(mission_type, now), None)
+
+    def clear(self, mission_type: int = 0, **kwargs) -> None:
+        self.clear_async(mission_type, **kwargs).result()
+
+    def set_current_async(self, seq: int, *, system: int | None = None) -> Future:
+        """Make planned item ``seq`` current; done when the vehicle's MISSION_CURRENT shows it."""
+        v = self._vehicle(self._system(system))
+        return self._transfer(v, lambda t, now: t.start_set_current(v.profile.vehicle_seq(seq), now), None)
+
+    def set_current(self, seq: int, **kwargs) -> None:
+        self.set_current_async(seq, **kwargs).result()
+
+    def upload_plan(self, plan: MissionPlan, *, system: int | None = None, verify: bool = False,
+                    progress: TransferProgressCallback | None = None) -> None:
+        """Upload mission, fence and rally of a :class:`MissionPlan` (an empty one clears that type)."""
+        for mtype, items in ((0, plan.mission), (1, plan.fence), (2, plan.rally)):
+            self.upload(items, system=system, mission_type=mtype, verify=verify, progress=progress, home=plan.home)
+
+    def download_plan(self, *, system: int | None = None) -> MissionPlan:
+        return MissionPlan(mission=self.download(0, system=system), fence=self.download(1, system=system),
+                           rally=self.download(2, system=system))
+
+    # -- commands and flight ------------------------------------------------------------------
+    def command_async(self, command: int, params: Sequence[float] = (), *, system: int | None = None) -> Future:
+        """COMMAND_LONG with up to 7 params, resent until COMMAND_ACK; resolves to the MAV_RESULT (0)."""
+        v = self._vehicle(self._system(system))
+        p = [float(x) for x in params] + [0.0] * (7 - len(params))
+        with self.conn.lock:
+            if v.command is not None:
+                raise MissionError(f"a command is already pending on system {v.system}")
+            fut: Future = Future()
+            v.command = {"command": command, "params": p, "future": fut, "tries": 0, "next_s": 0.0}
+            self._send_command(v, time.monotonic())
+        return fut
+
+    def command(self, command: int, params: Sequence[float] = (), **kwargs) -> int:
+        return self.command_async(command, params, **kwargs).result()
+
+    def arm(self, *, system: int | None = None) -> None:
+        self.command(MAV_CMD_COMPONENT_ARM_DISARM, (1,), system=system)
+
+    def disarm(self, *, system: int | None = None) -> None:
+        self.command(MAV_CMD_COMPONENT_ARM_DISARM, (0,), system=system)
+
+    def start_mission(self, *, system: int | None = None) -> None:
+        """Switch to the autopilot's mission mode (PX4 AUTO.MISSION, ArduPilot AUTO)."""
+        prof = self.profile(system)
+        self.command(MAV_CMD_DO_SET_MODE, (MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, *prof.mission_mode), system=system)
+
+    def pause_mission(self, *, system: int | None = None) -> None:
+        """Hold where the vehicle is (PX4 AUTO.LOITER, ArduPilot LOITER); start_mission resumes."""
+        prof = self.profile(system)
+        self.command(MAV_CMD_DO_SET_MODE, (MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, *prof.hold_mode), system=system)
+
+    def follow_async(self, *, system: int | None = None,
+                     progress: Callable[[MissionProgress], None] | None = None) -> Future:
+        """Resolves to the final :class:`MissionProgress` when the mission is complete (MISSION_CURRENT
+        state COMPLETE after the vehicle was seen flying it, or the last item reached)."""
+        v = self._vehicle(self._system(system))
+        fut: Future = Future()
+        with self.conn.lock:
+            v.followers.append({"future": fut, "progress": progress, "active": False, "last": None})
+        return fut
+
+    def follow(self, *, system: int | None = None, progress=None, timeout_s: float = 3600.0) -> MissionProgress:
+        fut = self.follow_async(system=system, progress=progress)
+        try:
+            return fut.result(timeout=timeout_s)
+        except TimeoutError:
+            who = self._system(system)
+            raise MissionTimeoutError(f"mission of system {who} not finished in {timeout_s:g} s") from None
+
+    # -- internals ----------------------------------------------------------------------------
+    def _system(self, system: int | None) -> int:
+        if system is not None:
+            return system
+        with self.conn.lock:
+            known = [s for s, seen in self.conn.systems.items() if seen.heartbeat is not None]
+        if len(known) == 1:
+            return known[0]
+        if len(known) > 1:
+            raise MissionError(f"several vehicles ({sorted(known)}) on {self.conn.url}: say which system")
+        return self.wait_vehicle()
+
+    def _vehicle(self, system: int) -> _Vehicle:
+        with self.conn.lock:
+            v = self._vehicles.get(system)
+            if v is None:
+                t = MissionClientTransfer(system, 1, own_system=self.conn.source_system,
+                                          own_component=self.conn.source_component, timeouts=self.timeouts)
+                v = self._vehicles[system] = _Vehicle(system, t)
+            seen = self.conn.systems.get(system)
+            if seen is not None and seen.heartbeat is not None:
+                v.profile = profile_for(seen.heartbeat.autopilot)
+            return v
+
+    def _transfer(self, v: _Vehicle, start: Callable[[MissionClientTransfer, float], Step],
+                  progress: TransferProgressCallback | None) -> Future:
+        with self.conn.lock:
+            if v.future is not None:
+                raise MissionError(f"a mission transfer is already running on system {v.system}")
+            fut: Future = Future()
+            step = start(v.transfer, time.monotonic())
+            v.future, v.progress = fut, progress
+            self._apply(v, step)
+        return fut
+
+    def _send(self, v: _Vehicle, msg) -> None:
+        self.conn.send(msg, v.system)
+
+    def _apply(self, v: _Vehicle, step: Step) -> None:
+        for msg in step.messages:
+            self._send(v, msg)
+        for ev in step.events:
+            if isinstance(ev, TransferProgress) and v.progress is not None:
+                v.progress(ev.done, ev.total)
+            elif isinstance(ev, TransferDone | TransferFailed):
+                fut, v.future, v.progress = v.future, None, None
+                if fut is None:
+                    continue
+                if isinstance(ev, TransferDone):
+                    fut.set_result(ev)
+                else:
+                    exc = ev.error()
+                    exc.event = ev
+                    fut.set_exception(exc)
+
+    def _on_message(self, msg, now: float) -> None:
+        v = self._vehicles.get(msg.get_srcSystem())
+        if v is None:
+            return
+        kind = msg.get_type()
+        if kind == "HEARTBEAT" and msg.get_srcComponent() == 1:
+            v.profile = profile_for(msg.autopilot)
+        if v.transfer.busy:
+            self._apply(v, v.transfer.handle(msg, now))
+        if kind == "COMMAND_ACK" and v.command is not None and msg.command == v.command["command"]:
+            if msg.result != MAV_RESULT_IN_PROGRESS:
+                fut, v.command = v.command["future"], None
+                if msg.result == MAV_RESULT_ACCEPTED:
+                    fut.set_result(msg.result)
+                else:
+                    fut.set_exception(MissionCommandError(
+                        f"system {v.system} refused command {msg.command}: MAV_RESULT {msg.result}", msg.result))
+        elif kind == "MISSION_CURRENT":
+            v.current, v.state = v.profile.mission_seq(msg.seq), int(getattr(msg, "mission_state", 0))
+            v.total = max(0, int(getattr(msg, "total", 0)) - (1 if v.profile.home_at_seq0 else 0))
+            self._update_followers(v)
+        elif kind == "MISSION_ITEM_REACHED":
+            v.reached = v.profile.mission_seq(msg.seq)
+            for f in v.followers:
+                f["active"] = True
+            self._update_followers(v)
+
+    def _progress(self, v: _Vehicle) -> MissionProgress:
+        return MissionProgress(v.current, v.reached, v.total, v.state)
+
+    def _update_followers(self, v: _Vehicle) -> None:
+        snap = self._progress(v)
+        for f in list(v.followers):
+            if snap.state in (MISSION_STATE_ACTIVE, MISSION_STATE_PAUSED):
+                f["active"] = True
+            if snap != f["last"] and f["progress"] is not None:
+                f["progress"](snap)
+            f["last"] = snap
+            if f["active"] and snap.finished:
+                v.followers.remove(f)
+                f["future"].set_result(snap)
+
+    def _send_command(self, v: _Vehicle, now: float) -> None:
+        c = v.command
+        c["tries"] += 1
+        c["next_s"] = now + self.command_timeout_s
+        self._send(v, mavlink.MAVLink_command_long_message(v.system, 1, c["command"], c["tries"] - 1, *c["params"]))
+
+    def _on_tick(self, now: float) -> None:
+        for v in list(self._vehicles.values()):
+            deadline = v.transfer.next_deadline()
+            if deadline is not None and now >= deadline:
+                self._apply(v, v.transfer.poll(now))
+            c = v.command
+            if c is not None and now >= c["next_s"]:
+                if c["tries"] > self.command_retries:
+                    v.command = None
+                    c["future"].set_exception(MissionTimeoutError(
+                        f"no COMMAND_ACK for command {c['command']} from system {v.system} after {c['tries']} tries"))
+                else:
+                    self._send_command(v, now)
+
+
+def _difference(sent: Sequence[MissionItem], got: Sequence[MissionItem], system: int, mtype: int) -> str:
+    name = MISSION_TYPE_NAMES.get(mtype, mtype)
+    if len(sent) != len(got):
+        return f"verify: system {system} holds {len(got)} {name} items, {len(sent)} were sent"
+    for a, b in zip(sent, got, strict=True):
+        if not a.matches(b):
+            return f"verify: system {system} {name} item {a.seq} differs: sent {a}, vehicle has {b}"
+    return f"verify: system {system} {name} plan differs"

@@ -1,0 +1,110 @@
+"""Our pymavlink client against the real simulator (sim.Swarm) over UDP on 127.0.0.1: the three plan
+types at 1, 100 and 1,000 items, lossy links, a link that dies mid-upload, named errors, set-current,
+and ten vehicles driven at once over one port."""
+
+from __future__ import annotations
+
+import threading
+from concurrent.futures import wait
+
+import pytest
+from missions_fixtures import mission_plan
+from sim_fixtures import MAX_ITEMS, open_swarm
+
+from missions.client import MissionClient
+from missions.errors import MissionNoSpaceError, MissionTimeoutError, MissionUnsupportedError
+from missions.items import MissionItem, items_match
+from missions.protocol import TransferTimeouts
+
+
+@pytest.fixture(scope="module")
+def swarm():
+    s = open_swarm(1)
+    yield s
+    s.stop()
+
+
+@pytest.fixture
+def client(swarm):
+    swarm.set_link_faults(0, loss=0.0)
+    with MissionClient(f"udpin:127.0.0.1:{swarm.ports(0)['api_remote']}") as c:
+        c.wait_vehicle(1, timeout_s=10)
+        yield c
+
+
+def stored(swarm, mission_type=0):
+    return swarm.call(lambda: swarm.vehicles[0].missions.plan(mission_type))
+
+
+@pytest.mark.parametrize("mission_type", [0, 1, 2])
+@pytest.mark.parametrize("n", [1, 100, 1000])
+def test_upload_verify_download(client, swarm, n, mission_type):
+    plan = mission_plan(n, mission_type)
+    seen = []
+    client.upload(plan, verify=True, progress=lambda done, total: seen.append((done, total)))
+    assert seen[-1] == (n, n) and len(seen) == n
+    assert items_match(stored(swarm, mission_type), plan)
+    assert items_match(client.download(mission_type), plan)
+
+
+@pytest.mark.parametrize("loss", [0.1, 0.3])
+def test_lossy_link_uploads_complete_and_verify(client, swarm, loss):
+    plan = mission_plan(30)
+    swarm.set_link_faults(0, loss=loss)
+    try:
+        client.upload(plan, verify=True)
+    finally:
+        swarm.set_link_faults(0, loss=0.0)
+    assert items_match(stored(swarm), plan)
+
+
+def test_link_dying_mid_upload_fails_with_timeout_and_keeps_the_old_mission(swarm):
+    swarm.set_link_faults(0, loss=0.0)
+    quick = TransferTimeouts(silence_s=1.0)
+    with MissionClient(f"udpin:127.0.0.1:{swarm.ports(0)['api_remote']}", timeouts=quick) as c:
+        c.wait_vehicle(1)
+        old = mission_plan(5)
+        c.upload(old)
+        halfway = threading.Event()
+        fut = c.upload_async(mission_plan(400), progress=lambda d, t: d >= 100 and halfway.set())
+        assert halfway.wait(20)
+        swarm.set_link_faults(0, loss=1.0)
+        with pytest.raises(MissionTimeoutError, match="silent"):
+            fut.result(timeout=30)
+        swarm.set_link_faults(0, loss=0.0)
+        assert items_match(stored(swarm), old)
+        assert items_match(c.download(0), old)
+
+
+def test_vehicle_errors_are_named(client, swarm):
+    with pytest.raises(MissionNoSpaceError):
+        client.upload(mission_plan(MAX_ITEMS + 1))
+    plan = mission_plan(4)
+    plan[2] = MissionItem(2, 6, 31000, x=plan[2].x, y=plan[2].y, z=5)
+    with pytest.raises(MissionUnsupportedError, match="item 2|UNSUPPORTED"):
+        client.upload(plan)
+
+
+def test_clear_and_set_current(client, swarm):
+    plan = mission_plan(6)
+    client.upload(plan)
+    client.set_current(3)
+    assert swarm.call(lambda: swarm.vehicles[0].nav.current) == 3
+    client.clear(0)
+    assert stored(swarm) == () and client.download(0) == ()
+
+
+def test_ten_vehicles_upload_at_once_over_one_port():
+    swarm = open_swarm(10)
+    try:
+        with MissionClient(f"udpin:127.0.0.1:{swarm.config.gcs_remote_port}") as c:
+            for sysid in range(1, 11):
+                c.wait_vehicle(sysid, timeout_s=10)
+            plans = {s: mission_plan(20 + s) for s in range(1, 11)}
+            futures = [c.upload_async(plans[s], system=s, verify=True) for s in plans]
+            done, _ = wait(futures, timeout=60)
+            assert len(done) == 10 and all(f.exception() is None for f in futures)
+            for s, plan in plans.items():
+                assert items_match(swarm.call(lambda s=s: swarm.vehicles[s - 1].missions.plan(0)), plan)
+    finally:
+        swarm.stop()
