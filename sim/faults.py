@@ -102,11 +102,12 @@ class FaultyPipe:
         self.faults = faults
         self.rng = rng
         self._queue: list[tuple[float, int, object]] = []
-        self._held: object | None = None
+        self._held: dict = {}  # stream key -> (time held, item): reordering is within one stream
         self._n = 0
         self.dropped = 0
 
-    def push(self, t_s: float, item) -> None:
+    def push(self, t_s: float, item, key=None) -> None:
+        """Offer ``item`` at ``t_s``; ``key`` names its stream (destination), the unit of reordering."""
         f = self.faults
         if not f.active:
             self._emit(t_s, item)
@@ -116,13 +117,13 @@ class FaultyPipe:
             return
         copies = 2 if f.duplicate and self.rng.random() < f.duplicate else 1
         release = t_s + f.delay_s + (self.rng.uniform(0.0, f.jitter_s) if f.jitter_s else 0.0)
-        if f.reorder and self._held is None and self.rng.random() < f.reorder:
-            self._held = (t_s, item)
+        if f.reorder and key not in self._held and self.rng.random() < f.reorder:
+            self._held[key] = (t_s, item)
             return
         for _ in range(copies):
             self._emit(release, item)
-        if self._held is not None:
-            (_, held), self._held = self._held, None
+        if key in self._held:
+            _, held = self._held.pop(key)
             self._emit(release, held)
 
     def _emit(self, release_s: float, item) -> None:
@@ -132,7 +133,7 @@ class FaultyPipe:
     @property
     def pending(self) -> bool:
         """Something is still in flight (delayed or held back)."""
-        return bool(self._queue) or self._held is not None
+        return bool(self._queue) or bool(self._held)
 
     def due(self, t_s: float) -> list:
         """Items whose release time has come, in release order. Items released in an outage are lost."""
@@ -148,6 +149,7 @@ class FaultyPipe:
 
     def flush_held(self, t_s: float, max_hold_s: float = 0.1) -> None:
         """A held-back datagram with nothing after it is released after ``max_hold_s`` anyway."""
-        if self._held is not None and t_s - self._held[0] >= max_hold_s:
-            (_, held), self._held = self._held, None
-            self._emit(t_s + self.faults.delay_s, held)
+        for key, (held_at, held) in list(self._held.items()):
+            if t_s - held_at >= max_hold_s:
+                del self._held[key]
+                self._emit(t_s + self.faults.delay_s, held)

@@ -101,7 +101,7 @@ class Link:
         if direct:
             self._sendto(data, dest)
         else:
-            self.outbound.push(t_s, (dest, data))
+            self.outbound.push(t_s, (dest, data), key=dest)
 
     def _sendto(self, data: bytes, dest: Address) -> None:
         try:
@@ -119,7 +119,7 @@ class Link:
                 return
             except OSError:  # ICMP port unreachable from an earlier send, and the like
                 continue
-            self.inbound.push(t_s, (addr, data))
+            self.inbound.push(t_s, (addr, data), key=addr)
 
     @property
     def idle(self) -> bool:
