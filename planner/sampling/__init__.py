@@ -1,8 +1,13 @@
 """The sampling-based planners of thesis chapter 5: RRT, RRT*, IB-RRT*, RRT*-AB and BiRRT*-AB.
 
 Each is a class with ``solve(problem, budget) -> PlanResult`` (:class:`~planner.problem.PlanningProblem`,
-:class:`~planner.problem.Budget`); :data:`PLANNERS` maps the registry names to them. Options come from
+:class:`~planner.problem.Budget`); :data:`SAMPLING_PLANNERS` maps the registry names to them. Options come from
 ``problem.options`` (``seed``, ``sampling=SamplingSettings(...)`` or any of its fields).
+
+Importing this package registers them in :mod:`planner.plan` under the names of
+:data:`SAMPLING_PLANNERS`, and ``"auto"`` (:func:`planner.auto.solve_auto`: layered graph, BiRRT*-AB as
+the fallback) in place of the provisional ``auto -> layered`` alias. ``plan()`` imports this package
+before any lookup.
 """
 
 from planner.sampling.birrt_star_ab import BiRRTStarAB
@@ -15,7 +20,7 @@ from planner.sampling.rrt_star_ab import RRTStarAB
 from planner.sampling.settings import SamplingSettings, gamma_lower_bound, near_radius
 
 #: registry name -> planner class
-PLANNERS: dict[str, type[SamplingPlanner]] = {
+SAMPLING_PLANNERS: dict[str, type[SamplingPlanner]] = {
     "rrt": RRT,
     "rrt-star": RRTStar,
     "ib-rrt-star": IBRRTStar,
@@ -24,7 +29,7 @@ PLANNERS: dict[str, type[SamplingPlanner]] = {
 }
 
 __all__ = [
-    "PLANNERS",
+    "SAMPLING_PLANNERS",
     "RRT",
     "RRTStar",
     "IBRRTStar",
@@ -37,3 +42,16 @@ __all__ = [
     "gamma_lower_bound",
     "near_radius",
 ]
+
+
+def _register() -> None:
+    from planner.auto import solve_auto
+    from planner.plan import register_alias, register_planner
+
+    for name, cls in SAMPLING_PLANNERS.items():
+        register_planner(name, cls().solve, replace=True)
+    register_planner("auto", solve_auto, replace=True)
+    register_alias("auto", "auto")
+
+
+_register()

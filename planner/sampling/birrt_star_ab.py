@@ -24,4 +24,4 @@ class BiRRTStarAB(BidirectionalPlanner):
     name = "birrt-star-ab"
     reject = True
     region_default_m = 2.0
-    defaults = SamplingSettings(extra_after_first=2000, gamma_factor=1.0)
+    defaults = SamplingSettings(extra_after_first=2000, gamma_factor=2.0)

@@ -9,6 +9,10 @@ Settings come from the algorithm's defaults, then ``problem.options["sampling"]`
 ``eta_m``, ...). The budget's ``time_s`` caps ``time_limit_s`` and its ``max_expansions`` (if set) caps
 ``max_samples``.
 
+Pruning is the package's one routine, :func:`planner.prune.prune` (the shortcuts of thesis 5.3.4, then
+the same tightening and refinement the layered planner gets, ``refine_rounds`` of them; 0 is the
+thesis' plain shortcut), on the raw path; ``raw_cost`` in the stats is the cost before it.
+
 Memory is measured as for every planner of the package: :class:`planner.problem.PeakMemory`, the peak
 resident set (Linux VmHWM, reset at entry) above the resident set at entry, MB. The stats name the
 method (``mem_method``).
@@ -24,7 +28,7 @@ import numpy as np
 
 from planner.errors import NoPathError
 from planner.problem import Budget, PeakMemory, PlanningProblem, PlanResult
-from planner.sampling.pruning import prune_path
+from planner.prune import prune
 from planner.sampling.settings import SamplingSettings
 from planner.sampling.space import SamplingSpace
 from planner.sampling.termination import Termination
@@ -82,12 +86,12 @@ class SamplingPlanner:
         t0 = time.perf_counter()
         with PeakMemory() as mem:
             space = SamplingSpace(problem, settings)
-            term = Termination(settings, settings.time_limit_s - (time.perf_counter() - t0))
+            term = Termination(settings, settings.time_limit_s, t0)
             outcome = self.search(space, term)
             raw = outcome.path
             path = raw
             if raw is not None and settings.prune:
-                path = prune_path(raw, checker, problem.cost)
+                path = prune(raw, checker, problem.cost, settings.refine_rounds)
         stats: dict[str, Any] = {
             "time_s": time.perf_counter() - t0,
             "expanded": term.nodes,

@@ -12,13 +12,15 @@ to the goal). Each sample p_rand is offered to both:
 * GetSortedList: each tree's candidates sorted by C_k = cost(p_k) + sigma(p_k, p_rand).
 * GetBestTreeParent: walk each sorted list, checking edges for collisions only until the first free
   one, which is that tree's best parent: the lists are sorted, so no later candidate can be cheaper.
-  Checks are made in small growing batches (1, 2, 4, 8, ...) for speed; ``parent_checks`` counts them
-  against ``near_candidates``, the checks RRT*'s ChooseBestParent would have made.
+  The heads of both lists are checked first (one query); a list whose head is blocked is checked whole
+  (one query), see :func:`_best_parents`; ``parent_checks`` counts the segments checked against
+  ``near_candidates``, the checks RRT*'s ChooseBestParent would have made.
 * p_rand joins the tree where its cost from that root is lower (``flag``), then that tree is rewired
   over its own sorted list (Algorithm 7 line 28 says L_a for T_b too: a typo, the vertices of L_a are in
   the other tree); edges already found blocked are not asked again.
-* with ``Connection``, the other tree's best parent closes a start-goal path through p_rand; the best
-  such link is the current solution (its cost follows later rewiring, see :mod:`planner.sampling.goal_links`).
+* with ``Connection``, the other tree's best parent closes a start-goal path through p_rand; when that
+  is cheaper than the best path (line 21) it becomes the solution (its cost follows later rewiring, see
+  :mod:`planner.sampling.goal_links`).
 
 The hooks ``region_default_m`` and ``reject`` are BiRRT*-AB's (C_Region sampling and node rejection).
 """
@@ -66,7 +68,7 @@ class BidirectionalPlanner(SamplingPlanner):
                     if region is not None:
                         region.progress(gap)
                     continue
-            found = [_best_parent(space, t, idx, p, counts) for t, (idx, _) in zip(trees, lists, strict=True)]
+            found = _best_parents(space, trees, lists, p, counts)
             ok = [f[0] >= 0 for f in found]
             if not any(ok):
                 if region is not None:
@@ -89,7 +91,7 @@ class BidirectionalPlanner(SamplingPlanner):
                 other = trees[1 - side]
                 gap = other.index.nearest(p)[1]
                 region.progress(gap)
-            if connection and all(ok):
+            if connection and all(ok) and cost_in[0] + cost_in[1] < best - _EPS:
                 o = 1 - side
                 jo = int(lists[o][0][found[o][0]])
                 edge = cost_in[o] - float(trees[o].cost[jo])
@@ -154,25 +156,46 @@ class BidirectionalPlanner(SamplingPlanner):
                 tree.rewire(k, i_new, float(c))
 
 
-def _best_parent(space: SamplingSpace, tree: Tree, idx: np.ndarray, p: np.ndarray,
-                 counts: dict[str, int]) -> tuple[int, np.ndarray]:
-    """GetBestTreeParent for one sorted list: (position of the first free candidate or -1, blocked mask)."""
-    blocked = np.zeros(len(idx), dtype=bool)
-    counts["near_candidates"] += len(idx)
-    k, size = 0, 1
-    pos = tree.pos
-    while k < len(idx):
-        chunk = idx[k:k + size]
-        free = space.free_many(pos[chunk], p)
-        counts["parent_checks"] += len(chunk)
-        if free.any():
-            j = int(np.argmax(free))
-            blocked[k:k + j] = True
-            return k + j, blocked
-        blocked[k:k + len(chunk)] = True
-        k += size
-        size = min(2 * size, 8)
-    return -1, blocked
+def _best_parents(space: SamplingSpace, trees: tuple[Tree, Tree], lists: list, p: np.ndarray,
+                  counts: dict[str, int]) -> list[tuple[int, np.ndarray]]:
+    """GetBestTreeParent: per tree, (position in its sorted list of the first free candidate or -1, blocked).
+
+    The two cheapest candidates are checked first, in one query; only a tree whose cheapest edge is
+    blocked has the rest of its list checked (again one query for both trees: the checker's cost is
+    mostly per call, so one batch is cheaper than walking the list one edge at a time).
+    """
+    counts["near_candidates"] += len(lists[0][0]) + len(lists[1][0])
+    heads = np.stack([trees[0].pos[lists[0][0][0]], trees[1].pos[lists[1][0][0]]])
+    free0 = space.free_many(heads, p)
+    counts["parent_checks"] += 2
+    out: list[tuple[int, np.ndarray]] = []
+    rest = []
+    for s in (0, 1):
+        blocked = np.zeros(len(lists[s][0]), dtype=bool)
+        if free0[s]:
+            out.append((0, blocked))
+        else:
+            blocked[0] = True
+            out.append((-1, blocked))
+            if len(lists[s][0]) > 1:
+                rest.append(s)
+    if rest:
+        pts = np.concatenate([trees[s].pos[lists[s][0][1:]] for s in rest])
+        free = space.free_many(pts, p)
+        counts["parent_checks"] += len(pts)
+        k = 0
+        for s in rest:
+            n = len(lists[s][0]) - 1
+            f = free[k:k + n]
+            k += n
+            blocked = out[s][1]
+            if f.any():
+                j = int(np.argmax(f))
+                blocked[1:1 + j] = True
+                out[s] = (1 + j, blocked)
+            else:
+                blocked[:] = True
+    return out
 
 
 class IBRRTStar(BidirectionalPlanner):

@@ -7,12 +7,14 @@ half of X_free". When the search stalls (``stall_samples`` samples in a row with
 the goal, or the two trees closer together), m halves, that is D_scale doubles, until the band holds
 the whole bounds and sampling is uniform ("the Connectivity Region method gradually expands C_Region").
 
-Once there is a path, sampling concentrates around it (path-biased bounded sampling): a point drawn
-uniformly along the best path so far, plus a uniform offset in a ball of ``path_band_m`` metres (default
-D_scale / 4 of the band the first path was found in). We follow the best path rather than the very
-first one, which keeps the thesis' property (samples stay near the first path's homotopy class, so a
-far better corridor is not discovered: the variance of Table 2) while letting the band move with the
-improvements.
+Once there is a path, sampling concentrates around it (path-biased bounded sampling): with probability
+``path_bias`` a point drawn uniformly along the best path so far plus a uniform offset in a ball of
+``path_band_m`` metres (default D_scale / 4 of the band the first path was found in), otherwise a point
+of the band as before. The thesis samples only around the path; with long first edges (eta =
+l(p_init, p_dest)) a first path can lie in a corridor far from the best one, and sampling only around
+it then never finds the better corridor (we measured 20 % longer paths in some seeds); keeping part of
+the band, with node rejection discarding the samples that cannot help, removes that. ``path_bias = 1``
+is the thesis' behaviour. We follow the best path rather than the very first one.
 """
 
 from __future__ import annotations
@@ -55,7 +57,7 @@ class ConnectivityRegion:
     def sample(self) -> np.ndarray:
         """The next sample: around the best path if there is one, else in the band."""
         s = self.space
-        if self._path is not None:
+        if self._path is not None and s.unit()[0] < s.settings.path_bias:
             for _ in range(_TRIES):
                 p = s.sample_ball(self._point_on_path(), self.path_band_m)
                 if p is not None:

@@ -27,4 +27,4 @@ class RRTStarAB(SingleTreePlanner):
     star = True
     reject = True
     region_default_m = 4.0
-    defaults = SamplingSettings(extra_after_first=2000, gamma_factor=1.0)
+    defaults = SamplingSettings(extra_after_first=2000, gamma_factor=2.0)

@@ -19,7 +19,8 @@ Choices where the thesis is vague (and why):
   not brought the tree closer to the goal (one tree) or the two trees closer together: our reading of
   "the tree is occluded and cannot expand any further in C_Region".
 * ``path_band_m``: after the first path, RRT*-AB and BiRRT*-AB sample uniformly in balls of this radius
-  centred on points drawn uniformly along the best path; ``None`` means D_scale / 4.
+  centred on points drawn uniformly along the best path; ``None`` means D_scale / 4. ``path_bias`` is
+  the share of samples drawn that way (the rest stay in C_Region), see :mod:`planner.sampling.region`.
 * The budgets (``max_samples``, ``time_limit_s``, ``max_nodes``) end a run cleanly: with the best path
   found so far, or with :class:`~planner.errors.NoPathError` naming the budget when there is none.
 """
@@ -51,7 +52,9 @@ class SamplingSettings:
     region_m: float | None = None
     stall_samples: int = 300
     path_band_m: float | None = None
+    path_bias: float = 0.5
     prune: bool = True
+    refine_rounds: int = 12
 
     def __post_init__(self) -> None:
         if self.dims not in (2, 3):
@@ -67,6 +70,8 @@ class SamplingSettings:
             v = getattr(self, name)
             if v is not None and not (math.isfinite(v) and v > 0):
                 raise ValueError(f"SamplingSettings.{name} must be a finite number > 0, got {v!r}")
+        if not 0.0 <= self.path_bias <= 1.0:
+            raise ValueError(f"SamplingSettings.path_bias must be in [0, 1], got {self.path_bias!r}")
         if not (self.time_limit_s > 0 and self.gamma_factor > 0):
             raise ValueError("SamplingSettings.time_limit_s and gamma_factor must be > 0")
 
@@ -88,7 +93,7 @@ def free_measure(world: World, dims: int, z: float | None = None) -> float:
         import shapely
 
         shapes = [p.shape for p in world.prisms if z is None or p.zmin <= z <= p.zmax]
-        blocked = shapely.union_all(shapes).intersection(b.footprint()).area if shapes else 0.0
+        blocked = shapely.union_all(shapes).intersection(b.footprint).area if shapes else 0.0
         return max(area - blocked, 0.1 * area)
     volume = area * (b.zmax - b.zmin)
     blocked = 0.0

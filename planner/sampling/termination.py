@@ -25,10 +25,10 @@ __all__ = ["Termination"]
 class Termination:
     """Counters of one run and the stop rule above."""
 
-    def __init__(self, settings: SamplingSettings, time_limit_s: float):
+    def __init__(self, settings: SamplingSettings, time_limit_s: float, t0: float | None = None):
         self.settings = settings
         self.time_limit_s = float(time_limit_s)
-        self.t0 = time.perf_counter()
+        self.t0 = time.perf_counter() if t0 is None else t0
         self.deadline = self.t0 + self.time_limit_s
         self.samples = 0
         self.nodes = 0
