@@ -199,6 +199,11 @@ class Swarm(SwarmApi):
         self._watch[i], self._watch_r[i], self._watch_dz[i], self._watch_fn[i] = True, radius_m, dz_m, then
         self._touch[i] = False
 
+    def unwatch(self, i: int) -> None:
+        """Forget vehicle ``i``'s arrival and touchdown watches (it crashed)."""
+        self._watch[i] = self._touch[i] = False
+        self._watch_fn[i] = self._touch_fn[i] = None
+
     def watch_touchdown(self, i: int, then: Callable[[], None]) -> None:
         self._touch[i], self._touch_fn[i] = True, then
         self._watch[i] = False

@@ -384,6 +384,7 @@ class Vehicle:
             return
         self.crashed = True
         i = self.i
+        self.swarm.unwatch(i)
         self.kin.frozen[i] = True
         self.kin.falling[i] = False
         self.kin.active[i] = False
