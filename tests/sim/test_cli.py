@@ -1,0 +1,108 @@
+"""``skyrelay sim`` as a subprocess: the first line, event lines, the control channel, bad input."""
+
+from __future__ import annotations
+
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+from sim_harness import _free, _rng
+
+from sim import ControlClient, ControlError
+from skyrelay.cli import main
+
+SKYRELAY = [sys.executable, "-m", "skyrelay.cli"]
+
+
+def _ports():
+    for _ in range(50):
+        base = _rng.randrange(21000, 59000, 10)
+        if _free(list(range(base, base + 40))):
+            return base
+    raise RuntimeError("no free ports")
+
+
+class Process:
+    def __init__(self, args):
+        self.proc = subprocess.Popen(SKYRELAY + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                     cwd=Path(__file__).resolve().parents[2])
+        self.lines: list[str] = []
+        threading.Thread(target=self._read, daemon=True).start()
+
+    def _read(self):
+        for line in self.proc.stdout:
+            self.lines.append(line.rstrip("\n"))
+
+    def wait_line(self, pattern, timeout_s=20.0):
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            exited = self.proc.poll() is not None
+            for line in list(self.lines):
+                m = re.search(pattern, line)
+                if m:
+                    return m
+            if exited:
+                return None
+            time.sleep(0.05)
+        return None
+
+    def stop(self):
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(timeout=5)
+        return self.proc.returncode
+
+
+def test_cli_runs_prints_events_and_serves_the_control_channel():
+    base = _ports()
+    p = Process(["sim", "--vehicles", "2", "--speedup", "20", "--control-port", "0",
+                 "--gcs-remote-port", str(base), "--api-remote-base", str(base + 1),
+                 "--gcs-port-base", str(base + 20), "--api-port-base", str(base + 30)])
+    try:
+        first = p.wait_line(r"skyrelay sim: 2 vehicles, GCS ports (\d+)\.\.(\d+) -> (\d+).*control port (\d+)")
+        assert first is not None, p.proc.stderr.read() if p.proc.poll() is not None else p.lines
+        assert int(first.group(1)) == base + 20 and int(first.group(3)) == base
+        with ControlClient(int(first.group(4))) as ctl:
+            status = ctl.request("status")
+            assert status["vehicles"] == 2 and status["ports"][1]["api"] == base + 31
+            ctl.request("add_parcel", parcel="box-1", enu=[0, 0, 0])
+            ctl.request("faults", vehicle=1, motor_failure=True)
+            ctl.request("faults", vehicle=0, link="gcs", loss=0.25, outages=[[100, 200]])
+            state = ctl.request("state", vehicle=0)
+            assert state["faults"]["links"]["gcs"]["loss"] == 0.25 and state["faults"]["links"]["api"]["loss"] == 0
+            assert ctl.request("custody", parcel="box-1")[0]["action"] == "placed"
+            assert ctl.request("parcels")["box-1"]["holder"] is None
+            events = ctl.request("events", since=0)
+            assert any(e["sysid"] == 2 and "motor failure" in e["text"] for e in events)
+            with pytest.raises(ControlError, match="probability"):
+                ctl.request("faults", vehicle=0, loss=3)
+            with pytest.raises(ControlError, match="unknown op"):
+                ctl.request("no-such-op")
+            with pytest.raises(ControlError, match="no vehicle 5"):
+                ctl.request("state", vehicle=5)
+        assert p.wait_line(r"vehicle 2: motor failure") is not None
+    finally:
+        assert p.stop() == 0
+
+
+def test_cli_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
+    bad = tmp_path / "homes.txt"
+    bad.write_text("47.4,8.5,400\nnot a home\n")
+    key = tmp_path / "empty.key"
+    key.write_bytes(b"")
+    for args, needle in [(["sim", "--loss", "2"], "--loss"), (["sim", "--homes", str(bad)], "line 2"),
+                         (["sim", "--speedup", "0"], "--speedup"), (["sim", "--vehicles", "0"], "--vehicles"),
+                         (["sim", "--signing-key", str(key)], "empty signing key"),
+                         (["sim", "--world", str(tmp_path / "none.json")], "none.json")]:
+        assert main(args) == 2, args
+        lines = capsys.readouterr().err.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("skyrelay: error:") and needle in lines[0], lines
