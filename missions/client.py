@@ -61,6 +61,7 @@ __all__ = ["MissionClient", "MissionProgress"]
 MAV_CMD_DO_SET_MODE, MAV_CMD_COMPONENT_ARM_DISARM = 176, 400
 MAV_RESULT_ACCEPTED, MAV_RESULT_IN_PROGRESS = 0, 5
 MISSION_STATE_ACTIVE, MISSION_STATE_PAUSED, MISSION_STATE_COMPLETE = 3, 4, 5
+MAV_MODE_FLAG_SAFETY_ARMED = 128
 TransferProgressCallback = Callable[[int, int], None]
 
 
@@ -93,6 +94,8 @@ class _Vehicle:
         self.command: dict | None = None
         self.current, self.reached, self.total, self.state = 0, -1, 0, 0
         self.followers: list[dict] = []
+        self.armed = False
+        self.last_text = ""
 
 
 class MissionClient:
@@ -264,7 +267,8 @@ class MissionClient:
     def follow_async(self, *, system: int | None = None,
                      progress: Callable[[MissionProgress], None] | None = None) -> Future:
         """Resolves to the final :class:`MissionProgress` when the mission is complete (MISSION_CURRENT
-        state COMPLETE after the vehicle was seen flying it, or the last item reached)."""
+        state COMPLETE after the vehicle was seen flying it, or the last item reached); fails with
+        MissionError if the vehicle disarms (lands, crashes) before that."""
         v = self._vehicle(self._system(system))
         fut: Future = Future()
         with self.conn.lock:
@@ -341,6 +345,12 @@ class MissionClient:
         kind = msg.get_type()
         if kind == "HEARTBEAT" and msg.get_srcComponent() == 1:
             v.profile = profile_for(msg.autopilot)
+            armed = bool(msg.base_mode & MAV_MODE_FLAG_SAFETY_ARMED)
+            if v.armed and not armed:
+                self._disarmed(v)
+            v.armed = armed
+        elif kind == "STATUSTEXT":
+            v.last_text = msg.text.rstrip("\x00") if isinstance(msg.text, str) else str(msg.text)
         if v.transfer.busy:
             self._apply(v, v.transfer.handle(msg, now))
         if kind == "COMMAND_ACK" and v.command is not None and msg.command == v.command["command"]:
@@ -375,6 +385,18 @@ class MissionClient:
             if f["active"] and snap.finished:
                 v.followers.remove(f)
                 f["future"].set_result(snap)
+
+    def _disarmed(self, v: _Vehicle) -> None:
+        """A vehicle that disarms before its mission is complete ends every follow with an error."""
+        snap = self._progress(v)
+        if snap.finished:
+            return
+        why = f" (last message: {v.last_text})" if v.last_text else ""
+        for f in list(v.followers):
+            if f["active"]:
+                v.followers.remove(f)
+                f["future"].set_exception(MissionError(
+                    f"system {v.system} disarmed at mission item {snap.current} before the end{why}"))
 
     def _send_command(self, v: _Vehicle, now: float) -> None:
         c = v.command

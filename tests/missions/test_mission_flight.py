@@ -1,0 +1,108 @@
+"""A path planned through the Helsinki world becomes a mission (with the world's geofence) that the
+simulator flies to the end without touching a building or leaving the fence; and the same through the
+``skyrelay mission`` commands."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from sim_fixtures import open_swarm
+
+from missions.builder import path_to_mission
+from missions.client import MissionClient
+from missions.fence import fence_from_world
+from missions.items import items_match
+from missions.plan_file import read_plan
+from planner import CollisionChecker, World, plan
+from skyrelay.cli import main
+
+HELSINKI = Path(__file__).resolve().parents[2] / "data" / "helsinki.json"
+START, GOAL = (-260.0, -460.0, 15.0), (-160.0, -400.0, 15.0)  # over open ground, buildings between
+#: The layered planner's path for this query crossed building r1691478 when this test was written
+#: (reported to the planner's owner); the sampling planner's is collision-free.
+ALGORITHM = "birrt-star-ab"
+
+
+@pytest.fixture(scope="module")
+def world():
+    if not HELSINKI.exists():
+        pytest.skip("data/helsinki.json missing")
+    return World.load(HELSINKI)
+
+
+@pytest.fixture(scope="module")
+def planned(world):
+    path = plan(world, START, GOAL, algorithm=ALGORITHM).path
+    checker = CollisionChecker(world)
+    assert not checker.segment_free(START, GOAL), "the test needs a goal hidden behind buildings"
+    assert len(path) > 2 and checker.path_free(path)
+    clear = CollisionChecker(world.inflated(2.5))
+    assert all(clear.point_free((*p[:2], z)) for p in (START, GOAL) for z in (0.5, 5.0, 10.0))
+    return path
+
+
+def home_of(world, xy):
+    lat, lon, alt = world.to_geodetic([[xy[0], xy[1], 0.0]])[0]
+    return (float(lat), float(lon), float(alt))
+
+
+def test_planned_helsinki_path_is_flown_to_the_end_without_collision_or_breach(world, planned):
+    items = path_to_mission(planned, world.origin, ending="land")
+    fence = fence_from_world(world)
+    swarm = open_swarm(1, world=world, home=home_of(world, START))
+    try:
+        with MissionClient(f"udpin:127.0.0.1:{swarm.ports(0)['api_remote']}") as c:
+            c.wait_vehicle(1)
+            c.upload(items, verify=True)
+            c.upload(fence, verify=True)
+            assert swarm.state(0)["fence_zones"] == 1
+            seen = []
+            c.arm()
+            c.start_mission()
+            final = c.follow(progress=seen.append, timeout_s=120)
+        assert final.finished and final.reached == len(items) - 1
+        assert [p.reached for p in seen] == sorted(p.reached for p in seen)
+        assert swarm.wait_for(lambda: not swarm.vehicle(0).airborne, timeout_s=30)
+        state = swarm.state(0)
+        log = swarm.event_log(1)
+        assert not state["crashed"] and not any("geofence" in e or "crash" in e for e in log), log
+        assert np.allclose(state["enu"][:2], GOAL[:2], atol=3.0)
+    finally:
+        swarm.stop()
+
+
+def test_mission_commands_build_upload_download_clear_and_fly(world, tmp_path, capsys):
+    out = tmp_path / "leg.plan"
+    args = ["mission", "build", str(HELSINKI), f"--start={START[0]},{START[1]},{START[2]}",
+            f"--goal={GOAL[0]},{GOAL[1]},{GOAL[2]}", "--algorithm", ALGORITHM, "--fence", "--speed", "6",
+            "-o", str(out)]
+    assert main(args) == 0
+    swarm = open_swarm(1, world=world, home=home_of(world, START))
+    try:
+        url = f"udpin:127.0.0.1:{swarm.ports(0)['api_remote']}"
+        assert main(["mission", "upload", str(out), "--connect", url, "--verify"]) == 0
+        back = tmp_path / "back.plan"
+        assert main(["mission", "download", "--connect", url, "-o", str(back)]) == 0
+        a, b = read_plan(out), read_plan(back)
+        assert items_match(a.mission, b.mission) and items_match(a.fence, b.fence)
+        assert main(["mission", "clear", "--connect", url]) == 0
+        assert swarm.call(lambda: swarm.vehicles[0].missions.plan(0)) == ()
+        assert main(["mission", "fly", str(out), "--connect", url, "--max-time", "120"]) == 0
+        assert "mission finished" in capsys.readouterr().out
+        assert not swarm.state(0)["crashed"]
+    finally:
+        swarm.stop()
+
+
+def test_commands_fail_in_one_line_with_the_right_code(tmp_path, capsys):
+    bad = tmp_path / "bad.plan"
+    bad.write_text('{"fileType": "Plan", "version": 1, "mission": {"version": 2, "items": [{"type": "SimpleItem"}]}}')
+    assert main(["mission", "upload", str(bad), "--connect", "udpin:127.0.0.1:0"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("skyrelay: error: ") and "mission.items[0].command: missing" in err and "\n" not in err
+    ok = tmp_path / "ok.waypoints"
+    ok.write_text("QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t47.39\t8.54\t488\t1\n")
+    assert main(["mission", "upload", str(ok), "--connect", "udpin:127.0.0.1:0", "--timeout", "0.3"]) == 4
+    assert "no HEARTBEAT" in capsys.readouterr().err
