@@ -22,6 +22,7 @@ import random
 import socket
 import sys
 import time
+import warnings
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -59,8 +60,10 @@ def open_swarm(n: int, seed: int) -> tuple[Swarm, list[socket.socket]]:
         sinks: list[socket.socket] = []
         try:
             sinks = _sinks(base, 11)
-            cfg = SwarmConfig(vehicles=n, speedup=float("inf"), gcs_remote_port=base, api_remote_base=base + 1,
-                              gcs_port_base=base + 20, api_port_base=base + 20 + n, seed=seed)
+            with warnings.catch_warnings():  # > 254 vehicles share system ids: fine for throughput
+                warnings.simplefilter("ignore")
+                cfg = SwarmConfig(vehicles=n, speedup=float("inf"), gcs_remote_port=base, api_remote_base=base + 1,
+                                  gcs_port_base=base + 20, api_port_base=base + 20 + n, seed=seed)
             return Swarm(cfg), sinks
         except (OSError, SimConfigError):
             for s in sinks:

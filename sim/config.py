@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -64,6 +65,9 @@ class SwarmConfig:
     def __post_init__(self) -> None:
         if int(self.vehicles) < 1:
             raise SimConfigError(f"--vehicles must be at least 1, got {self.vehicles}")
+        if int(self.vehicles) > 254:
+            warnings.warn(f"{self.vehicles} vehicles: MAVLink has 254 system ids, so vehicles 255 and up "
+                          "reuse ids 1.. (each is still alone on its own ports)", stacklevel=2)
         if not (self.speedup > 0):
             raise SimConfigError(f"--speedup must be > 0 or 'max', got {self.speedup}")
         if not (0 < self.rate_hz <= 1000):

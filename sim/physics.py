@@ -70,20 +70,23 @@ class Kinematics:
         """Advance every vehicle by ``dt`` seconds; returns (n, 3) air-relative displacements, metres."""
         pos, vel = self.pos, self.vel
         err = self.target - pos
-        dist = np.sqrt(err[:, 0] ** 2 + err[:, 1] ** 2)
+        ex, ey, ez = err[:, 0], err[:, 1], err[:, 2]
+        dist = np.sqrt(ex * ex + ey * ey)
         speed = np.minimum(self.cruise, np.sqrt(2.0 * self.acc_h * dist))
-        with np.errstate(invalid="ignore", divide="ignore"):
-            scale = np.where(dist > 1e-6, speed / dist, 0.0)
+        scale = speed / np.maximum(dist, 1e-6)
+        scale[dist <= 1e-6] = 0.0
         want = np.empty((self.n, 3))
-        want[:, 0] = err[:, 0] * scale
-        want[:, 1] = err[:, 1] * scale
+        want[:, 0] = ex * scale
+        want[:, 1] = ey * scale
         # take off before moving sideways
-        must_climb = (pos[:, 2] - self.ground < 1.0) & (err[:, 2] > 0.5)
-        want[must_climb, :2] = 0.0
-        dz = err[:, 2]
-        vz = np.sign(dz) * np.sqrt(2.0 * self.acc_z * np.abs(dz))
-        down = np.where(self.landing & (pos[:, 2] - self.ground < self.land_alt), self.v_land, self.v_down)
-        want[:, 2] = np.clip(vz, -down, self.v_up)
+        must_climb = (pos[:, 2] - self.ground < 1.0) & (ez > 0.5)
+        if must_climb.any():
+            want[must_climb, :2] = 0.0
+        vz = np.sign(ez) * np.sqrt(2.0 * self.acc_z * np.abs(ez))
+        down = self.v_down
+        if self.landing.any():
+            down = np.where(self.landing & (pos[:, 2] - self.ground < self.land_alt), self.v_land, down)
+        want[:, 2] = np.minimum(np.maximum(vz, -down), self.v_up)
         # air speed limit with wind
         air = want[:, :2] - self.wind[:2]
         air_speed = np.sqrt(air[:, 0] ** 2 + air[:, 1] ** 2)
@@ -95,11 +98,11 @@ class Kinematics:
         dv = want - vel
         dvh = np.sqrt(dv[:, 0] ** 2 + dv[:, 1] ** 2)
         lim = self.acc_h * dt
-        with np.errstate(invalid="ignore", divide="ignore"):
-            k = np.where(dvh > lim, lim / dvh, 1.0)
+        k = np.minimum(1.0, lim / np.maximum(dvh, 1e-12))
         dv[:, 0] *= k
         dv[:, 1] *= k
-        dv[:, 2] = np.clip(dv[:, 2], -self.acc_z * dt, self.acc_z * dt)
+        lim_z = self.acc_z * dt
+        dv[:, 2] = np.minimum(np.maximum(dv[:, 2], -lim_z), lim_z)
         new_vel = vel + dv
         # no thrust: fall
         if self.falling.any():
@@ -129,5 +132,6 @@ class Kinematics:
             return
         want = np.arctan2(v[:, 0], v[:, 1])  # NED heading: 0 north, clockwise
         diff = (want - self.heading + np.pi) % (2 * np.pi) - np.pi
-        step = np.clip(diff, -self.yaw_rate * dt, self.yaw_rate * dt)
+        lim = self.yaw_rate * dt
+        step = np.minimum(np.maximum(diff, -lim), lim)
         self.heading = np.where(moving, (self.heading + step) % (2 * np.pi), self.heading)

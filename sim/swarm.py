@@ -407,6 +407,10 @@ class Swarm(SwarmApi):
         self.close()
 
     def close(self) -> None:
+        """Close every socket (idempotent)."""
+        if getattr(self, "_closed", False):
+            return
+        self._closed = True
         for v in getattr(self, "vehicles", []):
             for link in v.links:
                 try:

@@ -32,21 +32,31 @@ if TYPE_CHECKING:
     from sim.link import Link
     from sim.swarm import Swarm
 
-__all__ = ["Vehicle", "SEVERITY"]
+__all__ = ["Vehicle", "SEVERITY", "system_id", "MAX_UNIQUE_SYSIDS"]
+
+MAX_UNIQUE_SYSIDS = 254
+
+
+def system_id(i: int) -> int:
+    """MAVLink system id of vehicle ``i``: ``i + 1`` (PX4 SITL's ``MAV_SYS_ID``). MAVLink has 254 usable
+    ids, so from vehicle 254 on they repeat (``1 + i % 254``); such a vehicle is still alone on its
+    ports, but a ground station listening to the shared remote port sees two vehicles as one."""
+    return 1 + i % MAX_UNIQUE_SYSIDS
 
 SEVERITY = {"emergency": 0, "alert": 1, "critical": 2, "error": 3, "warning": 4, "notice": 5, "info": 6}
 _SUPPORTED_MISSION_COMMANDS = frozenset({16, 17, 19, 20, 21, 22, 177, 178, 211})
 
 
 class Vehicle:
-    """Autopilot state of vehicle ``i`` of ``swarm`` (home: lat, lon deg, alt m AMSL)."""
+    """Autopilot state of vehicle ``i`` of ``swarm`` (home: lat, lon deg, alt m AMSL); system id
+    :func:`system_id` (``i + 1``)."""
 
     def __init__(self, swarm: Swarm, i: int, home_geo: tuple[float, float, float], home_enu: np.ndarray,
                  params: dict[str, float] | None = None) -> None:
         self.swarm = swarm
         self.kin = swarm.kin
         self.i = i
-        self.sysid = i + 1
+        self.sysid = system_id(i)
         self.home_geo = tuple(float(v) for v in home_geo)
         self.ground_amsl = self.home_geo[2]
         self.home_enu = np.asarray(home_enu, dtype=float).copy()

@@ -29,6 +29,7 @@ def register(subparsers) -> None:
     p.add_argument("--loss", type=float, default=0.0, metavar="P", help="datagram loss probability, every link")
     p.add_argument("--latency", type=float, default=0.0, metavar="MS", help="one-way link latency, milliseconds")
     p.add_argument("--signing-key", metavar="FILE", help="MAVLink 2 signing key (32 bytes, 64 hex, or a passphrase)")
+    p.add_argument("--wind", default=None, metavar="E,N", help="steady wind, m/s toward east and north")
     p.add_argument("--station", action="append", default=[], metavar="LAT,LON[,RADIUS]",
                    help="a charging station (repeatable; radius metres, default 5)")
     p.add_argument("--host", default="127.0.0.1", help="address the vehicles bind (default 127.0.0.1)")
@@ -60,6 +61,18 @@ def _stations(specs: list[str]) -> list[tuple[float, float, float]]:
     return out
 
 
+def _wind(spec: str | None) -> tuple[float, float]:
+    from sim.errors import SimConfigError
+
+    if not spec:
+        return (0.0, 0.0)
+    try:
+        e, n = (float(x) for x in spec.split(","))
+    except ValueError:
+        raise SimConfigError(f"--wind {spec!r}: expected E,N in m/s") from None
+    return (e, n)
+
+
 def run(args: argparse.Namespace) -> int:
     from planner.world import World
     from sim import PX4_HOME, Swarm, SwarmConfig, load_homes, load_key, parse_home, parse_speedup
@@ -79,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
         loss=args.loss, latency_s=args.latency / 1000.0, seed=args.seed,
         host=args.host, remote_host=args.remote_host, gcs_port_base=args.gcs_port_base,
         gcs_remote_port=args.gcs_remote_port, api_port_base=args.api_port_base,
-        api_remote_base=args.api_remote_base, control_port=args.control_port)
+        api_remote_base=args.api_remote_base, control_port=args.control_port, wind_en=_wind(args.wind))
     swarm = Swarm(config)
     stations = _stations(args.station)
     for lat, lon, r in stations:

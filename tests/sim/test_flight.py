@@ -149,3 +149,41 @@ def test_set_message_interval_really_changes_the_rate(swarms):
         pass
     assert recv(conn, "GLOBAL_POSITION_INT", 1.0) is None
     conn.close()
+
+
+def test_do_set_mission_current_jumps_and_offboard_follows_setpoints(swarms):
+    s = swarms(1, speedup=5).start()  # OFFBOARD wants setpoints within 1 s of simulated time
+    v = s.vehicle(0)
+    s.call(lambda: v.load_plan(mission(s.config.home, [(16, 0, 0, 5, ()), (16, 30, 0, 5, ()), (16, 0, 30, 5, ())])))
+    conn = connect(s)
+    conn.mav.command_long_send(1, 1, 224, 0, 2, 0, 0, 0, 0, 0, 0)
+    assert recv(conn, "COMMAND_ACK", where=lambda m: m.command == 224).result == 0
+    assert recv(conn, "MISSION_CURRENT", where=lambda m: m.seq == 2) is not None
+    conn.mav.command_long_send(1, 1, 224, 0, 7, 0, 0, 0, 0, 0, 0)
+    assert recv(conn, "COMMAND_ACK", where=lambda m: m.command == 224).result == 2
+    s.call(lambda: start_mission(s))
+    assert s.wait_for(lambda: v.nav.state == 5, 30)
+    assert v.nav.reached == 2 and abs(s.state(0)["enu"][1] - 30) < 2.5  # items 0 and 1 skipped
+    # OFFBOARD: refused without setpoints, then follows LOCAL_NED position setpoints (x north, z down)
+    conn.mav.command_long_send(1, 1, 176, 0, 1, 6, 0, 0, 0, 0, 0)
+    assert recv(conn, "COMMAND_ACK", where=lambda m: m.command == 176).result == 2
+    for _ in range(5):
+        conn.mav.set_position_target_local_ned_send(0, 1, 1, 1, 0b110111111000, 10, -5, -8, 0, 0, 0, 0, 0, 0, 0, 0)
+    assert s.wait_for(lambda: s.offboard_seen[0] > 0, 5)
+    conn.mav.command_long_send(1, 1, 176, 0, 1, 6, 0, 0, 0, 0, 0)
+    assert recv(conn, "COMMAND_ACK", where=lambda m: m.command == 176).result == 0
+    conn.mav.set_position_target_local_ned_send(0, 1, 1, 1, 0b110111111000, 10, -5, -8, 0, 0, 0, 0, 0, 0, 0, 0)
+    assert s.wait_for(lambda: np.linalg.norm(v.kin.pos[0] - (v.home_enu + [-5, 10, 8])) < 0.5, 30)
+    conn.close()
+
+
+def test_headwind_costs_more_energy_than_tailwind(swarms):
+    used = {}
+    for wind in (-5.0, 5.0):  # east wind component; the flight goes east
+        s = swarms(1, wind_en=(wind, 0.0))
+        v = s.vehicle(0)
+        v.load_plan(mission(s.config.home, [(16, 0, 0, 10, ()), (16, 150, 0, 10, ())]))
+        start_mission(s)
+        assert run_until(s, lambda v=v: v.nav.state == 5, 200)
+        used[wind] = s.energy(0)["move_j"]
+    assert used[-5.0] > used[5.0] * 1.3

@@ -185,3 +185,31 @@ def test_default_ports_connect_with_the_stock_url():
         assert asyncio.run(asyncio.wait_for(_session("udpin://0.0.0.0:14540", body), 30))
     finally:
         s.stop()
+
+
+def test_mission_transfer_survives_ten_percent_loss_each_way():
+    """MAVSDK's own lossy system test, against the simulator: its retries and ours meet."""
+    s = open_swarm(1, speedup=SPEEDUP, seed=11).start()
+    s.set_link_faults(0, "api", loss=0.1)
+    lat0, lon0, _ = s.config.home
+    items = [MissionItem(latitude_deg=lat0 + k * 1e-4, longitude_deg=lon0, relative_altitude_m=10 + k,
+                         speed_m_s=5, is_fly_through=True) for k in range(10)]
+
+    async def body(system):
+        mis = MissionAsync(system)
+        for attempt in range(3):  # a transfer may still fail outright at 10 % loss; MAVSDK users retry
+            try:
+                await mis.upload_mission(MissionPlan(items))
+                back = (await mis.download_mission()).mission_items
+                return [round(b.relative_altitude_m, 3) for b in back]
+            except Exception:  # noqa: BLE001
+                if attempt == 2:
+                    raise
+        return None
+
+    try:
+        alts = _run(s, body, 90)
+    finally:
+        s.stop()
+    assert alts == [10.0 + k for k in range(10)]
+    assert s.vehicles[0].links[1].inbound.dropped + s.vehicles[0].links[1].outbound.dropped > 0
