@@ -1,9 +1,11 @@
 """Algorithm 9: decode an order of operations into a schedule (compiled with numba).
 
 Given an order of operation ids, each operation in turn goes to the drone, among the drones based at its
-candidate stations, that **finishes it first** (ties: the first candidate station, then the first drone,
-as the strict ``<`` of Algorithm 9), starting no earlier than the drone's own previous work ends, than the
-job's previous operation allows, and than the battery allows.
+candidate stations, that **finishes it first**, starting no earlier than the drone's own previous work
+ends, than the job's previous operation allows, and than the battery allows. Ties (Algorithm 9's strict
+``<`` keeps the first one found): candidate stations are tried cheapest round trip first, and a station's
+drones by the time they got home, so a tie goes to the cheaper station and to the drone that has waited
+(and charged) longest.
 
 Battery (assumptions 5 and 7): measured in seconds of flight, full (``capacity_s``) at the start; a drone
 idle at home charges at ``charge_rate`` seconds of flight per second, up to full. So a drone is described
@@ -182,6 +184,9 @@ class Decoder:
 
     def __init__(self, table, handoff: str = "home", state: DecoderState | None = None,
                  energy_weight: float = 0.0):
+        """``table``: :class:`fleet.jobs.OperationTable`; ``handoff``: "home" or "dropped"; ``state``: where
+        the fleet stands (default: all home and full at 0); ``energy_weight``: 0 for Algorithm 9, > 0 to
+        minimise ``finish + energy_weight * energy`` instead (:mod:`fleet.schedulers.memetic`)."""
         if handoff not in HANDOFF:
             raise ValueError(f"handoff must be one of {sorted(HANDOFF)}, got {handoff!r}")
         self.table = table
@@ -192,8 +197,8 @@ class Decoder:
         levels = np.unique(pri)[::-1]
         self.op_class = np.searchsorted(-levels, -pri).astype(np.int64)
         self.n_classes = int(len(levels))
-        remaining = [np.arange(table.first[j] + (self.state.next_op[j] - table.first[j]),
-                               table.first[j] + table.count[j]) for j in range(len(table.jobs))]
+        remaining = [np.arange(self.state.next_op[j], table.first[j] + table.count[j])
+                     for j in range(len(table.jobs))]
         # each station's drones by ready time, then by full_at, then by id: ties go to the drone that
         # has waited (and charged) longest
         st = self.state

@@ -9,7 +9,8 @@ Instance file (JSON, version 1)::
      "handoff": "home",       # when a job's next leg may start: "home" or "dropped" (see fleet.decoder)
      "legs": {"source": "euclidean"},   # or {"source": "planner", "world": "city.json", "altitude": 30}
      "cells": {...},          # fleet.cells.CellModel.to_dict(): side_m, origin, region, cells, stations, depots
-     "jobs": [{"id": "j0", "destination": [x, y], "priority": 0, "depot": "depot", "release": 0.0}]}
+     "jobs": [{"id": "j0", "destination": [x, y], "priority": 0, "depot": "depot", "release": 0.0}],
+     "world": "city.json"}     # optional: the world the cells were laid over (for maps), as "legs"
 
 Units: metres (ENU), seconds. A ``"planner"`` legs source loads its world relative to the instance file.
 
@@ -47,6 +48,7 @@ class Instance:
     charge_rate: float = 1.0
     handoff: str = "home"
     legs: LegSource | None = None
+    world_path: str | None = None
     _table: OperationTable | None = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -71,7 +73,17 @@ class Instance:
             "cells": self.model.to_dict(),
             "jobs": [{"id": j.id, "destination": list(j.destination), "priority": j.priority, "depot": j.depot,
                       "release": j.release_s} for j in self.jobs],
+            **({"world": self.world_path} if self.world_path else {}),
         }
+
+    def load_world(self, base: Path | None = None):
+        """The world named by ``world_path`` (relative to ``base``), or None."""
+        if not self.world_path:
+            return None
+        from planner.world import World
+
+        path = Path(self.world_path)
+        return World.load(base / path if base is not None and not path.is_absolute() else path)
 
     def save(self, path: str | Path) -> None:
         Path(path).write_text(json.dumps(self.to_dict(), indent=1) + "\n", encoding="utf-8")
@@ -109,8 +121,10 @@ class Instance:
                 raise InstanceError(f"{source}: jobs[{i}]: needs a destination [x, y]") from None
         legs_spec = data.get("legs", {"source": "euclidean"})
         legs = _legs_from(legs_spec, speed, source, base)
+        world = data.get("world")
         return cls(model, tuple(jobs), speed, _positive(data, "capacity", 30.0, source),
-                   _positive(data, "charge_rate", 1.0, source), str(data.get("handoff", "home")), legs)
+                   _positive(data, "charge_rate", 1.0, source), str(data.get("handoff", "home")), legs,
+                   None if world is None else str(world))
 
 
 def _positive(data: dict, key: str, default: float, source: str) -> float:
@@ -189,4 +203,4 @@ def world_instance(world, world_path: str | None, side_m: float, n_jobs: int, k:
         if len(jobs) == n_jobs:
             break
     legs = PlannedLegs(world, speed_mps, altitude_m, world_path=world_path) if planned else None
-    return Instance(model, tuple(jobs), speed_mps, capacity, charge_rate, "home", legs)
+    return Instance(model, tuple(jobs), speed_mps, capacity, charge_rate, "home", legs, world_path)

@@ -4,7 +4,8 @@
   by job (label ``job.index``), the charging after each flight in grey, the makespan and, when known,
   the lower bound as vertical lines. Time in seconds.
 * :func:`route_map`: cells (magenta ids), stations (blue ids, a ring for the ones moved out of a
-  building), the depot (yellow), destinations (red) and each job's route, ENU metres, equal axes.
+  building), the depot (yellow), destinations (red) and each job's route, ENU metres, equal axes; the
+  world's buildings underneath when given.
 """
 
 from __future__ import annotations
@@ -62,11 +63,16 @@ def gantt(schedule: Schedule, path: str | Path, title: str | None = None) -> Pat
     return path
 
 
-def route_map(schedule: Schedule, path: str | Path, title: str | None = None) -> Path:
-    """Write the map of cells, stations, depot, destinations and routes to ``path`` (PNG)."""
+def route_map(schedule: Schedule, path: str | Path, title: str | None = None, world=None) -> Path:
+    """Write the map of cells, stations, depot, destinations and routes to ``path`` (PNG); with a
+    ``world``, its building footprints (grey) and no-fly zones (red) underneath."""
     t = schedule.table
     m = t.model
     fig, ax = plt.subplots(figsize=(9, 8))
+    if world is not None:
+        for prisms, colour in ((world.obstacles, "0.75"), (world.no_fly, "mistyrose")):
+            for p in prisms:
+                ax.add_patch(PolygonPatch(p.footprint, closed=True, facecolor=colour, edgecolor="none"))
     for c in m.cells:
         ax.add_patch(PolygonPatch(m.cell_polygon(c.id), closed=True, fill=False, edgecolor="0.6", linewidth=0.6))
         if len(m.cells) <= 200:

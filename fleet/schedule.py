@@ -30,8 +30,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from fleet.jobs import OperationTable
 
 __all__ = ["ScheduledOperation", "Schedule", "from_decoded"]
@@ -141,6 +139,38 @@ class Schedule:
     def save(self, path: str | Path) -> None:
         Path(path).write_text(json.dumps(self.to_dict(), indent=1) + "\n", encoding="utf-8")
 
+    @classmethod
+    def from_dict(cls, table: OperationTable, data: dict[str, Any], source: str = "<schedule>") -> Schedule:
+        """The schedule of ``schedule.json`` data over ``table`` (the same instance's
+        :meth:`fleet.instance.Instance.table`), e.g. to re-schedule after a restart. Operations are matched
+        by (job id, index); every operation of the table must be there."""
+        from fleet.errors import ScheduleError
+
+        index = {(job.id, int(i)): int(table.first[j]) + int(i) for j, job in enumerate(table.jobs)
+                 for i in range(int(table.count[j]))}
+        ops: dict[int, ScheduledOperation] = {}
+        for k, o in enumerate(data.get("operations", [])):
+            try:
+                op = index[(str(o["job"]), int(o["index"]))]
+                drone = int(o["drone"])
+                if not 0 <= drone < table.n_drones:
+                    raise ScheduleError(f"{source}: operations[{k}]: drone {drone} does not exist")
+                ops[op] = ScheduledOperation(op, int(table.op_job[op]), int(o["index"]), drone,
+                                             int(table.drone_station[drone]), float(o["start"]),
+                                             float(o["dropped"]), float(o["end"]),
+                                             float(o.get("energy", float(o["end"]) - float(o["start"]))))
+            except (KeyError, TypeError, ValueError):
+                raise ScheduleError(f"{source}: operations[{k}]: not an operation of this instance") from None
+        missing = [o for o in range(table.n_ops) if o not in ops]
+        if missing:
+            op = table.operations[missing[0]]
+            raise ScheduleError(f"{source}: job {table.jobs[op.job].id} operation {op.index} is missing")
+        handoff = str(data.get("handoff", "home"))
+        stats = {"speed": data.get("speed", 1.0)}
+        return cls(table, handoff, tuple(ops[o] for o in range(table.n_ops)),
+                   float(max((o.end_s for o in ops.values()), default=0.0)), str(data.get("algorithm", "")),
+                   data.get("seed"), data.get("lower_bound"), stats)
+
 
 def from_decoded(table: OperationTable, handoff: str, decoded: dict[str, Any],
                  fixed: dict[int, ScheduledOperation] | None = None, **meta: Any) -> Schedule:
@@ -160,6 +190,3 @@ def from_decoded(table: OperationTable, handoff: str, decoded: dict[str, Any],
     makespan = max((o.end_s for o in ops), default=0.0)
     return Schedule(table, handoff, tuple(ops), float(makespan), **meta)
 
-
-def empty_order() -> np.ndarray:
-    return np.zeros(0, dtype=np.int64)

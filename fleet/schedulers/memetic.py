@@ -27,7 +27,7 @@ from fleet.schedulers.ga import ga_orders
 
 __all__ = ["memetic_orders", "LocalSearch", "pick_energy_weight", "ENERGY_WEIGHTS"]
 
-ENERGY_WEIGHTS = (0.0, 0.5, 1.0, 2.0, 4.0)
+ENERGY_WEIGHTS = (0.0, 0.5, 1.0, 2.0, 4.0, 8.0)
 
 
 class LocalSearch:

@@ -30,9 +30,9 @@ def solve_decoder(decoder: Decoder, algorithm: str = "ga", seed: int = 0, **para
     ``stop_at``, ``time_limit_s`` for the GA; ``iterations``, ``particles``, ``c1``, ``c2``, ... for PSO;
     ``tries`` too for ga-ls).
     """
+    first = decoder.decode(fcfs_order(decoder))  # raises ScheduleError when an operation has no drone left
     if algorithm == "fcfs":
-        order = decoder.repair(fcfs_order(decoder))
-        return order, decoder.decode(order)["makespan"], {}
+        return first["order"], first["makespan"], {}
     if algorithm == "fjf":
         order = decoder.repair(fjf_order(decoder))
         return order, decoder.decode(order)["makespan"], {}

@@ -53,7 +53,7 @@ def _schedule(args: argparse.Namespace) -> int:
         if args.gantt:
             gantt(s, args.gantt)
         if args.map:
-            route_map(s, args.map)
+            route_map(s, args.map, world=inst.load_world(args.instance.parent))
     gap = 100.0 * (s.makespan / s.lower_bound - 1.0) if s.lower_bound else 0.0
     summary = {"algorithm": s.algorithm, "seed": s.seed, "jobs": len(s.table.jobs),
                "operations": s.table.n_ops, "drones": s.table.n_drones, "makespan": s.makespan,

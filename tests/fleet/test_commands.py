@@ -32,3 +32,25 @@ def test_bad_instance_is_one_line_with_exit_2(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "job j2" in err[0] and "outside every cell" in err[0]
     assert main(["schedule", str(tmp_path / "missing.json")]) == 2
+
+
+def test_generate_over_a_world_moves_stations_and_schedules(tmp_path, capsys):
+    from planner.geo import Origin
+    from planner.world import Bounds, Prism, World
+
+    world = World(Origin(60.17, 24.94, 10.0), Bounds(0, 0, 0, 300, 240, 80),
+                  obstacles=(Prism.box(140, 160, 0, 180, 200, 30, id="tall"),))
+    wpath = tmp_path / "w.json"
+    world.save(wpath)
+    inst = tmp_path / "i.json"
+    code = main(["fleet", "generate", "--world", str(wpath), "--cell-side", "40", "--jobs", "8", "--k", "1",
+                 "--speed", "8", "-o", str(inst)])
+    assert code == 0
+    captured = capsys.readouterr()
+    assert "warning: station" in captured.err and "moved" in captured.err
+    d = json.loads(inst.read_text())
+    assert d["capacity"] == 6 * 40 / 8 and d["legs"] == {"source": "euclidean"}
+    out = tmp_path / "s.json"
+    assert main(["schedule", str(inst), "--algorithm", "fjf", "--out", str(out)]) == 0
+    assert violations(json.loads(out.read_text())) == []
+    assert main(["fleet"]) == 2

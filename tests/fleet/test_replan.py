@@ -41,3 +41,23 @@ def test_no_drone_left_for_an_operation_fails_naming_the_job(thesis_30_k1):
         reschedule(s, 0.0, drones, "fjf")
     with pytest.raises(ScheduleError, match="does not exist"):
         reschedule(s, 0.0, [10_000], "fjf")
+
+
+def test_reschedule_from_schedule_json_after_a_restart(thesis_30_k5, tmp_path):
+    import json
+
+    from fleet import Schedule
+
+    s = solve(thesis_30_k5, "fjf")
+    path = tmp_path / "s.json"
+    s.save(path)
+    back = Schedule.from_dict(thesis_30_k5.table(), json.loads(path.read_text()))
+    assert back.operations == s.operations and back.makespan == s.makespan
+    now = s.makespan / 2
+    a = reschedule(s, now, [3, 4], "fjf").to_dict()["operations"]
+    b = reschedule(back, now, [3, 4], "fjf").to_dict()["operations"]
+    assert a == b
+    broken = json.loads(path.read_text())
+    broken["operations"].pop()
+    with pytest.raises(ScheduleError, match="is missing"):
+        Schedule.from_dict(thesis_30_k5.table(), broken)

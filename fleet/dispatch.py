@@ -1,0 +1,487 @@
+"""The dispatcher: fly a schedule on MAVLink vehicles, hand parcels over at stations, survive failures.
+
+:class:`Dispatcher` takes a world, a delivery :class:`~fleet.instance.Instance` (cells, stations, jobs),
+the vehicles (:class:`~fleet.telemetry.VehicleSpec`: connection string, system id, home station) and a
+:class:`~fleet.store.DispatchStore`; :meth:`Dispatcher.run` schedules (GA with local search by default),
+then flies every operation and returns when every parcel is delivered or lost.
+
+How it executes, and why:
+
+* **Event-driven, in schedule order.** Each drone flies its operations in the order the schedule gives
+  it, one worker thread per drone; an operation starts only when its parcel is at the pickup (put down
+  by the job's previous operation, or at the depot) and the drone is home, so the order is the
+  schedule's and the times are whatever the flights take. "The next operation of a job never starts
+  before its parcel is at the pickup" holds by construction.
+* **Hand-offs at stations only**, hovering low (the drone does not land: a PX4 mission that lands
+  disarms and would need a new start): the carrying drone releases at the station, the next drone comes
+  from its own home station, grabs, and flies on. Each parcel has its own spot at a station and at the
+  depot, ``pad_spacing_m`` apart (see :func:`parcel_spot`), so that a gripper takes the right parcel when
+  several wait at one station.
+* **Failures** (:mod:`fleet.leg_flight` says how each is recognised): the drone is marked out, the
+  parcel located (still at the pickup, or where the drone came down), and the remaining operations are
+  re-scheduled with the drones left (:func:`fleet.schedulers.reschedule`; when that cannot place every
+  operation, each orphaned operation goes to the least-loaded drone of its candidate stations). A parcel
+  that came down inside a building footprint or a no-fly zone, or whose operation no drone left can fly,
+  is reported lost with its position. An upload that fails after the client's retries is a failure too.
+* **A grab that misses** (the vehicle says "no parcel in reach") is flown again by the same drone once
+  it is home, up to ``max_attempts`` times.
+* **Durable**: every state change goes to SQLite first (:mod:`fleet.store`), so ``resume`` after a kill
+  re-attaches to the vehicles still flying and finishes the run without losing or repeating a delivery.
+
+Times are the vehicles' clock, seconds (:meth:`fleet.telemetry.VehicleLinks.clock_s`); positions are
+ENU metres of the world.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from shapely.geometry import Point
+
+from fleet.errors import FleetError, ScheduleError
+from fleet.instance import Instance
+from fleet.leg_flight import Leg, LegWatch, build_leg
+from fleet.schedule import Schedule
+from fleet.schedulers import reschedule, solve
+from fleet.store import DispatchStore
+from fleet.telemetry import VehicleLinks, VehicleSpec
+from missions import fence_from_world, rally_items
+from missions.errors import MissionError
+from planner import World
+from planner.cost import EnergyCost
+
+__all__ = ["Dispatcher", "DispatchOptions", "DispatchError", "parcel_spot", "assign_vehicles"]
+
+
+class DispatchError(FleetError):
+    """A dispatch that cannot start: vehicles that do not match the stations, a database of another run."""
+
+
+@dataclass(frozen=True)
+class DispatchOptions:
+    """Knobs of a run. Speeds m/s, altitudes and distances metres, times seconds."""
+
+    algorithm: str = "memetic"
+    seed: int = 0
+    cruise_alt_m: float = 40.0
+    speed_mps: float = 10.0
+    clearance_m: float = 2.0
+    pad_spacing_m: float = 6.0
+    link_timeout_s: float = 6.0
+    max_attempts: int = 3
+    deadline_wall_s: float = 1800.0
+    upload_fence: bool = True
+    energy_j_per_m: float = 6.0
+    hover_w: float = 150.0
+    battery_j: float = 4 * 3.7 * 5000 * 3.6
+
+
+def parcel_spot(base: Sequence[float], slot: int, spacing_m: float, world: World | None = None,
+                taken: set[tuple[float, float]] | None = None) -> tuple[float, float, float]:
+    """Where parcel ``slot`` waits at a station or depot (ENU metres): on a square spiral around ``base``,
+    ``spacing_m`` apart, skipping spots inside a building footprint or a no-fly zone (grown by one spacing)
+    and spots already ``taken``."""
+    x0, y0 = float(base[0]), float(base[1])
+    z0 = float(base[2]) if len(base) > 2 else 0.0
+    shapes = [p.shape.buffer(spacing_m / 2) for p in world.prisms] if world is not None else []
+    taken = taken if taken is not None else set()
+    n = 0
+    for ring in range(0, 50):
+        cells = [(0, 0)] if ring == 0 else [(i, j) for i in range(-ring, ring + 1) for j in range(-ring, ring + 1)
+                                            if max(abs(i), abs(j)) == ring]
+        for i, j in cells:
+            p = (round(x0 + i * spacing_m, 3), round(y0 + j * spacing_m, 3))
+            if p in taken or any(s.contains(Point(p)) for s in shapes):
+                continue
+            if n == slot:
+                taken.add(p)
+                return (p[0], p[1], z0)
+            n += 1
+    raise DispatchError(f"no free spot for parcel slot {slot} near ({x0:.0f}, {y0:.0f})")
+
+
+def assign_vehicles(instance: Instance, vehicles: Sequence[VehicleSpec]) -> dict[int, VehicleSpec]:
+    """Schedule drone index -> vehicle: drones are numbered station by station, vehicles taken in file
+    order per station. Every station needs exactly as many vehicles as it has drones."""
+    table = instance.table()
+    by_station: dict[int, list[VehicleSpec]] = {}
+    for v in vehicles:
+        if not 0 <= v.station < len(instance.model.stations):
+            raise DispatchError(f"vehicle {v.id}: station {v.station} does not exist")
+        by_station.setdefault(v.station, []).append(v)
+    out: dict[int, VehicleSpec] = {}
+    for s in range(len(instance.model.stations)):
+        lo, hi = int(table.drone_ptr[s]), int(table.drone_ptr[s + 1])
+        have = by_station.get(s, [])
+        if len(have) != hi - lo:
+            raise DispatchError(f"station {s} has {hi - lo} drone(s) in the instance but {len(have)} vehicle(s)")
+        for d, v in zip(range(lo, hi), have, strict=True):
+            out[d] = v
+    return out
+
+
+@dataclass
+class _Job:
+    id: str
+    index: int
+    n_ops: int
+    next_op: int = 0  # index within the job of the next operation to fly
+    at: tuple[str, str | None] = ("depot", None)  # where the parcel is: depot, station, point, drone, ...
+    position: tuple[float, float, float] | None = None
+    status: str = "pending"
+
+
+@dataclass
+class _Drone:
+    index: int
+    spec: VehicleSpec
+    queue: list[int] = field(default_factory=list)  # operation ids in schedule order
+    out: bool = False
+    fence_sent: bool = False
+    flights: list[tuple[float, float]] = field(default_factory=list)  # (start_s, end_s) per operation
+
+
+class Dispatcher:
+    """See the module docstring. ``on_event(kind, data)`` is called for every event (progress display,
+    the demo's fault injection); it runs in worker threads: keep it short."""
+
+    def __init__(self, world: World, instance: Instance, vehicles: Sequence[VehicleSpec], store: DispatchStore,
+                 options: DispatchOptions = DispatchOptions(),
+                 on_event: Callable[[str, dict[str, Any]], None] | None = None,
+                 links: VehicleLinks | None = None) -> None:
+        self.world = world
+        self.instance = instance
+        self.table = instance.table()
+        self.options = options
+        self.store = store
+        self.on_event = on_event or (lambda kind, data: None)
+        self.cost = EnergyCost()
+        self.vehicles = assign_vehicles(instance, vehicles)
+        self.links = links or VehicleLinks(vehicles)
+        self._own_links = links is None
+        self._cv = threading.Condition()
+        self._store_lock = threading.Lock()
+        self._paths: dict = {}
+        self._stop = False
+        self.schedule: Schedule | None = None
+        self.jobs: dict[int, _Job] = {}
+        self.drones = {d: _Drone(d, spec) for d, spec in self.vehicles.items()}
+        self.pickup_override: dict[int, tuple[float, float, float]] = {}
+        self.spots: dict[tuple[str, int], tuple[float, float, float]] = {}
+        self.legs: dict[int, Leg] = {}
+        self.failures: list[dict[str, Any]] = []
+        self.energy_planned_j = 0.0
+        self._taken: dict[str, set] = {}
+
+    # ---- set-up ---------------------------------------------------------------------------------
+    def close(self) -> None:
+        if self._own_links:
+            self.links.close()
+
+    def plan_schedule(self) -> Schedule:
+        """Schedule the instance (:data:`DispatchOptions.algorithm`) and record it in the store."""
+        self.schedule = solve(self.instance, self.options.algorithm, seed=self.options.seed)
+        for j, job in enumerate(self.table.jobs):
+            self.jobs[j] = _Job(job.id, j, int(self.table.count[j]))
+        self._queues_from(self.schedule)
+        return self.schedule
+
+    def _queues_from(self, schedule: Schedule, keep_started: bool = False) -> None:
+        started = {o for d in self.drones.values() for o in d.queue[:1]} if keep_started else set()
+        for d in self.drones.values():
+            d.queue = [o for o in d.queue if o in started]
+        for so in sorted(schedule.operations, key=lambda o: (o.start_s, o.op)):
+            job = self.jobs[so.job]
+            if so.index < job.next_op or so.op in started or self.drones[so.drone].out:
+                continue
+            self.drones[so.drone].queue.append(so.op)
+
+    def spot(self, kind: str, key: str, base, job: int) -> tuple[float, float, float]:
+        """The parcel spot of ``job`` at a station or depot ``key`` (see :func:`parcel_spot`)."""
+        if (key, job) not in self.spots:
+            taken = self._taken.setdefault(key, set())
+            self.spots[(key, job)] = parcel_spot(base, len(taken), self.options.pad_spacing_m, self.world, taken)
+        return self.spots[(key, job)]
+
+    def depot_spot(self, job: int) -> tuple[float, float, float]:
+        jb = self.table.jobs[job]
+        depot = next(d for d in self.instance.model.depots if d.id == jb.depot)
+        return self.spot("depot", depot.id, (depot.x, depot.y, depot.z), job)
+
+    def _pickup(self, op: int) -> tuple[float, float, float]:
+        o = self.table.operations[op]
+        if o.job in self.pickup_override:
+            return self.pickup_override[o.job]
+        if o.index == 0:
+            return self.depot_spot(o.job)
+        s = self.instance.model.stations[o.pickup_station]
+        return self.spot("station", f"s{s.id}", s.position, o.job)
+
+    def _dropoff(self, op: int) -> tuple[float, float, float]:
+        o = self.table.operations[op]
+        if o.dropoff_station is None:
+            return tuple(float(v) for v in o.dropoff)
+        s = self.instance.model.stations[o.dropoff_station]
+        return self.spot("station", f"s{s.id}", s.position, o.job)
+
+    # ---- running --------------------------------------------------------------------------------
+    def run(self) -> dict[str, Any]:
+        """Fly every operation; returns the run's summary (the report's core, see :mod:`fleet.dispatch_report`)."""
+        if self.schedule is None:
+            self.plan_schedule()
+        self._event("schedule", None, None, makespan_s=self.schedule.makespan, algorithm=self.schedule.algorithm,
+                    operations=len(self.schedule.operations))
+        self._wait_vehicles()
+        workers = [threading.Thread(target=self._worker, args=(d,), name=f"drone {d.spec.id}", daemon=True)
+                   for d in self.drones.values()]
+        for w in workers:
+            w.start()
+        deadline = time.monotonic() + self.options.deadline_wall_s
+        with self._cv:
+            while not self._finished() and time.monotonic() < deadline:
+                self._cv.wait(timeout=0.5)
+            self._stop = True
+            self._cv.notify_all()
+        for w in workers:
+            w.join(timeout=30)
+        for j in self.jobs.values():
+            if j.status not in ("delivered", "lost"):
+                self._lose(j, "the run ended before it was delivered")
+        return self.summary()
+
+    def _wait_vehicles(self) -> None:
+        for d in self.drones.values():
+            client = self.links.client(d.spec.id)
+            try:
+                client.wait_vehicle(d.spec.sysid, timeout_s=20.0)
+            except MissionError as exc:
+                self._drone_failed(d, None, "link-lost", str(exc), self.links.clock_s())
+
+    def _finished(self) -> bool:
+        return all(j.status in ("delivered", "lost") for j in self.jobs.values())
+
+    def _worker(self, d: _Drone) -> None:
+        while True:
+            with self._cv:
+                while not self._stop and not d.out and not self._ready(d):
+                    self._cv.wait(timeout=0.5)
+                if self._stop or d.out:
+                    return
+                op = d.queue[0]
+            try:
+                self._fly(d, op)
+            except Exception as exc:  # noqa: BLE001 - a worker must never die silently
+                self._drone_failed(d, op, "dispatcher-error", f"{type(exc).__name__}: {exc}", self.links.clock_s())
+                return
+
+    def _ready(self, d: _Drone) -> bool:
+        if not d.queue:
+            return False
+        o = self.table.operations[d.queue[0]]
+        job = self.jobs[o.job]
+        return job.status in ("pending", "in_transit") and job.next_op == o.index and job.at[0] != "drone"
+
+    # ---- one operation --------------------------------------------------------------------------
+    def _fly(self, d: _Drone, op: int) -> None:
+        o = self.table.operations[op]
+        job = self.jobs[o.job]
+        home = self.instance.model.stations[d.spec.station].position
+        pickup, dropoff = self._pickup(op), self._dropoff(op)
+        leg = build_leg(self.world, home, pickup, dropoff, cruise_alt_m=self.options.cruise_alt_m,
+                        speed_mps=self.options.speed_mps, clearance_m=self.options.clearance_m, cost=self.cost,
+                        path_cache=self._paths)
+        self.legs[op] = leg
+        now = self.links.clock_s()
+        with self._store_lock:
+            self.store.start_operation(job.id, o.index, d.spec.id, now)
+        self._event("operation-started", d, job, index=o.index, pickup=pickup, dropoff=dropoff,
+                    planned_duration_s=leg.duration_s)
+        client, sysid = self.links.client(d.spec.id), d.spec.sysid
+        try:
+            if self.options.upload_fence and not d.fence_sent:
+                client.upload(fence_from_world(self.world), system=sysid)
+                stations = [s.position for s in self.instance.model.stations]
+                client.upload(rally_items(stations, self.world.origin), system=sysid)
+                d.fence_sent = True
+            client.upload(leg.items, system=sysid, verify=True)
+            client.arm(system=sysid)
+            client.start_mission(system=sysid)
+        except MissionError as exc:
+            self._drone_failed(d, op, "upload-failed", str(exc), self.links.clock_s())
+            return
+        self.energy_planned_j += (self.options.energy_j_per_m * leg.cost + self.options.hover_w * leg.duration_s)
+        self._follow(d, op, leg, home, start_s=now)
+
+    def _follow(self, d: _Drone, op: int, leg: Leg, home, start_s: float, grabbed: bool = False,
+                released: bool = False) -> None:
+        o = self.table.operations[op]
+        job = self.jobs[o.job]
+        watch = LegWatch(self.links, d.spec.id, self.world, leg, home, grabbed=grabbed, released=released,
+                         link_timeout_s=self.options.link_timeout_s)
+        final = o.dropoff_station is None
+        while not self._stop:
+            for ev in watch.poll():
+                if ev.kind == "grabbed":
+                    with self._cv:
+                        job.at, job.position = ("drone", d.spec.id), ev.position
+                        with self._store_lock:
+                            self.store.record_custody(job.id, "drone", d.spec.id, ev.position, ev.t_s, "grabbed")
+                    self._event("grabbed", d, job, index=o.index)
+                elif ev.kind == "released":
+                    self._put_down(d, op, ev.t_s, final)
+                elif ev.kind == "done":
+                    self._operation_done(d, op, start_s, ev.t_s, watch.missed_grab)
+                    return
+                else:
+                    self._drone_failed(d, op, ev.kind, ev.detail, ev.t_s, ev.position, watch)
+                    return
+            time.sleep(0.05)
+
+    def _put_down(self, d: _Drone, op: int, t_s: float, final: bool) -> None:
+        o = self.table.operations[op]
+        job = self.jobs[o.job]
+        where = self._dropoff(op)
+        at = ("destination", job.id) if final else ("station", f"s{o.dropoff_station}")
+        with self._cv:
+            with self._store_lock:
+                self.store.finish_operation(job.id, o.index, d.spec.id, t_s, at, where, final)
+            job.at, job.position = at, where
+            job.next_op = o.index + 1
+            job.status = "delivered" if final else "in_transit"
+            self.pickup_override.pop(o.job, None)
+            self._cv.notify_all()
+        self._event("delivered" if final else "handed-off", d, job, index=o.index, at=at[1])
+
+    def _operation_done(self, d: _Drone, op: int, start_s: float, t_s: float, missed: bool) -> None:
+        o = self.table.operations[op]
+        job = self.jobs[o.job]
+        with self._cv:
+            d.flights.append((start_s, t_s))
+            if missed:
+                with self._store_lock:
+                    self.store.fail_operation(job.id, o.index, d.spec.id, t_s, "grab missed: no parcel in reach")
+                attempts = sum(1 for e in self.store.events("operation-failed") if e["job"] == job.id)
+                if attempts >= self.options.max_attempts:
+                    d.queue.pop(0)
+                    self._lose(job, f"grab missed {attempts} times")
+            else:
+                d.queue.pop(0)
+            self._cv.notify_all()
+        self._event("operation-done", d, job, index=o.index, missed_grab=missed)
+
+    # ---- failures ---------------------------------------------------------------------------------
+    def _drone_failed(self, d: _Drone, op: int | None, kind: str, detail: str, t_s: float,
+                      position: tuple[float, float, float] | None = None, watch: LegWatch | None = None) -> None:
+        handled = "rescheduled"
+        with self._cv:
+            d.out = True
+            if op is not None:
+                o = self.table.operations[op]
+                job = self.jobs[o.job]
+                if job.at[0] == "drone" and job.at[1] == d.spec.id:
+                    handled = self._parcel_came_down(job, position, t_s)
+                if job.status not in ("delivered", "lost") and job.next_op == o.index:
+                    with self._store_lock:
+                        self.store.fail_operation(job.id, o.index, d.spec.id, t_s, f"{kind}: {detail}")
+            with self._store_lock:
+                self.store.vehicle_out(d.spec.id, t_s, kind, handled)
+            self.failures.append({"vehicle": d.spec.id, "kind": kind, "t_s": t_s, "detail": detail,
+                                  "handled_by": handled})
+            self._reschedule(d, op)
+            self._cv.notify_all()
+        self._event("failure", d, None, failure=kind, detail=detail, handled_by=handled)
+
+    def _parcel_came_down(self, job: _Job, position, t_s: float) -> str:
+        if position is None:
+            self._lose(job, "the carrying vehicle stopped answering; position unknown")
+            return "parcel lost (position unknown)"
+        ground = (position[0], position[1], 0.0)
+        inside = [p for p in self.world.prisms if p.shape.contains(Point(ground[:2]))]
+        if inside:
+            self._lose(job, f"came down inside {inside[0].id or 'an obstacle'}", ground)
+            return f"parcel lost in {inside[0].id or 'an obstacle'}"
+        job.at, job.position = ("point", None), ground
+        self.pickup_override[job.index] = ground
+        with self._store_lock:
+            self.store.record_custody(job.id, "point", None, ground, t_s, "dropped")
+        return "rescheduled; parcel recovered from where it came down"
+
+    def _lose(self, job: _Job, reason: str, position=None) -> None:
+        if job.status in ("delivered", "lost"):
+            return
+        where = position or job.position or (math.nan, math.nan, math.nan)
+        job.status, job.position = "lost", where
+        with self._store_lock:
+            self.store.parcel_lost(job.id, self.links.clock_s(), where, reason)
+        for dr in self.drones.values():
+            dr.queue = [o for o in dr.queue if self.table.operations[o].job != job.index]
+        self._event("parcel-lost", None, job, reason=reason)
+
+    def _reschedule(self, failed: _Drone, op: int | None) -> None:
+        """Called with the condition held: give the failed drone's operations to the drones left."""
+        removed = sorted(d.index for d in self.drones.values() if d.out)
+        orphans = [o for o in failed.queue if self.jobs[self.table.operations[o].job].status not in
+                   ("delivered", "lost")]
+        failed.queue = []
+        if not orphans:
+            return
+        base = self.schedule.operations[op] if op is not None else None
+        now_s = (base.start_s + 1e-6) if base is not None else 0.0
+        assigned: dict[int, int] = {}
+        try:
+            new = reschedule(self.schedule, now_s, removed, algorithm="fjf", seed=self.options.seed)
+            assigned = {so.op: so.drone for so in new.operations}
+            self.schedule = new
+        except ScheduleError:
+            pass
+        moves = []
+        for o in orphans:
+            d = assigned.get(o)
+            if d is None or self.drones[d].out:
+                d = self._least_loaded(o)
+            if d is None:
+                self._lose(self.jobs[self.table.operations[o].job], "no drone left can fly its next leg")
+                continue
+            self.drones[d].queue.append(o)
+            moves.append((o, d))
+        for dr in self.drones.values():
+            order = {so.op: (so.start_s, so.op) for so in self.schedule.operations}
+            head = dr.queue[:1] if dr.queue and dr.queue[0] not in [m[0] for m in moves] else []
+            dr.queue = head + sorted([o for o in dr.queue if o not in head], key=lambda o: order.get(o, (math.inf, o)))
+        with self._store_lock:
+            self.store.assign([(self.jobs[self.table.operations[o].job].id, self.table.operations[o].index,
+                                self.drones[d].spec.id) for o, d in moves], self.links.clock_s(),
+                              f"{failed.spec.id} out")
+
+    def _least_loaded(self, op: int) -> int | None:
+        stations = {int(self.table.opt_station[k]) for k in range(self.table.opt_ptr[op], self.table.opt_ptr[op + 1])}
+        candidates = [d for d in self.drones.values() if not d.out and d.spec.station in stations]
+        return min(candidates, key=lambda d: (len(d.queue), d.index)).index if candidates else None
+
+    # ---- reporting ------------------------------------------------------------------------------
+    def _event(self, kind: str, d: _Drone | None, job: _Job | None, **data: Any) -> None:
+        data = {"t_s": self.links.clock_s(), "vehicle": d.spec.id if d else None, "job": job.id if job else None,
+                **data}
+        try:
+            self.on_event(kind, data)
+        except Exception:  # noqa: BLE001 - a display must not stop the fleet
+            pass
+
+    def summary(self) -> dict[str, Any]:
+        ops = self.store.operations()
+        starts = [o["started_at_s"] for o in ops if o["started_at_s"] is not None]
+        ends = [o["ended_at_s"] for o in ops if o["ended_at_s"] is not None]
+        flights = [f for d in self.drones.values() for f in d.flights]
+        flown_end = max([f[1] for f in flights] + ends, default=None)
+        return {
+            "jobs": self.store.jobs(),
+            "makespan_planned_s": self.schedule.makespan if self.schedule else None,
+            "makespan_flown_s": (flown_end - min(starts)) if starts and flown_end is not None else None,
+            "energy_planned_j": self.energy_planned_j,
+            "failures": list(self.failures),
+        }

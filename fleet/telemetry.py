@@ -1,0 +1,171 @@
+"""What the dispatcher knows of each vehicle, from its own telemetry, and the links it talks over.
+
+:class:`VehicleLinks` opens one :class:`missions.client.MissionClient` per distinct connection string
+(several vehicles may share a port, as all simulated vehicles do on the GCS port 14550) and keeps a
+:class:`VehicleState` per system id, updated in the connection's reader thread from HEARTBEAT,
+GLOBAL_POSITION_INT, SYS_STATUS / BATTERY_STATUS, EXTENDED_SYS_STATE and STATUSTEXT.
+
+The vehicles' clock: ``time_boot_ms`` of GLOBAL_POSITION_INT. Against the simulator every vehicle boots
+at once, so it is one clock for the whole fleet, running at the simulator's speed-up; against real
+vehicles each has its own, so :meth:`VehicleLinks.clock_s` falls back to the dispatcher's monotonic
+clock for vehicles that send no time. Wall-clock time is used only for "has not been heard for N s".
+
+Tracks are kept as ``(t_s, lat deg, lon deg, alt m AMSL)`` samples, one per metre moved or per
+second, whichever comes first, so a long flight stays small.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+from missions.client import MissionClient
+
+__all__ = ["VehicleState", "VehicleLinks", "VehicleSpec", "PX4_MODES"]
+
+MAV_STATE_CRITICAL, MAV_STATE_EMERGENCY = 5, 6
+PX4_MODES = {(4, 2): "AUTO.TAKEOFF", (4, 3): "AUTO.LOITER", (4, 4): "AUTO.MISSION", (4, 5): "AUTO.RTL",
+             (4, 6): "AUTO.LAND", (3, 0): "POSCTL", (6, 0): "OFFBOARD", (4, 1): "AUTO.READY"}
+
+
+@dataclass(frozen=True)
+class VehicleSpec:
+    """A vehicle of the fleet: its id, MAVLink connection string and system id, and its home station."""
+
+    id: str
+    connect: str
+    sysid: int
+    station: int
+
+
+@dataclass
+class VehicleState:
+    """The latest telemetry of one vehicle; positions degrees and metres AMSL, battery percent."""
+
+    sysid: int
+    heard_wall_s: float = 0.0
+    time_s: float | None = None
+    lat: float | None = None
+    lon: float | None = None
+    alt_m: float | None = None
+    rel_alt_m: float | None = None
+    battery_pct: float | None = None
+    armed: bool = False
+    mode: str = ""
+    landed_state: int = 0
+    system_status: int = 0
+    texts: list[tuple[float | None, str]] = field(default_factory=list)
+    track: list[tuple[float, float, float, float]] = field(default_factory=list)
+
+    @property
+    def in_air(self) -> bool:
+        return self.landed_state in (2, 3, 4)
+
+    @property
+    def on_ground(self) -> bool:
+        return self.landed_state == 1
+
+
+class VehicleLinks:
+    """Mission clients and telemetry for a fleet of vehicles (thread-safe reads through :meth:`state`)."""
+
+    def __init__(self, vehicles: Iterable[VehicleSpec], *, source_system: int = 250) -> None:
+        self.specs = {v.id: v for v in vehicles}
+        self.clients: dict[str, MissionClient] = {}
+        self._states: dict[tuple[str, int], VehicleState] = {}
+        self._lock = threading.Lock()
+        self._t0 = time.monotonic()
+        for spec in self.specs.values():
+            if spec.connect not in self.clients:
+                client = MissionClient(spec.connect, source_system=source_system)
+                client.conn.subscribe(self._on_message_for(spec.connect))
+                self.clients[spec.connect] = client
+            self._states[(spec.connect, spec.sysid)] = VehicleState(spec.sysid)
+
+    def close(self) -> None:
+        for c in self.clients.values():
+            c.close()
+
+    def client(self, vehicle: str) -> MissionClient:
+        return self.clients[self.specs[vehicle].connect]
+
+    def state(self, vehicle: str) -> VehicleState:
+        """A snapshot copy of a vehicle's state (texts and track are not copied: read them through
+        :meth:`texts_since` and :meth:`track`)."""
+        spec = self.specs[vehicle]
+        with self._lock:
+            s = self._states[(spec.connect, spec.sysid)]
+            return VehicleState(s.sysid, s.heard_wall_s, s.time_s, s.lat, s.lon, s.alt_m, s.rel_alt_m,
+                                s.battery_pct, s.armed, s.mode, s.landed_state, s.system_status)
+
+    def texts_since(self, vehicle: str, index: int) -> list[tuple[float | None, str]]:
+        spec = self.specs[vehicle]
+        with self._lock:
+            return list(self._states[(spec.connect, spec.sysid)].texts[index:])
+
+    def track(self, vehicle: str) -> list[tuple[float, float, float, float]]:
+        spec = self.specs[vehicle]
+        with self._lock:
+            return list(self._states[(spec.connect, spec.sysid)].track)
+
+    def clock_s(self) -> float:
+        """The vehicles' clock (see the module docstring), seconds."""
+        with self._lock:
+            times = [s.time_s for s in self._states.values() if s.time_s is not None]
+        return max(times) if times else time.monotonic() - self._t0
+
+    def silent_s(self, vehicle: str) -> float:
+        """Wall seconds since anything was heard from the vehicle (infinite if never)."""
+        s = self.state(vehicle)
+        return math.inf if s.heard_wall_s == 0 else time.monotonic() - s.heard_wall_s
+
+    # -- reader threads -----------------------------------------------------------------------------
+    def _on_message_for(self, connect: str):
+        def on_message(msg, now_s: float) -> None:
+            sysid = msg.get_srcSystem()
+            state = self._states.get((connect, sysid))
+            if state is None or msg.get_srcComponent() != 1:
+                return
+            with self._lock:
+                self._update(state, msg, now_s)
+        return on_message
+
+    def _update(self, s: VehicleState, msg, now_s: float) -> None:
+        s.heard_wall_s = time.monotonic()
+        kind = msg.get_type()
+        if kind == "HEARTBEAT":
+            s.armed = bool(msg.base_mode & 128)
+            s.system_status = msg.system_status
+            main, sub = (msg.custom_mode >> 16) & 0xFF, (msg.custom_mode >> 24) & 0xFF
+            s.mode = PX4_MODES.get((main, sub), f"{main}.{sub}")
+        elif kind == "GLOBAL_POSITION_INT":
+            s.time_s = msg.time_boot_ms / 1000.0
+            s.lat, s.lon = msg.lat / 1e7, msg.lon / 1e7
+            s.alt_m, s.rel_alt_m = msg.alt / 1000.0, msg.relative_alt / 1000.0
+            self._sample(s)
+        elif kind == "BATTERY_STATUS" and msg.battery_remaining >= 0:
+            s.battery_pct = float(msg.battery_remaining)
+        elif kind == "SYS_STATUS" and msg.battery_remaining >= 0 and s.battery_pct is None:
+            s.battery_pct = float(msg.battery_remaining)
+        elif kind == "EXTENDED_SYS_STATE":
+            s.landed_state = msg.landed_state
+        elif kind == "STATUSTEXT":
+            text = msg.text if isinstance(msg.text, str) else msg.text.decode(errors="replace")
+            s.texts.append((s.time_s, text.rstrip("\x00")))
+
+    @staticmethod
+    def _sample(s: VehicleState) -> None:
+        if s.time_s is None:
+            return
+        point = (s.time_s, s.lat, s.lon, s.alt_m)
+        if not s.track:
+            s.track.append(point)
+            return
+        t, lat, lon, alt = s.track[-1]
+        north = (s.lat - lat) * 111_320.0
+        east = (s.lon - lon) * 111_320.0 * math.cos(math.radians(lat))
+        if s.time_s - t >= 1.0 or math.hypot(north, east, s.alt_m - alt) >= 1.0:
+            s.track.append(point)
