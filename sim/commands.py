@@ -108,14 +108,8 @@ def _set_interval(v: Vehicle, p, link, addr, after) -> int:
     name = PRODUCIBLE.get(msg_id)
     if name is None:
         return UNSUPPORTED
-    table = v.streams[v.links.index(link)]
-    if interval_us == 0:
-        table.reset(name)
-    elif interval_us < 0:
-        table.set(name, 0.0)
-    else:
-        table.set(name, interval_us / 1e6)
-    v.swarm.reschedule(v, v.links.index(link), name)
+    interval = None if interval_us == 0 else (0.0 if interval_us < 0 else interval_us / 1e6)
+    v.swarm.stream_clock.set_interval(v.i, v.links.index(link), name, interval, v.swarm.t)
     return ACCEPTED
 
 

@@ -7,6 +7,7 @@ skipped byte by byte until a frame with a valid CRC is found.
 
 from __future__ import annotations
 
+import hashlib
 import struct
 
 from pymavlink.dialects.v20 import common as mavlink
@@ -14,7 +15,8 @@ from pymavlink.dialects.v20 import common as mavlink
 try:
     from fastcrc.crc16 import mcrf4xx as _mcrf4xx
 except ImportError:  # pragma: no cover - pymavlink's own (slower) CRC
-    _mcrf4xx = None
+    def _mcrf4xx(data: bytes, crc: int) -> int:
+        return mavlink.x25crc(data).crc
 
 __all__ = ["FrameDecoder", "FrameEncoder"]
 
@@ -63,31 +65,45 @@ class FrameDecoder:
 
 
 class FrameEncoder:
-    """Packs messages into MAVLink 2 frames with this link's ids and sequence numbers.
+    """Packs messages into MAVLink 2 frames with this link's ids, sequence numbers and signature.
 
     Messages without array fields (all the streamed telemetry) take a short path: one ``struct``
     pack of the payload in wire order, trailing zeros trimmed, CRC-16/MCRF4XX with the message's
-    ``crc_extra``: the same bytes pymavlink's ``pack`` gives, at a third of the cost. Signed links and
-    messages with arrays go through pymavlink.
+    ``crc_extra``, and on a signed link the 13-byte signature block (link id, timestamp,
+    ``sha256(key + frame + link id + timestamp)[:6]``): the same bytes as pymavlink's ``pack``, at a
+    third of the cost. Messages with arrays go through pymavlink.
     """
 
     def __init__(self, mav: mavlink.MAVLink) -> None:
         self.mav = mav
 
     def encode(self, msg) -> bytes:
+        """One frame of a pymavlink message."""
         mav = self.mav
         cls = type(msg)
-        if mav.signing.sign_outgoing or _mcrf4xx is None or any(cls.array_lengths):
+        if any(cls.array_lengths):
             frame = msg.pack(mav)
-        else:
-            payload = getattr(msg, "_sim_payload", None)
-            if payload is None:  # one message sent on both links is packed once
-                payload = cls.unpacker.pack(*[getattr(msg, f) for f in cls.ordered_fieldnames]).rstrip(b"\0") or b"\0"
-                msg._sim_payload = payload
-            mid = cls.id
-            head = _HEADER.pack(0xFD, len(payload), 0, 0, mav.seq, mav.srcSystem, mav.srcComponent,
-                                mid & 0xFFFF, mid >> 16)
-            crc = _mcrf4xx(head[1:] + payload + bytes((cls.crc_extra,)), 0xFFFF)
-            frame = head + payload + struct.pack("<H", crc)
+            mav.seq = (mav.seq + 1) & 0xFF
+            return frame
+        payload = getattr(msg, "_sim_payload", None)
+        if payload is None:  # one message sent on both links is packed once
+            payload = cls.unpacker.pack(*[getattr(msg, f) for f in cls.ordered_fieldnames]).rstrip(b"\0") or b"\0"
+            msg._sim_payload = payload
+        return self.frame(cls, payload)
+
+    def frame(self, cls, payload: bytes) -> bytes:
+        """One frame of an already packed (and trimmed) payload of message class ``cls``."""
+        mav = self.mav
+        signing = mav.signing
+        signed = signing.sign_outgoing
+        mid = cls.id
+        head = _HEADER.pack(0xFD, len(payload), 1 if signed else 0, 0, mav.seq, mav.srcSystem, mav.srcComponent,
+                            mid & 0xFFFF, mid >> 16)
         mav.seq = (mav.seq + 1) & 0xFF
+        crc = _mcrf4xx(head[1:] + payload + bytes((cls.crc_extra,)), 0xFFFF)
+        frame = head + payload + struct.pack("<H", crc)
+        if signed:
+            tail = struct.pack("<BQ", signing.link_id, signing.timestamp)[:7]
+            signing.timestamp += 1
+            frame += tail + hashlib.sha256(signing.secret_key + frame + tail).digest()[:6]
         return frame

@@ -78,6 +78,14 @@ class Link:
         if self.dirty is not None:
             self.dirty.add(self)
 
+    def send_payload(self, cls, payload: bytes, to: Address | None = None) -> None:
+        """Queue a message given as its class and packed payload (the fast telemetry path)."""
+        frame = self.encoder.frame(cls, payload)
+        for dest in ([to] if to is not None else self.destinations()):
+            self._batches.setdefault(dest, []).append(frame)
+        if self.dirty is not None:
+            self.dirty.add(self)
+
     def flush(self, t_s: float) -> None:
         """Pack this tick's frames into datagrams, pass them through the faults, send what is due."""
         direct = not self.faults.active and not self.outbound.pending

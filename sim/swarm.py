@@ -40,8 +40,8 @@ from sim.custody import ParcelLedger
 from sim.faults import LinkFaults
 from sim.link import Link
 from sim.physics import Kinematics
+from sim.streams import StreamClock
 from sim.swarm_api import SwarmApi
-from sim.telemetry import StreamTable, build_message
 from sim.vehicle import Vehicle
 
 __all__ = ["Swarm", "VehicleEvent"]
@@ -88,7 +88,6 @@ class Swarm(SwarmApi):
         self.events: deque[VehicleEvent] = deque(maxlen=100_000)
         self.listeners: list[Callable[[VehicleEvent], None]] = []
         self._timers: list = []
-        self._streams: list = []
         self._seq = 0
         self._watch = np.zeros(n, dtype=bool)
         self._watch_r = np.zeros(n)
@@ -108,6 +107,7 @@ class Swarm(SwarmApi):
         self.selector = selectors.DefaultSelector()
         self.vehicles = [Vehicle(self, i, homes[i], home_enu[i], cfg.params) for i in range(n)]
         rng = random.Random(cfg.seed)
+        self.stream_clock = StreamClock(n, np.array([rng.random() for _ in range(n)]))
         try:
             for v in self.vehicles:
                 self._open_links(v, rng)
@@ -139,9 +139,6 @@ class Swarm(SwarmApi):
     def _open_links(self, v: Vehicle, rng: random.Random) -> None:
         cfg = self.config
         specs = [("gcs", cfg.gcs_port(v.i), cfg.gcs_remote_port), ("api", cfg.api_port(v.i), cfg.api_remote_port(v.i))]
-        # all streams of a vehicle start together: they share datagrams (PX4's send cycle) and each
-        # message is built once for both links
-        phase = rng.random()
         for k, (name, local, remote) in enumerate(specs):
             sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
             try:
@@ -159,11 +156,7 @@ class Swarm(SwarmApi):
             link.dirty = self.dirty
             link.owner = v
             v.links.append(link)
-            v.streams.append(StreamTable())
             self.selector.register(sock, selectors.EVENT_READ, (v, link))
-            for name_, interval in v.streams[k].interval.items():
-                if interval > 0:
-                    self._push_stream(phase, v.i, k, name_, 0)
 
     # ---- clocks, conversions -----------------------------------------------------------------------
     def wall_s(self) -> float:
@@ -214,15 +207,6 @@ class Swarm(SwarmApi):
         for fn in self.listeners:
             fn(ev)
 
-    def reschedule(self, v: Vehicle, k: int, name: str) -> None:
-        table = v.streams[k]
-        if table.interval.get(name, 0) > 0:
-            self._push_stream(self.t, v.i, k, name, table.generation.get(name, 0))
-
-    def _push_stream(self, due: float, i: int, k: int, name: str, gen: int) -> None:
-        self._seq += 1
-        heapq.heappush(self._streams, (due, self._seq, i, k, name, gen))
-
     # ---- the loop ----------------------------------------------------------------------------------
     def step(self) -> None:
         """One tick (see the module docstring)."""
@@ -231,7 +215,7 @@ class Swarm(SwarmApi):
         self._deliver()
         self._physics()
         self._fire_timers()
-        self._send_streams()
+        self.stream_clock.send_due(self)
         if self.ticks % int(round(1.0 / self.dt)) == 0:
             for v in self.vehicles:
                 v.slow_tick()
@@ -338,28 +322,6 @@ class Swarm(SwarmApi):
         while self._timers and self._timers[0][0] <= self.t:
             _, _, fn = heapq.heappop(self._timers)
             fn()
-
-    def _send_streams(self) -> None:
-        q, t = self._streams, self.t
-        built: dict = {}
-        vehicles = self.vehicles
-        while q and q[0][0] <= t:
-            due, _, i, k, name, gen = heapq.heappop(q)
-            v = vehicles[i]
-            table = v.streams[k]
-            if table.generation.get(name, 0) != gen:
-                continue
-            interval = table.interval.get(name, 0.0)
-            if interval <= 0:
-                continue
-            key = (i, name)
-            msg = built.get(key)
-            if msg is None:
-                msg = built[key] = build_message(name, v)
-            if msg is not None:
-                v.links[k].send(msg)
-            self._seq += 1
-            heapq.heappush(q, (max(due + interval, t), self._seq, i, k, name, gen))
 
     # ---- running -----------------------------------------------------------------------------------
     def run_for(self, sim_seconds: float) -> None:

@@ -22,7 +22,7 @@ from sim import modes
 if TYPE_CHECKING:
     from sim.vehicle import Vehicle
 
-__all__ = ["DEFAULT_RATES_HZ", "PRODUCIBLE", "StreamTable", "build_message", "CAPABILITIES"]
+__all__ = ["DEFAULT_RATES_HZ", "PRODUCIBLE", "build_message", "CAPABILITIES"]
 
 DEFAULT_RATES_HZ: dict[str, float] = {
     "HEARTBEAT": 1.0,
@@ -54,22 +54,6 @@ _GPS_BIT = 32
 _GEOFENCE_BIT = 0x100000
 _PREARM_BIT = 0x10000000
 _UINT16_MAX = 65535
-
-
-class StreamTable:
-    """Interval (seconds, 0 = off) of every streamed message on one link, with a generation counter."""
-
-    def __init__(self) -> None:
-        self.interval: dict[str, float] = {k: 1.0 / v for k, v in DEFAULT_RATES_HZ.items()}
-        self.generation: dict[str, int] = {}
-
-    def set(self, name: str, interval_s: float) -> None:
-        self.interval[name] = max(0.0, interval_s)
-        self.generation[name] = self.generation.get(name, 0) + 1
-
-    def reset(self, name: str) -> None:
-        rate = DEFAULT_RATES_HZ.get(name)
-        self.set(name, 1.0 / rate if rate else 0.0)
 
 
 def build_message(name: str, v: Vehicle):

@@ -26,7 +26,7 @@ from sim.faults import VehicleFaults
 from sim.fence import Fence
 from sim.navigator import MissionState, Navigator
 from sim.params import ParameterTable
-from sim.telemetry import StreamTable, build_message
+from sim.telemetry import build_message
 
 if TYPE_CHECKING:
     from sim.link import Link
@@ -62,7 +62,6 @@ class Vehicle:
         self.home_enu = np.asarray(home_enu, dtype=float).copy()
         self.params = ParameterTable({"MAV_SYS_ID": self.sysid, **(params or {})})
         self.links: list[Link] = []
-        self.streams: list[StreamTable] = []
         self.mode = modes.AUTO_LOITER
         self.armed = False
         self.crashed = False
@@ -411,7 +410,4 @@ class Vehicle:
 
     def mission_state(self) -> int:
         return self.nav.state if self.nav.items else MissionState.NO_MISSION
-
-    def streams_for(self, link_index: int) -> StreamTable:
-        return self.streams[link_index]
 

@@ -1,0 +1,80 @@
+"""When each telemetry stream of each link is due, for all vehicles at once, and sending it.
+
+For every streamed message there are two (n, 2) arrays, one row per vehicle and one column per link
+(0 GCS, 1 API): the interval in seconds (0 = off) and the next due time (simulated seconds). Each tick
+one comparison per message finds what is due. All streams of a vehicle start at the same random phase
+(PX4 sends a cycle's messages together), so both links of a vehicle are due on the same tick and each
+message is built once for both. The fast builders of :mod:`sim.telemetry_fast` fill whole columns of
+due vehicles with numpy and pack them straight into payloads; other messages use the pymavlink
+builders of :mod:`sim.telemetry`.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from sim.telemetry import DEFAULT_RATES_HZ, build_message
+from sim.telemetry_fast import FAST_BUILDERS
+
+if TYPE_CHECKING:
+    from sim.swarm import Swarm
+
+__all__ = ["StreamClock"]
+
+
+class StreamClock:
+    """Stream intervals and due times of every (vehicle, link, message)."""
+
+    def __init__(self, n: int, phase: np.ndarray) -> None:
+        self.names = list(DEFAULT_RATES_HZ)
+        self.interval = {k: np.full((n, 2), 1.0 / hz) for k, hz in DEFAULT_RATES_HZ.items()}
+        self.next_due = {k: np.repeat(np.asarray(phase, dtype=float)[:, None], 2, axis=1) for k in self.names}
+
+    def set_interval(self, i: int, k: int, name: str, interval_s: float | None, now_s: float) -> None:
+        """``interval_s`` seconds between messages (0: off; None: PX4's default); first one now."""
+        if name not in self.interval:
+            n = len(next(iter(self.interval.values())))
+            self.interval[name] = np.zeros((n, 2))
+            self.next_due[name] = np.full((n, 2), np.inf)
+            self.names.append(name)
+        if interval_s is None:
+            rate = DEFAULT_RATES_HZ.get(name)
+            interval_s = 1.0 / rate if rate else 0.0
+        self.interval[name][i, k] = max(0.0, interval_s)
+        self.next_due[name][i, k] = now_s if interval_s > 0 else np.inf
+
+    def rate_hz(self, i: int, k: int, name: str) -> float:
+        iv = self.interval.get(name)
+        return 0.0 if iv is None or iv[i, k] <= 0 else 1.0 / float(iv[i, k])
+
+    def send_due(self, swarm: Swarm) -> None:
+        """Send every message due at ``swarm.t`` on every link."""
+        t = swarm.t
+        vehicles = swarm.vehicles
+        for name in self.names:
+            due_at = self.next_due[name]
+            due = due_at <= t
+            if not due.any():
+                continue
+            iv = self.interval[name]
+            rows, cols = np.nonzero(due)
+            due_at[rows, cols] = np.maximum(due_at[rows, cols] + iv[rows, cols], t)
+            fast = FAST_BUILDERS.get(name)
+            if fast is not None:
+                uniq = np.unique(rows)
+                cls, payloads = fast(swarm, uniq)
+                where = dict(zip(uniq.tolist(), payloads, strict=True))
+                for i, k in zip(rows.tolist(), cols.tolist(), strict=True):
+                    p = where[i]
+                    if p is not None:
+                        vehicles[i].links[k].send_payload(cls, p)
+                continue
+            built: dict[int, object] = {}
+            for i, k in zip(rows.tolist(), cols.tolist(), strict=True):
+                msg = built.get(i)
+                if msg is None and i not in built:
+                    msg = built[i] = build_message(name, vehicles[i])
+                if msg is not None:
+                    vehicles[i].links[k].send(msg)
