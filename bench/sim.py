@@ -96,6 +96,23 @@ def measure(n: int, sim_s: float, seed: int = 1) -> dict:
             "datagrams_per_sim_s": round(sent / sim_s, 1), "airborne": flying}
 
 
+def largest_holding_10x(rows: list[dict], sim_s: float) -> tuple[int, list[tuple[int, float]]]:
+    """Bisect (to 10 vehicles) between the largest measured size that holds 10x and the next that does not."""
+    ok = [r["vehicles"] for r in rows if r["realtime_factor"] >= 10.0]
+    bad = [r["vehicles"] for r in rows if r["realtime_factor"] < 10.0]
+    lo = max(ok) if ok else 1
+    hi = min([n for n in bad if n > lo], default=lo * 4)
+    probes: list[tuple[int, float]] = []
+    while hi - lo > 10:
+        mid = (lo + hi) // 20 * 10 or lo + 1
+        if mid <= lo:
+            break
+        factor = measure(mid, sim_s)["realtime_factor"]
+        probes.append((mid, factor))
+        lo, hi = (mid, hi) if factor >= 10.0 else (lo, mid)
+    return lo, probes
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="shorter runs, no 500-vehicle swarm")
@@ -111,18 +128,14 @@ def main(argv: list[str] | None = None) -> int:
     for r in rows:
         print(f"{r['vehicles']:>8} {r['sim_s']:>6.0f} {r['cpu_s']:>7.2f} {r['vehicle_s_per_cpu_s']:>12.1f} "
               f"{r['realtime_factor']:>11.2f} {r['datagrams_per_sim_s']:>12.1f}")
-    holds = [r["vehicles"] for r in rows if r["realtime_factor"] >= 10.0]
     at100 = next((r["vehicle_s_per_cpu_s"] for r in rows if r["vehicles"] == 100), None)
-    largest = max(holds) if holds else 0
-    # beyond the measured sizes: throughput is roughly flat in n, so n_max ~ throughput / 10
-    best = max(rows, key=lambda r: r["vehicles"])
-    estimate = int(best["vehicle_s_per_cpu_s"] / 10.0)
-    print(f"largest measured swarm holding 10x real time on one core: {largest} vehicles "
-          f"(estimate from the largest run: ~{estimate})")
+    largest, probes = largest_holding_10x(rows, 5.0 if args.quick else 10.0)
+    print(f"largest swarm holding 10x real time on one core: {largest} vehicles "
+          f"(bisection: {', '.join(f'{n}: {x:.1f}x' for n, x in probes)})")
     if at100 is not None:
         print(f"at 100 vehicles: {at100:.0f} vehicle-s per CPU-s = {at100:.0f}x PX4 SITL (~1 per core at 1x); "
               f"target 1000")
-    print(json.dumps({"bench": "sim", "rows": rows, "largest_10x_measured": largest, "largest_10x_estimate": estimate,
+    print(json.dumps({"bench": "sim", "rows": rows, "largest_10x": largest, "bisection": probes,
                       "vehicle_s_per_cpu_s_at_100": at100, "baseline_px4_sitl_vehicle_s_per_cpu_s": 1.0}))
     return 0
 

@@ -10,7 +10,8 @@ Modes:
 * AUTO.TAKEOFF: climb straight up to the takeoff altitude, then Hold.
 * AUTO.LAND: descend where the vehicle is (the land speed in the last ``MPC_LAND_ALT1`` metres),
   touch down, disarm after ``COM_DISARM_LAND`` seconds.
-* AUTO.RTL: climb to ``RTL_RETURN_ALT`` above home (if lower), fly home, land, disarm.
+* AUTO.RTL: climb to ``RTL_RETURN_ALT`` above home (if lower), fly to the nearest of home and the
+  rally points (PX4's default ``RTL_TYPE`` 0), land there, disarm.
 * AUTO.MISSION: the stored mission from its current item. NAV_WAYPOINT (param1 hold s, param2
   acceptance radius m, else ``NAV_ACC_RAD``), NAV_TAKEOFF, NAV_LAND (at the item's position, or here
   when lat/lon are 0), NAV_LOITER_TIME (param1 s), NAV_LOITER_UNLIM, NAV_RETURN_TO_LAUNCH; DO_CHANGE_SPEED
@@ -182,10 +183,17 @@ class Navigator:
 
     def _rtl_return(self, then=None) -> None:
         v = self.v
-        h = v.home_enu
+        h = self._safe_point()
         v.kin.target[v.i] = (h[0], h[1], v.kin.pos[v.i][2])
         v.swarm.watch(v.i, radius_m=v.params["NAV_ACC_RAD"], dz_m=1e9,
                       then=self._arrival(lambda: self._land_here((h[0], h[1]), then)))
+
+    def _safe_point(self) -> np.ndarray:
+        """Where RTL goes: the nearest of home and the rally points (PX4's RTL_TYPE 0), ENU metres."""
+        v = self.v
+        candidates = np.vstack([v.home_enu[None, :], v.rally]) if len(v.rally) else v.home_enu[None, :]
+        d = np.hypot(candidates[:, 0] - v.kin.pos[v.i, 0], candidates[:, 1] - v.kin.pos[v.i, 1])
+        return candidates[int(np.argmin(d))]
 
     # ---- mission execution ---------------------------------------------------------------------------
     def _mission_start(self) -> None:

@@ -105,3 +105,19 @@ def test_flown_energy_matches_the_planner_cost(swarms):
     assert abs(e["air_distance_m"] - planned.length) / planned.length < 0.03
     assert abs(e["hover_j"] - v.params["SIM_HOVER_W"] * (s.t - t0)) < v.params["SIM_HOVER_W"] * 3.0
     assert e["turn_j"] > 0
+
+
+def test_rtl_goes_to_the_nearest_rally_point(swarms):
+    s = swarms(1, params={"RTL_RETURN_ALT": 15.0})
+    v = s.vehicle(0)
+    o = Origin(*s.config.home)
+    lat, lon, _ = enu_to_geodetic(120.0, 0.0, 0.0, o)
+    far_lat, far_lon, _ = enu_to_geodetic(-300.0, 0.0, 0.0, o)
+    v.load_plan([MissionItem.at(0, 5100, float(lat), float(lon), 15.0, mission_type=2),
+                 MissionItem.at(1, 5100, float(far_lat), float(far_lon), 15.0, mission_type=2)], 2)
+    v.load_plan(mission(s.config.home, [(16, 0, 0, 15, ()), (16, 100, 0, 15, ())]))
+    start_mission(s)
+    assert run_until(s, lambda: v.nav.state == 5, 120)
+    v.set_mode(modes.AUTO_RTL)
+    assert run_until(s, lambda: not v.armed, 120)
+    assert abs(v.kin.pos[0, 0] - 120.0) < 2.5 and abs(v.kin.pos[0, 1]) < 2.5
