@@ -25,6 +25,7 @@ import selectors
 import socket
 import threading
 import time
+import traceback
 from collections import deque
 from collections.abc import Callable
 from concurrent.futures import Future
@@ -104,6 +105,7 @@ class Swarm(SwarmApi):
         self._calls: deque = deque()
         self._thread: threading.Thread | None = None
         self._stop = threading.Event()
+        self.error: BaseException | None = None
         self.selector = selectors.DefaultSelector()
         self.vehicles = [Vehicle(self, i, homes[i], home_enu[i], cfg.params) for i in range(n)]
         rng = random.Random(cfg.seed)
@@ -357,8 +359,16 @@ class Swarm(SwarmApi):
         return self
 
     def _run(self) -> None:
-        while not self._stop.is_set():
-            self._tick_paced()
+        try:
+            while not self._stop.is_set():
+                self._tick_paced()
+        except BaseException as exc:  # a simulator bug: stop loudly rather than hang the callers
+            self.error = exc
+            traceback.print_exc()
+            self._stop.set()
+            while self._calls:
+                _fn, fut = self._calls.popleft()
+                fut.set_exception(RuntimeError(f"the simulator loop died: {exc!r}"))
 
     def stop(self) -> None:
         """Stop the loop thread (if any) and close every socket."""
@@ -399,6 +409,8 @@ class Swarm(SwarmApi):
         """Run ``fn()`` inside the loop (between ticks) and return its result."""
         if self._thread is None or threading.current_thread() is self._thread:
             return fn()
+        if self.error is not None or self._stop.is_set():
+            raise RuntimeError(f"the simulator loop is not running: {self.error!r}")
         fut: Future = Future()
         self._calls.append((fn, fut))
         return fut.result(timeout=timeout_s)

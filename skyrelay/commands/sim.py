@@ -111,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
             swarm.run_for(args.duration)
         else:
             swarm.start()
-            while not stop.wait(0.2):
+            while not stop.wait(0.2) and swarm.error is None:
                 pass
     except KeyboardInterrupt:
         pass
@@ -119,4 +119,7 @@ def run(args: argparse.Namespace) -> int:
         signal.signal(signal.SIGTERM, previous)
         swarm.stop()
         sys.stdout.flush()
+    if swarm.error is not None:
+        print(f"skyrelay: error: the simulator stopped: {swarm.error}", file=sys.stderr)
+        return 1
     return 0

@@ -106,3 +106,21 @@ def test_cli_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
         assert main(args) == 2, args
         lines = capsys.readouterr().err.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("skyrelay: error:") and needle in lines[0], lines
+
+
+def test_homes_file_places_each_vehicle(tmp_path):
+    from sim_harness import open_swarm
+
+    from sim import load_homes
+
+    path = tmp_path / "homes.json"
+    path.write_text('[[47.40, 8.54, 500], {"lat": 47.41, "lon": 8.55, "alt": 420}]')
+    homes = load_homes(path)
+    s = open_swarm(2, homes=homes)
+    try:
+        for i, (lat, lon, alt) in enumerate(homes):
+            st = s.state(i)
+            assert abs(st["lat"] - lat) < 1e-7 and abs(st["lon"] - lon) < 1e-7 and abs(st["alt"] - alt) < 1e-3
+            assert st["home"] == [lat, lon, alt]
+    finally:
+        s.stop()
