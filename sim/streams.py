@@ -31,6 +31,7 @@ class StreamClock:
         self.names = list(DEFAULT_RATES_HZ)
         self.interval = {k: np.full((n, 2), 1.0 / hz) for k, hz in DEFAULT_RATES_HZ.items()}
         self.next_due = {k: np.repeat(np.asarray(phase, dtype=float)[:, None], 2, axis=1) for k in self.names}
+        self._soonest = {k: float(self.next_due[k].min()) for k in self.names}  # skip a name until then
 
     def set_interval(self, i: int, k: int, name: str, interval_s: float | None, now_s: float) -> None:
         """``interval_s`` seconds between messages (0: off; None: PX4's default); first one now."""
@@ -44,6 +45,7 @@ class StreamClock:
             interval_s = 1.0 / rate if rate else 0.0
         self.interval[name][i, k] = max(0.0, interval_s)
         self.next_due[name][i, k] = now_s if interval_s > 0 else np.inf
+        self._soonest[name] = float(self.next_due[name].min())
 
     def rate_hz(self, i: int, k: int, name: str) -> float:
         iv = self.interval.get(name)
@@ -53,14 +55,15 @@ class StreamClock:
         """Send every message due at ``swarm.t`` on every link."""
         t = swarm.t
         vehicles = swarm.vehicles
+        soonest = self._soonest
         for name in self.names:
-            due_at = self.next_due[name]
-            due = due_at <= t
-            if not due.any():
+            if soonest[name] > t:
                 continue
+            due_at = self.next_due[name]
             iv = self.interval[name]
-            rows, cols = np.nonzero(due)
+            rows, cols = np.nonzero(due_at <= t)
             due_at[rows, cols] = np.maximum(due_at[rows, cols] + iv[rows, cols], t)
+            soonest[name] = float(due_at.min())
             fast = FAST_BUILDERS.get(name)
             if fast is not None:
                 uniq = np.unique(rows)
