@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import json
 import re
 import signal
+import socket
 import subprocess
 import sys
 import threading
@@ -89,6 +91,18 @@ def test_cli_runs_prints_events_and_serves_the_control_channel():
                 ctl.request("no-such-op")
             with pytest.raises(ControlError, match="no vehicle 5"):
                 ctl.request("state", vehicle=5)
+        with socket.create_connection(("127.0.0.1", int(first.group(4))), timeout=5) as raw:
+            raw.sendall(b"{not json\n[1, 2]\n" + bytes(range(256)) + b"\n")
+            buf = b""
+            for _ in range(50):
+                if buf.count(b"\n") >= 3:
+                    break
+                buf += raw.recv(4096)
+            replies = [json.loads(x) for x in buf.splitlines()]
+            assert [r["ok"] for r in replies] == [False, False, False]
+            assert "bad JSON" in replies[0]["error"] and "JSON object" in replies[1]["error"]
+        with ControlClient(int(first.group(4))) as ctl:
+            assert ctl.request("status")["vehicles"] == 2  # still serving after garbage
         assert p.wait_line(r"vehicle 2: motor failure") is not None
     finally:
         assert p.stop() == 0
