@@ -13,13 +13,15 @@ Modes:
 * AUTO.RTL: climb to ``RTL_RETURN_ALT`` above home (if lower), fly to the nearest of home and the
   rally points (PX4's default ``RTL_TYPE`` 0), land there, disarm.
 * AUTO.MISSION: the stored mission from its current item. NAV_WAYPOINT (param1 hold s, param2
-  acceptance radius m, else ``NAV_ACC_RAD``), NAV_TAKEOFF, NAV_LAND (at the item's position, or here
-  when lat/lon are 0), NAV_LOITER_TIME (param1 s), NAV_LOITER_UNLIM, NAV_RETURN_TO_LAUNCH; DO_CHANGE_SPEED
-  (param2 m/s; -1 keeps, -2 restores MPC_XY_CRUISE), DO_GRIPPER (param2 0 release, 1 grab) and DO_JUMP
-  (param1 target seq, param2 repeat count, -1 forever) run at once. Every item done, DO items included,
-  is reported with MISSION_ITEM_REACHED and MISSION_CURRENT moves on, as PX4 does; DO_JUMP itself is
-  not reported (it is control flow: PX4 moves the current item over it). After the last item
-  the mission is COMPLETE (mission_state 5) and the vehicle holds (or has landed and disarms).
+  acceptance radius m, else ``NAV_ACC_RAD``; within ``NAV_MC_ALT_RAD`` in altitude), NAV_TAKEOFF,
+  NAV_LAND (at the item's position, or here when lat/lon are 0), NAV_LOITER_TIME (param1 s),
+  NAV_LOITER_UNLIM, NAV_RETURN_TO_LAUNCH; DO_CHANGE_SPEED (param2 m/s; -1 keeps, -2 restores
+  MPC_XY_CRUISE), DO_GRIPPER (param2 0 release, 1 grab) and DO_JUMP (param1 target seq, param2 repeat
+  count, -1 forever) run at once. Every item done, DO items included, is reported with
+  MISSION_ITEM_REACHED and MISSION_CURRENT moves on, as PX4 does; DO_JUMP itself is not reported (it
+  is control flow: PX4 moves the current item over it). After the last item the mission is COMPLETE
+  (mission_state 5) and the vehicle holds (or has landed and disarms). Unlike PX4, a NAV_LAND in the
+  middle of a mission does not end it: the next items (a DO_GRIPPER, a NAV_TAKEOFF) run at once.
 * POSCTL and OFFBOARD hold position (no stick input exists; OFFBOARD follows position setpoints).
 
 Mission altitudes: frames 3/6 are above home, 0/5 AMSL, 10/11 above the vehicle's (flat) ground.
@@ -236,7 +238,7 @@ class Navigator:
             v.kin.target[v.i] = self._fill(point)
             hold = item.param1 if c in (WAYPOINT, LOITER_TIME) else math.inf
             then = done if hold <= 0 else self._arrival(lambda: self._hold_for(hold))
-            v.swarm.watch(v.i, radius_m=radius, dz_m=max(radius, 1.0), then=then)
+            v.swarm.watch(v.i, radius_m=radius, dz_m=v.params["NAV_MC_ALT_RAD"], then=then)
         elif c == TAKEOFF:
             alt = point[2] - v.home_enu[2] if not np.isnan(point[2]) else v.takeoff_alt
             p = v.kin.pos[v.i]

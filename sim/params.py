@@ -25,7 +25,8 @@ DEFAULTS: dict[str, tuple[float, int]] = {
     "MAV_TYPE": (2, INT32),
     "MIS_TAKEOFF_ALT": (2.5, REAL32),   # m above home for NAV_TAKEOFF without altitude / action.takeoff
     "MIS_MAX_ITEMS": (500, INT32),      # this simulator's mission storage, per plan type
-    "NAV_ACC_RAD": (2.0, REAL32),       # m, default waypoint acceptance radius
+    "NAV_ACC_RAD": (2.0, REAL32),       # m, default waypoint acceptance radius (horizontal)
+    "NAV_MC_ALT_RAD": (0.8, REAL32),    # m, waypoint acceptance in altitude (multicopter)
     "MPC_XY_CRUISE": (5.0, REAL32),     # m/s, horizontal speed in AUTO modes
     "MPC_XY_VEL_MAX": (12.0, REAL32),   # m/s, hard horizontal limit (DO_CHANGE_SPEED is clipped to it)
     "MPC_ACC_HOR": (3.0, REAL32),       # m/s^2

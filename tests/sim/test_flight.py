@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from sim_harness import connect, mission, recv, run_until, start_mission
 
 from sim import modes
@@ -187,3 +188,24 @@ def test_headwind_costs_more_energy_than_tailwind(swarms):
         assert run_until(s, lambda v=v: v.nav.state == 5, 200)
         used[wind] = s.energy(0)["move_j"]
     assert used[-5.0] > used[5.0] * 1.3
+
+
+@pytest.mark.parametrize("grab", ["hover", "land"])
+def test_a_delivery_leg_built_by_missions_moves_the_parcel(swarms, grab):
+    """``missions.builder.delivery_mission`` flown by the simulator: the parcel goes pickup -> drop-off."""
+    from missions.builder import delivery_mission
+    from planner.geo import Origin
+
+    s = swarms(1)
+    v = s.vehicle(0)
+    origin = Origin(*s.config.home)
+    s.add_parcel("leg-1", enu=(60.0, 0.0, 0.0))
+    leg = delivery_mission(origin, (0.0, 0.0), (60.0, 0.0), (60.0, 80.0), lambda a, b: np.array([a, b]),
+                           cruise_alt_m=15.0, grab=grab)
+    v.load_plan(list(leg.items))
+    start_mission(s)
+    assert run_until(s, lambda: v.nav.state == 5 and not v.armed, 400)
+    chain = s.custody("leg-1")
+    assert [(e["action"], e["vehicle"]) for e in chain] == [("placed", None), ("grabbed", 1), ("released", 1)]
+    assert abs(chain[-1]["x"] - 60.0) < 2.5 and abs(chain[-1]["y"] - 80.0) < 2.5
+    assert np.hypot(*v.kin.pos[0, :2]) < 2.5  # back home, landed
