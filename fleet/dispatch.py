@@ -38,24 +38,32 @@ import math
 import threading
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
 from typing import Any
 
+from pymavlink.dialects.v20 import common as mavlink
 from shapely.geometry import Point
 
 from fleet.errors import FleetError, ScheduleError
 from fleet.instance import Instance
-from fleet.leg_flight import Leg, LegWatch, build_leg
+from fleet.leg_flight import Leg, LegWatch, build_leg, wait_until
 from fleet.schedule import Schedule
 from fleet.schedulers import reschedule, solve
 from fleet.store import DispatchStore
 from fleet.telemetry import VehicleLinks, VehicleSpec
 from missions import fence_from_world, rally_items
 from missions.errors import MissionError
+from missions.items import items_match
 from planner import World
 from planner.cost import EnergyCost
 
 __all__ = ["Dispatcher", "DispatchOptions", "DispatchError", "parcel_spot", "assign_vehicles"]
+
+
+MAV_CMD_SET_MESSAGE_INTERVAL = 511
+#: message id -> Hz (0: off) asked of every vehicle; in the vehicle's time.
+TELEMETRY_RATES_HZ = {33: 2.0, 30: 0.0, 74: 0.0, 32: 0.0, 24: 0.0, 147: 0.5, 245: 1.0, 42: 1.0}
 
 
 class DispatchError(FleetError):
@@ -66,7 +74,7 @@ class DispatchError(FleetError):
 class DispatchOptions:
     """Knobs of a run. Speeds m/s, altitudes and distances metres, times seconds."""
 
-    algorithm: str = "memetic"
+    algorithm: str = "ga-ls"
     seed: int = 0
     cruise_alt_m: float = 40.0
     speed_mps: float = 10.0
@@ -81,25 +89,24 @@ class DispatchOptions:
     battery_j: float = 4 * 3.7 * 5000 * 3.6
 
 
-def parcel_spot(base: Sequence[float], slot: int, spacing_m: float, world: World | None = None,
-                taken: set[tuple[float, float]] | None = None) -> tuple[float, float, float]:
-    """Where parcel ``slot`` waits at a station or depot (ENU metres): on a square spiral around ``base``,
-    ``spacing_m`` apart, skipping spots inside a building footprint or a no-fly zone (grown by one spacing)
-    and spots already ``taken``."""
+def parcel_spot(base: Sequence[float], slot: int, spacing_m: float, world: World | None = None
+                ) -> tuple[float, float, float]:
+    """Where parcel ``slot`` (its job's index) waits at a station or depot, ENU metres: the ``slot``-th
+    free point of a square spiral around ``base``, ``spacing_m`` apart, skipping points inside a building
+    footprint or a no-fly zone grown by half a spacing. Deterministic, so a resumed run finds the same
+    spots without storing them."""
     x0, y0 = float(base[0]), float(base[1])
     z0 = float(base[2]) if len(base) > 2 else 0.0
     shapes = [p.shape.buffer(spacing_m / 2) for p in world.prisms] if world is not None else []
-    taken = taken if taken is not None else set()
     n = 0
     for ring in range(0, 50):
         cells = [(0, 0)] if ring == 0 else [(i, j) for i in range(-ring, ring + 1) for j in range(-ring, ring + 1)
                                             if max(abs(i), abs(j)) == ring]
         for i, j in cells:
             p = (round(x0 + i * spacing_m, 3), round(y0 + j * spacing_m, 3))
-            if p in taken or any(s.contains(Point(p)) for s in shapes):
+            if any(s.contains(Point(p)) for s in shapes):
                 continue
             if n == slot:
-                taken.add(p)
                 return (p[0], p[1], z0)
             n += 1
     raise DispatchError(f"no free spot for parcel slot {slot} near ({x0:.0f}, {y0:.0f})")
@@ -142,15 +149,20 @@ class _Drone:
     spec: VehicleSpec
     queue: list[int] = field(default_factory=list)  # operation ids in schedule order
     out: bool = False
+    busy: bool = False  # flying an operation
     fence_sent: bool = False
     flights: list[tuple[float, float]] = field(default_factory=list)  # (start_s, end_s) per operation
 
 
 class Dispatcher:
     """See the module docstring. ``on_event(kind, data)`` is called for every event (progress display,
-    the demo's fault injection); it runs in worker threads: keep it short."""
+    the demo's fault injection); it runs in worker threads: keep it short.
 
-    def __init__(self, world: World, instance: Instance, vehicles: Sequence[VehicleSpec], store: DispatchStore,
+    A new run: ``Dispatcher(world, instance, vehicles, db_path, options).run()``; after a crash:
+    ``Dispatcher.resume(db_path).run()``.
+    """
+
+    def __init__(self, world: World, instance: Instance, vehicles: Sequence[VehicleSpec], db_path: str | Path,
                  options: DispatchOptions = DispatchOptions(),
                  on_event: Callable[[str, dict[str, Any]], None] | None = None,
                  links: VehicleLinks | None = None) -> None:
@@ -158,9 +170,11 @@ class Dispatcher:
         self.instance = instance
         self.table = instance.table()
         self.options = options
-        self.store = store
+        self.db_path = str(db_path)
+        self.store: DispatchStore | None = None
         self.on_event = on_event or (lambda kind, data: None)
         self.cost = EnergyCost()
+        self.specs = list(vehicles)
         self.vehicles = assign_vehicles(instance, vehicles)
         self.links = links or VehicleLinks(vehicles)
         self._own_links = links is None
@@ -169,49 +183,111 @@ class Dispatcher:
         self._paths: dict = {}
         self._stop = False
         self.schedule: Schedule | None = None
-        self.jobs: dict[int, _Job] = {}
+        self.jobs = {j: _Job(job.id, j, int(self.table.count[j])) for j, job in enumerate(self.table.jobs)}
         self.drones = {d: _Drone(d, spec) for d, spec in self.vehicles.items()}
         self.pickup_override: dict[int, tuple[float, float, float]] = {}
         self.spots: dict[tuple[str, int], tuple[float, float, float]] = {}
         self.legs: dict[int, Leg] = {}
-        self.failures: list[dict[str, Any]] = []
-        self.energy_planned_j = 0.0
-        self._taken: dict[str, set] = {}
+        self._reattach: dict[int, int] = {}
+        self._track_saved: dict[str, int] = {}
 
     # ---- set-up ---------------------------------------------------------------------------------
     def close(self) -> None:
         if self._own_links:
             self.links.close()
+        if self.store is not None:
+            self.store.close()
 
     def plan_schedule(self) -> Schedule:
-        """Schedule the instance (:data:`DispatchOptions.algorithm`) and record it in the store."""
+        """Schedule the instance with :data:`DispatchOptions.algorithm`."""
         self.schedule = solve(self.instance, self.options.algorithm, seed=self.options.seed)
-        for j, job in enumerate(self.table.jobs):
-            self.jobs[j] = _Job(job.id, j, int(self.table.count[j]))
         self._queues_from(self.schedule)
         return self.schedule
 
-    def _queues_from(self, schedule: Schedule, keep_started: bool = False) -> None:
-        started = {o for d in self.drones.values() for o in d.queue[:1]} if keep_started else set()
-        for d in self.drones.values():
-            d.queue = [o for o in d.queue if o in started]
-        for so in sorted(schedule.operations, key=lambda o: (o.start_s, o.op)):
-            job = self.jobs[so.job]
-            if so.index < job.next_op or so.op in started or self.drones[so.drone].out:
-                continue
-            self.drones[so.drone].queue.append(so.op)
+    def _create_store(self) -> None:
+        meta = {"world": self.world.to_dict(), "instance": self.instance.to_dict(),
+                "vehicles": [asdict(v) for v in self.specs], "options": asdict(self.options),
+                "schedule": self.schedule.to_dict()}
+        ops = [(self.table.jobs[so.job].id, so.index, self.vehicles[so.drone].id) for so in self.schedule.operations]
+        self.store = DispatchStore.create(self.db_path, meta, [j.id for j in self.table.jobs], ops,
+                                          [v.id for v in self.specs])
 
-    def spot(self, kind: str, key: str, base, job: int) -> tuple[float, float, float]:
+    @classmethod
+    def resume(cls, db_path: str | Path, on_event: Callable[[str, dict[str, Any]], None] | None = None,
+               links: VehicleLinks | None = None) -> Dispatcher:
+        """The run recorded in ``db_path``, ready to :meth:`run` on from where it was."""
+        store = DispatchStore.open(db_path)
+        meta = store.meta()
+        try:
+            world = World.from_dict(meta["world"], source=f"{db_path}: world")
+            instance = Instance.from_dict(meta["instance"], source=f"{db_path}: instance")
+            vehicles = [VehicleSpec(**v) for v in meta["vehicles"]]
+            options = DispatchOptions(**meta["options"])
+        except (KeyError, TypeError) as exc:
+            raise DispatchError(f"{db_path}: not a complete dispatch run ({exc})") from None
+        d = cls(world, instance, vehicles, db_path, options, on_event, links)
+        d.store = store
+        d.schedule = Schedule.from_dict(d.table, meta["schedule"], source=f"{db_path}: schedule")
+        d._restore()
+        return d
+
+    def _restore(self) -> None:
+        ops = self.store.operations()
+        jobs = self.store.jobs()
+        by_id = {j.id: j for j in self.jobs.values()}
+        for jid, row in jobs.items():
+            job = by_id[jid]
+            job.status = row["status"]
+            job.next_op = sum(1 for o in ops if o["job"] == jid and o["status"] == "done")
+            c = self.store.custody(jid)
+            if c is not None:
+                job.at, job.position = (c.kind, c.holder), c.position
+                if c.kind == "point" and job.status != "lost":
+                    self.pickup_override[job.index] = c.position
+        for vid, row in self.store.vehicles().items():
+            for d in self.drones.values():
+                if d.spec.id == vid and row["status"] == "out":
+                    d.out = True
+        drone_of = {d.spec.id: d.index for d in self.drones.values()}
+        op_id = {(self.table.jobs[int(self.table.op_job[o])].id, int(self.table.op_index[o])): o
+                 for o in range(self.table.n_ops)}
+        start = {so.op: (so.start_s, so.op) for so in self.schedule.operations}
+        planned = {so.op: so.drone for so in self.schedule.operations}
+        for d in self.drones.values():
+            d.queue = []
+        for row in sorted(ops, key=lambda r: start.get(op_id[(r["job"], r["index"])], (math.inf, 0))):
+            o = op_id[(row["job"], row["index"])]
+            job = self.jobs[int(self.table.op_job[o])]
+            if row["status"] in ("done", "failed") or job.status in ("delivered", "lost"):
+                continue
+            d = drone_of.get(row["drone"]) if row["drone"] else planned.get(o)
+            if d is None or self.drones[d].out:
+                continue
+            if row["status"] == "active":
+                self.drones[d].queue.insert(0, o)
+                self._reattach[d] = o
+            else:
+                self.drones[d].queue.append(o)
+        self.store.log("resumed", self.links.clock_s(), reattach=[self.drones[d].spec.id for d in self._reattach])
+
+    def _queues_from(self, schedule: Schedule) -> None:
+        for d in self.drones.values():
+            d.queue = []
+        for so in sorted(schedule.operations, key=lambda o: (o.start_s, o.op)):
+            if so.index >= self.jobs[so.job].next_op and not self.drones[so.drone].out:
+                self.drones[so.drone].queue.append(so.op)
+
+    def spot(self, key: str, base, job: int) -> tuple[float, float, float]:
         """The parcel spot of ``job`` at a station or depot ``key`` (see :func:`parcel_spot`)."""
         if (key, job) not in self.spots:
-            taken = self._taken.setdefault(key, set())
-            self.spots[(key, job)] = parcel_spot(base, len(taken), self.options.pad_spacing_m, self.world, taken)
+            self.spots[(key, job)] = parcel_spot(base, job, self.options.pad_spacing_m, self.world)
         return self.spots[(key, job)]
 
     def depot_spot(self, job: int) -> tuple[float, float, float]:
+        """Where job ``job``'s parcel waits at its depot (ENU metres): place it there."""
         jb = self.table.jobs[job]
         depot = next(d for d in self.instance.model.depots if d.id == jb.depot)
-        return self.spot("depot", depot.id, (depot.x, depot.y, depot.z), job)
+        return self.spot(depot.id, (depot.x, depot.y, depot.z), job)
 
     def _pickup(self, op: int) -> tuple[float, float, float]:
         o = self.table.operations[op]
@@ -220,52 +296,90 @@ class Dispatcher:
         if o.index == 0:
             return self.depot_spot(o.job)
         s = self.instance.model.stations[o.pickup_station]
-        return self.spot("station", f"s{s.id}", s.position, o.job)
+        return self.spot(f"s{s.id}", s.position, o.job)
 
     def _dropoff(self, op: int) -> tuple[float, float, float]:
         o = self.table.operations[op]
         if o.dropoff_station is None:
             return tuple(float(v) for v in o.dropoff)
         s = self.instance.model.stations[o.dropoff_station]
-        return self.spot("station", f"s{s.id}", s.position, o.job)
+        return self.spot(f"s{s.id}", s.position, o.job)
 
     # ---- running --------------------------------------------------------------------------------
     def run(self) -> dict[str, Any]:
-        """Fly every operation; returns the run's summary (the report's core, see :mod:`fleet.dispatch_report`)."""
-        if self.schedule is None:
-            self.plan_schedule()
+        """Fly every operation until each parcel is delivered or lost; returns :meth:`summary`."""
+        if self.store is None:
+            if self.schedule is None:
+                self.plan_schedule()
+            self._create_store()
         self._event("schedule", None, None, makespan_s=self.schedule.makespan, algorithm=self.schedule.algorithm,
-                    operations=len(self.schedule.operations))
+                    operations=len(self.schedule.operations), resumed=bool(self._reattach))
         self._wait_vehicles()
         workers = [threading.Thread(target=self._worker, args=(d,), name=f"drone {d.spec.id}", daemon=True)
                    for d in self.drones.values()]
         for w in workers:
             w.start()
         deadline = time.monotonic() + self.options.deadline_wall_s
+        next_save = 0.0
         with self._cv:
             while not self._finished() and time.monotonic() < deadline:
                 self._cv.wait(timeout=0.5)
+                if time.monotonic() >= next_save:
+                    self._save_tracks()
+                    next_save = time.monotonic() + 2.0
             self._stop = True
             self._cv.notify_all()
         for w in workers:
             w.join(timeout=30)
-        for j in self.jobs.values():
-            if j.status not in ("delivered", "lost"):
-                self._lose(j, "the run ended before it was delivered")
+        with self._cv:
+            for j in self.jobs.values():
+                if j.status not in ("delivered", "lost"):
+                    self._lose(j, "the run ended before it was delivered")
+            self._save_tracks()
         return self.summary()
 
+    def _save_tracks(self) -> None:
+        for d in self.drones.values():
+            track = self.links.track(d.spec.id)
+            done = self._track_saved.get(d.spec.id, 0)
+            if len(track) > done:
+                with self._store_lock:
+                    self.store.add_track(d.spec.id, track[done:])
+                self._track_saved[d.spec.id] = len(track)
+
     def _wait_vehicles(self) -> None:
+        """Wait for every vehicle's heartbeat and turn its telemetry down to what the dispatcher reads
+        (a swarm at a high speed-up would otherwise send more than one Python process can parse)."""
         for d in self.drones.values():
             client = self.links.client(d.spec.id)
             try:
                 client.wait_vehicle(d.spec.sysid, timeout_s=20.0)
             except MissionError as exc:
                 self._drone_failed(d, None, "link-lost", str(exc), self.links.clock_s())
+                continue
+            for msg_id, hz in TELEMETRY_RATES_HZ.items():  # fire and forget: a lost one costs only CPU
+                client.conn.send(mavlink.MAVLink_command_long_message(
+                    d.spec.sysid, 1, MAV_CMD_SET_MESSAGE_INTERVAL, 0, msg_id, 1e6 / hz if hz > 0 else -1,
+                    0, 0, 0, 0, 0), system=d.spec.sysid)
 
     def _finished(self) -> bool:
-        return all(j.status in ("delivered", "lost") for j in self.jobs.values())
+        """Every parcel delivered or lost, and every drone that flew is back (or out)."""
+        return (all(j.status in ("delivered", "lost") for j in self.jobs.values())
+                and not any(d.busy for d in self.drones.values()))
 
     def _worker(self, d: _Drone) -> None:
+        if d.index in self._reattach:
+            d.busy = True
+            try:
+                self._reattach_flight(d, self._reattach.pop(d.index))
+            except Exception as exc:  # noqa: BLE001 - a worker must never die silently
+                self._drone_failed(d, d.queue[0] if d.queue else None, "dispatcher-error",
+                                   f"{type(exc).__name__}: {exc}", self.links.clock_s())
+                return
+            finally:
+                with self._cv:
+                    d.busy = False
+                    self._cv.notify_all()
         while True:
             with self._cv:
                 while not self._stop and not d.out and not self._ready(d):
@@ -273,11 +387,16 @@ class Dispatcher:
                 if self._stop or d.out:
                     return
                 op = d.queue[0]
+            d.busy = True
             try:
                 self._fly(d, op)
             except Exception as exc:  # noqa: BLE001 - a worker must never die silently
                 self._drone_failed(d, op, "dispatcher-error", f"{type(exc).__name__}: {exc}", self.links.clock_s())
                 return
+            finally:
+                with self._cv:
+                    d.busy = False
+                    self._cv.notify_all()
 
     def _ready(self, d: _Drone) -> bool:
         if not d.queue:
@@ -287,21 +406,28 @@ class Dispatcher:
         return job.status in ("pending", "in_transit") and job.next_op == o.index and job.at[0] != "drone"
 
     # ---- one operation --------------------------------------------------------------------------
+    def _build_leg(self, d: _Drone, op: int) -> Leg:
+        home = self.instance.model.stations[d.spec.station].position
+        leg = build_leg(self.world, home, self._pickup(op), self._dropoff(op),
+                        cruise_alt_m=self.options.cruise_alt_m, speed_mps=self.options.speed_mps,
+                        clearance_m=self.options.clearance_m, cost=self.cost, path_cache=self._paths)
+        self.legs[op] = leg
+        return leg
+
     def _fly(self, d: _Drone, op: int) -> None:
         o = self.table.operations[op]
         job = self.jobs[o.job]
-        home = self.instance.model.stations[d.spec.station].position
-        pickup, dropoff = self._pickup(op), self._dropoff(op)
-        leg = build_leg(self.world, home, pickup, dropoff, cruise_alt_m=self.options.cruise_alt_m,
-                        speed_mps=self.options.speed_mps, clearance_m=self.options.clearance_m, cost=self.cost,
-                        path_cache=self._paths)
-        self.legs[op] = leg
-        now = self.links.clock_s()
-        with self._store_lock:
-            self.store.start_operation(job.id, o.index, d.spec.id, now)
-        self._event("operation-started", d, job, index=o.index, pickup=pickup, dropoff=dropoff,
-                    planned_duration_s=leg.duration_s)
+        leg = self._build_leg(d, op)
         client, sysid = self.links.client(d.spec.id), d.spec.sysid
+        # a drone leaves only from home, on the ground (after a resume it may still be flying back)
+        wait_until(lambda: (s := self.links.state(d.spec.id)).on_ground and not s.armed, 600.0, 0.1)
+        now = self.links.clock_s()
+        planned_j = self.options.energy_j_per_m * leg.cost + self.options.hover_w * leg.duration_s
+        with self._store_lock:
+            self.store.start_operation(job.id, o.index, d.spec.id, now, battery_pct=self.links.state(d.spec.id)
+                                       .battery_pct, planned_j=planned_j, planned_s=leg.duration_s,
+                                       length_m=leg.length_m)
+        self._event("operation-started", d, job, index=o.index, planned_duration_s=leg.duration_s)
         try:
             if self.options.upload_fence and not d.fence_sent:
                 client.upload(fence_from_world(self.world), system=sysid)
@@ -314,14 +440,39 @@ class Dispatcher:
         except MissionError as exc:
             self._drone_failed(d, op, "upload-failed", str(exc), self.links.clock_s())
             return
-        self.energy_planned_j += (self.options.energy_j_per_m * leg.cost + self.options.hover_w * leg.duration_s)
-        self._follow(d, op, leg, home, start_s=now)
+        self._follow(d, op, leg, start_s=now)
 
-    def _follow(self, d: _Drone, op: int, leg: Leg, home, start_s: float, grabbed: bool = False,
-                released: bool = False) -> None:
+    def _reattach_flight(self, d: _Drone, op: int) -> None:
+        """Resume: the operation was under way when the dispatcher stopped. If the vehicle holds this
+        leg's mission (read back and compared) and flew it, follow it on; otherwise fly it anew."""
+        leg = self._build_leg(d, op)
+        client, sysid = self.links.client(d.spec.id), d.spec.sysid
+        try:
+            on_board = client.download(system=sysid)
+        except MissionError:
+            on_board = ()
+        state = self.links.state(d.spec.id)
+        progress = client.mission_progress(sysid)
+        same = len(on_board) == len(leg.items) and all(items_match(a, b) for a, b in zip(on_board, leg.items,
+                                                                                           strict=True))
+        flown = state.in_air or state.armed or progress.state == 5 or progress.current > 1
+        job = self.jobs[self.table.operations[op].job]
+        if not (same and flown):
+            self._event("reattach", d, job, flying=False)
+            return
+        start = self.store.events("operation-started")
+        start_s = next((e["t_s"] for e in reversed(start) if e["job"] == job.id and e["vehicle"] == d.spec.id),
+                       self.links.clock_s())
+        self._event("reattach", d, job, flying=True)
+        self._follow(d, op, leg, start_s=start_s, attached=True,
+                     grabbed=job.at == ("drone", d.spec.id))
+
+    def _follow(self, d: _Drone, op: int, leg: Leg, start_s: float, grabbed: bool = False,
+                attached: bool = False) -> None:
         o = self.table.operations[op]
         job = self.jobs[o.job]
-        watch = LegWatch(self.links, d.spec.id, self.world, leg, home, grabbed=grabbed, released=released,
+        home = self.instance.model.stations[d.spec.station].position
+        watch = LegWatch(self.links, d.spec.id, self.world, leg, home, grabbed=grabbed, attached=attached,
                          link_timeout_s=self.options.link_timeout_s)
         final = o.dropoff_station is None
         while not self._stop:
@@ -338,9 +489,22 @@ class Dispatcher:
                     self._operation_done(d, op, start_s, ev.t_s, watch.missed_grab)
                     return
                 else:
-                    self._drone_failed(d, op, ev.kind, ev.detail, ev.t_s, ev.position, watch)
+                    position = ev.position
+                    if job.at == ("drone", d.spec.id) and ev.kind != "link-lost":
+                        position = self._where_it_came_down(d, watch) or position
+                    self._drone_failed(d, op, ev.kind, ev.detail, ev.t_s, position)
                     return
             time.sleep(0.05)
+
+    def _where_it_came_down(self, d: _Drone, watch: LegWatch, timeout_s: float = 60.0):
+        """The failed vehicle's position once it is on the ground (the parcel falls with it), ENU metres;
+        None if it goes silent first. A falling drone keeps moving for a while after it says so."""
+        ok = wait_until(lambda: self.links.state(d.spec.id).on_ground
+                        or self.links.silent_s(d.spec.id) > self.options.link_timeout_s, timeout_s, 0.05)
+        if not ok or self.links.silent_s(d.spec.id) > self.options.link_timeout_s:
+            return None
+        time.sleep(0.3)  # one more position report after touching down
+        return watch.position_enu()
 
     def _put_down(self, d: _Drone, op: int, t_s: float, final: bool) -> None:
         o = self.table.operations[op]
@@ -362,6 +526,9 @@ class Dispatcher:
         job = self.jobs[o.job]
         with self._cv:
             d.flights.append((start_s, t_s))
+            with self._store_lock:
+                self.store.log("operation-done", t_s, d.spec.id, job.id, index=o.index, start_s=start_s,
+                               battery_pct=self.links.state(d.spec.id).battery_pct, missed_grab=missed)
             if missed:
                 with self._store_lock:
                     self.store.fail_operation(job.id, o.index, d.spec.id, t_s, "grab missed: no parcel in reach")
@@ -376,7 +543,7 @@ class Dispatcher:
 
     # ---- failures ---------------------------------------------------------------------------------
     def _drone_failed(self, d: _Drone, op: int | None, kind: str, detail: str, t_s: float,
-                      position: tuple[float, float, float] | None = None, watch: LegWatch | None = None) -> None:
+                      position: tuple[float, float, float] | None = None) -> None:
         handled = "rescheduled"
         with self._cv:
             d.out = True
@@ -389,9 +556,7 @@ class Dispatcher:
                     with self._store_lock:
                         self.store.fail_operation(job.id, o.index, d.spec.id, t_s, f"{kind}: {detail}")
             with self._store_lock:
-                self.store.vehicle_out(d.spec.id, t_s, kind, handled)
-            self.failures.append({"vehicle": d.spec.id, "kind": kind, "t_s": t_s, "detail": detail,
-                                  "handled_by": handled})
+                self.store.vehicle_out(d.spec.id, t_s, kind, handled, detail)
             self._reschedule(d, op)
             self._cv.notify_all()
         self._event("failure", d, None, failure=kind, detail=detail, handled_by=handled)
@@ -473,15 +638,7 @@ class Dispatcher:
             pass
 
     def summary(self) -> dict[str, Any]:
-        ops = self.store.operations()
-        starts = [o["started_at_s"] for o in ops if o["started_at_s"] is not None]
-        ends = [o["ended_at_s"] for o in ops if o["ended_at_s"] is not None]
-        flights = [f for d in self.drones.values() for f in d.flights]
-        flown_end = max([f[1] for f in flights] + ends, default=None)
-        return {
-            "jobs": self.store.jobs(),
-            "makespan_planned_s": self.schedule.makespan if self.schedule else None,
-            "makespan_flown_s": (flown_end - min(starts)) if starts and flown_end is not None else None,
-            "energy_planned_j": self.energy_planned_j,
-            "failures": list(self.failures),
-        }
+        """The run's report (:func:`fleet.dispatch_report.build_report`), from the store alone."""
+        from fleet.dispatch_report import build_report
+
+        return build_report(self.store, self.world, self.table, self.vehicles, self.options)

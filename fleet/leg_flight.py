@@ -35,7 +35,7 @@ from planner.cost import EnergyCost
 
 __all__ = ["Leg", "build_leg", "LegWatch", "LegEvent", "FAILURE_WORDS"]
 
-MISSION_STATE_COMPLETE = 5
+MISSION_STATE_ACTIVE, MISSION_STATE_COMPLETE = 3, 5
 FAILURE_WORDS = (("motor", "motor"), ("battery", "battery"), ("fence", "fence-breach"), ("crash", "crash"),
                  ("gps", "gps-loss"))
 
@@ -99,6 +99,7 @@ class LegWatch:
     grabbed: bool = False
     released: bool = False
     missed_grab: bool = False
+    attached: bool = False  # True when re-attaching to a flight already under way (resume)
     link_timeout_s: float = 6.0
     stall_factor: float = 6.0
     min_stall_s: float = 120.0
@@ -128,13 +129,19 @@ class LegWatch:
         passed = progress.current if not complete else len(self.leg.items)
         if state.in_air or state.armed:
             self._was_flying = True
+        if not self.attached:
+            # Until the vehicle is seen flying *this* mission, MISSION_CURRENT may still describe the
+            # previous one (complete, with every item passed): read nothing into it yet.
+            if not (progress.state == MISSION_STATE_ACTIVE and state.mode == "AUTO.MISSION" and state.armed):
+                failure = text_failure or self._failure(now, state, progress, complete=False, flying=False)
+                return [] if failure is None else [LegEvent(failure[0], now, self.position_enu(), failure[1])]
+            self.attached = True
         events: list[LegEvent] = []
-        if not self.grabbed and not self.missed_grab and (passed > self.leg.grab_seq
-                                                          or progress.reached >= self.leg.grab_seq):
+        # Only MISSION_CURRENT's seq counts: MISSION_ITEM_REACHED may still be the previous mission's.
+        if not self.grabbed and not self.missed_grab and passed > self.leg.grab_seq:
             self.grabbed = True
             events.append(LegEvent("grabbed", now, self.position_enu()))
-        if self.grabbed and not self.released and (passed > self.leg.release_seq
-                                                   or progress.reached >= self.leg.release_seq):
+        if self.grabbed and not self.released and passed > self.leg.release_seq:
             self.released = True
             events.append(LegEvent("released", now, self.position_enu()))
         failure = text_failure or self._failure(now, state, progress, complete)
@@ -157,11 +164,15 @@ class LegWatch:
                     return kind, text
         return None
 
-    def _failure(self, now: float, state, progress, complete: bool) -> tuple[str, str] | None:
+    def _failure(self, now: float, state, progress, complete: bool, flying: bool = True) -> tuple[str, str] | None:
         silent = self.links.silent_s(self.vehicle)
         if silent > self.link_timeout_s:
             return "link-lost", f"nothing heard for {silent:.1f} s"
         if complete:
+            return None
+        if not flying:
+            if now - self.started_s > max(self.min_stall_s, self.stall_factor * self.leg.duration_s):
+                return "stalled", f"mission not started after {now - self.started_s:.0f} s"
             return None
         if self._was_flying and state.mode in ("AUTO.RTL", "AUTO.LAND"):
             return "failsafe", f"vehicle switched to {state.mode} by itself"

@@ -14,6 +14,8 @@ Tables:
 * ``vehicles(id, status, reason)``: ``ok`` or ``out``.
 * ``custody(parcel, seq, holder_kind, holder, x, y, z, t_s)``: append-only; holder_kind is ``depot``,
   ``station``, ``drone``, ``point`` (dropped somewhere) or ``destination``.
+* ``track(vehicle, t_s, lat, lon, alt)``: the flown tracks from the vehicles' own telemetry (degrees,
+  metres AMSL), appended in batches; telemetry, not state, so batched rather than one row a change.
 * ``events(seq, t_s, kind, vehicle, job, data)``: append-only log; ``data`` is JSON.
 
 Times ``*_s`` are seconds on the vehicles' clock (simulated time against the simulator), positions are
@@ -46,6 +48,8 @@ CREATE TABLE IF NOT EXISTS vehicles (id TEXT PRIMARY KEY, status TEXT NOT NULL D
 CREATE TABLE IF NOT EXISTS custody (
     parcel TEXT NOT NULL, seq INTEGER NOT NULL, holder_kind TEXT NOT NULL, holder TEXT,
     x REAL, y REAL, z REAL, t_s REAL, PRIMARY KEY (parcel, seq));
+CREATE TABLE IF NOT EXISTS track (
+    vehicle TEXT NOT NULL, t_s REAL NOT NULL, lat REAL, lon REAL, alt REAL, PRIMARY KEY (vehicle, t_s));
 CREATE TABLE IF NOT EXISTS events (
     seq INTEGER PRIMARY KEY AUTOINCREMENT, t_s REAL, kind TEXT NOT NULL, vehicle TEXT, job TEXT, data TEXT);
 """
@@ -187,12 +191,13 @@ class DispatchStore:
         x, y, z = position if position is not None else (None, None, None)
         c.execute("INSERT INTO custody VALUES (?, ?, ?, ?, ?, ?, ?, ?)", (parcel, seq, kind, holder, x, y, z, t_s))
 
-    def start_operation(self, job: str, idx: int, drone: str, t_s: float) -> None:
+    def start_operation(self, job: str, idx: int, drone: str, t_s: float, **data: Any) -> None:
+        """The operation is being uploaded and flown; ``data`` (battery, planned figures) goes to the event."""
         with self._tx() as c:
             c.execute("UPDATE operations SET status = 'active', drone = ?, attempt = attempt + 1, started_at_s = ? "
                       "WHERE job = ? AND idx = ?", (drone, t_s, job, idx))
             c.execute("UPDATE jobs SET status = 'in_transit' WHERE id = ? AND status = 'pending'", (job,))
-            self._event(c, t_s, "operation-started", drone, job, index=idx)
+            self._event(c, t_s, "operation-started", drone, job, index=idx, **data)
 
     def finish_operation(self, job: str, idx: int, drone: str, t_s: float, parcel_at: tuple[str, str | None],
                          position: tuple[float, float, float], final: bool) -> None:
@@ -223,10 +228,10 @@ class DispatchStore:
                           [(d, j, i) for j, i, d in assignments])
             self._event(c, t_s, "rescheduled", None, None, reason=reason, operations=len(assignments))
 
-    def vehicle_out(self, vehicle: str, t_s: float, kind: str, handled_by: str) -> None:
+    def vehicle_out(self, vehicle: str, t_s: float, kind: str, handled_by: str, detail: str = "") -> None:
         with self._tx() as c:
             c.execute("UPDATE vehicles SET status = 'out', reason = ? WHERE id = ?", (kind, vehicle))
-            self._event(c, t_s, "failure", vehicle, None, failure=kind, handled_by=handled_by)
+            self._event(c, t_s, "failure", vehicle, None, failure=kind, handled_by=handled_by, detail=detail)
 
     def parcel_lost(self, job: str, t_s: float, position: tuple[float, float, float], reason: str) -> None:
         with self._tx() as c:
@@ -235,6 +240,19 @@ class DispatchStore:
             c.execute("UPDATE operations SET status = 'failed' WHERE job = ? AND status != 'done'", (job,))
             self._custody(c, job, "point", None, position, t_s)
             self._event(c, t_s, "parcel-lost", None, job, reason=reason, position=list(position))
+
+    def add_track(self, vehicle: str, points: list[tuple[float, float, float, float]]) -> None:
+        """Append telemetry samples ``(t_s, lat, lon, alt)``; samples already stored are skipped."""
+        if points:
+            with self._tx() as c:
+                c.executemany("INSERT OR IGNORE INTO track VALUES (?, ?, ?, ?, ?)", [(vehicle, *p) for p in points])
+
+    def tracks(self) -> dict[str, list[tuple[float, float, float, float]]]:
+        out: dict[str, list[tuple[float, float, float, float]]] = {}
+        for v, t, lat, lon, alt in self._conn.execute("SELECT vehicle, t_s, lat, lon, alt FROM track "
+                                                      "ORDER BY vehicle, t_s"):
+            out.setdefault(v, []).append((t, lat, lon, alt))
+        return out
 
     def log(self, kind: str, t_s: float | None, vehicle: str | None = None, job: str | None = None,
             **data: Any) -> None:

@@ -1,0 +1,149 @@
+"""The report of a dispatch run, built from its SQLite store alone, and the files of ``--out DIR``.
+
+``report.json``:
+
+* ``parcels``: ``[{id, status ("delivered" | "lost"), handoffs, delivered_at_s, position (ENU metres
+  [x, y, z], where it was lost, else null)}]``;
+* ``failures``: ``[{vehicle, kind, t_s, detail, handled_by}]``;
+* ``makespan_planned_s``: the schedule's makespan (its model: straight legs at the instance's speed, no
+  take-off, hover or landing time); ``makespan_flown_s``: first take-off to the last drone home, on the
+  vehicles' clock;
+* ``energy_planned_j``: for every flown operation, ``energy_j_per_m * EnergyCost(path).cost +
+  hover_w * planned duration`` (the simulator's battery model with its default parameters);
+  ``energy_used_j``: the battery percentage each vehicle lost over each operation (its own
+  BATTERY_STATUS, start to end), times the pack's energy ``battery_j``;
+* ``drones``: ``[{id, station, operations, flight_s, idle_s}]``, idle being the run's flown makespan less
+  the drone's flight time; ``handoffs``: total; ``operations_flown``.
+
+Other files: ``tracks.geojson`` (one LineString per vehicle of ``[lon, lat, alt m AMSL]`` from its own
+telemetry), ``world.json`` (the world flown in, with any no-fly zone added on the way), ``gantt.png``
+(the schedule), ``map.png`` and ``map.html`` (buildings, cells, stations, tracks; the page opens offline).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fleet.flight_map import write_map_html, write_map_png
+from fleet.store import DispatchStore
+from planner.geo import geojson_coordinate
+
+__all__ = ["build_report", "write_outputs", "tracks_geojson"]
+
+
+def build_report(store: DispatchStore, world, table, vehicles: dict, options) -> dict[str, Any]:
+    """The report dict (see the module docstring)."""
+    meta = store.meta()
+    jobs = store.jobs()
+    events = store.events()
+    parcels = []
+    for jid, j in jobs.items():
+        parcels.append({"id": jid, "status": "delivered" if j["status"] == "delivered" else "lost",
+                        "handoffs": j["handoffs"], "delivered_at_s": j["delivered_at_s"],
+                        "position": None if j["status"] == "delivered" else j["lost_at"]})
+    failures = [{"vehicle": e["vehicle"], "kind": e["failure"], "t_s": e["t_s"], "detail": e.get("detail", ""),
+                 "handled_by": e["handled_by"]} for e in events if e["kind"] == "failure"]
+    started = {}
+    flights: dict[str, list[tuple[float, float]]] = {}
+    planned_j = used_pct = 0.0
+    for e in events:
+        key = (e["job"], e.get("index"), e["vehicle"])
+        if e["kind"] == "operation-started":
+            started[key] = e
+            planned_j += e.get("planned_j") or 0.0
+        elif e["kind"] in ("operation-done", "failure") and e["vehicle"] is not None:
+            s = started.pop(key, None) if e["kind"] == "operation-done" else _pop_vehicle(started, e["vehicle"])
+            if s is None:
+                continue
+            flights.setdefault(e["vehicle"], []).append((s["t_s"], e["t_s"]))
+            b0, b1 = s.get("battery_pct"), e.get("battery_pct")
+            if b0 is not None and b1 is not None and b0 > b1:
+                used_pct += b0 - b1
+    all_flights = [f for fs in flights.values() for f in fs]
+    flown = (max(f[1] for f in all_flights) - min(f[0] for f in all_flights)) if all_flights else None
+    drones = []
+    for _, spec in sorted(vehicles.items()):
+        fs = flights.get(spec.id, [])
+        flight_s = sum(b - a for a, b in fs)
+        drones.append({"id": spec.id, "station": spec.station, "operations": len(fs), "flight_s": flight_s,
+                       "idle_s": (flown - flight_s) if flown is not None else None})
+    schedule = meta.get("schedule", {})
+    return {
+        "parcels": parcels,
+        "delivered": sum(p["status"] == "delivered" for p in parcels),
+        "lost": sum(p["status"] == "lost" for p in parcels),
+        "handoffs": sum(p["handoffs"] for p in parcels),
+        "operations_flown": len(all_flights),
+        "failures": failures,
+        "makespan_planned_s": schedule.get("makespan"),
+        "makespan_flown_s": flown,
+        "energy_planned_j": planned_j,
+        "energy_used_j": used_pct / 100.0 * options.battery_j,
+        "drones": drones,
+        "algorithm": schedule.get("algorithm"),
+        "database": store.path,
+    }
+
+
+def _pop_vehicle(started: dict, vehicle: str):
+    for key in list(started):
+        if key[2] == vehicle:
+            return started.pop(key)
+    return None
+
+
+def tracks_geojson(store: DispatchStore) -> dict[str, Any]:
+    """Every vehicle's flown track as a GeoJSON LineString of [lon, lat, alt m AMSL]."""
+    features = []
+    for vid, points in sorted(store.tracks().items()):
+        coords = [geojson_coordinate(lat, lon, alt) for _, lat, lon, alt in points if lat is not None]
+        if len(coords) >= 2:
+            features.append({"type": "Feature", "properties": {"vehicle": vid, "t_start_s": points[0][0],
+                                                               "t_end_s": points[-1][0]},
+                             "geometry": {"type": "LineString", "coordinates": coords}})
+    return {"type": "FeatureCollection", "features": features}
+
+
+def write_outputs(out_dir: str | Path, report: dict[str, Any], store: DispatchStore, world, model,
+                  schedule=None, destinations=()) -> list[Path]:
+    """Write report.json, tracks.geojson, world.json, gantt.png, map.png and map.html into ``out_dir``."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    p = out / "report.json"
+    p.write_text(json.dumps(_finite(report), indent=1) + "\n", encoding="utf-8")
+    written.append(p)
+    gj = tracks_geojson(store)
+    p = out / "tracks.geojson"
+    p.write_text(json.dumps(gj) + "\n", encoding="utf-8")
+    written.append(p)
+    p = out / "world.json"
+    world.save(p)
+    written.append(p)
+    if schedule is not None:
+        from fleet.plots import gantt
+
+        written.append(Path(gantt(schedule, out / "gantt.png", title="schedule (planned)")))
+    tracks = {}
+    for f in gj["features"]:
+        c = np.asarray(f["geometry"]["coordinates"], dtype=float)
+        tracks[f["properties"]["vehicle"]] = world.from_geodetic(c[:, [1, 0, 2]])
+    write_map_png(out / "map.png", world, model, tracks, destinations, title="flown tracks")
+    write_map_html(out / "map.html", world, model, tracks, destinations, title="skyrelay: flown tracks")
+    written += [out / "map.png", out / "map.html"]
+    return written
+
+
+def _finite(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite(v) for v in value]
+    return value

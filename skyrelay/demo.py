@@ -1,0 +1,170 @@
+"""The demo: parcels relayed across Helsinki by simulated drones, one motor failure, and the report.
+
+What :func:`run_demo` does, in order:
+
+1. loads the real Helsinki buildings (``data/helsinki.json``, OpenStreetMap);
+2. tiles the city with hexagonal cells of ``cell_side_m`` (stations at the vertices, moved out of
+   buildings), puts the depot at the centre and draws ``jobs`` destinations at least ``clear_m`` from
+   every building (seeded);
+3. starts ``skyrelay sim`` in a child process with one vehicle per drone, each at its home station,
+   every station a charging station, crashes against the same buildings;
+4. places the parcels at the depot (each on its own spot) through the simulator's control channel;
+5. dispatches everything (:class:`fleet.dispatch.Dispatcher`) and, unless ``failures`` is off, stops
+   the motors of the drone carrying the second parcel picked up from a station, 20 simulated seconds
+   after the grab, to show the recovery;
+6. writes the report and its files to ``out`` and prints the summary.
+
+The drones fly at 10 m/s with a 40 m cruise altitude; a cell of 200 m has a 1.2 km perimeter, which
+sets the scheduler's battery capacity (2 minutes of flight) as the thesis' model asks; the simulated
+battery is a real pack (25 minutes), so the planned schedule is conservative.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from shapely.geometry import Point
+
+from fleet import Instance, Job, world_instance
+from fleet.dispatch import Dispatcher, DispatchOptions
+from fleet.dispatch_report import write_outputs
+from fleet.telemetry import VehicleSpec
+from planner import World
+from skyrelay.sim_process import SimProcess
+
+__all__ = ["run_demo", "HELSINKI", "demo_instance", "fleet_homes"]
+
+HELSINKI = Path(__file__).resolve().parents[1] / "data" / "helsinki.json"
+
+
+def demo_instance(world: World, world_path: str, jobs: int, k: int, seed: int, cell_side_m: float,
+                  clear_m: float = 10.0, speed_mps: float = 10.0) -> Instance:
+    """Cells over the world and ``jobs`` seeded destinations at least ``clear_m`` from every building."""
+    base = world_instance(world, world_path, cell_side_m, jobs * 4, k, seed, speed_mps=speed_mps)
+    shapes = [p.shape.buffer(clear_m) for p in world.prisms]
+    keep = [j for j in base.jobs if not any(s.contains(Point(j.destination[:2])) for s in shapes)][:jobs]
+    chosen = tuple(Job(f"p{i + 1}", j.destination, j.depot) for i, j in enumerate(keep))
+    return Instance(base.model, chosen, base.speed_mps, base.capacity_s, base.charge_rate, base.handoff)
+
+
+def fleet_homes(world: World, instance: Instance) -> tuple[list[tuple[float, float, float]], list[VehicleSpec]]:
+    """One vehicle per drone: its home (lat, lon, alt AMSL) at its station, and its spec (sysid i + 1)."""
+    table = instance.table()
+    homes, specs = [], []
+    for i in range(table.n_drones):
+        station = int(table.drone_station[i])
+        lat, lon, alt = world.to_geodetic([instance.model.stations[station].position])[0]
+        homes.append((float(lat), float(lon), float(alt)))
+        specs.append(VehicleSpec(f"drone{i + 1}", "", i + 1, station))
+    return homes, specs
+
+
+def run_demo(jobs: int = 12, k: int = 1, seed: int = 1, speedup: float = 12.0, failures: bool = True,
+             out: str | Path = "demo-out", cell_side_m: float = 200.0, world_path: str | Path = HELSINKI,
+             print_fn: Callable[[str], None] = print, deadline_wall_s: float = 900.0) -> dict[str, Any]:
+    """Run the demo (module docstring); returns the report."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    world = World.load(world_path)
+    instance = demo_instance(world, str(world_path), jobs, k, seed, cell_side_m)
+    homes, specs = fleet_homes(world, instance)
+    stations = [tuple(world.to_geodetic([s.position])[0][:2]) for s in instance.model.stations]
+    print_fn(f"demo: {len(instance.jobs)} parcels over {world_path} ({len(world.obstacles)} buildings), "
+             f"{len(instance.model.cells)} cells, {len(instance.model.stations)} stations, {len(specs)} drones, "
+             f"speed-up {speedup:g}")
+    with SimProcess.start(homes, speedup=speedup, world_path=str(world_path), stations=stations, seed=seed) as sim:
+        specs = [VehicleSpec(s.id, f"udpin:127.0.0.1:{sim.gcs_remote_port}", s.sysid, s.station) for s in specs]
+        injector = _MotorFailure(sim, speedup) if failures else None
+
+        def on_event(kind: str, data: dict[str, Any]) -> None:
+            if kind not in ("operation-done", "schedule"):
+                extra = {k: v for k, v in data.items() if k not in ("t_s", "vehicle", "job") and v is not None}
+                who = " ".join(str(x) for x in (data.get("vehicle"), data.get("job")) if x)
+                print_fn(f"t={data['t_s']:7.1f}s {kind:17s} {who:18s} {_brief(extra)}")
+            if injector is not None:
+                injector.on_event(kind, data)
+
+        dispatcher = Dispatcher(world, instance, specs, out / "run.sqlite",
+                                DispatchOptions(seed=seed, deadline_wall_s=deadline_wall_s), on_event=on_event)
+        try:
+            schedule = dispatcher.plan_schedule()
+            print_fn(f"schedule: {schedule.algorithm}, {len(schedule.operations)} operations, planned makespan "
+                     f"{schedule.makespan:.0f} s (lower bound {schedule.lower_bound or 0:.0f} s)")
+            with sim.control() as control:
+                for j in range(len(instance.jobs)):
+                    control.request("add_parcel", parcel=instance.jobs[j].id, enu=list(dispatcher.depot_spot(j)))
+            t0 = time.monotonic()
+            report = dispatcher.run()
+            report["wall_s"] = time.monotonic() - t0
+            report["custody_sim"] = sim.request("custody")
+            files = write_outputs(out, report, dispatcher.store, dispatcher.world, instance.model,
+                                  dispatcher.schedule, [(j.id, j.destination[0], j.destination[1])
+                                                        for j in instance.jobs])
+        finally:
+            dispatcher.close()
+    _print_summary(report, files, print_fn)
+    return report
+
+
+class _MotorFailure:
+    """Stops the motors of the drone carrying the second parcel picked up from a station."""
+
+    def __init__(self, sim: SimProcess, speedup: float, after_sim_s: float = 20.0) -> None:
+        self.sim, self.delay = sim, after_sim_s / speedup
+        self.grabs = 0
+        self.done = False
+        self.lock = threading.Lock()
+
+    def on_event(self, kind: str, data: dict[str, Any]) -> None:
+        if kind != "grabbed" or data.get("index", 0) < 1:
+            return
+        with self.lock:
+            self.grabs += 1
+            if self.done or self.grabs != 2:
+                return
+            self.done = True
+        sysid = int(str(data["vehicle"]).removeprefix("drone"))
+        threading.Timer(self.delay, self._fail, args=(sysid - 1,)).start()
+
+    def _fail(self, vehicle: int) -> None:
+        try:
+            self.sim.request("faults", vehicle=vehicle, motor_failure=True)
+        except Exception:  # noqa: BLE001 - the simulator may be gone at the very end
+            pass
+
+
+def _brief(extra: dict[str, Any]) -> str:
+    parts = []
+    for k, v in extra.items():
+        if isinstance(v, float):
+            v = f"{v:.0f}"
+        parts.append(f"{k}={v}")
+    return " ".join(parts)
+
+
+def _print_summary(report: dict[str, Any], files, print_fn) -> None:
+    n = len(report["parcels"])
+    print_fn("")
+    print_fn(f"parcels delivered   {report['delivered']}/{n}" + (f", lost {report['lost']}" if report["lost"] else ""))
+    print_fn(f"hand-offs           {report['handoffs']}")
+    mp, mf = report["makespan_planned_s"], report["makespan_flown_s"]
+    print_fn(f"makespan            planned {mp or 0:.0f} s (schedule model), flown {mf or 0:.0f} s")
+    ep, eu = report["energy_planned_j"], report["energy_used_j"]
+    ratio = f" ({eu / ep:.2f} x planned)" if ep else ""
+    print_fn(f"energy              planned {ep / 1000:.0f} kJ, used {eu / 1000:.0f} kJ{ratio}")
+    flying = [d for d in report["drones"] if d["operations"]]
+    print_fn(f"drones              {len(flying)} of {len(report['drones'])} flew; flight time "
+             f"{sum(d['flight_s'] for d in flying):.0f} s in all")
+    for f in report["failures"]:
+        print_fn(f"failure             {f['vehicle']} {f['kind']} at t={f['t_s']:.0f}s: {f['handled_by']}")
+    for p in report["parcels"]:
+        if p["status"] == "lost":
+            pos = p["position"] or [math.nan] * 3
+            print_fn(f"lost                {p['id']} at ({pos[0]:.0f}, {pos[1]:.0f})")
+    print_fn(f"wall time           {report.get('wall_s', 0):.0f} s")
+    print_fn("files               " + ", ".join(str(f) for f in files))
