@@ -90,6 +90,10 @@ class Link:
         """Pack this tick's frames into datagrams, pass them through the faults, send what is due."""
         direct = not self.faults.active and not self.outbound.pending
         for dest, frames in self._batches.items():
+            data = b"".join(frames)
+            if len(data) <= MAX_DATAGRAM:
+                self._out(t_s, dest, data, direct)
+                continue
             buf = b""
             for f in frames:
                 if buf and len(buf) + len(f) > MAX_DATAGRAM:
