@@ -17,7 +17,14 @@ checked by the shared collision checker when first needed. Options (``PlanningPr
   parent's incoming segment, so the search ranks states by (node, incoming direction of the kept
   parent). This is exact for the kept parent chain but, like Theta*, does not keep several headings
   per node; pruning re-evaluates every turn afterwards on the whole path.
-* ``max_planes`` (default 48): the cap of 8.1. ``pad_m``: first padding of the search region.
+* ``jumps`` (default (1,), the thesis' graph): see :mod:`planner.layered_graph`.
+* ``weights`` (default (1.5, 1.02)) or one ``weight``: the admissible heuristic is multiplied by the
+  weight (weighted A*). With 1.0 the search must expand every node whose f is under the optimum, in 3D
+  a thick ellipsoid of nodes (117,000 expansions for 100 boxes). The first weight finds a path fast
+  (it is the one the region logic uses); each later weight searches again, within
+  ``improve_expansions`` (default 6000) expansions and half the time budget, and its pruned path
+  replaces the first when cheaper (an anytime scheme in the spirit of ARA*). Measured in README.
+* ``max_planes`` (default 12): the cap of 8.1. ``pad_m``: first padding of the search region.
 * ``refine_rounds`` (default 12): rounds of :func:`planner.prune.refine` after shortcutting.
 
 Region. The search runs in the padded region of chapter 4 (:mod:`planner.search_region`), widened when it
@@ -39,14 +46,15 @@ import numpy as np
 from planner.collision import CollisionChecker
 from planner.cost import EnergyCost
 from planner.errors import NoPathError
-from planner.layered_graph import DEFAULT_MAX_PLANES, LayeredGraph
+from planner.layered_graph import DEFAULT_JUMPS, DEFAULT_MAX_PLANES, LayeredGraph
 from planner.problem import Budget, PeakMemory, PlanningProblem, PlanResult
 from planner.prune import prune
 from planner.search_region import ellipse_region, exit_bound, initial_region, widened
 
-__all__ = ["solve_layered", "SearchOutcome", "astar", "DEFAULT_WEIGHT"]
+__all__ = ["solve_layered", "SearchOutcome", "astar", "DEFAULT_WEIGHTS"]
 
-DEFAULT_WEIGHT = 1.02
+DEFAULT_WEIGHTS = (1.5, 1.02)
+DEFAULT_IMPROVE_EXPANSIONS = 6000
 
 
 @dataclass
@@ -171,10 +179,13 @@ def solve_layered(problem: PlanningProblem, budget: Budget) -> PlanResult:
     cost = problem.cost
     s, goal = problem.start, problem.goal
     b = problem.world.bounds
+    weights = [float(w) for w in (opts["weights"] if "weights" in opts else
+                                  (opts["weight"],) if "weight" in opts else DEFAULT_WEIGHTS)]
     kw = dict(heuristic=opts.get("heuristic", "admissible"), any_angle=bool(opts.get("any_angle", True)),
-              weight=float(opts.get("weight", DEFAULT_WEIGHT)))
+              weight=weights[0])
+    rounds = int(opts.get("refine_rounds", 12))
     max_planes = int(opts.get("max_planes", DEFAULT_MAX_PLANES))
-    stats = {"expanded": 0, "generated": 0, "regions": [], "graph_nodes_max": 0}
+    stats = {"expanded": 0, "generated": 0, "regions": [], "graph_nodes_max": 0, "stages": []}
     best: np.ndarray | None = None
     with PeakMemory() as mem:
         if not checker.segment_free(s, goal):
@@ -182,7 +193,7 @@ def solve_layered(problem: PlanningProblem, budget: Budget) -> PlanResult:
             while True:
                 out, graph = _search_region(problem, region, deadline, budget, max_planes, kw, stats)
                 if out.path is not None:
-                    best = prune(out.path, checker, cost, int(opts.get("refine_rounds", 12)))
+                    best = prune(out.path, checker, cost, rounds)
                     break
                 _raise_if_walled_in(problem, graph, out, deadline, budget, kw, stats)
                 if region.whole:
@@ -193,11 +204,28 @@ def solve_layered(problem: PlanningProblem, budget: Budget) -> PlanResult:
             if c > cost.w_length * exit_bound(region, s, goal):
                 wider = region.union(ellipse_region(b, s, goal, c / cost.w_length))
                 if wider != region:
-                    out, _ = _search_region(problem, wider, deadline, budget, max_planes, kw, stats)
+                    region = wider
+                    out, graph = _search_region(problem, region, deadline, budget, max_planes, kw, stats)
                     if out.path is not None:
-                        other = prune(out.path, checker, cost, int(opts.get("refine_rounds", 12)))
+                        other = prune(out.path, checker, cost, rounds)
                         if cost.cost(other) < c:
                             best = other
+            cap = int(opts.get("improve_expansions", DEFAULT_IMPROVE_EXPANSIONS))
+            for w in weights[1:]:
+                if cap <= 0 or time.perf_counter() > t0 + 0.5 * budget.time_s:
+                    break
+                try:
+                    out = astar(graph, checker, cost, graph.start_id, graph.goal_id, deadline,
+                                min(cap, _remaining(budget, stats) or cap), **{**kw, "weight": w})
+                except NoPathError:
+                    stats["stages"].append({"weight": w, "stopped": "expansion cap"})
+                    break
+                stats["expanded"] += out.expanded
+                stats["stages"].append({"weight": w, "expanded": out.expanded})
+                if out.path is not None:
+                    other = prune(out.path, checker, cost, rounds)
+                    if cost.cost(other) < cost.cost(best):
+                        best = other
         else:
             best = np.array([s, goal])
     stats.update(checker.stats.as_dict())
@@ -209,7 +237,8 @@ def solve_layered(problem: PlanningProblem, budget: Budget) -> PlanResult:
 
 def _search_region(problem: PlanningProblem, region, deadline: float, budget: Budget, max_planes: int,
                    kw: dict, stats: dict) -> tuple[SearchOutcome, LayeredGraph]:
-    graph = LayeredGraph(problem.checker, region, problem.start, problem.goal, max_planes)
+    jumps = tuple(problem.options.get("jumps", DEFAULT_JUMPS))
+    graph = LayeredGraph(problem.checker, region, problem.start, problem.goal, max_planes, jumps)
     out = astar(graph, problem.checker, problem.cost, graph.start_id, graph.goal_id, deadline,
                 _remaining(budget, stats), **kw)
     stats["expanded"] += out.expanded

@@ -15,6 +15,7 @@ may re-point ``"auto"`` (e.g. to a planner with a fallback) with :func:`register
 from __future__ import annotations
 
 import importlib
+import warnings
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -64,7 +65,9 @@ def _load_plugins() -> None:
             importlib.import_module(mod)
         except ModuleNotFoundError as exc:
             if exc.name != mod:
-                raise
+                warnings.warn(f"planners of {mod} unavailable: {exc}", RuntimeWarning, stacklevel=3)
+        except Exception as exc:  # noqa: BLE001 - a broken plug-in must not take the layered planner down
+            warnings.warn(f"planners of {mod} unavailable: {exc}", RuntimeWarning, stacklevel=3)
 
 
 def planner_names() -> list[str]:

@@ -1,0 +1,108 @@
+"""``skyrelay plan``: plan one collision-free path in a world file.
+
+Exit codes: 0 a path was found, 2 bad input (world file, start or goal out of bounds or inside an
+obstacle or no-fly zone, bad option), 3 no path (unreachable goal or budget ran out). With ``--json`` the
+result is one JSON object on stdout, also for failures (``"status": "error"`` or ``"no_path"``).
+``--out`` writes the result as JSON (ENU path and lat/lon/alt path) or, for a ``.geojson`` name, as a
+GeoJSON LineString in [lon, lat, alt AMSL] order for a map.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from planner import Budget, EnergyCost, NoPathError, PlanningError, World, WorldError, plan
+from planner.geo import geojson_coordinate
+from planner.plan import planner_names
+from planner.problem import DEFAULT_CLEARANCE_M, DEFAULT_DRONE_RADIUS_M, PlanResult
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("plan", help="plan an energy-efficient collision-free path between two points",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("world", help="world JSON (version 1)")
+    p.add_argument("--start", type=_xyz, required=True, metavar="X,Y,Z",
+                   help="start, ENU metres (write --start=-5,2,10 when X is negative)")
+    p.add_argument("--goal", type=_xyz, required=True, metavar="X,Y,Z", help="goal, ENU metres")
+    p.add_argument("--algorithm", default="layered", metavar="NAME",
+                   help="planner name (default layered; 'auto' picks the default planner)")
+    p.add_argument("--clearance", type=float, default=DEFAULT_CLEARANCE_M, metavar="M",
+                   help=f"distance kept from every obstacle, metres (default {DEFAULT_CLEARANCE_M:g})")
+    p.add_argument("--drone-radius", type=float, default=DEFAULT_DRONE_RADIUS_M, metavar="M",
+                   help=f"radius of the drone, metres (default {DEFAULT_DRONE_RADIUS_M:g})")
+    d = EnergyCost()
+    for name, default, what in (("length", d.w_length, "per metre flown"),
+                                ("climb", d.w_climb, "extra per metre climbed"),
+                                ("descent", d.w_descent, "extra per metre descended"),
+                                ("turn", d.w_turn, "per radian of a turn above the threshold")):
+        p.add_argument(f"--w-{name}", type=float, default=default, metavar="W",
+                       help=f"energy weight {what} (default {default:g})")
+    p.add_argument("--time-limit", type=float, default=60.0, metavar="S",
+                   help="planning budget, seconds (default 60)")
+    p.add_argument("--out", type=Path, metavar="PATH", help="write the result (.json, or .geojson for a map)")
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.set_defaults(func=_plan)
+
+
+def _xyz(text: str) -> tuple[float, float, float]:
+    try:
+        parts = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not three numbers X,Y,Z: {text!r}") from None
+    if len(parts) != 3:
+        raise argparse.ArgumentTypeError(f"not three numbers X,Y,Z: {text!r}")
+    return parts  # type: ignore[return-value]
+
+
+def _plan(args: argparse.Namespace) -> int:
+    try:
+        world = World.load(args.world)
+        try:
+            cost = EnergyCost(args.w_length, args.w_climb, args.w_descent, args.w_turn)
+        except ValueError as exc:
+            raise PlanningError(str(exc)) from None
+        if args.algorithm not in planner_names():
+            raise PlanningError(f"unknown algorithm {args.algorithm!r}; choose one of {', '.join(planner_names())}")
+        if not args.time_limit > 0:
+            raise PlanningError(f"--time-limit must be > 0 seconds, got {args.time_limit}")
+        result = plan(world, args.start, args.goal, algorithm=args.algorithm, cost=cost,
+                      clearance=args.clearance, drone_radius=args.drone_radius,
+                      budget=Budget(time_s=args.time_limit))
+    except (PlanningError, WorldError) as exc:
+        if not args.json:
+            raise
+        status = "no_path" if isinstance(exc, NoPathError) else "error"
+        print(json.dumps({"status": status, "algorithm": args.algorithm, "message": str(exc)}))
+        print(f"skyrelay: error: {exc}", file=sys.stderr)
+        return exc.exit_code
+    if args.out is not None:
+        _write(args.out, result, world)
+    if args.json:
+        d = result.to_dict()
+        print(json.dumps({k: d[k] for k in ("status", "algorithm", "path", "length", "cost", "turns",
+                                            "time_s", "expanded", "peak_mem_mb")}))
+    else:
+        s = result.stats
+        print(f"{result.algorithm}: {len(result.path)} waypoints, length {result.length:.1f} m, "
+              f"cost {result.cost:.1f}, {result.turns} turns, climb {result.climb:.1f} m, "
+              f"{s.get('time_s', 0):.3f} s, {s.get('expanded', 0)} nodes expanded")
+    return 0
+
+
+def _write(path: Path, result: PlanResult, world: World) -> None:
+    geo = world.to_geodetic(result.path)
+    if path.suffix.lower() == ".geojson":
+        data = {"type": "FeatureCollection", "features": [{
+            "type": "Feature",
+            "geometry": {"type": "LineString",
+                         "coordinates": [geojson_coordinate(float(a), float(o), float(h)) for a, o, h in geo]},
+            "properties": {"algorithm": result.algorithm, "length_m": result.length, "cost": result.cost,
+                           "turns": result.turns, "altitude": "metres above mean sea level"}}]}
+    else:
+        data = result.to_dict()
+        data["path_geodetic"] = geo.tolist()
+        data["origin"] = world.origin.to_dict()
+    path.write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
