@@ -44,6 +44,10 @@ Vehicles are 0-based indices; positions ENU metres or lat/lon degrees. Ops:
 * ``{"op": "events", "since": 0}`` -> ``[{"t_s", "sysid", "text", "severity"}]`` from that index on
 
 :class:`~sim.control.ControlClient` is a blocking client: ``ControlClient(port).request("custody")``.
+:class:`~sim.process.SwarmProcess` runs ``skyrelay sim`` as a child process and talks to it this way:
+``with SwarmProcess(["--vehicles", "3", "--speedup", "10"]) as p: p.request("custody")``.
+Faults can also be set at start: ``skyrelay sim --fault '{"vehicle": 1, "motor_failure": true}'``
+(the same fields as the ``faults`` op; repeatable).
 """
 
 from sim.config import PX4_HOME, SwarmConfig, load_homes, parse_home, parse_speedup
@@ -51,12 +55,14 @@ from sim.control import ControlClient
 from sim.custody import CustodyEvent, ParcelLedger
 from sim.errors import ControlError, SimConfigError, SimError
 from sim.faults import LinkFaults, VehicleFaults
+from sim.process import SwarmProcess
 from sim.signing import SignatureVerifier, key_from_passphrase, load_key
 from sim.swarm import Swarm, VehicleEvent
 
 __all__ = [
     "Swarm",
     "SwarmConfig",
+    "SwarmProcess",
     "VehicleEvent",
     "PX4_HOME",
     "load_homes",

@@ -32,6 +32,9 @@ def register(subparsers) -> None:
     p.add_argument("--wind", default=None, metavar="E,N", help="steady wind, m/s toward east and north")
     p.add_argument("--station", action="append", default=[], metavar="LAT,LON[,RADIUS]",
                    help="a charging station (repeatable; radius metres, default 5)")
+    p.add_argument("--fault", action="append", default=[], metavar="JSON",
+                   help="a fault at start, as the control channel's faults op: "
+                        "'{\"vehicle\": 1, \"motor_failure\": true}', '{\"link\": \"gcs\", \"outages\": [[30, 60]]}'")
     p.add_argument("--host", default="127.0.0.1", help="address the vehicles bind (default 127.0.0.1)")
     p.add_argument("--remote-host", default="127.0.0.1", help="where the links stream to (default 127.0.0.1)")
     p.add_argument("--gcs-port-base", type=int, default=18570)
@@ -73,6 +76,23 @@ def _wind(spec: str | None) -> tuple[float, float]:
     return (e, n)
 
 
+def _apply_fault(swarm, spec: str) -> None:
+    import json
+
+    from sim.control import serve_request
+    from sim.errors import SimConfigError
+
+    try:
+        request = json.loads(spec)
+    except json.JSONDecodeError as exc:
+        raise SimConfigError(f"--fault {spec!r}: bad JSON ({exc.msg})") from None
+    if not isinstance(request, dict):
+        raise SimConfigError(f"--fault {spec!r}: expected a JSON object")
+    reply = serve_request(swarm, json.dumps({**request, "op": "faults"}).encode())
+    if not reply["ok"]:
+        raise SimConfigError(f"--fault {spec!r}: {reply['error']}")
+
+
 def run(args: argparse.Namespace) -> int:
     from planner.world import World
     from sim import PX4_HOME, Swarm, SwarmConfig, load_homes, load_key, parse_home, parse_speedup
@@ -94,9 +114,6 @@ def run(args: argparse.Namespace) -> int:
         gcs_remote_port=args.gcs_remote_port, api_port_base=args.api_port_base,
         api_remote_base=args.api_remote_base, control_port=args.control_port, wind_en=_wind(args.wind))
     swarm = Swarm(config)
-    stations = _stations(args.station)
-    for lat, lon, r in stations:
-        swarm.add_station(lat, lon, r)
     n = config.vehicles
     control = f", control port {swarm.control.port}" if swarm.control is not None else ""
     print(f"skyrelay sim: {n} vehicles, GCS ports {config.gcs_port(0)}..{config.gcs_port(n - 1)} -> "
@@ -104,6 +121,14 @@ def run(args: argparse.Namespace) -> int:
           f"{config.api_remote_port(0)}..{config.api_remote_port(n - 1)}{control}", flush=True)
     if not args.quiet:
         swarm.listeners.append(lambda ev: print(str(ev), flush=True))
+    try:
+        for lat, lon, r in _stations(args.station):
+            swarm.add_station(lat, lon, r)
+        for spec in args.fault:
+            _apply_fault(swarm, spec)
+    except BaseException:
+        swarm.stop()
+        raise
     stop = threading.Event()
     previous = signal.signal(signal.SIGTERM, lambda *_: stop.set())
     try:

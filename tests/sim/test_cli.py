@@ -3,19 +3,13 @@
 from __future__ import annotations
 
 import json
-import re
-import signal
 import socket
-import subprocess
 import sys
-import threading
-import time
-from pathlib import Path
 
 import pytest
 from sim_harness import _free, _rng
 
-from sim import ControlClient, ControlError
+from sim import ControlError, SwarmProcess
 from skyrelay.cli import main
 
 SKYRELAY = [sys.executable, "-m", "skyrelay.cli"]
@@ -29,69 +23,32 @@ def _ports():
     raise RuntimeError("no free ports")
 
 
-class Process:
-    def __init__(self, args):
-        self.proc = subprocess.Popen(SKYRELAY + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                     cwd=Path(__file__).resolve().parents[2])
-        self.lines: list[str] = []
-        threading.Thread(target=self._read, daemon=True).start()
-
-    def _read(self):
-        for line in self.proc.stdout:
-            self.lines.append(line.rstrip("\n"))
-
-    def wait_line(self, pattern, timeout_s=20.0):
-        end = time.monotonic() + timeout_s
-        while time.monotonic() < end:
-            exited = self.proc.poll() is not None
-            for line in list(self.lines):
-                m = re.search(pattern, line)
-                if m:
-                    return m
-            if exited:
-                return None
-            time.sleep(0.05)
-        return None
-
-    def stop(self):
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGINT)
-            try:
-                self.proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait(timeout=5)
-        return self.proc.returncode
-
-
 def test_cli_runs_prints_events_and_serves_the_control_channel():
     base = _ports()
-    p = Process(["sim", "--vehicles", "2", "--speedup", "20", "--control-port", "0",
-                 "--gcs-remote-port", str(base), "--api-remote-base", str(base + 1),
-                 "--gcs-port-base", str(base + 20), "--api-port-base", str(base + 30)])
+    p = SwarmProcess(["--vehicles", "2", "--speedup", "20", "--gcs-remote-port", str(base),
+                      "--api-remote-base", str(base + 1), "--gcs-port-base", str(base + 20),
+                      "--api-port-base", str(base + 30), "--fault", '{"vehicle": 0, "link": "api", "loss": 0.5}'])
     try:
-        first = p.wait_line(r"skyrelay sim: 2 vehicles, GCS ports (\d+)\.\.(\d+) -> (\d+).*control port (\d+)")
-        assert first is not None, p.proc.stderr.read() if p.proc.poll() is not None else p.lines
-        assert int(first.group(1)) == base + 20 and int(first.group(3)) == base
-        with ControlClient(int(first.group(4))) as ctl:
-            status = ctl.request("status")
-            assert status["vehicles"] == 2 and status["ports"][1]["api"] == base + 31
-            ctl.request("add_parcel", parcel="box-1", enu=[0, 0, 0])
-            ctl.request("faults", vehicle=1, motor_failure=True)
-            ctl.request("faults", vehicle=0, link="gcs", loss=0.25, outages=[[100, 200]])
-            state = ctl.request("state", vehicle=0)
-            assert state["faults"]["links"]["gcs"]["loss"] == 0.25 and state["faults"]["links"]["api"]["loss"] == 0
-            assert ctl.request("custody", parcel="box-1")[0]["action"] == "placed"
-            assert ctl.request("parcels")["box-1"]["holder"] is None
-            events = ctl.request("events", since=0)
-            assert any(e["sysid"] == 2 and "motor failure" in e["text"] for e in events)
-            with pytest.raises(ControlError, match="probability"):
-                ctl.request("faults", vehicle=0, loss=3)
-            with pytest.raises(ControlError, match="unknown op"):
-                ctl.request("no-such-op")
-            with pytest.raises(ControlError, match="no vehicle 5"):
-                ctl.request("state", vehicle=5)
-        with socket.create_connection(("127.0.0.1", int(first.group(4))), timeout=5) as raw:
+        assert p.gcs_port_base == base + 20 and p.gcs_remote_port == base and p.vehicles == 2
+        status = p.request("status")
+        assert status["vehicles"] == 2 and status["ports"][1]["api"] == base + 31
+        assert p.request("state", vehicle=0)["faults"]["links"]["api"]["loss"] == 0.5  # set at start
+        p.request("add_parcel", parcel="box-1", enu=[0, 0, 0])
+        p.request("faults", vehicle=1, motor_failure=True)
+        p.request("faults", vehicle=0, link="gcs", loss=0.25, outages=[[100, 200]])
+        state = p.request("state", vehicle=0)
+        assert state["faults"]["links"]["gcs"]["loss"] == 0.25 and state["faults"]["links"]["gcs"]["outages"]
+        assert p.request("custody", parcel="box-1")[0]["action"] == "placed"
+        assert p.request("parcels")["box-1"]["holder"] is None
+        events = p.request("events", since=0)
+        assert any(e["sysid"] == 2 and "motor failure" in e["text"] for e in events)
+        with pytest.raises(ControlError, match="probability"):
+            p.request("faults", vehicle=0, loss=3)
+        with pytest.raises(ControlError, match="unknown op"):
+            p.request("no-such-op")
+        with pytest.raises(ControlError, match="no vehicle 5"):
+            p.request("state", vehicle=5)
+        with socket.create_connection(("127.0.0.1", p.control_port), timeout=5) as raw:
             raw.sendall(b"{not json\n[1, 2]\n" + bytes(range(256)) + b"\n")
             buf = b""
             for _ in range(50):
@@ -101,9 +58,8 @@ def test_cli_runs_prints_events_and_serves_the_control_channel():
             replies = [json.loads(x) for x in buf.splitlines()]
             assert [r["ok"] for r in replies] == [False, False, False]
             assert "bad JSON" in replies[0]["error"] and "JSON object" in replies[1]["error"]
-        with ControlClient(int(first.group(4))) as ctl:
-            assert ctl.request("status")["vehicles"] == 2  # still serving after garbage
-        assert p.wait_line(r"vehicle 2: motor failure") is not None
+        assert p.request("status")["vehicles"] == 2  # still serving after garbage
+        assert p.wait_line("vehicle 2: motor failure") is not None
     finally:
         assert p.stop() == 0
 

@@ -1,0 +1,103 @@
+"""The swarm as a subprocess (``skyrelay sim``), driven through its control channel.
+
+For callers that want the simulator out of their process (the dispatcher's demo, tests of a client
+that must not share the interpreter): :class:`SwarmProcess` starts ``python -m skyrelay.cli sim`` with
+the given options and ``--control-port 0``, reads the first line for the ports, and offers the control
+channel's ops (see the package docstring) as :meth:`SwarmProcess.request`. Event lines are collected
+in :attr:`SwarmProcess.lines`. :meth:`SwarmProcess.stop` sends SIGINT, waits, and kills if needed.
+"""
+
+from __future__ import annotations
+
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+from sim.control import ControlClient
+from sim.errors import SimError
+
+__all__ = ["SwarmProcess"]
+
+_FIRST = re.compile(r"skyrelay sim: (\d+) vehicles, GCS ports (\d+)\.\.(\d+) -> (\d+), "
+                    r"API ports (\d+)\.\.(\d+) -> (\d+)\.\.(\d+), control port (\d+)")
+
+
+class SwarmProcess:
+    """``skyrelay sim`` in a child process. ``args`` are its command-line options, for instance
+    ``["--vehicles", "3", "--speedup", "10", "--gcs-port-base", "28570"]``."""
+
+    def __init__(self, args: list[str], startup_timeout_s: float = 30.0, python: str = sys.executable) -> None:
+        self.proc = subprocess.Popen([python, "-m", "skyrelay.cli", "sim", *args, "--control-port", "0"],
+                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        self.lines: list[str] = []
+        self._first = threading.Event()
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+        if not self._first.wait(startup_timeout_s) or not self.lines:
+            err = self._stderr()
+            self.stop()
+            raise SimError(f"skyrelay sim did not start: {err or 'no output'}")
+        m = _FIRST.search(self.lines[0])
+        if m is None:
+            self.stop()
+            raise SimError(f"skyrelay sim: unexpected first line {self.lines[0]!r}")
+        self.vehicles = int(m.group(1))
+        self.gcs_port_base, self.gcs_remote_port = int(m.group(2)), int(m.group(4))
+        self.api_port_base, self.api_remote_base = int(m.group(5)), int(m.group(7))
+        self.control_port = int(m.group(9))
+        self.control = ControlClient(self.control_port)
+
+    def _read(self) -> None:
+        for line in self.proc.stdout:
+            self.lines.append(line.rstrip("\n"))
+            self._first.set()
+        self._first.set()
+
+    def _stderr(self) -> str:
+        if self.proc.poll() is None:
+            return ""
+        return (self.proc.stderr.read() or "").strip()
+
+    def request(self, op: str, **fields):
+        """One control-channel request (``status``, ``state``, ``faults``, ``custody``, ...)."""
+        return self.control.request(op, **fields)
+
+    def wait_line(self, text: str, timeout_s: float = 30.0) -> str | None:
+        """The first output line containing ``text`` within ``timeout_s`` wall seconds, else None."""
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            for line in list(self.lines):
+                if text in line:
+                    return line
+            if self.proc.poll() is not None:
+                return None
+            time.sleep(0.05)
+        return None
+
+    def stop(self, timeout_s: float = 10.0) -> int:
+        """End the child (SIGINT, then kill after ``timeout_s``); returns its exit code."""
+        control = getattr(self, "control", None)
+        if control is not None:
+            control.close()
+            self.control = None
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(timeout=timeout_s)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(timeout=5)
+        self._reader.join(timeout=5)
+        for stream in (self.proc.stdout, self.proc.stderr):
+            if stream is not None:
+                stream.close()
+        return self.proc.returncode
+
+    def __enter__(self) -> SwarmProcess:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
