@@ -4,15 +4,12 @@ from __future__ import annotations
 
 import json
 import socket
-import sys
 
 import pytest
 from sim_harness import _free, _rng
 
 from sim import ControlError, SwarmProcess
 from skyrelay.cli import main
-
-SKYRELAY = [sys.executable, "-m", "skyrelay.cli"]
 
 
 def _ports():

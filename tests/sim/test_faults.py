@@ -52,7 +52,7 @@ def test_delay_adds_latency_in_simulated_time(swarms):
     base = min(round_trip(k) for k in range(3))
     s.set_link_faults(0, "gcs", delay_s=1.0)
     delayed = round_trip(10)
-    assert base < 0.5 and delayed >= 2.0 - 0.05  # one second each way
+    assert delayed >= 2.0 - 0.05 and delayed - base >= 1.5  # one second each way, on top of the base
     conn.close()
 
 
