@@ -87,12 +87,23 @@ class TransferTimeouts:
     ``silence_s`` without *any* mission message from the peer (PX4's 5 s). A peer that keeps asking is
     alive, and counting repetitions instead is what makes MAVSDK fail most uploads at 30 % loss
     (reference note "lossy-mission-upload").
+
+    ``resend_s`` (0.125 s): during an upload the vehicle drives and the spec gives the ground station
+    no timer of its own; we resend our last item after this much silence, half the vehicle's period, so
+    a lost exchange costs about 0.125 s instead of 0.25 s (100 items at 30 % loss both ways: 14 s
+    instead of 23 s in the in-memory model).
+
+    Duplicates: a request for the item we answered less than ``duplicate_window_s`` ago, and (server
+    side) an old item arriving less than that after our last request, are taken as network duplicates
+    and not answered; answering them makes every duplicate permanent and the traffic grow without bound.
     """
 
     default_s: float = 1.5
     item_s: float = 0.25
     max_retries: int = 5
     silence_s: float = 5.0
+    resend_s: float = 0.125
+    duplicate_window_s: float = 0.05
 
 
 @dataclass

@@ -11,9 +11,10 @@ Behaviour, and why:
 
 * Upload: MISSION_COUNT is resent every ``default_s`` (1.5 s, up to ``max_retries`` = 5) until the first
   request arrives. Each MISSION_REQUEST_INT, and each legacy MISSION_REQUEST, is answered with the
-  MISSION_ITEM_INT asked for, whatever its order, duplicates included. While the vehicle is silent for
-  ``item_s`` (0.25 s) we resend the last item sent: the vehicle then re-asks or re-ACKs, so a lost
-  request or a lost final ACK costs one period. We give up after ``silence_s`` without a message.
+  MISSION_ITEM_INT asked for, whatever its order, repeated requests included (but not a copy of the
+  request answered within ``duplicate_window_s``). While the vehicle is silent for ``resend_s``
+  (0.125 s) we resend the last item sent: the vehicle then re-asks or re-ACKs, so a lost request or a
+  lost final ACK costs one period. We give up after ``silence_s`` without a message.
 * An ACCEPTED ACK before every item was sent once is a protocol error (as in MAVSDK); any other
   MAV_MISSION_RESULT fails with that code (``TransferFailed.error()`` gives the named exception).
 * Download: MISSION_REQUEST_LIST (resent like MISSION_COUNT), then MISSION_REQUEST_INT for each item in
@@ -89,6 +90,7 @@ class MissionClientTransfer:
         self._count = 0
         self._sent_max = -1
         self._last_sent: int | None = None
+        self._answered_s = -1e9  # when we last answered a request (duplicate filter)
         self._set_seq = 0
 
     # -- state --------------------------------------------------------------------------------
@@ -110,7 +112,8 @@ class MissionClientTransfer:
             return None
         if not self._answered or self._op in (TransferOp.CLEAR, TransferOp.SET_CURRENT):
             return self._last_tx_s + self.timeouts.default_s
-        return min(self._last_tx_s + self.timeouts.item_s, self._last_rx_s + self.timeouts.silence_s)
+        period = self.timeouts.resend_s if self._op is TransferOp.UPLOAD else self.timeouts.item_s
+        return min(self._last_tx_s + period, self._last_rx_s + self.timeouts.silence_s)
 
     # -- starting operations ------------------------------------------------------------------
     def start_upload(self, items: Sequence[MissionItem], now_s: float, mission_type: int | None = None) -> Step:
@@ -206,7 +209,8 @@ class MissionClientTransfer:
                      else f"at item {len(self._items)} of {self._count}")
             return self._finish_failed(step, FailReason.TIMEOUT,
                                        detail=f"vehicle silent for {self.timeouts.silence_s:g} s {where}")
-        if now_s >= self._last_tx_s + self.timeouts.item_s:
+        period = self.timeouts.resend_s if self._op is TransferOp.UPLOAD else self.timeouts.item_s
+        if now_s >= self._last_tx_s + period:
             if self._op is TransferOp.UPLOAD and self._last_sent is not None:
                 step.messages.append(self._items[self._last_sent].to_message(*self._target))
             elif self._op is TransferOp.DOWNLOAD:
@@ -221,8 +225,10 @@ class MissionClientTransfer:
             if not 0 <= seq < self._count:
                 return  # a leftover of an older, longer transfer
             self._answered = True
+            if seq == self._last_sent and now_s < self._answered_s + self.timeouts.duplicate_window_s:
+                return  # a duplicate of the request we just answered
             step.messages.append(self._items[seq].to_message(*self._target))
-            self._last_sent, self._last_tx_s = seq, now_s
+            self._last_sent, self._last_tx_s, self._answered_s = seq, now_s, now_s
             if seq > self._sent_max:
                 self._sent_max = seq
                 step.events.append(TransferProgress(self._op, self._mtype, seq + 1, self._count))
@@ -276,6 +282,7 @@ class MissionClientTransfer:
         self._op, self._mtype = op, int(mission_type)
         self._retries, self._answered = 0, False
         self._items, self._count, self._sent_max, self._last_sent = [], 0, -1, None
+        self._answered_s = -1e9
         self._last_rx_s = now_s
 
     def _send_opening(self, now_s: float) -> Step:

@@ -11,8 +11,9 @@ Behaviour, and why:
 * The old plan is kept until the new one is fully received, validated and ACKed ("a new mission should
   be fully uploaded and accepted before the old mission is replaced"); any error, cancel or silence
   leaves it untouched.
-* Items out of sequence are dropped and the expected one is asked for again at once (a duplicate means
-  the client missed our request).
+* Items out of sequence are dropped and the expected one is asked for again at once (a repeated item
+  means the client missed our request), unless we asked less than ``duplicate_window_s`` ago: then
+  it is a network duplicate, and answering it would double the traffic for good.
 * When the final ACK is lost the client resends its last item: we answer it with the ACK again (as PX4
   does), so the client needs no read-back.
 * One upload at a time (like PX4): a MISSION_COUNT from another peer meanwhile gets
@@ -210,7 +211,8 @@ class MissionTransferServer:
             return
         up.last_rx_s = now_s
         if msg.seq != len(up.items):
-            self._request_next(step, now_s)
+            if now_s >= up.last_request_s + self.timeouts.duplicate_window_s:
+                self._request_next(step, now_s)  # the client missed our request: ask again at once
             return
         item = MissionItem.from_message(msg, mission_type=up.mission_type)
         code = self._check_item(item) if self._check_item is not None else MAV_MISSION_ACCEPTED

@@ -87,6 +87,14 @@ def test_lossy_and_duplicating_link_still_uploads_and_downloads(make_link, loss,
     assert isinstance(got, TransferDone) and items_match(got.items, plan)
 
 
+def test_duplicating_link_without_loss_does_not_multiply_the_traffic(make_link):
+    link = make_link(duplicate=0.3, seed=4)
+    done = upload(link, mission_plan(200))
+    assert isinstance(done, TransferDone)
+    assert link.sent_to_server.count("MISSION_ITEM_INT") < 1.5 * 200
+    assert link.sent_to_client.count("MISSION_REQUEST_INT") < 1.5 * 200
+
+
 def test_lost_final_ack_is_recovered_by_the_server_acking_the_repeated_last_item(make_link):
     link = make_link()
     dropped = []
@@ -224,12 +232,16 @@ def test_client_answers_legacy_duplicate_and_out_of_order_requests():
     for t, (kind, seq) in enumerate([("int", 0), ("legacy", 0), ("int", 2), ("legacy", 1)]):
         cls = (mavlink.MAVLink_mission_request_int_message if kind == "int"
                else mavlink.MAVLink_mission_request_message)
-        step = client.handle(vehicle(cls(255, 190, seq, 0)), 0.01 * t)
+        step = client.handle(vehicle(cls(255, 190, seq, 0)), 0.3 * t)
         answers += [(m.get_type(), m.seq) for m in step.messages]
     assert answers == [("MISSION_ITEM_INT", 0), ("MISSION_ITEM_INT", 0), ("MISSION_ITEM_INT", 2),
                        ("MISSION_ITEM_INT", 1)]
-    step = client.handle(vehicle(mavlink.MAVLink_mission_ack_message(255, 190, 0, 0)), 0.1)
+    step = client.handle(vehicle(mavlink.MAVLink_mission_ack_message(255, 190, 0, 0)), 1.0)
     assert isinstance(step.events[-1], TransferDone)
+    client.start_upload(plan, 2.0)
+    req = vehicle(mavlink.MAVLink_mission_request_int_message(255, 190, 0, 0))
+    assert len(client.handle(req, 2.1).messages) == 1
+    assert client.handle(req, 2.11).messages == []  # a copy of the same request, 10 ms later
 
 
 def test_client_ignores_other_senders_other_targets_and_other_types():
@@ -307,12 +319,13 @@ def test_server_drops_out_of_sequence_items_and_asks_again():
     plan = mission_plan(3)
     step = server.handle(gcs(mavlink.MAVLink_mission_count_message(1, 1, 3, 0)), 0.0)
     assert [(m.get_type(), m.seq, m.target_system) for m in step.messages] == [("MISSION_REQUEST_INT", 0, 255)]
-    step = server.handle(gcs(plan[1].to_message(1, 1)), 0.01)
+    step = server.handle(gcs(plan[1].to_message(1, 1)), 0.1)
     assert [m.seq for m in step.messages] == [0]
-    server.handle(gcs(plan[0].to_message(1, 1)), 0.02)
-    step = server.handle(gcs(plan[0].to_message(1, 1)), 0.03)  # duplicate
+    server.handle(gcs(plan[0].to_message(1, 1)), 0.2)
+    assert server.handle(gcs(plan[0].to_message(1, 1)), 0.21).messages == []  # a network duplicate
+    step = server.handle(gcs(plan[0].to_message(1, 1)), 0.33)  # the client resends: it missed our request
     assert [m.seq for m in step.messages] == [1]
-    assert server.poll(0.2).messages == [] and [m.seq for m in server.poll(0.29).messages] == [1]
+    assert server.poll(0.5).messages == [] and [m.seq for m in server.poll(0.59).messages] == [1]
 
 
 def test_server_gives_up_after_silence_and_denies_a_second_peer():

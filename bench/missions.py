@@ -1,0 +1,195 @@
+"""Benchmark of mission uploads: our client against MAVSDK-Python, on one simulated vehicle, with loss.
+
+One run, one simulated vehicle (``sim.Swarm``, PX4-SITL-like, mission server on ``missions.transfer``),
+both clients over real UDP on 127.0.0.1: ours on the GCS link, MAVSDK's ``mission_raw.upload_mission``
+on the API link. The simulator drops each datagram with probability p in both directions on both links
+(telemetry and heartbeats included). For each (client, p, items) it uploads ``tries`` times and records
+whether the client reported success, whether the vehicle really stored the plan (read from the vehicle
+itself after each try), and the wall time of each successful upload. Before every try the vehicle's
+mission is emptied and any transfer still running on the vehicle is allowed to end.
+
+Baseline named by the issue: MAVSDK-Python. Targets: at least as fast as MAVSDK at 0 % loss, 100 %
+success at 30 % loss.
+
+Runs (the issue's full matrix takes hours at 30 % loss, where every item costs ~0.26 s by design of the
+0.25 s protocol timer):
+
+* default: 100 and 1,000 items at 0 % (20 tries each), 100 items at 10 % and 30 % (4 tries each);
+* ``--quick``: 100 items at 0 %, 20 items at 30 %, 3 tries;
+* ``--full``: 100 and 1,000 items at 0, 10 and 30 %, 20 tries each;
+* or choose: ``--sizes 100,1000 --losses 0,0.1,0.3 --tries 20 --lossy-tries 20``.
+
+Prints a table and ends with one JSON line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import json
+import os
+import random
+import socket
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from missions.client import MissionClient  # noqa: E402
+from missions.errors import MissionError  # noqa: E402
+from missions.items import MissionItem, items_match, renumber  # noqa: E402
+from sim import Swarm, SwarmConfig  # noqa: E402
+from sim.errors import SimConfigError  # noqa: E402
+
+FIELDS = ("seq", "frame", "command", "current", "autocontinue", "param1", "param2", "param3", "param4",
+          "x", "y", "z", "mission_type")
+
+
+def plan_of(n: int, home: tuple[float, float, float]) -> tuple[MissionItem, ...]:
+    lat0, lon0, _ = home
+    return renumber(MissionItem.at(0, 16, lat0 + 1e-5 * (i % 97), lon0 + 1e-5 * (i // 97), 10.0 + i % 40,
+                                   params=(0.0, 2.0, 0.0, float("nan"))) for i in range(n))
+
+
+def open_swarm(speedup: float) -> Swarm:
+    rng = random.Random(os.getpid() ^ int(time.time()))
+    for _ in range(50):
+        base = rng.randrange(21000, 59000, 10)
+        try:
+            for p in range(base, base + 22):
+                with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+                    s.bind(("127.0.0.1", p))
+            cfg = SwarmConfig(vehicles=1, gcs_remote_port=base, api_remote_base=base + 1, gcs_port_base=base + 20,
+                              api_port_base=base + 21, speedup=speedup, params={"MIS_MAX_ITEMS": 2000})
+            return Swarm(cfg).start()
+        except (OSError, SimConfigError):
+            continue
+    raise RuntimeError("no free UDP port range")
+
+
+def reset_vehicle(swarm: Swarm) -> None:
+    """Let a transfer still running on the vehicle end (its 5 s silence timeout), then empty its mission."""
+    deadline = time.monotonic() + 8.0
+    while swarm.call(lambda: swarm.vehicles[0].missions.busy) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    swarm.call(lambda: swarm.vehicles[0].missions.set_plan((), 0))
+
+
+def stored_ok(swarm: Swarm, plan) -> bool:
+    return items_match(swarm.call(lambda: swarm.vehicles[0].missions.plan(0)), plan)
+
+
+def run_ours(swarm: Swarm, client: MissionClient, plan, tries: int) -> list[dict]:
+    out = []
+    for _ in range(tries):
+        reset_vehicle(swarm)
+        t0 = time.perf_counter()
+        try:
+            client.upload(plan, system=1)
+            ok, error = True, None
+        except MissionError as exc:
+            ok, error = False, type(exc).__name__
+        out.append({"ok": ok, "time_s": time.perf_counter() - t0, "stored": stored_ok(swarm, plan), "error": error})
+    return out
+
+
+def run_mavsdk(swarm: Swarm, plan, tries: int) -> list[dict]:
+    from mavsdk.asyncio import ComponentType, Configuration, Mavsdk
+    from mavsdk.asyncio.plugins.mission_raw import MissionItem as RawItem
+    from mavsdk.asyncio.plugins.mission_raw import MissionRawAsync
+
+    raw = [RawItem(**{f: getattr(i, f) for f in FIELDS}) for i in plan]
+
+    async def session() -> list[dict]:
+        config = Configuration.create_with_component_type(ComponentType.GROUND_STATION)
+        out = []
+        async with Mavsdk(config) as m:
+            await m.add_any_connection(f"udpin://127.0.0.1:{swarm.ports(0)['api_remote']}")
+            system = await m.first_autopilot(timeout_s=30.0)
+            if system is None:
+                return [{"ok": False, "time_s": 0.0, "stored": False, "error": "no autopilot"}] * tries
+            mr = MissionRawAsync(system)
+            for _ in range(tries):
+                await asyncio.to_thread(reset_vehicle, swarm)
+                t0 = time.perf_counter()
+                try:
+                    await asyncio.wait_for(mr.upload_mission(raw), 900)
+                    ok, error = True, None
+                except Exception as exc:  # noqa: BLE001 - MAVSDK raises its own result types
+                    ok, error = False, type(exc).__name__
+                dt = time.perf_counter() - t0
+                out.append({"ok": ok, "time_s": dt, "stored": stored_ok(swarm, plan), "error": error})
+        return out
+
+    return asyncio.run(session())
+
+
+def summary(name: str, loss: float, n: int, runs: list[dict]) -> dict:
+    times = [r["time_s"] for r in runs if r["ok"]]
+    return {"client": name, "loss": loss, "items": n, "tries": len(runs),
+            "reported_ok": sum(r["ok"] for r in runs), "stored_ok": sum(r["stored"] for r in runs),
+            "false_failures": sum((not r["ok"]) and r["stored"] for r in runs),
+            "median_s": statistics.median(times) if times else None,
+            "errors": sorted({r["error"] for r in runs if r["error"]})}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--full", action="store_true")
+    ap.add_argument("--sizes", type=lambda s: [int(v) for v in s.split(",")])
+    ap.add_argument("--losses", type=lambda s: [float(v) for v in s.split(",")])
+    ap.add_argument("--tries", type=int, help="tries at 0 %% loss (default 20)")
+    ap.add_argument("--lossy-tries", type=int, help="tries with loss (default 4, --full 20)")
+    ap.add_argument("--lossy-sizes", type=lambda s: [int(v) for v in s.split(",")],
+                    help="item counts tried with loss (default 100; --full: the sizes)")
+    ap.add_argument("--speedup", type=float, default=20.0, help="simulator clock (default 20)")
+    args = ap.parse_args(argv)
+    if args.quick:
+        sizes, losses, tries, lossy_tries, lossy_sizes = [100], [0.0, 0.3], 3, 3, [20]
+    elif args.full:
+        sizes, losses, tries, lossy_tries, lossy_sizes = [100, 1000], [0.0, 0.1, 0.3], 20, 20, [100, 1000]
+    else:
+        sizes, losses, tries, lossy_tries, lossy_sizes = [100, 1000], [0.0, 0.1, 0.3], 20, 4, [100]
+    sizes, losses = args.sizes or sizes, args.losses if args.losses is not None else losses
+    tries, lossy_tries = args.tries or tries, args.lossy_tries or lossy_tries
+    lossy_sizes = args.lossy_sizes or lossy_sizes
+    swarm = open_swarm(args.speedup)
+    rows = []
+    try:
+        home = swarm.config.home
+        with MissionClient(f"udpin:127.0.0.1:{swarm.config.gcs_remote_port}") as ours:
+            ours.wait_vehicle(1, timeout_s=10)
+            for loss in losses:
+                swarm.set_link_faults(0, loss=loss)
+                for n in sizes if loss == 0 else lossy_sizes:
+                    plan = plan_of(n, home)
+                    k = tries if loss == 0 else lossy_tries
+                    for name, runner in (("skyrelay", lambda p=plan, k=k: run_ours(swarm, ours, p, k)),
+                                         ("mavsdk", lambda p=plan, k=k: run_mavsdk(swarm, p, k))):
+                        row = summary(name, loss, n, runner())
+                        rows.append(row)
+                        med = f"{row['median_s']:.3f}" if row["median_s"] is not None else "-"
+                        print(f"{name:9s} loss {loss:4.0%} items {n:5d}"
+                              f"  reported {row['reported_ok']:2d}/{row['tries']}"
+                              f"  stored {row['stored_ok']:2d}/{row['tries']}  median {med:>7s} s"
+                              f"  {','.join(row['errors'])}", flush=True)
+    finally:
+        swarm.set_link_faults(0, loss=0.0)
+        swarm.stop()
+    ratios = {}
+    for n in sizes:
+        a = next((r for r in rows if r["client"] == "skyrelay" and r["loss"] == 0 and r["items"] == n), None)
+        b = next((r for r in rows if r["client"] == "mavsdk" and r["loss"] == 0 and r["items"] == n), None)
+        if a and b and a["median_s"] and b["median_s"]:
+            ratios[str(n)] = round(b["median_s"] / a["median_s"], 2)
+    print("speed ratio MAVSDK/ours at 0 % loss (>1: ours faster):", ratios)
+    print(json.dumps({"bench": "missions", "speedup": args.speedup, "speed_ratio_mavsdk_over_ours_0loss": ratios,
+                      "rows": rows}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
