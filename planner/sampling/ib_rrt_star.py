@@ -59,8 +59,14 @@ class BidirectionalPlanner(SamplingPlanner):
         term.nodes = 2
         while not term.stop():
             term.samples += 1
-            p, lists, connection = self._near_lists(space, trees, sample())
+            p = sample()
             gap = np.inf
+            if self.reject and space.from_start(p) + space.to_goal(p) >= best:
+                counts["rejected"] += 1            # outside the ellipse of cheaper paths: no query needed
+                if region is not None:
+                    region.progress(gap)
+                continue
+            p, lists, connection = self._near_lists(space, trees, p)
             if self.reject:
                 lb = max(float(lists[0][1][0]) + space.to_goal(p), space.from_start(p) + float(lists[1][1][0]))
                 if lb >= best:

@@ -55,6 +55,9 @@ class SingleTreePlanner(SamplingPlanner):
             h = space.to_goal(p_new)
             if region is not None:
                 region.progress(float(np.linalg.norm(space.goal - p_new)))
+            if self.reject and space.from_start(p_new) + h >= best:
+                rejected += 1          # outside the ellipse of cheaper paths: no query needed
+                continue
             if not space.free(tree.pos[i_near], p_new):
                 continue
             if self.star:
