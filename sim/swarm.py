@@ -85,7 +85,10 @@ class Swarm(SwarmApi):
         self.offboard_seen = np.full(n, -math.inf)
         self.custody_ledger = ParcelLedger()
         self.buildings = BuildingChecker(cfg.world)
-        self.stations = np.array([list(s) for s in cfg.stations], dtype=float).reshape(-1, 3)
+        self.stations = np.zeros((0, 3))  # charging stations: ENU x, y (metres) and radius (metres)
+        for lat, lon, radius in cfg.stations:
+            p = self.to_enu([[lat, lon, self.origin.alt]])[0]
+            self.stations = np.vstack([self.stations, [p[0], p[1], radius]])
         self.events: deque[VehicleEvent] = deque(maxlen=100_000)
         self.listeners: list[Callable[[VehicleEvent], None]] = []
         self._timers: list = []

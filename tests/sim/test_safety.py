@@ -69,10 +69,10 @@ def test_crash_into_a_building_of_the_world(swarms):
 
 
 def test_low_battery_returns_home_then_recharges_on_a_station(swarms):
-    s = swarms(1, params={"BAT1_CAPACITY": 300.0, "BAT_CRIT_THR": 0.6, "BAT_LOW_THR": 0.7,
-                          "BAT_EMERGEN_THR": 0.05, "RTL_RETURN_ALT": 20.0})
-    lat, lon, _ = s.config.home
-    s.add_station(lat, lon, 5.0)
+    s = swarms(1, stations=[(47.397742, 8.545594, 5.0)],
+               params={"BAT1_CAPACITY": 300.0, "BAT_CRIT_THR": 0.6, "BAT_LOW_THR": 0.7, "BAT_EMERGEN_THR": 0.05,
+                       "RTL_RETURN_ALT": 20.0})
+    assert s.config.home[:2] == (47.397742, 8.545594)  # the station is at home
     v = s.vehicle(0)
     v.load_plan(mission(s.config.home, [(16, 0, 0, 20, ()), (16, 2000, 0, 20, ())]))
     start_mission(s)
