@@ -94,6 +94,7 @@ def _decode(order, op_job, opt_ptr, opt_station, opt_time, opt_energy, opt_drop,
     full_at = full0.copy()
     release = release0.copy()
     slots = slots0.copy()  # per station, its drones by ready time (ascending)
+    inv_rate = 1.0 / rate
     makespan = 0.0
     for i in range(order.shape[0]):
         o = order[i]
@@ -108,8 +109,10 @@ def _decode(order, op_job, opt_ptr, opt_station, opt_time, opt_energy, opt_drop,
             p = opt_time[c]
             penalty = energy_weight * opt_energy[c]
             if r + p + penalty >= best:
+                if energy_weight == 0.0:
+                    break  # options come cheapest first: none of the rest can finish earlier
                 continue
-            slack = (capacity - opt_energy[c]) / rate
+            slack = (capacity - opt_energy[c]) * inv_rate
             s = opt_station[c]
             g_best = np.inf
             for k in range(drone_ptr[s], drone_ptr[s + 1]):
@@ -141,7 +144,7 @@ def _decode(order, op_job, opt_ptr, opt_station, opt_time, opt_energy, opt_drop,
         battery_end = capacity - rate * deficit - opt_energy[best_c]
         best = best_end
         ready[d] = best
-        full_at[d] = best + (capacity - battery_end) / rate
+        full_at[d] = best + (capacity - battery_end) * inv_rate
         release[j] = best if handoff == 0 else best_start + opt_drop[best_c]
         # keep the station's drones sorted by ready time
         k = best_slot
