@@ -7,9 +7,9 @@ API remote clamped to 14549 from i = 10 as PX4 does); see :mod:`sim.config`. Wha
 in :mod:`sim.navigator` (modes, missions), :mod:`sim.commands`, :mod:`sim.telemetry` (with
 :mod:`sim.streams` and :mod:`sim.telemetry_fast` for rates and bulk packing), :mod:`sim.physics`,
 :mod:`sim.battery`, :mod:`sim.fence`, :mod:`sim.collision`, :mod:`sim.custody`, :mod:`sim.faults`,
-:mod:`sim.signing`; the wire in :mod:`sim.link` and :mod:`sim.framing`; the loop in :mod:`sim.swarm`.
-The mission protocol itself is ``missions.transfer.MissionTransferServer`` (one implementation for
-both ends).
+:mod:`sim.signing`; the wire in :mod:`sim.link` and :mod:`sim.framing`; the loop in
+:mod:`sim.swarm` and :mod:`sim.loop`. The mission protocol itself is
+``missions.transfer.MissionTransferServer`` (one implementation for both ends).
 
 Python API
 ----------

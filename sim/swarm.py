@@ -25,10 +25,8 @@ import selectors
 import socket
 import threading
 import time
-import traceback
 from collections import deque
 from collections.abc import Callable
-from concurrent.futures import Future
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,6 +38,7 @@ from sim.config import SwarmConfig
 from sim.custody import ParcelLedger
 from sim.faults import LinkFaults
 from sim.link import Link
+from sim.loop import SwarmLoop
 from sim.physics import Kinematics
 from sim.streams import StreamClock
 from sim.swarm_api import SwarmApi
@@ -64,7 +63,7 @@ class VehicleEvent:
         return f"t={self.t_s:9.2f}s vehicle {self.sysid}: {self.text}"
 
 
-class Swarm(SwarmApi):
+class Swarm(SwarmLoop, SwarmApi):
     """``n`` simulated PX4 vehicles in one process (see the package docstring for the API)."""
 
     def __init__(self, config: SwarmConfig | None = None, **options) -> None:
@@ -328,59 +327,6 @@ class Swarm(SwarmApi):
             _, _, fn = heapq.heappop(self._timers)
             fn()
 
-    # ---- running -----------------------------------------------------------------------------------
-    def run_for(self, sim_seconds: float) -> None:
-        """Step for ``sim_seconds`` of simulated time in this thread, at the configured speedup."""
-        end = self.t + sim_seconds
-        while self.t < end - 1e-9 and not self._stop.is_set():
-            self._tick_paced()
-
-    def _tick_paced(self) -> None:
-        speedup = self.config.speedup
-        if math.isinf(speedup):
-            self.step()
-            return
-        deadline = self._wall0 + (self.t + self.dt) / speedup
-        self.step()
-        while True:
-            left = deadline - time.monotonic()
-            if left <= 0:
-                if left < -1.0:  # far behind (CPU starved): do not try to catch up in a burst
-                    self._wall0 += -left
-                return
-            self._read_sockets(left)
-            self._run_calls()
-
-    def start(self) -> Swarm:
-        """Run the loop in a background thread until :meth:`stop`."""
-        if self._thread is not None:
-            return self
-        self._stop.clear()
-        self._wall0 = time.monotonic() - self.t / (self.config.speedup if math.isfinite(self.config.speedup) else 1)
-        self._thread = threading.Thread(target=self._run, name="skyrelay-sim", daemon=True)
-        self._thread.start()
-        return self
-
-    def _run(self) -> None:
-        try:
-            while not self._stop.is_set():
-                self._tick_paced()
-        except BaseException as exc:  # a simulator bug: stop loudly rather than hang the callers
-            self.error = exc
-            traceback.print_exc()
-            self._stop.set()
-            while self._calls:
-                _fn, fut = self._calls.popleft()
-                fut.set_exception(RuntimeError(f"the simulator loop died: {exc!r}"))
-
-    def stop(self) -> None:
-        """Stop the loop thread (if any) and close every socket."""
-        self._stop.set()
-        if self._thread is not None:
-            self._thread.join(timeout=10)
-            self._thread = None
-        self.close()
-
     def close(self) -> None:
         """Close every socket (idempotent)."""
         if getattr(self, "_closed", False):
@@ -400,28 +346,3 @@ class Swarm(SwarmApi):
         while self._calls:
             fn, fut = self._calls.popleft()
             fut.set_exception(RuntimeError("the swarm was stopped"))
-
-    def __enter__(self) -> Swarm:
-        return self.start()
-
-    def __exit__(self, *exc) -> None:
-        self.stop()
-
-    # ---- calls from other threads ------------------------------------------------------------------
-    def call(self, fn: Callable, timeout_s: float = 10.0):
-        """Run ``fn()`` inside the loop (between ticks) and return its result."""
-        if self._thread is None or threading.current_thread() is self._thread:
-            return fn()
-        if self.error is not None or self._stop.is_set():
-            raise RuntimeError(f"the simulator loop is not running: {self.error!r}")
-        fut: Future = Future()
-        self._calls.append((fn, fut))
-        return fut.result(timeout=timeout_s)
-
-    def _run_calls(self) -> None:
-        while self._calls:
-            fn, fut = self._calls.popleft()
-            try:
-                fut.set_result(fn())
-            except Exception as exc:  # noqa: BLE001 - handed to the caller
-                fut.set_exception(exc)
