@@ -17,7 +17,8 @@ __all__ = ["register"]
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("sim", help="run simulated PX4 vehicles (MAVLink over UDP, PX4 SITL ports)",
-                              description=__doc__.split("\n\n")[0])
+                              description="Run simulated PX4 vehicles (PX4 SITL's ports, modes and mission "
+                                          "protocol) until interrupted, one line per vehicle event.")
     p.add_argument("--vehicles", type=int, default=1, metavar="N", help="number of vehicles (default 1)")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--home", metavar="LAT,LON,ALT", help="home of vehicle 0 (others on a 5 m grid); "
@@ -37,10 +38,11 @@ def register(subparsers) -> None:
                         "'{\"vehicle\": 1, \"motor_failure\": true}', '{\"link\": \"gcs\", \"outages\": [[30, 60]]}'")
     p.add_argument("--host", default="127.0.0.1", help="address the vehicles bind (default 127.0.0.1)")
     p.add_argument("--remote-host", default="127.0.0.1", help="where the links stream to (default 127.0.0.1)")
-    p.add_argument("--gcs-port-base", type=int, default=18570)
-    p.add_argument("--gcs-remote-port", type=int, default=14550)
-    p.add_argument("--api-port-base", type=int, default=14580)
-    p.add_argument("--api-remote-base", type=int, default=14540)
+    p.add_argument("--gcs-port-base", type=int, default=18570, metavar="PORT", help="GCS link of vehicle i: PORT+i")
+    p.add_argument("--gcs-remote-port", type=int, default=14550, metavar="PORT", help="GCS links stream to PORT")
+    p.add_argument("--api-port-base", type=int, default=14580, metavar="PORT", help="API link of vehicle i: PORT+i")
+    p.add_argument("--api-remote-base", type=int, default=14540, metavar="PORT",
+                   help="API link of vehicle i streams to PORT+min(i, 9)")
     p.add_argument("--control-port", type=int, default=None, metavar="PORT",
                    help="JSON control channel on TCP 127.0.0.1:PORT (0 = any free port)")
     p.add_argument("--duration", type=float, default=None, metavar="S", help="stop after S simulated seconds")
