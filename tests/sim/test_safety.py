@@ -121,3 +121,22 @@ def test_rtl_goes_to_the_nearest_rally_point(swarms):
     v.set_mode(modes.AUTO_RTL)
     assert run_until(s, lambda: not v.armed, 120)
     assert abs(v.kin.pos[0, 0] - 120.0) < 2.5 and abs(v.kin.pos[0, 1]) < 2.5
+
+
+@pytest.mark.parametrize("zone", ["exclusion circle", "inclusion polygon"])
+def test_the_other_zone_kinds_are_enforced_too(swarms, zone):
+    s = swarms(1)
+    v = s.vehicle(0)
+    if zone == "exclusion circle":
+        lat, lon, _ = enu_to_geodetic(50.0, 0.0, 0.0, Origin(*s.config.home))
+        fence = [MissionItem.at(0, 5004, float(lat), float(lon), 0.0, frame=5, params=(10, 0, 0, 0), mission_type=1)]
+        expect_x, text = 40.0, "entered an exclusion zone"
+    else:
+        fence = _fence_square(s.config.home, -30, 30, -30, 30, command=5001)
+        expect_x, text = 30.0, "left the inclusion zone"
+    v.load_plan(fence, mission_type=1)
+    v.load_plan(mission(s.config.home, [(16, 0, 0, 10, ()), (16, 100, 0, 10, ())]))
+    start_mission(s)
+    assert run_until(s, lambda: v.mode == modes.AUTO_LOITER, 60)
+    assert expect_x - 1.0 <= v.kin.pos[0, 0] <= expect_x + 2.0
+    assert any(text in e for e in s.event_log())
