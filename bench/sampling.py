@@ -13,7 +13,7 @@ the 2D runs; we use 25 m. The optimum is the visibility-graph path of :mod:`plan
 1-80 m tall; Table 7 sizes up to 10,000 boxes in 5500 x 5500), start and goal at opposite corners at
 10 m, Table 6 termination (x + 50,000 / 15,000 / 2,000 / 2,000 samples), eta = l(p_init, p_dest), and
 the layered graph on the same problems. ``--quick`` divides the RRT* and IB-RRT* extra samples (and
-the 2D node counts) by 20, runs them once per world, and runs 100 and 1000 boxes and Table 7's 2000
+the 2D node counts) by 33, runs them once per world (2D: 2 repetitions), and runs 100 and 1000 boxes and Table 7's 2000
 only; the tables say so.
 ``--full``: 20 repetitions in 2D; 2 worlds per family x 5 repetitions; every Table 7 size once x 3.
 
@@ -289,6 +289,10 @@ def main(argv: list[str] | None = None) -> int:
     mode.add_argument("--quick", action="store_true", help="the default: about two minutes")
     mode.add_argument("--full", action="store_true", help="20 repetitions in 2D, every family and Table 7 size")
     ap.add_argument("--only", choices=("2d", "3d"), help="run one part only")
+    ap.add_argument("--reps", type=int, metavar="N", help="override the repetitions (2D and 3D)")
+    ap.add_argument("--scale", type=float, metavar="F", help="override the RRT*/IB-RRT* termination factor")
+    ap.add_argument("--counts", metavar="N,N", help="override the 3D family obstacle counts")
+    ap.add_argument("--table7", metavar="N,N", help="override the Table 7 obstacle counts ('' for none)")
     args = ap.parse_args(argv)
     t_start = time.perf_counter()
     out: dict = {"mode": "full" if args.full else "quick"}
@@ -298,10 +302,19 @@ def main(argv: list[str] | None = None) -> int:
         t7_cases = [(n, s, 1) for n, s in TABLE7]
         t7_reps = 3
     else:
-        reps2, scale2, reps3, scale3, t_lim = 3, 0.05, 3, 0.05, 30.0
+        reps2, scale2, reps3, scale3, t_lim = 2, 0.03, 3, 0.03, 30.0
         fam_cases = [(100, 1500.0, 1), (1000, 1500.0, 1)]
         t7_cases = [(2000, 1500.0, 1)]
         t7_reps = 2
+    if args.reps:
+        reps2 = reps3 = t7_reps = args.reps
+    if args.scale:
+        scale2 = scale3 = args.scale
+    if args.counts:
+        fam_cases = [(int(n), 1500.0, fam_cases[0][2]) for n in args.counts.split(",")]
+    if args.table7 is not None:
+        sizes = dict(TABLE7)
+        t7_cases = [(int(n), sizes[int(n)], 1) for n in args.table7.split(",") if n]
     if args.only != "3d":
         out["2d"] = bench_2d(reps2, scale2, t_lim)
     fam, t7 = {}, {}
