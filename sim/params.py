@@ -1,8 +1,11 @@
 """The vehicle's parameter server: PX4 names, PX4 defaults, PARAM_VALUE encoding.
 
-Values travel as C-cast floats (AUTOPILOT_VERSION advertises ``PARAM_FLOAT``), so an INT32 parameter
-``3`` is sent as ``3.0`` with ``param_type`` 6. Units are PX4's: metres, m/s, m/s^2, deg/s, seconds,
-fractions of the battery (0..1). The ``SIM_*`` parameters belong to this simulator, not to PX4.
+Values travel as PX4 sends them: REAL32 as floats, INT32 **byte-wise** (the int's four bytes in the
+float field, AUTOPILOT_VERSION advertises ``PARAM_ENCODE_BYTEWISE``), which is what MAVSDK expects
+from a PX4 autopilot. A PARAM_SET of an INT32 parameter is decoded byte-wise too; a value that only
+makes sense as a C-cast float (a small whole number, as older tools send) is taken as such.
+Units are PX4's: metres, m/s, m/s^2, deg/s, seconds, fractions of the battery (0..1). The ``SIM_*``
+parameters belong to this simulator, not to PX4.
 
 Choices: ``COM_LOW_BAT_ACT`` defaults to 3 (return at the critical level, land at the emergency level)
 rather than PX4's 0 (warn only) because a delivery drone that only warns is lost; ``GF_ACTION`` to 2
@@ -12,9 +15,11 @@ cost) are parameters so that a test can shorten a flight's endurance without cod
 
 from __future__ import annotations
 
+import math
+import struct
 from collections.abc import Iterator
 
-__all__ = ["ParameterTable", "DEFAULTS", "REAL32", "INT32"]
+__all__ = ["ParameterTable", "DEFAULTS", "REAL32", "INT32", "encode_value", "decode_value"]
 
 REAL32 = 9  # MAV_PARAM_TYPE_REAL32
 INT32 = 6  # MAV_PARAM_TYPE_INT32
@@ -96,3 +101,20 @@ class ParameterTable:
 
     def type_of(self, name: str) -> int:
         return self._types[name]
+
+
+def encode_value(value: float, param_type: int) -> float:
+    """The PARAM_VALUE float field of a parameter: INT32 byte-wise, REAL32 as is."""
+    if param_type == INT32:
+        return struct.unpack("<f", struct.pack("<i", int(value)))[0]
+    return float(value)
+
+
+def decode_value(field: float, param_type: int) -> float:
+    """A PARAM_SET float field back to the value (see the module docstring for INT32)."""
+    if param_type != INT32:
+        return float(field)
+    as_int = struct.unpack("<i", struct.pack("<f", field))[0]
+    if math.isfinite(field) and field == int(field) and abs(field) < 1e6 and abs(as_int) >= 1 << 23:
+        return float(field)  # a C-cast whole number
+    return float(as_int)

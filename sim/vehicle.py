@@ -25,7 +25,7 @@ from sim.commands import handle_command
 from sim.faults import VehicleFaults
 from sim.fence import Fence
 from sim.navigator import MissionState, Navigator
-from sim.params import ParameterTable
+from sim.params import ParameterTable, decode_value, encode_value
 from sim.telemetry import build_message
 
 if TYPE_CHECKING:
@@ -169,7 +169,7 @@ class Vehicle:
                     self.reply(link, addr, self.param_value(name))
         elif kind == "PARAM_SET":
             if msg.target_system in (0, self.sysid) and msg.param_id in self.params:
-                self.params.set(msg.param_id, msg.param_value)
+                self.params.set(msg.param_id, decode_value(msg.param_value, self.params.type_of(msg.param_id)))
                 self.apply_params()
                 self.broadcast(self.param_value(msg.param_id))
         elif kind == "PING":
@@ -184,7 +184,8 @@ class Vehicle:
                 self.offboard_setpoint(msg)
 
     def param_value(self, name: str):
-        return mavlink.MAVLink_param_value_message(name.encode(), self.params[name], self.params.type_of(name),
+        kind = self.params.type_of(name)
+        return mavlink.MAVLink_param_value_message(name.encode(), encode_value(self.params[name], kind), kind,
                                                    len(self.params), self.params.index(name))
 
     def _route(self, step, link: Link, addr) -> None:

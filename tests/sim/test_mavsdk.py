@@ -213,3 +213,19 @@ def test_mission_transfer_survives_ten_percent_loss_each_way():
         s.stop()
     assert alts == [10.0 + k for k in range(10)]
     assert s.vehicles[0].links[1].inbound.dropped + s.vehicles[0].links[1].outbound.dropped > 0
+
+
+def test_param_plugin_reads_and_writes_float_and_int_parameters(swarm):
+    from mavsdk.asyncio.plugins.param import ParamAsync
+
+    async def body(system):
+        p, act = ParamAsync(system), ActionAsync(system)
+        assert abs(await p.get_param_float("MIS_TAKEOFF_ALT") - 2.5) < 1e-6
+        await p.set_param_float("MIS_TAKEOFF_ALT", 7.5)
+        assert abs(await act.get_takeoff_altitude() - 7.5) < 1e-6
+        assert await p.get_param_int("COM_LOW_BAT_ACT") == 3  # INT32 byte-wise, as PX4
+        await p.set_param_int("GF_ACTION", 3)
+        return await p.get_param_int("GF_ACTION")
+
+    assert _run(swarm, body, 60) == 3
+    assert swarm.call(lambda: swarm.vehicle(0).params["GF_ACTION"]) == 3.0
