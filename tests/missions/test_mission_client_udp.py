@@ -1,0 +1,169 @@
+"""The client over real UDP on 127.0.0.1 against a small in-test vehicle built on our own server side
+(``missions.transfer``): what the simulator does not do, ArduPilot's conventions (home at seq 0, its
+mode numbers), a vehicle whose final ACKs never arrive, refused commands, and a vehicle that disarms
+in the middle of its mission."""
+
+from __future__ import annotations
+
+import socket
+import threading
+import time
+
+import pytest
+from missions_fixtures import mission_plan
+from pymavlink.dialects.v20 import common as mavlink
+
+from missions.client import MissionClient
+from missions.errors import MissionCommandError, MissionError
+from missions.items import items_match
+from missions.protocol import TransferTimeouts
+from missions.transfer import MissionTransferServer
+
+MAV_AUTOPILOT_ARDUPILOTMEGA, MAV_AUTOPILOT_PX4 = 3, 12
+
+
+class UdpVehicle:
+    """A vehicle on a UDP socket: heartbeats to ``client_port``, mission server, scripted commands."""
+
+    def __init__(self, client_port: int, autopilot: int, drop_accepted_acks: bool = False) -> None:
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind(("127.0.0.1", 0))
+        self.sock.settimeout(0.01)
+        self.client = ("127.0.0.1", client_port)
+        self.autopilot = autopilot
+        self.drop_accepted_acks = drop_accepted_acks
+        self.server = MissionTransferServer(1, 1)
+        self.mav = mavlink.MAVLink(None, 1, 1)
+        self.parser = mavlink.MAVLink(None)
+        self.base_mode = 1
+        self.commands: list = []
+        self.refuse: set[int] = set()
+        self.lock = threading.Lock()
+        self._stop = threading.Event()
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def send(self, msg) -> None:
+        with self.lock:
+            buf = msg.pack(self.mav)
+            self.mav.seq = (self.mav.seq + 1) % 256
+            self.sock.sendto(buf, self.client)
+
+    def _run(self) -> None:
+        next_hb = 0.0
+        deadline = time.monotonic() + 120  # bounded: no test runs this long
+        while not self._stop.is_set() and time.monotonic() < deadline:
+            now = time.monotonic()
+            if now >= next_hb:
+                self.send(mavlink.MAVLink_heartbeat_message(2, self.autopilot, self.base_mode, 0, 4, 3))
+                next_hb = now + 0.2
+            try:
+                data, _ = self.sock.recvfrom(65535)
+            except (TimeoutError, OSError):
+                data = b""
+            for msg in (self.parser.parse_buffer(data) or []) if data else []:
+                self._handle(msg, time.monotonic())
+            self._emit(self.server.poll(time.monotonic()))
+
+    def _handle(self, msg, now: float) -> None:
+        if msg.get_type() == "COMMAND_LONG":
+            self.commands.append((msg.command, msg.param1, msg.param2, msg.param3))
+            result = 4 if msg.command in self.refuse else 0
+            if msg.command == 400 and result == 0:
+                self.base_mode = 1 | (128 if msg.param1 == 1 else 0)
+            self.send(mavlink.MAVLink_command_ack_message(msg.command, result))
+            return
+        self._emit(self.server.handle(msg, now))
+
+    def _emit(self, step) -> None:
+        for m in step.messages:
+            if self.drop_accepted_acks and m.get_type() == "MISSION_ACK" and m.type == 0:
+                continue
+            self.send(m)
+
+    def close(self) -> None:
+        self._stop.set()
+        self.thread.join(timeout=2)
+        self.sock.close()
+
+
+def free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture
+def vehicle_and_client(request):
+    autopilot, drop = request.param
+    port = free_port()
+    timeouts = TransferTimeouts(silence_s=1.0)
+    client = MissionClient(f"udpin:127.0.0.1:{port}", timeouts=timeouts)
+    vehicle = UdpVehicle(port, autopilot, drop_accepted_acks=drop)
+    try:
+        client.wait_vehicle(1, timeout_s=5)
+        yield vehicle, client
+    finally:
+        client.close()
+        vehicle.close()
+
+
+@pytest.mark.parametrize("vehicle_and_client", [(MAV_AUTOPILOT_ARDUPILOTMEGA, False)], indirect=True)
+def test_ardupilot_home_at_seq0_is_added_and_removed_and_modes_are_arducopter(vehicle_and_client):
+    vehicle, client = vehicle_and_client
+    assert client.profile().name == "ArduPilot"
+    plan = mission_plan(5)
+    client.upload(plan, verify=True, home=(47.39, 8.54, 500.0))
+    stored = vehicle.server.plan(0)
+    assert len(stored) == 6 and stored[0].frame == 0 and stored[0].z == 500.0
+    assert items_match(stored[1:], [p.with_seq(i + 1) for i, p in enumerate(plan)])
+    assert items_match(client.download(0), plan)
+    fence = mission_plan(3, 1)
+    client.upload(fence)  # fences have no home item
+    assert items_match(vehicle.server.plan(1), fence)
+    client.start_mission()
+    client.pause_mission()
+    assert [c[:3] for c in vehicle.commands[-2:]] == [(176, 1.0, 3.0), (176, 1.0, 5.0)]
+
+    vehicle.send(mavlink.MAVLink_mission_current_message(3, 6, 3))
+    deadline = time.monotonic() + 5
+    while client.mission_progress().total == 0 and time.monotonic() < deadline:
+        time.sleep(0.02)
+    assert client.mission_progress().current == 2 and client.mission_progress().total == 5
+
+
+@pytest.mark.parametrize("vehicle_and_client", [(MAV_AUTOPILOT_PX4, True)], indirect=True)
+def test_lost_final_acks_are_resolved_by_reading_the_plan_back(vehicle_and_client):
+    vehicle, client = vehicle_and_client
+    plan = mission_plan(30)
+    client.upload(plan)  # every ACK ACCEPTED is dropped: success comes from the read-back
+    assert items_match(vehicle.server.plan(0), plan)
+    vehicle.server.set_plan(mission_plan(2))  # the vehicle now holds something else
+    vehicle.server._check_plan = lambda items: 5  # and rejects every upload (MAV_MISSION_INVALID)
+    with pytest.raises(MissionError, match="INVALID"):
+        client.upload(plan)
+
+
+@pytest.mark.parametrize("vehicle_and_client", [(MAV_AUTOPILOT_PX4, False)], indirect=True)
+def test_refused_commands_and_disarm_mid_mission_are_errors(vehicle_and_client):
+    vehicle, client = vehicle_and_client
+    client.upload(mission_plan(4))
+    vehicle.refuse.add(176)
+    with pytest.raises(MissionCommandError, match="refused command 176"):
+        client.start_mission()
+    client.arm()
+    fut = client.follow_async()
+    vehicle.send(mavlink.MAVLink_mission_current_message(1, 4, 3))
+    vehicle.send(mavlink.MAVLink_mission_item_reached_message(0))
+    time.sleep(0.3)
+    vehicle.send(mavlink.MAVLink_statustext_message(2, b"crashed: hit building"))
+    time.sleep(0.1)
+    vehicle.base_mode = 1
+    with pytest.raises(MissionError, match="disarmed at mission item 1 .*crashed: hit building"):
+        fut.result(timeout=5)
+    ok = client.follow_async()
+    vehicle.base_mode = 129
+    vehicle.send(mavlink.MAVLink_mission_current_message(3, 4, 3))
+    vehicle.send(mavlink.MAVLink_mission_item_reached_message(3))
+    vehicle.send(mavlink.MAVLink_mission_current_message(3, 4, 5))
+    assert ok.result(timeout=5).reached == 3
