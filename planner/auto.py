@@ -8,10 +8,10 @@ found when its own budget ends.
 The layered graph's budget, from ``problem.options`` (all optional):
 
 * ``layered_max_expansions`` (default 400,000): A* expansions (the node budget);
-* ``layered_max_mem_mb`` (default 1024): memory. The layered planner has no memory check of its own, so
-  the cap is turned into expansions with ``layered_bytes_per_expansion`` (default 2,000 B, the
-  planner's peak memory per expansion measured on the thesis worlds, conservative), and the smaller
-  of the two expansion caps is the one given to it; which cap bound is reported;
+* ``layered_max_mem_mb`` (default 2048): memory. The layered planner has no memory check of its own, so
+  the cap is turned into expansions with ``layered_bytes_per_expansion`` (default 5,000 B: we measured
+  about 4,300 B of peak resident memory per expansion on the thesis' 1000- and 2000-box worlds), and
+  the smaller of the two expansion caps is the one given to it; which cap bound is reported;
 * ``layered_time_share`` (default 0.5): the share of the call's ``Budget.time_s`` it may use (the
   deadline); BiRRT*-AB gets whatever remains.
 
@@ -41,8 +41,8 @@ __all__ = ["solve_auto", "layered_budget", "DEFAULTS"]
 
 DEFAULTS: dict[str, float] = {
     "layered_max_expansions": 400_000,
-    "layered_max_mem_mb": 1024.0,
-    "layered_bytes_per_expansion": 2000.0,
+    "layered_max_mem_mb": 2048.0,
+    "layered_bytes_per_expansion": 5000.0,
     "layered_time_share": 0.5,
 }
 

@@ -47,14 +47,16 @@ class SingleTreePlanner(SamplingPlanner):
         sample = region.sample if region else space.sample_uniform
         best, best_k, rejected = np.inf, -1, 0
         term.nodes = 1
+        gap = np.inf     # distance from the last inserted vertex to the goal: the stall measure of C_Region
         while not term.stop():
+            if region is not None:
+                region.progress(gap)
+                gap = np.inf
             term.samples += 1
             p_rand = sample()
             i_near, _ = tree.index.nearest(p_rand)
             p_new = space.steer(tree.pos[i_near], p_rand)
             h = space.to_goal(p_new)
-            if region is not None:
-                region.progress(float(np.linalg.norm(space.goal - p_new)))
             if self.reject and space.from_start(p_new) + h >= best:
                 rejected += 1          # outside the ellipse of cheaper paths: no query needed
                 continue
@@ -71,6 +73,7 @@ class SingleTreePlanner(SamplingPlanner):
                 c_new = float(tree.cost[i_near] + tree.edge_costs(np.array([i_near]), p_new)[0])
             i_new = tree.add(p_new, parent, c_new)
             term.nodes += 1
+            gap = float(np.linalg.norm(space.goal - p_new))
             if self.star:
                 _rewire(tree, i_new, parent, cand, free)
             if (c_new + h < best and np.linalg.norm(space.goal - p_new) <= space.eta

@@ -21,6 +21,8 @@ Choices where the thesis is vague (and why):
 * ``path_band_m``: after the first path, RRT*-AB and BiRRT*-AB sample uniformly in balls of this radius
   centred on points drawn uniformly along the best path; ``None`` means D_scale / 4. ``path_bias`` is
   the share of samples drawn that way (the rest stay in C_Region), see :mod:`planner.sampling.region`.
+* ``prune`` / ``refine_rounds``: whether the result is pruned with :func:`planner.prune.prune` and how
+  many refinement rounds it gets (0: the plain shortcuts of 5.3.4).
 * The budgets (``max_samples``, ``time_limit_s``, ``max_nodes``) end a run cleanly: with the best path
   found so far, or with :class:`~planner.errors.NoPathError` naming the budget when there is none.
 """
