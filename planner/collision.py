@@ -81,6 +81,8 @@ class CollisionChecker:
         self.bounds: Bounds = world_inflated.bounds
         self.tol_m = float(tol_m)
         self.stats = CollisionStats()
+        bt = np.array(self.bounds.as_tuple(), dtype=float)
+        self._box_lo, self._box_hi = bt[:3] - 1e-9, bt[3:] + 1e-9
         prisms = world_inflated.prisms
         self.prisms = prisms
         b = self.bounds
@@ -197,10 +199,7 @@ class CollisionChecker:
 
     # ---- phases -------------------------------------------------------------------------------
     def _in_bounds(self, P: np.ndarray) -> np.ndarray:
-        b = self.bounds
-        t = 1e-9
-        return ((P[:, 0] >= b.xmin - t) & (P[:, 0] <= b.xmax + t) & (P[:, 1] >= b.ymin - t)
-                & (P[:, 1] <= b.ymax + t) & (P[:, 2] >= b.zmin - t) & (P[:, 2] <= b.zmax + t))
+        return ((P >= self._box_lo) & (P <= self._box_hi)).all(axis=1)
 
     def _candidates(self, A: np.ndarray, B: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Broad phase: (query index, prism index) pairs whose envelopes and height ranges overlap."""

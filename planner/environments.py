@@ -121,8 +121,8 @@ def dense_city(size: float = 600.0, coverage: float = 0.32, seed: int = 0, ceili
     return Environment(f"dense-{int(size)}", world, start, goal)
 
 
-def maze(size: float = 800.0, walls: int = 6, gap: float = 30.0, thickness: float = 4.0,
-         ceiling: float = 100.0, seed: int = 0, clutter: int = 150) -> Environment:
+def maze(size: float = 800.0, walls: int = 4, gap: float = 30.0, thickness: float = 4.0,
+         ceiling: float = 100.0, seed: int = 0, clutter: int = 60) -> Environment:
     """Walls across the world up to the ceiling, one gap each at alternating ends, plus clutter boxes."""
     rng = np.random.default_rng(seed)
     prisms = []

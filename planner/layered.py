@@ -18,12 +18,16 @@ checked by the shared collision checker when first needed. Options (``PlanningPr
   parent). This is exact for the kept parent chain but, like Theta*, does not keep several headings
   per node; pruning re-evaluates every turn afterwards on the whole path.
 * ``jumps`` (default (1,), the thesis' graph): see :mod:`planner.layered_graph`.
-* ``weights`` (default (1.5, 1.02)) or one ``weight``: the admissible heuristic is multiplied by the
+* ``weights`` (default (3.0, 1.5, 1.2, 1.05)) or one ``weight``: the admissible heuristic is multiplied by the
   weight (weighted A*). With 1.0 the search must expand every node whose f is under the optimum, in 3D
   a thick ellipsoid of nodes (117,000 expansions for 100 boxes). The first weight finds a path fast
   (it is the one the region logic uses); each later weight searches again, within
-  ``improve_expansions`` (default 6000) expansions and half the time budget, and its pruned path
+  ``min(improve_expansions (default 20000), 4 * expansions of the stage before + 3000)``
+  expansions, and only while half the time budget is left; and its pruned path
   replaces the first when cheaper (an anytime scheme in the spirit of ARA*). Measured in README.
+* ``first_planes`` (default 4): the first search in a region uses only the start, goal, lowest and top
+  planes; only when that finds nothing does the full graph search the region (the walled-in verdicts
+  come from the full graph). The improvement stages run on the full graph.
 * ``max_planes`` (default 12): the cap of 8.1. ``pad_m``: first padding of the search region.
 * ``refine_rounds`` (default 12): rounds of :func:`planner.prune.refine` after shortcutting.
 
@@ -53,8 +57,9 @@ from planner.search_region import ellipse_region, exit_bound, initial_region, wi
 
 __all__ = ["solve_layered", "SearchOutcome", "astar", "DEFAULT_WEIGHTS"]
 
-DEFAULT_WEIGHTS = (1.5, 1.02)
-DEFAULT_IMPROVE_EXPANSIONS = 6000
+DEFAULT_WEIGHTS = (3.0, 1.5, 1.2, 1.05)
+DEFAULT_IMPROVE_EXPANSIONS = 20000
+DEFAULT_FIRST_PLANES = 4
 
 
 @dataclass
@@ -120,23 +125,29 @@ def astar(graph: LayeredGraph, checker: CollisionChecker, cost: EnergyCost, sour
             c_u = c_u + _turns(cost, pu - pos[p], V - pu)
         best = np.minimum(gv, math.inf)
         new_parent = np.full(len(nb), -1, dtype=np.int64)
+        # one collision query per expansion: the Theta* shortcuts from the parent and the graph edges
+        m2 = np.nonzero(c_u < gv)[0]
+        m1 = np.zeros(0, dtype=np.int64)
         if any_angle and p != u:
             pp = pos[p]
             c_p = g[p] + cost.move_cost(V - pp)
             if turns and parent[p] != p:
                 c_p = c_p + _turns(cost, pp - pos[parent[p]], V - pp)
             m1 = np.nonzero((c_p < gv) & (c_p <= c_u))[0]
+        if len(m1) or len(m2):
+            starts = [np.repeat(pu[None], len(m2), axis=0)]
             if len(m1):
-                ok = checker.segments_free(np.repeat(pp[None], len(m1), axis=0), V[m1])
-                win = m1[ok]
+                starts.insert(0, np.repeat(pp[None], len(m1), axis=0))
+            ok = checker.segments_free(np.concatenate(starts), V[np.concatenate([m1, m2])])
+            ok1, ok2 = ok[:len(m1)], ok[len(m1):]
+            if len(m1):
+                win = m1[ok1]
                 best[win] = c_p[win]
                 new_parent[win] = p
-        m2 = np.nonzero((new_parent < 0) & (c_u < gv))[0]
-        if len(m2):
-            ok = checker.segments_free(np.repeat(pu[None], len(m2), axis=0), V[m2])
-            win = m2[ok]
-            best[win] = c_u[win]
-            new_parent[win] = u
+            w2 = m2[ok2]
+            w2 = w2[new_parent[w2] < 0]
+            best[w2] = c_u[w2]
+            new_parent[w2] = u
         upd = np.nonzero(new_parent >= 0)[0]
         if len(upd):
             hv = h_of(V[upd])
@@ -190,8 +201,15 @@ def solve_layered(problem: PlanningProblem, budget: Budget) -> PlanResult:
     with PeakMemory() as mem:
         if not checker.segment_free(s, goal):
             region = initial_region(b, s, goal, opts.get("pad_m"))
+            first_planes = int(opts.get("first_planes", DEFAULT_FIRST_PLANES))
             while True:
-                out, graph = _search_region(problem, region, deadline, budget, max_planes, kw, stats)
+                out = None
+                if 0 < first_planes < max_planes:
+                    # few planes first (start, goal, lowest, top): a cheap flood when the path need not
+                    # change height much; the full graph only when it finds nothing
+                    out, graph = _search_region(problem, region, deadline, budget, first_planes, kw, stats)
+                if out is None or out.path is None:
+                    out, graph = _search_region(problem, region, deadline, budget, max_planes, kw, stats)
                 if out.path is not None:
                     best = prune(out.path, checker, cost, rounds)
                     break
@@ -210,17 +228,24 @@ def solve_layered(problem: PlanningProblem, budget: Budget) -> PlanResult:
                         other = prune(out.path, checker, cost, rounds)
                         if cost.cost(other) < c:
                             best = other
+            if graph.nh < min(max_planes, _distinct_heights(graph)):
+                graph = LayeredGraph(checker, region, s, goal, max_planes,
+                                     tuple(opts.get("jumps", DEFAULT_JUMPS)))
             cap = int(opts.get("improve_expansions", DEFAULT_IMPROVE_EXPANSIONS))
+            last = max(stats["expanded"], 1)
             for w in weights[1:]:
-                if cap <= 0 or time.perf_counter() > t0 + 0.5 * budget.time_s:
+                if time.perf_counter() > t0 + 0.5 * budget.time_s:
                     break
+                # each stage may take a few times the expansions of the one before (bounded by cap)
+                limit = min(cap, 4 * last + 3000)
                 try:
                     out = astar(graph, checker, cost, graph.start_id, graph.goal_id, deadline,
-                                min(cap, _remaining(budget, stats) or cap), **{**kw, "weight": w})
+                                min(limit, _remaining(budget, stats) or limit), **{**kw, "weight": w})
                 except NoPathError:
-                    stats["stages"].append({"weight": w, "stopped": "expansion cap"})
+                    stats["stages"].append({"weight": w, "stopped": f"expansion cap {limit}"})
                     break
                 stats["expanded"] += out.expanded
+                last = max(out.expanded, 1)
                 stats["stages"].append({"weight": w, "expanded": out.expanded})
                 if out.path is not None:
                     other = prune(out.path, checker, cost, rounds)
@@ -248,6 +273,10 @@ def _search_region(problem: PlanningProblem, region, deadline: float, budget: Bu
                              "planes": graph.nh, "obstacles": graph.obstacles_in_region,
                              "expanded": out.expanded, "found": out.path is not None})
     return out, graph
+
+
+def _distinct_heights(graph: LayeredGraph) -> int:
+    return graph.distinct_heights
 
 
 def _remaining(budget: Budget, stats: dict) -> int | None:

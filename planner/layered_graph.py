@@ -83,6 +83,7 @@ class LayeredGraph:
             if b.zmin <= p.zmax < b.zmax:
                 heights.append(p.zmax)
         top = min(TOP_FACTOR * max(heights), b.zmax)
+        self.distinct_heights = len(np.unique(np.array(heights + [top])))
         self.H = _planes(np.array(heights + [top]), (start[2], goal[2], top), max_planes)
         self.nx, self.ny, self.nh = len(self.X), len(self.Y), len(self.H)
         self.obstacles_in_region = len(prisms)

@@ -1,6 +1,7 @@
 """The layered-graph planner through ``plan()``: safe paths, honest figures, errors, unreachable goals."""
 
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -141,3 +142,35 @@ def test_plane_cap_keeps_start_goal_and_top():
     assert 3.3 in g.H and 7.7 in g.H and g.H[-1] == pytest.approx(min(1.2 * 17.8, 60))
     full = LayeredGraph(p.checker, initial_region(w.bounds, p.start, p.goal), p.start, p.goal, max_planes=100)
     assert full.nh == 25 + 3
+
+
+HELSINKI = Path(__file__).resolve().parents[2] / "data" / "helsinki.json"
+
+
+@pytest.mark.skipif(not HELSINKI.exists(), reason="the Helsinki world is not in data/")
+def test_helsinki_polygon_prisms_plan():
+    from planner import World
+
+    w = World.load(HELSINKI)
+    assert sum(not p.is_box for p in w.obstacles) > 100
+    start, goal = (-540.0, 0.0, 15.0), (-100.0, 300.0, 15.0)
+    r = plan(w, start, goal, cost=LENGTH_ONLY, clearance=2.0, drone_radius=0.5)
+    assert_path_safe(w, r.path, 2.5, start, goal)
+    assert r.length >= np.linalg.norm(np.subtract(goal, start))
+
+
+def test_registry_lets_another_module_add_a_planner(city):
+    from planner.plan import PLANNERS, PlanResult, register_planner
+
+    def straight(problem, budget):
+        return PlanResult.from_path(np.array([problem.start, problem.goal]), "straight-test", problem.cost)
+
+    register_planner("straight-test", straight)
+    try:
+        r = plan(city, (5, 100, 10), (5, 120, 10), algorithm="straight-test")
+        assert r.algorithm == "straight-test" and len(r.path) == 2
+        assert plan(city, (5, 100, 10), (5, 120, 10), algorithm="auto").algorithm == "layered"
+        with pytest.raises(ValueError, match="already registered"):
+            register_planner("straight-test", lambda p, b: None)
+    finally:
+        PLANNERS.pop("straight-test", None)
