@@ -5,7 +5,10 @@ Coordinates: local ENU metres of a world (see :mod:`planner.geo`) in, degE7 lat/
 altitude relative to home out.
 """
 
+from missions.autopilot import ARDUPILOT, PX4, AutopilotProfile, profile_for
 from missions.builder import DeliveryMission, FlightSettings, delivery_mission, path_to_mission, planner_paths
+from missions.client import MissionClient, MissionProgress
+from missions.connection import MavlinkConnection
 from missions.errors import (
     MissionError,
     MissionFileError,
@@ -55,6 +58,13 @@ __all__ = [
     "mission_geojson",
     "read_mission_geojson",
     "write_mission_geojson",
+    "MissionClient",
+    "MissionProgress",
+    "MavlinkConnection",
+    "AutopilotProfile",
+    "PX4",
+    "ARDUPILOT",
+    "profile_for",
     "MissionClientTransfer",
     "MissionTransferServer",
     "Step",

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from sim_fixtures import open_swarm
 
-from missions.builder import path_to_mission
+from missions.builder import delivery_mission, path_to_mission, planner_paths
 from missions.client import MissionClient
 from missions.fence import fence_from_world
 from missions.items import items_match
@@ -106,3 +106,35 @@ def test_commands_fail_in_one_line_with_the_right_code(tmp_path, capsys):
     ok.write_text("QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t47.39\t8.54\t488\t1\n")
     assert main(["mission", "upload", str(ok), "--connect", "udpin:127.0.0.1:0", "--timeout", "0.3"]) == 4
     assert "no HEARTBEAT" in capsys.readouterr().err
+
+
+PICKUP, DROPOFF = (-180.0, -380.0), (-280.0, -440.0)
+
+
+def test_delivery_leg_grabs_the_parcel_at_pickup_and_drops_it_at_the_dropoff(world):
+    clear = CollisionChecker(world.inflated(3.0))
+    for xy in (START[:2], PICKUP, DROPOFF):
+        assert all(clear.point_free((*xy, z)) for z in (0.5, 5.0, 10.0, 20.0)), xy
+    leg = delivery_mission(world.origin, START[:2], PICKUP, DROPOFF,
+                           planner_paths(world, algorithm=ALGORITHM), cruise_alt_m=20.0)
+    checker = CollisionChecker(world)
+    assert all(checker.path_free(p) for p in leg.paths)
+    swarm = open_swarm(1, world=world, home=home_of(world, START))
+    try:
+        swarm.add_parcel("p1", enu=(PICKUP[0], PICKUP[1], 0.0))
+        with MissionClient(f"udpin:127.0.0.1:{swarm.ports(0)['api_remote']}") as c:
+            c.wait_vehicle(1)
+            c.upload(leg.items, verify=True)
+            c.arm()
+            c.start_mission()
+            final = c.follow(timeout_s=180)
+        assert final.finished
+        chain = swarm.custody("p1")
+        assert [e["action"] for e in chain] == ["placed", "grabbed", "released"]
+        assert np.hypot(chain[1]["x"] - PICKUP[0], chain[1]["y"] - PICKUP[1]) < 3.0
+        assert np.hypot(chain[2]["x"] - DROPOFF[0], chain[2]["y"] - DROPOFF[1]) < 3.0
+        assert swarm.wait_for(lambda: not swarm.vehicle(0).airborne, timeout_s=30)
+        state = swarm.state(0)
+        assert not state["crashed"] and np.allclose(state["enu"][:2], START[:2], atol=3.0)
+    finally:
+        swarm.stop()
