@@ -2,7 +2,7 @@
 
 Handlers return a MAV_RESULT: 0 ACCEPTED, 1 TEMPORARILY_REJECTED, 2 DENIED, 3 UNSUPPORTED, 4 FAILED.
 COMMAND_INT carries param5/6 as ``x``/``y`` (degE7) and param7 as ``z``; both arrive here as
-``p[0..6]`` with x/y scaled back to degrees.
+``p[0..6]`` with x/y scaled back to degrees, and ``p[7]`` the frame (0 for COMMAND_LONG).
 
 PX4 details kept: NAV_TAKEOFF's param7 is an AMSL altitude (NaN: ``MIS_TAKEOFF_ALT`` above home);
 disarming in the air needs the force magic ``param2 = 21196`` (the vehicle then falls);
@@ -32,9 +32,9 @@ _FORCE_DISARM = 21196
 def handle_command(v: Vehicle, msg, link, addr) -> None:
     """Run one command message and answer it with COMMAND_ACK (plus whatever it asked for)."""
     if msg.get_type() == "COMMAND_INT":
-        p = [msg.param1, msg.param2, msg.param3, msg.param4, msg.x / 1e7, msg.y / 1e7, msg.z]
-    else:
-        p = [msg.param1, msg.param2, msg.param3, msg.param4, msg.param5, msg.param6, msg.param7]
+        p = [msg.param1, msg.param2, msg.param3, msg.param4, msg.x / 1e7, msg.y / 1e7, msg.z, msg.frame]
+    else:  # positions in COMMAND_LONG are AMSL (MAV_FRAME_GLOBAL), as PX4 takes them
+        p = [msg.param1, msg.param2, msg.param3, msg.param4, msg.param5, msg.param6, msg.param7, 0]
     handler = _HANDLERS.get(msg.command)
     after: list = []
     result = UNSUPPORTED if handler is None else handler(v, p, link, addr, after)
@@ -166,6 +166,36 @@ def _set_home(v: Vehicle, p, link, addr, after) -> int:
     return ACCEPTED
 
 
+def _reposition(v: Vehicle, p, link, addr, after) -> int:
+    """DO_REPOSITION (MAVSDK ``goto_location``): Hold at a new point; param1 ground speed (m/s, -1 keeps),
+    param5/6 lat/lon, param7 altitude (AMSL, or above home in frames 3/6). NaN keeps that coordinate."""
+    if not v.armed or v.crashed:
+        return DENIED
+    here = v.swarm.geodetic_of(v.kin.pos[v.i])
+    lat = p[4] if math.isfinite(p[4]) else here[0]
+    lon = p[5] if math.isfinite(p[5]) else here[1]
+    if not (abs(lat) <= 90 and abs(lon) <= 180):
+        return DENIED
+    if not math.isfinite(p[6]):
+        alt = here[2]
+    else:
+        alt = v.home_geo[2] + p[6] if int(p[7]) in (3, 6) else p[6]
+    target = v.swarm.to_enu([[lat, lon, alt]])[0]
+    v.set_mode(modes.AUTO_LOITER, reason="reposition")
+    if p[0] > 0:
+        v.change_speed(p[0])
+    v.kin.target[v.i] = target
+    return ACCEPTED
+
+
+def _terminate(v: Vehicle, p, link, addr, after) -> int:
+    """DO_FLIGHTTERMINATION: param1 > 0.5 stops the motors at once (the vehicle falls)."""
+    if p[0] <= 0.5:
+        return ACCEPTED
+    v.disarm(force=True, reason="flight termination")
+    return ACCEPTED
+
+
 def _fence_enable(v: Vehicle, p, link, addr, after) -> int:
     v.fence_enabled = int(p[0]) == 1
     return ACCEPTED
@@ -187,4 +217,6 @@ _HANDLERS = {
     211: _gripper,
     179: _set_home,
     207: _fence_enable,
+    192: _reposition,
+    185: _terminate,
 }

@@ -23,6 +23,7 @@ Modes:
   (mission_state 5) and the vehicle holds (or has landed and disarms). Unlike PX4, a NAV_LAND in the
   middle of a mission does not end it: the next items (a DO_GRIPPER, a NAV_TAKEOFF) run at once.
 * POSCTL and OFFBOARD hold position (no stick input exists; OFFBOARD follows position setpoints).
+  DO_REPOSITION (MAVSDK ``goto_location``) is a Hold at a new point, as in PX4.
 
 Mission altitudes: frames 3/6 are above home, 0/5 AMSL, 10/11 above the vehicle's (flat) ground.
 A mission with no NAV_TAKEOFF started on the ground climbs vertically to its first item's altitude

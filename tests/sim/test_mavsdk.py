@@ -229,3 +229,21 @@ def test_param_plugin_reads_and_writes_float_and_int_parameters(swarm):
 
     assert _run(swarm, body, 60) == 3
     assert swarm.call(lambda: swarm.vehicle(0).params["GF_ACTION"]) == 3.0
+
+
+def test_goto_location_flies_there_and_holds(swarm):
+    lat0, lon0, alt0 = swarm.config.home
+
+    async def body(system):
+        act, tel = ActionAsync(system), TelemetryAsync(system)
+        await _first(tel.subscribe_health(), lambda h: h.is_global_position_ok, 20)
+        await act.arm()
+        await act.takeoff()
+        await _first(tel.subscribe_position(), lambda p: p.relative_altitude_m > 2.3, 20)
+        await act.goto_location(lat0 + 3e-4, lon0 + 2e-4, alt0 + 12.0, float("nan"))
+        pos = await _first(tel.subscribe_position(), lambda p: abs(p.latitude_deg - (lat0 + 3e-4)) < 1e-5
+                           and abs(p.relative_altitude_m - 12.0) < 0.5, 60)
+        assert abs(pos.longitude_deg - (lon0 + 2e-4)) < 2e-5
+        return (await _first(tel.subscribe_flight_mode(), lambda m: True, 10)).name
+
+    assert _run(swarm, body, 90) == "HOLD"
