@@ -188,6 +188,18 @@ def _reposition(v: Vehicle, p, link, addr, after) -> int:
     return ACCEPTED
 
 
+def _loiter(v: Vehicle, p, link, addr, after) -> int:
+    """NAV_LOITER_UNLIM as a command (pymavlink ``set_mode_loiter``): Hold."""
+    return _switch(v, modes.AUTO_LOITER)
+
+
+def _pause_continue(v: Vehicle, p, link, addr, after) -> int:
+    """DO_PAUSE_CONTINUE: param1 0 holds, 1 resumes the mission."""
+    if int(p[0]) == 0:
+        return _switch(v, modes.AUTO_LOITER)
+    return _switch(v, modes.AUTO_MISSION)
+
+
 def _terminate(v: Vehicle, p, link, addr, after) -> int:
     """DO_FLIGHTTERMINATION: param1 > 0.5 stops the motors at once (the vehicle falls)."""
     if p[0] <= 0.5:
@@ -219,4 +231,6 @@ _HANDLERS = {
     207: _fence_enable,
     192: _reposition,
     185: _terminate,
+    17: _loiter,
+    193: _pause_continue,
 }

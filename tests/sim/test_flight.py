@@ -209,3 +209,31 @@ def test_a_delivery_leg_built_by_missions_moves_the_parcel(swarms, grab):
     assert [(e["action"], e["vehicle"]) for e in chain] == [("placed", None), ("grabbed", 1), ("released", 1)]
     assert abs(chain[-1]["x"] - 60.0) < 2.5 and abs(chain[-1]["y"] - 80.0) < 2.5
     assert np.hypot(*v.kin.pos[0, :2]) < 2.5  # back home, landed
+
+
+def test_pymavlink_mavutil_helpers_drive_the_px4_modes(swarms):
+    s = swarms(1, speedup=10).start()
+    m = connect(s)
+    assert m.wait_heartbeat(timeout=5) is not None and m.flightmode == "LOITER"
+
+    def mode_becomes(name):
+        hb = recv(m, "HEARTBEAT", 5, where=lambda h: mavutil_mode(h) == name)
+        return hb is not None
+
+    def mavutil_mode(hb):
+        from pymavlink import mavutil
+        return mavutil.interpret_px4_mode(hb.base_mode, hb.custom_mode)
+
+    m.arducopter_arm()
+    assert m.motors_armed_wait() is None and s.state(0)["armed"]
+    m.set_mode_px4("TAKEOFF", None, None)
+    assert mode_becomes("TAKEOFF") and mode_becomes("LOITER")  # takeoff completes into Hold
+    s.call(lambda: s.vehicle(0).load_plan(mission(s.config.home, [(16, 0, 0, 5, ()), (16, 20, 0, 5, ())])))
+    m.set_mode_auto()  # MISSION_START
+    assert mode_becomes("MISSION")
+    m.set_mode_loiter()  # NAV_LOITER_UNLIM as a command
+    assert mode_becomes("LOITER")
+    m.set_mode_rtl()
+    assert mode_becomes("RTL")
+    assert s.wait_for(lambda: not s.vehicle(0).armed, 30)
+    m.close()
