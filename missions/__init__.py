@@ -7,8 +7,6 @@ altitude relative to home out.
 
 from missions.autopilot import ARDUPILOT, PX4, AutopilotProfile, profile_for
 from missions.builder import DeliveryMission, FlightSettings, delivery_mission, path_to_mission, planner_paths
-from missions.client import MissionClient, MissionProgress
-from missions.connection import MavlinkConnection
 from missions.errors import (
     MissionError,
     MissionFileError,
@@ -30,6 +28,20 @@ from missions.transfer import (
     TransferTimeouts,
 )
 from missions.wpl_file import WaypointFile, read_wpl, write_wpl
+
+#: Loaded on first use (PEP 562), so that ``import missions.transfer`` (the simulator) does not import
+#: pymavlink's mavutil, which fixes its wire protocol at import time.
+_LAZY = {"MissionClient": "missions.client", "MissionProgress": "missions.client",
+         "MavlinkConnection": "missions.connection"}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'missions' has no attribute {name!r}")
+
 
 __all__ = [
     "MissionItem",
