@@ -49,17 +49,18 @@ KS = (1, 5, 15)
 
 def run_cell(jobs: int, k: int, seeds: list[int]) -> dict:
     out: dict = {"jobs": jobs, "k": k, "seeds": seeds}
-    per = {a: {"makespan": [], "time_s": [], "idle": [], "gap": []} for a in ALGS}
+    per = {a: {"makespan": [], "time_s": [], "cpu_s": [], "idle": [], "gap": []} for a in ALGS}
     bounds = []
     for seed in seeds:
         inst = thesis_instance(jobs, k, seed)
         inst.table()
         for alg in ALGS:
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             s = solve(inst, alg, seed=seed)
             dt = time.perf_counter() - t0
             per[alg]["makespan"].append(s.makespan)
             per[alg]["time_s"].append(dt)
+            per[alg]["cpu_s"].append(time.process_time() - c0)
             per[alg]["idle"].append(s.idle_drones_pct)
             per[alg]["gap"].append(100.0 * (s.makespan / s.lower_bound - 1.0))
         bounds.append(s.lower_bound)
@@ -67,6 +68,7 @@ def run_cell(jobs: int, k: int, seeds: list[int]) -> dict:
     for alg in ALGS:
         out[alg] = {key: statistics.fmean(v) for key, v in per[alg].items()}
         out[alg]["time_max_s"] = max(per[alg]["time_s"])
+        out[alg]["cpu_max_s"] = max(per[alg]["cpu_s"])
     return out
 
 
@@ -103,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
             cell = run_cell(jobs, k, seeds)
             cells.append(cell)
             print(fmt_row(cell), flush=True)
-    print("\nTable 11 (idle drones %, GA) and run times (s, mean / max):")
+    print("\nTable 11 (idle drones %, GA) and run times (s of CPU, mean / max; wall time in the JSON):")
     print(f"{'jobs':>4} {'k':>3} {'GA idle':>8} {'T11':>6} {'GA-LS idle':>10} " +
           " ".join(f"{a.upper() + ' s':>11}" for a in ALGS))
     for c in cells:
@@ -111,7 +113,7 @@ def main(argv: list[str] | None = None) -> int:
         ki = KS.index(c["k"]) if c["k"] in KS else None
         t11s = f"{t11[ki]:6.2f}" if t11 and ki is not None else "     -"
         print(f"{c['jobs']:>4} {c['k']:>3} {c['ga']['idle']:8.2f} {t11s} {c['ga-ls']['idle']:10.2f} " +
-              " ".join(f"{c[a]['time_s']:5.2f}/{c[a]['time_max_s']:5.2f}" for a in ALGS))
+              " ".join(f"{c[a]['cpu_s']:5.2f}/{c[a]['cpu_max_s']:5.2f}" for a in ALGS))
     print("\nTargets:")
     for c in cells:
         ga, fcfs, fjf, ls = c["ga"], c["fcfs"], c["fjf"], c["ga-ls"]
@@ -127,18 +129,21 @@ def main(argv: list[str] | None = None) -> int:
             notes.append(f"GA-LS vs GA {100 * (1 - ls['makespan'] / ga['makespan']):.1f}% shorter (>= 5 where "
                          f"GA gap >= 20 %: GA gap {ga['gap']:.1f}%)")
         if c["k"] == 15 and c["jobs"] == 200:
-            notes.append(f"GA time {ga['time_s']:.2f} s mean, {ga['time_max_s']:.2f} s max (< 10)")
+            notes.append(f"GA time {ga['time_s']:.2f} s mean, {ga['time_max_s']:.2f} s max wall; "
+                         f"{ga['cpu_s']:.2f} s mean, {ga['cpu_max_s']:.2f} s max CPU (< 10)")
         print(f"  {c['jobs']:>3} jobs k={c['k']:>2}: " + "; ".join(notes))
     # the decoder's speed without the early stop: the GA's whole budget (600 x 150) at 200 jobs, k = 15
     inst = thesis_instance(200, 15, 0)
     inst.table()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     s = solve(inst, "ga", seed=0, stop_at=0.0)
-    full_budget = {"time_s": time.perf_counter() - t0, "generations": s.stats["generations"],
+    full_budget = {"time_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0,
+                   "generations": s.stats["generations"],
                    "decodes": s.stats["decodes"], "operations": inst.table().n_ops, "makespan": s.makespan}
-    print(f"\nGA, 200 jobs, k = 15, whole budget (no early stop): {full_budget['time_s']:.2f} s for "
-          f"{full_budget['decodes']} decodes of {full_budget['operations']} operations "
-          f"({1e6 * full_budget['time_s'] / full_budget['decodes']:.1f} us a decode), makespan {s.makespan:.2f}")
+    print(f"\nGA, 200 jobs, k = 15, whole budget (no early stop): {full_budget['cpu_s']:.2f} s CPU "
+          f"({full_budget['time_s']:.2f} s wall) for {full_budget['decodes']} decodes of "
+          f"{full_budget['operations']} operations ({1e6 * full_budget['cpu_s'] / full_budget['decodes']:.1f} us "
+          f"CPU a decode), makespan {s.makespan:.2f}")
     total = time.perf_counter() - t_start
     print(f"total {total:.1f} s")
     print(json.dumps({"bench": "schedule", "seeds": seeds, "cells": cells, "ga_full_budget_200_k15": full_budget,

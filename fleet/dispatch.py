@@ -132,6 +132,18 @@ def assign_vehicles(instance: Instance, vehicles: Sequence[VehicleSpec]) -> dict
     return out
 
 
+def _precedence_safe(queue: list[int], table) -> list[int]:
+    """``queue`` reordered so that no operation stands before an earlier operation of its own job (a
+    re-flown leg must come before the legs that follow it), otherwise in the given order."""
+    out = list(queue)
+    for i in range(len(out)):
+        for k in range(i + 1, len(out)):
+            a, b = out[i], out[k]
+            if table.op_job[a] == table.op_job[b] and table.op_index[b] < table.op_index[a]:
+                out[i], out[k] = b, a
+    return out
+
+
 @dataclass
 class _Job:
     id: str
@@ -614,10 +626,11 @@ class Dispatcher:
                 continue
             self.drones[d].queue.append(o)
             moves.append((o, d))
+        order = {so.op: (so.start_s, so.op) for so in self.schedule.operations}
         for dr in self.drones.values():
-            order = {so.op: (so.start_s, so.op) for so in self.schedule.operations}
-            head = dr.queue[:1] if dr.queue and dr.queue[0] not in [m[0] for m in moves] else []
-            dr.queue = head + sorted([o for o in dr.queue if o not in head], key=lambda o: order.get(o, (math.inf, o)))
+            head = dr.queue[:1] if dr.busy else []  # the operation it is flying stays first
+            rest = sorted(dr.queue[len(head):], key=lambda o: order.get(o, (math.inf, o)))
+            dr.queue = head + _precedence_safe(rest, self.table)
         with self._store_lock:
             self.store.assign([(self.jobs[self.table.operations[o].job].id, self.table.operations[o].index,
                                 self.drones[d].spec.id) for o, d in moves], self.links.clock_s(),
