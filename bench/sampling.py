@@ -293,6 +293,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scale", type=float, metavar="F", help="override the RRT*/IB-RRT* termination factor")
     ap.add_argument("--counts", metavar="N,N", help="override the 3D family obstacle counts")
     ap.add_argument("--table7", metavar="N,N", help="override the Table 7 obstacle counts ('' for none)")
+    ap.add_argument("--table7-algorithms", metavar="A,B", help="override the algorithms of the Table 7 part")
     args = ap.parse_args(argv)
     t_start = time.perf_counter()
     out: dict = {"mode": "full" if args.full else "quick"}
@@ -322,6 +323,8 @@ def main(argv: list[str] | None = None) -> int:
         fam = bench_3d(fam_cases, reps3, scale3, t_lim, "thesis families, 1500 x 1500 x 100 (5.4.2)",
                        slow_reps=None if args.full else 1)
         t7_algs = ALGS_3D if args.full else ("birrt-star-ab", "layered")
+        if args.table7_algorithms:
+            t7_algs = tuple(args.table7_algorithms.split(","))
         t7 = bench_3d(t7_cases, t7_reps, scale3, t_lim, "Table 7 sizes", t7_algs)
         print_table7(t7)
         out["3d"], out["table7"] = fam, t7
