@@ -264,6 +264,41 @@ def check_claims(fam: dict, t7: dict) -> list[dict]:
     return claims
 
 
+def check_claims_2d(res: dict) -> list[dict]:
+    """The 2D claims of 5.4.1 (read off Table 2 and its discussion), on our figures."""
+    def g(env, alg, field, i):
+        s = res.get(f"{env}/{alg}")
+        return None if not s or not s[field] else s[field][i]
+
+    stars = ("rrt-star", "ib-rrt-star", "rrt-star-ab")
+    claims = []
+
+    def add(claim, case, values, holds):
+        if None not in values:
+            claims.append({"claim": claim, "case": case, "ours": ", ".join(f"{a}={v:.2f}" for a, v in
+                                                                          zip(stars, values, strict=False)),
+                           "holds": holds(values)})
+
+    add("IB-RRT* beats RRT*-AB on time and cost in the simple environment", "E1/t_avg",
+        [g("E1", a, "t", 2) for a in stars], lambda v: v[1] < v[2])
+    add("IB-RRT* beats RRT*-AB on time and cost in the simple environment", "E1/cost_avg",
+        [g("E1", a, "cost", 2) for a in stars], lambda v: v[1] < v[2])
+    add("RRT*-AB best path in the cluttered environment", "E2/cost_avg",
+        [g("E2", a, "cost", 2) for a in stars], lambda v: v[2] <= min(v))
+    add("RRT*-AB fewest nodes in the cluttered environment", "E2/nodes_avg",
+        [g("E2", a, "nodes", 2) for a in stars], lambda v: v[2] <= min(v))
+    add("IB-RRT* smallest cost variance in the complex environment", "E3/cost_std",
+        [g("E3", a, "cost", 3) for a in stars], lambda v: v[1] <= min(v))
+    add("IB-RRT* fastest in the complex environment", "E3/t_avg",
+        [g("E3", a, "t", 2) for a in stars], lambda v: v[1] <= min(v))
+    return claims
+
+
+def print_claims(claims: list[dict]) -> None:
+    for c in claims:
+        print(f"[{'agrees' if c['holds'] else 'DISAGREES'}] {c['claim']} ({c['case']}): {c['ours']}")
+
+
 def print_table7(t7: dict) -> None:
     print("\n== Table 7 next to the thesis (ours | thesis) ==")
     print(f"{'boxes':>6} | {'t Bi':>6} {'t lay':>6} | {'len Bi':>8} {'len lay':>8} | {'MB Bi':>7} {'MB lay':>7} || "
@@ -318,6 +353,9 @@ def main(argv: list[str] | None = None) -> int:
         t7_cases = [(int(n), sizes[int(n)], 1) for n in args.table7.split(",") if n]
     if args.only != "3d":
         out["2d"] = bench_2d(reps2, scale2, t_lim)
+        out["claims_2d"] = check_claims_2d(out["2d"])
+        print("\n== The thesis' 2D claims (5.4.1) on our figures ==")
+        print_claims(out["claims_2d"])
     fam, t7 = {}, {}
     if args.only != "2d":
         fam = bench_3d(fam_cases, reps3, scale3, t_lim, "thesis families, 1500 x 1500 x 100 (5.4.2)",
@@ -330,9 +368,8 @@ def main(argv: list[str] | None = None) -> int:
         out["3d"], out["table7"] = fam, t7
         claims = check_claims(fam, t7)
         out["claims"] = claims
-        print("\n== The thesis' claims on our figures ==")
-        for c in claims:
-            print(f"[{'agrees' if c['holds'] else 'DISAGREES'}] {c['claim']} ({c['case']}): {c['ours']}")
+        print("\n== The thesis' 3D claims (5.4.2, 6.2) on our figures ==")
+        print_claims(claims)
     out["wall_s"] = time.perf_counter() - t_start
     print(f"\nwall time {out['wall_s']:.0f} s")
     print(json.dumps(out, default=float))
