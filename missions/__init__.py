@@ -31,7 +31,7 @@ from missions.wpl_file import WaypointFile, read_wpl, write_wpl
 
 #: Loaded on first use (PEP 562), so that ``import missions.transfer`` (the simulator) does not import
 #: pymavlink's mavutil, which fixes its wire protocol at import time.
-_LAZY = {"MissionClient": "missions.client", "MissionProgress": "missions.client",
+_LAZY = {"MissionClient": "missions.client", "MissionProgress": "missions.progress",
          "MavlinkConnection": "missions.connection"}
 
 

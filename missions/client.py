@@ -31,7 +31,6 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future
-from dataclasses import dataclass
 
 from pymavlink.dialects.v20 import common as mavlink
 
@@ -45,6 +44,7 @@ from missions.errors import (
 )
 from missions.items import MISSION_TYPE_NAMES, MissionItem, items_match
 from missions.plan_file import MissionPlan
+from missions.progress import MissionProgress, ProgressTracker
 from missions.protocol import (
     MAV_MISSION_OPERATION_CANCELLED,
     FailReason,
@@ -60,28 +60,8 @@ __all__ = ["MissionClient", "MissionProgress"]
 
 MAV_CMD_DO_SET_MODE, MAV_CMD_COMPONENT_ARM_DISARM = 176, 400
 MAV_RESULT_ACCEPTED, MAV_RESULT_IN_PROGRESS = 0, 5
-MISSION_STATE_ACTIVE, MISSION_STATE_PAUSED, MISSION_STATE_COMPLETE = 3, 4, 5
 MAV_MODE_FLAG_SAFETY_ARMED = 128
 TransferProgressCallback = Callable[[int, int], None]
-
-
-@dataclass(frozen=True)
-class MissionProgress:
-    """Where a vehicle is in its mission: planned item indices (ArduPilot's home not counted).
-
-    ``current`` is the item being flown, ``reached`` the last item reached (-1: none yet), ``total`` the
-    number of planned items, ``state`` MISSION_CURRENT.mission_state (0 unknown ... 5 complete).
-    """
-
-    current: int
-    reached: int
-    total: int
-    state: int
-
-    @property
-    def finished(self) -> bool:
-        return self.state == MISSION_STATE_COMPLETE or (self.state == 0 and self.total > 0
-                                                        and self.reached >= self.total - 1)
 
 
 class _Vehicle:
@@ -92,22 +72,21 @@ class _Vehicle:
         self.future: Future | None = None
         self.progress: TransferProgressCallback | None = None
         self.command: dict | None = None
-        self.current, self.reached, self.total, self.state = 0, -1, 0, 0
-        self.followers: list[dict] = []
-        self.armed = False
-        self.last_text = ""
+        self.tracker = ProgressTracker(system)
 
 
 class MissionClient:
     """Mission operations for the vehicles on one MAVLink connection (string or open connection).
 
-    ``system`` arguments default to the only vehicle heard (waiting up to 10 s for one).
+    ``system`` arguments default to the only vehicle heard (waiting up to 10 s for one);
+    ``target_component`` is the autopilot's component id (1, MAV_COMP_ID_AUTOPILOT1).
     ``command_timeout_s`` / ``command_retries`` pace COMMAND_LONG (MAVSDK's 0.5 s and 1 + 3 tries).
     """
 
     def __init__(self, connection: str | MavlinkConnection, *, source_system: int = 255,
-                 source_component: int = 190, timeouts: TransferTimeouts | None = None,
-                 command_timeout_s: float = 0.5, command_retries: int = 3) -> None:
+                 source_component: int = 190, target_component: int = 1,
+                 timeouts: TransferTimeouts | None = None, command_timeout_s: float = 0.5,
+                 command_retries: int = 3) -> None:
         if isinstance(connection, MavlinkConnection):
             self.conn, self._owns_conn = connection, False
         else:
@@ -115,6 +94,7 @@ class MissionClient:
                                           source_component=source_component)
             self._owns_conn = True
         self.timeouts = timeouts or TransferTimeouts()
+        self.target_component = target_component
         self.command_timeout_s, self.command_retries = command_timeout_s, command_retries
         self._vehicles: dict[int, _Vehicle] = {}
         self.conn.subscribe(self._on_message)
@@ -130,9 +110,11 @@ class MissionClient:
         """Stop; pending operations fail with MissionError. Closes the connection if we opened it."""
         with self.conn.lock:
             for v in self._vehicles.values():
-                for fut in [v.future] + [c["future"] for c in [v.command] if c] + [f["future"] for f in v.followers]:
+                closed = MissionError(f"client closed (system {v.system})")
+                for fut in [v.future] + [c["future"] for c in [v.command] if c]:
                     if fut is not None and not fut.done():
-                        fut.set_exception(MissionError(f"client closed (system {v.system})"))
+                        fut.set_exception(closed)
+                v.tracker.fail_all(closed)
         if self._owns_conn:
             self.conn.close()
 
@@ -148,7 +130,7 @@ class MissionClient:
 
     def mission_progress(self, system: int | None = None) -> MissionProgress:
         with self.conn.lock:
-            return self._progress(self._vehicle(self._system(system)))
+            return self._vehicle(self._system(system)).tracker.snapshot()
 
     # -- transfers ----------------------------------------------------------------------------
     def upload_async(self, items: Sequence[MissionItem], *, system: int | None = None,
@@ -270,10 +252,8 @@ class MissionClient:
         state COMPLETE after the vehicle was seen flying it, or the last item reached); fails with
         MissionError if the vehicle disarms (lands, crashes) before that."""
         v = self._vehicle(self._system(system))
-        fut: Future = Future()
         with self.conn.lock:
-            v.followers.append({"future": fut, "progress": progress, "active": False, "last": None})
-        return fut
+            return v.tracker.follow(progress)
 
     def follow(self, *, system: int | None = None, progress=None, timeout_s: float = 3600.0) -> MissionProgress:
         fut = self.follow_async(system=system, progress=progress)
@@ -299,7 +279,7 @@ class MissionClient:
         with self.conn.lock:
             v = self._vehicles.get(system)
             if v is None:
-                t = MissionClientTransfer(system, 1, own_system=self.conn.source_system,
+                t = MissionClientTransfer(system, self.target_component, own_system=self.conn.source_system,
                                           own_component=self.conn.source_component, timeouts=self.timeouts)
                 v = self._vehicles[system] = _Vehicle(system, t)
             seen = self.conn.systems.get(system)
@@ -345,12 +325,9 @@ class MissionClient:
         kind = msg.get_type()
         if kind == "HEARTBEAT" and msg.get_srcComponent() == 1:
             v.profile = profile_for(msg.autopilot)
-            armed = bool(msg.base_mode & MAV_MODE_FLAG_SAFETY_ARMED)
-            if v.armed and not armed:
-                self._disarmed(v)
-            v.armed = armed
+            v.tracker.on_heartbeat(bool(msg.base_mode & MAV_MODE_FLAG_SAFETY_ARMED))
         elif kind == "STATUSTEXT":
-            v.last_text = msg.text.rstrip("\x00") if isinstance(msg.text, str) else str(msg.text)
+            v.tracker.on_text(msg.text.rstrip("\x00") if isinstance(msg.text, str) else str(msg.text))
         if v.transfer.busy:
             self._apply(v, v.transfer.handle(msg, now))
         if kind == "COMMAND_ACK" and v.command is not None and msg.command == v.command["command"]:
@@ -362,47 +339,18 @@ class MissionClient:
                     fut.set_exception(MissionCommandError(
                         f"system {v.system} refused command {msg.command}: MAV_RESULT {msg.result}", msg.result))
         elif kind == "MISSION_CURRENT":
-            v.current, v.state = v.profile.mission_seq(msg.seq), int(getattr(msg, "mission_state", 0))
-            v.total = max(0, int(getattr(msg, "total", 0)) - (1 if v.profile.home_at_seq0 else 0))
-            self._update_followers(v)
+            home = 1 if v.profile.home_at_seq0 else 0
+            v.tracker.on_mission_current(v.profile.mission_seq(msg.seq), int(getattr(msg, "total", 0)) - home,
+                                         int(getattr(msg, "mission_state", 0)))
         elif kind == "MISSION_ITEM_REACHED":
-            v.reached = v.profile.mission_seq(msg.seq)
-            for f in v.followers:
-                f["active"] = True
-            self._update_followers(v)
-
-    def _progress(self, v: _Vehicle) -> MissionProgress:
-        return MissionProgress(v.current, v.reached, v.total, v.state)
-
-    def _update_followers(self, v: _Vehicle) -> None:
-        snap = self._progress(v)
-        for f in list(v.followers):
-            if snap.state in (MISSION_STATE_ACTIVE, MISSION_STATE_PAUSED):
-                f["active"] = True
-            if snap != f["last"] and f["progress"] is not None:
-                f["progress"](snap)
-            f["last"] = snap
-            if f["active"] and snap.finished:
-                v.followers.remove(f)
-                f["future"].set_result(snap)
-
-    def _disarmed(self, v: _Vehicle) -> None:
-        """A vehicle that disarms before its mission is complete ends every follow with an error."""
-        snap = self._progress(v)
-        if snap.finished:
-            return
-        why = f" (last message: {v.last_text})" if v.last_text else ""
-        for f in list(v.followers):
-            if f["active"]:
-                v.followers.remove(f)
-                f["future"].set_exception(MissionError(
-                    f"system {v.system} disarmed at mission item {snap.current} before the end{why}"))
+            v.tracker.on_item_reached(v.profile.mission_seq(msg.seq))
 
     def _send_command(self, v: _Vehicle, now: float) -> None:
         c = v.command
         c["tries"] += 1
         c["next_s"] = now + self.command_timeout_s
-        self._send(v, mavlink.MAVLink_command_long_message(v.system, 1, c["command"], c["tries"] - 1, *c["params"]))
+        self._send(v, mavlink.MAVLink_command_long_message(v.system, self.target_component, c["command"],
+                                                           c["tries"] - 1, *c["params"]))
 
     def _on_tick(self, now: float) -> None:
         for v in list(self._vehicles.values()):

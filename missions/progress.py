@@ -1,0 +1,120 @@
+"""Following a mission: MISSION_CURRENT, MISSION_ITEM_REACHED and HEARTBEAT into progress and an end.
+
+:class:`ProgressTracker` holds one vehicle's progress, as planned item indices (the caller maps
+ArduPilot's home at seq 0 away), and resolves the futures of whoever follows the mission:
+
+* finished = MISSION_CURRENT ``mission_state`` COMPLETE (5), or, for autopilots that do not send a
+  state (0), the last item reached (MAVSDK's rule);
+* a follower only accepts the end after it saw the mission run (state ACTIVE/PAUSED, or an item
+  reached), so a COMPLETE left over from the previous flight does not end a new one at once;
+* a vehicle that disarms before the end (landed elsewhere, crashed, failsafe) fails every follower
+  with :class:`~missions.errors.MissionError` naming the item and the last STATUSTEXT.
+
+Not thread-safe by itself: the client calls it under its connection lock.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from concurrent.futures import Future
+from dataclasses import dataclass
+
+from missions.errors import MissionError
+
+__all__ = ["MissionProgress", "ProgressTracker"]
+
+MISSION_STATE_ACTIVE, MISSION_STATE_PAUSED, MISSION_STATE_COMPLETE = 3, 4, 5
+
+
+@dataclass(frozen=True)
+class MissionProgress:
+    """Where a vehicle is in its mission: planned item indices (ArduPilot's home not counted).
+
+    ``current`` is the item being flown, ``reached`` the last item reached (-1: none yet), ``total`` the
+    number of planned items, ``state`` MISSION_CURRENT.mission_state (0 unknown ... 5 complete).
+    """
+
+    current: int
+    reached: int
+    total: int
+    state: int
+
+    @property
+    def finished(self) -> bool:
+        return self.state == MISSION_STATE_COMPLETE or (self.state == 0 and self.total > 0
+                                                        and self.reached >= self.total - 1)
+
+
+class _Follower:
+    def __init__(self, callback: Callable[[MissionProgress], None] | None) -> None:
+        self.future: Future = Future()
+        self.callback = callback
+        self.active = False
+        self.last: MissionProgress | None = None
+
+
+class ProgressTracker:
+    """One vehicle's mission progress and the futures of its followers (see the module docstring)."""
+
+    def __init__(self, system: int) -> None:
+        self.system = system
+        self.current, self.reached, self.total, self.state = 0, -1, 0, 0
+        self.armed = False
+        self.last_text = ""
+        self._followers: list[_Follower] = []
+
+    def snapshot(self) -> MissionProgress:
+        return MissionProgress(self.current, self.reached, self.total, self.state)
+
+    def follow(self, callback: Callable[[MissionProgress], None] | None = None) -> Future:
+        """A future of the final progress; ``callback(progress)`` at every change until then."""
+        f = _Follower(callback)
+        self._followers.append(f)
+        return f.future
+
+    def on_mission_current(self, current: int, total: int, state: int) -> None:
+        self.current, self.total, self.state = current, max(0, total), state
+        self._update()
+
+    def on_item_reached(self, seq: int) -> None:
+        self.reached = seq
+        for f in self._followers:
+            f.active = True
+        self._update()
+
+    def on_heartbeat(self, armed: bool) -> None:
+        if self.armed and not armed:
+            self._disarmed()
+        self.armed = armed
+
+    def on_text(self, text: str) -> None:
+        self.last_text = text
+
+    def fail_all(self, exc: Exception) -> None:
+        for f in self._followers:
+            if not f.future.done():
+                f.future.set_exception(exc)
+        self._followers.clear()
+
+    def _update(self) -> None:
+        snap = self.snapshot()
+        for f in list(self._followers):
+            if snap.state in (MISSION_STATE_ACTIVE, MISSION_STATE_PAUSED):
+                f.active = True
+            if snap != f.last and f.callback is not None:
+                f.callback(snap)
+            f.last = snap
+            if f.active and snap.finished:
+                self._followers.remove(f)
+                f.future.set_result(snap)
+
+    def _disarmed(self) -> None:
+        snap = self.snapshot()
+        if snap.finished:
+            return
+        why = f" (last message: {self.last_text})" if self.last_text else ""
+        for f in list(self._followers):
+            if f.active:
+                self._followers.remove(f)
+                f.future.set_exception(MissionError(
+                    f"system {self.system} disarmed at mission item {snap.current} before the end{why}"))
