@@ -14,8 +14,9 @@ from sim_fixtures import open_swarm
 
 from missions.client import MissionClient
 from missions.fence import Fence, FenceCircle, FencePolygon
-from missions.items import MissionItem, items_match
+from missions.items import MissionItem, items_match, renumber
 from missions.plan_file import MissionPlan, write_plan
+from missions.wpl_file import WaypointFile, write_wpl
 
 mavsdk = pytest.importorskip("mavsdk.asyncio")
 from mavsdk.asyncio import ComponentType, Configuration, Mavsdk  # noqa: E402
@@ -114,3 +115,17 @@ def test_a_plan_we_write_loads_in_mavsdk_importer(tmp_path, swarm):
         [(i.command, i.param1, i.x, i.y) for i in plan.fence]
     rally_got = [from_raw(r) for r in data.rally_items]
     assert [(i.command, i.x, i.y, i.z) for i in rally_got] == [(i.command, i.x, i.y, i.z) for i in rally]
+
+
+def test_a_wpl_file_we_write_loads_in_mavsdk_mission_planner_importer(tmp_path, swarm):
+    plan = tuple(mission_plan(12))
+    path = tmp_path / "ours.waypoints"
+    write_wpl(WaypointFile(plan, home=(47.397742, 8.545594, 488.0)), path)
+
+    async def body(mr):
+        return await mr.import_mission_planner_mission(str(path))
+
+    got = [from_raw(r) for r in with_mavsdk(swarm, body).mission_items]
+    # For a PX4 vehicle MAVSDK keeps line 0 (our home line) as a mission item; the rest is ours.
+    assert (got[0].frame, got[0].x, got[0].y, got[0].z) == (0, 473977420, 85455940, 488.0)
+    assert items_match(renumber(got[1:]), plan)
