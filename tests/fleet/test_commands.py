@@ -54,3 +54,23 @@ def test_generate_over_a_world_moves_stations_and_schedules(tmp_path, capsys):
     assert main(["schedule", str(inst), "--algorithm", "fjf", "--out", str(out)]) == 0
     assert violations(json.loads(out.read_text())) == []
     assert main(["fleet"]) == 2
+
+
+def test_generate_express_jobs(tmp_path):
+    inst = tmp_path / "i.json"
+    assert main(["fleet", "generate", "--thesis", "--jobs", "20", "--express", "0.5", "--seed", "4",
+                 "-o", str(inst)]) == 0
+    jobs = json.loads(inst.read_text())["jobs"]
+    express = {j["id"] for j in jobs if j["priority"] == 1}
+    assert 0 < len(express) < 20
+    out = tmp_path / "s.json"
+    assert main(["schedule", str(inst), "--algorithm", "fjf", "--out", str(out)]) == 0
+    d = json.loads(out.read_text())
+    assert violations(d) == []
+    assert {j["id"] for j in d["jobs"] if j.get("priority") == 1} == express
+    done: dict[str, float] = {}
+    for o in d["operations"]:
+        done[o["job"]] = max(done.get(o["job"], 0.0), o["end"])
+    mean = lambda ids: sum(done[j] for j in ids) / len(ids)  # noqa: E731
+    normal = set(done) - express
+    assert mean(express) < mean(normal)  # served first, so delivered sooner on average

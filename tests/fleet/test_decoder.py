@@ -98,3 +98,12 @@ def test_express_jobs_are_decoded_first(thesis_30_k1):
     s = solve(inst, "fcfs")
     first_ops = [s.operations[table.first[j]].start_s for j in range(len(jobs)) if jobs[j].priority]
     assert max(first_ops) == 0.0  # express jobs start at once at k = 1 with 3 express jobs
+
+
+def test_pair_bound_sees_two_jobs_competing_for_the_top_drone():
+    from fleet import lower_bound
+
+    inst = _one_cell(3)
+    # chain bound 10 (the top drone); two of the jobs cannot both have it at t = 0, so >= 11.359
+    assert lower_bound(inst.table()) == pytest.approx(SIDE_OP)
+    assert solve(inst, "ga", generations=5, population=4).makespan == pytest.approx(SIDE_OP)
