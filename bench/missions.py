@@ -17,7 +17,9 @@ Runs (the issue's full matrix takes hours at 30 % loss, where every item costs ~
 * default: 100 and 1,000 items at 0 % (20 tries each), 100 items at 10 % and 30 % (4 tries each);
 * ``--quick``: 100 items at 0 %, 20 items at 30 %, 3 tries;
 * ``--full``: 100 and 1,000 items at 0, 10 and 30 %, 20 tries each;
-* or choose: ``--sizes 100,1000 --losses 0,0.1,0.3 --tries 20 --lossy-tries 20``.
+* or choose: ``--sizes 100,1000 --losses 0,0.1,0.3 --tries 20 --lossy-tries 20``;
+* ``--fleet 100``: instead, 100 vehicles upload and verify a 100-item mission at once through one
+  client on one UDP port (the "one process drives 100 vehicles" claim).
 
 Prints a table and ends with one JSON line.
 """
@@ -53,16 +55,17 @@ def plan_of(n: int, home: tuple[float, float, float]) -> tuple[MissionItem, ...]
                                    params=(0.0, 2.0, 0.0, float("nan"))) for i in range(n))
 
 
-def open_swarm(speedup: float) -> Swarm:
+def open_swarm(speedup: float, vehicles: int = 1) -> Swarm:
     rng = random.Random(os.getpid() ^ int(time.time()))
     for _ in range(50):
-        base = rng.randrange(21000, 59000, 10)
+        base = rng.randrange(21000, 59000 - 2 * vehicles, 10)
         try:
-            for p in range(base, base + 22):
+            for p in range(base, base + 20 + 2 * vehicles):
                 with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
                     s.bind(("127.0.0.1", p))
-            cfg = SwarmConfig(vehicles=1, gcs_remote_port=base, api_remote_base=base + 1, gcs_port_base=base + 20,
-                              api_port_base=base + 21, speedup=speedup, params={"MIS_MAX_ITEMS": 2000})
+            cfg = SwarmConfig(vehicles=vehicles, gcs_remote_port=base, api_remote_base=base + 1,
+                              gcs_port_base=base + 20, api_port_base=base + 20 + vehicles, speedup=speedup,
+                              params={"MIS_MAX_ITEMS": 2000})
             return Swarm(cfg).start()
         except (OSError, SimConfigError):
             continue
@@ -126,6 +129,26 @@ def run_mavsdk(swarm: Swarm, plan, tries: int) -> list[dict]:
     return asyncio.run(session())
 
 
+def run_fleet(vehicles: int, items: int, speedup: float) -> dict:
+    """All vehicles of a swarm upload (and verify) a mission at once through one client on one port."""
+    swarm = open_swarm(speedup, vehicles)
+    try:
+        with MissionClient(f"udpin:127.0.0.1:{swarm.config.gcs_remote_port}") as client:
+            for sysid in range(1, vehicles + 1):
+                client.wait_vehicle(sysid, timeout_s=30)
+            plans = {s: plan_of(items, swarm.config.homes[s - 1] if swarm.config.homes else swarm.config.home)
+                     for s in range(1, vehicles + 1)}
+            t0 = time.perf_counter()
+            futures = {s: client.upload_async(p, system=s, verify=True) for s, p in plans.items()}
+            ok = sum(f.exception(timeout=600) is None for f in futures.values())
+            dt = time.perf_counter() - t0
+        stored = sum(items_match(swarm.call(lambda s=s: swarm.vehicles[s - 1].missions.plan(0)), p)
+                     for s, p in plans.items())
+    finally:
+        swarm.stop()
+    return {"vehicles": vehicles, "items": items, "uploaded_ok": ok, "stored_ok": stored, "time_s": dt}
+
+
 def summary(name: str, loss: float, n: int, runs: list[dict]) -> dict:
     times = [r["time_s"] for r in runs if r["ok"]]
     return {"client": name, "loss": loss, "items": n, "tries": len(runs),
@@ -146,7 +169,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--lossy-sizes", type=lambda s: [int(v) for v in s.split(",")],
                     help="item counts tried with loss (default 100; --full: the sizes)")
     ap.add_argument("--speedup", type=float, default=20.0, help="simulator clock (default 20)")
+    ap.add_argument("--fleet", type=int, metavar="N",
+                    help="instead: N vehicles upload and verify a 100-item mission at once over one port")
     args = ap.parse_args(argv)
+    if args.fleet:
+        row = run_fleet(args.fleet, 100, args.speedup)
+        print(f"fleet: {row['vehicles']} vehicles x {row['items']} items uploaded+verified in {row['time_s']:.2f} s,"
+              f" {row['uploaded_ok']} reported ok, {row['stored_ok']} stored")
+        print(json.dumps({"bench": "missions-fleet", **row}))
+        return 0
     if args.quick:
         sizes, losses, tries, lossy_tries, lossy_sizes = [100], [0.0, 0.3], 3, 3, [20]
     elif args.full:

@@ -233,6 +233,8 @@ class MissionClientTransfer:
                 self._sent_max = seq
                 step.events.append(TransferProgress(self._op, self._mtype, seq + 1, self._count))
         elif kind == "MISSION_ACK":
+            if msg.type == MAV_MISSION_ACCEPTED and self._count > 0 and not self._answered:
+                return  # a late re-ACK of the previous upload: nothing of this one was asked for yet
             if msg.type == MAV_MISSION_ACCEPTED and self._sent_max < self._count - 1:
                 self._finish_failed(step, FailReason.PROTOCOL,
                                     detail=f"ACCEPTED after {self._sent_max + 1} of {self._count} items")

@@ -254,9 +254,11 @@ def test_client_ignores_other_senders_other_targets_and_other_types():
     assert len(client.handle(vehicle(req(255, 190, 0, 0)), 0.0).messages) == 1
 
 
-def test_early_accept_is_a_protocol_error():
+def test_early_accept_is_a_protocol_error_but_a_late_one_before_any_request_is_ignored():
     client = MissionClientTransfer(target_system=1)
     client.start_upload(mission_plan(3), 0.0)
+    stale = client.handle(vehicle(mavlink.MAVLink_mission_ack_message(255, 190, 0, 0)), 0.0)
+    assert stale.events == [] and client.busy
     client.handle(vehicle(mavlink.MAVLink_mission_request_int_message(255, 190, 0, 0)), 0.0)
     step = client.handle(vehicle(mavlink.MAVLink_mission_ack_message(255, 190, 0, 0)), 0.1)
     assert isinstance(step.events[-1].error(), MissionProtocolError)
