@@ -21,6 +21,10 @@ from sim.errors import SimConfigError  # noqa: E402
 
 _rng = random.Random(os.getpid() ^ int(time.time() * 1000))
 
+#: A started swarm serving real clients runs at 20x real time: fast, yet slow enough that a client's
+#: socket buffer does not overflow on a loaded machine (at ``max`` one vehicle streams ~3000 msg/s).
+NET_SPEEDUP = 20.0
+
 
 def _free(ports: list[int]) -> bool:
     socks = []

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import time
 
-from sim_harness import connect, mission, recv, run_until, start_mission
+from sim_harness import NET_SPEEDUP, connect, mission, recv, run_until, start_mission
 
 from sim import modes
 
@@ -134,7 +134,7 @@ def test_motor_failure_brings_it_down(swarms):
 
 
 def test_gps_loss_lands_and_blocks_arming(swarms):
-    s = swarms(1).start()
+    s = swarms(1, speedup=NET_SPEEDUP).start()
     conn = connect(s)
     s.call(lambda: _flying_started(s))
     assert s.wait_for(lambda: s.vehicle(0).kin.pos[0, 2] > 10, 30)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from sim_harness import connect, mission, recv, run_until, start_mission
+from sim_harness import NET_SPEEDUP, connect, mission, recv, run_until, start_mission
 
 from sim import modes
 
@@ -36,7 +36,7 @@ def test_waypoints_hold_jump_speed_and_item_reached_as_px4(swarms):
 
 
 def test_mission_current_and_item_reached_on_the_wire(swarms):
-    s = swarms(1).start()
+    s = swarms(1, speedup=NET_SPEEDUP).start()
     v = s.vehicle(0)
     s.call(lambda: v.load_plan(mission(s.config.home, [(16, 0, 0, 5, ()), (16, 10, 0, 5, ()), (21, 10, 0, 0, ())])))
     conn = connect(s)
@@ -80,7 +80,7 @@ def test_gripper_relay_keeps_the_chain_of_custody(swarms):
 
 
 def test_grab_with_nothing_in_reach_fails_and_says_so(swarms):
-    s = swarms(1).start()
+    s = swarms(1, speedup=NET_SPEEDUP).start()
     s.add_parcel("far", enu=(100.0, 0.0, 0.0))
     conn = connect(s)
     conn.mav.command_long_send(1, 1, 211, 0, 1, 1, 0, 0, 0, 0, 0)
@@ -100,7 +100,7 @@ def test_grab_with_nothing_in_reach_fails_and_says_so(swarms):
 
 
 def test_mission_start_without_mission_is_denied_and_param_changes_behaviour(swarms):
-    s = swarms(1).start()
+    s = swarms(1, speedup=NET_SPEEDUP).start()
     conn = connect(s)
     conn.mav.command_long_send(1, 1, 176, 0, 1, 4, 4, 0, 0, 0, 0)
     assert recv(conn, "COMMAND_ACK", where=lambda m: m.command == 176).result == 2
@@ -128,7 +128,7 @@ def test_mission_start_without_mission_is_denied_and_param_changes_behaviour(swa
 
 
 def test_set_message_interval_really_changes_the_rate(swarms):
-    s = swarms(1).start()
+    s = swarms(1, speedup=NET_SPEEDUP).start()
     conn = connect(s)
 
     def rate(name, window_ms=4000):

@@ -6,7 +6,7 @@ import time
 
 from pymavlink import mavwp
 from pymavlink.dialects.v20 import common as mavlink
-from sim_harness import connect, recv
+from sim_harness import NET_SPEEDUP, connect, recv
 
 WPL = """QGC WPL 110
 0\t1\t3\t22\t0\t0\t0\t0\t{lat0:.7f}\t{lon0:.7f}\t10.000000\t1
@@ -65,7 +65,7 @@ def wpl_items(tmp_path, home):
 
 
 def test_wpl_upload_download_round_trip_int_and_legacy(swarms, tmp_path):
-    s = swarms(1).start()
+    s = swarms(1, speedup=NET_SPEEDUP).start()
     conn = connect(s)
     items = wpl_items(tmp_path, s.config.home)
     ack = upload(conn, items)
@@ -82,7 +82,7 @@ def test_wpl_upload_download_round_trip_int_and_legacy(swarms, tmp_path):
 
 
 def test_bad_items_get_their_mission_result_and_keep_the_old_plan(swarms, tmp_path):
-    s = swarms(1).start()
+    s = swarms(1, speedup=NET_SPEEDUP).start()
     conn = connect(s)
     good = wpl_items(tmp_path, s.config.home)
     assert upload(conn, good).type == 0
@@ -104,7 +104,7 @@ def test_bad_items_get_their_mission_result_and_keep_the_old_plan(swarms, tmp_pa
 
 
 def test_fence_and_rally_plans_are_stored_apart_and_cleared(swarms):
-    s = swarms(1).start()
+    s = swarms(1, speedup=NET_SPEEDUP).start()
     conn = connect(s)
     lat0, lon0, _ = s.config.home
     d = 5e-4
@@ -126,7 +126,7 @@ def test_fence_and_rally_plans_are_stored_apart_and_cleared(swarms):
 
 
 def test_a_transfer_for_another_system_is_ignored(swarms, tmp_path):
-    s = swarms(1).start()
+    s = swarms(1, speedup=NET_SPEEDUP).start()
     conn = connect(s)
     conn.mav.mission_count_send(2, 1, 3, 0)
     assert recv(conn, ["MISSION_REQUEST_INT", "MISSION_ACK"], 1.5) is None
@@ -136,7 +136,7 @@ def test_a_transfer_for_another_system_is_ignored(swarms, tmp_path):
 
 
 def test_ten_vehicles_each_on_its_own_ports_none_sees_another_mission(swarms, tmp_path):
-    s = swarms(10).start()
+    s = swarms(10, speedup=NET_SPEEDUP).start()
     home = s.config.home
     conns = [connect(s, i) for i in range(10)]
     ports = {p for i in range(10) for k, p in s.ports(i).items() if k in ("gcs", "api")}

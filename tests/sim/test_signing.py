@@ -4,7 +4,7 @@ replays refused, and a forged far-future timestamp does not lock out the genuine
 from __future__ import annotations
 
 from pymavlink.dialects.v20 import common as mavlink
-from sim_harness import connect, recv
+from sim_harness import NET_SPEEDUP, connect, recv
 
 from sim.signing import SignatureVerifier, key_from_passphrase, signing_timestamp
 
@@ -12,7 +12,7 @@ KEY = key_from_passphrase("skyrelay test key")
 
 
 def test_unsigned_arm_is_ignored_and_signed_arm_accepted(swarms):
-    s = swarms(1, signing_key=KEY).start()
+    s = swarms(1, signing_key=KEY, speedup=NET_SPEEDUP).start()
     plain = connect(s)
     plain.mav.command_long_send(1, 1, 400, 0, 1, 0, 0, 0, 0, 0, 0)
     assert recv(plain, "COMMAND_ACK", 1.5) is None
@@ -57,7 +57,7 @@ def test_verifier_checks_signature_before_trusting_the_timestamp():
 
 
 def test_replayed_signed_datagram_gets_no_second_answer(swarms):
-    s = swarms(1, signing_key=KEY).start()
+    s = swarms(1, signing_key=KEY, speedup=NET_SPEEDUP).start()
     conn = connect(s)
     conn.setup_signing(KEY, sign_outgoing=True)
     frame = _signed_frame(mavlink.MAVLink_ping_message(5, 77, 0, 0), KEY, signing_timestamp())

@@ -8,7 +8,7 @@ import socket
 import time
 
 from pymavlink import mavutil
-from sim_harness import command, connect, heartbeat, recv
+from sim_harness import NET_SPEEDUP, command, connect, heartbeat, recv
 
 from sim import SwarmConfig
 from sim.modes import AUTO_LOITER, custom_mode
@@ -55,7 +55,7 @@ def test_api_link_streams_to_its_own_remote(swarms):
 
 
 def test_replies_go_to_the_sender_addressed_to_its_ids(swarms):
-    s = swarms(1).start()
+    s = swarms(1, speedup=NET_SPEEDUP).start()
     conn = connect(s, 0, source_system=245, source_component=190)
     assert heartbeat(conn) is not None  # a udpout client gets streams once it has written
     ack = command(conn, 12345)  # unknown command: UNSUPPORTED, never silence
@@ -71,7 +71,7 @@ def test_replies_go_to_the_sender_addressed_to_its_ids(swarms):
 
 
 def test_commands_for_another_system_are_ignored(swarms):
-    s = swarms(1).start()
+    s = swarms(1, speedup=NET_SPEEDUP).start()
     conn = connect(s, 0)
     assert command(conn, 400, 1, target=7, timeout_s=1.0) is None
     assert not s.state(0)["armed"]
@@ -79,7 +79,7 @@ def test_commands_for_another_system_are_ignored(swarms):
 
 
 def test_autopilot_version_home_and_request_message(swarms):
-    s = swarms(1).start()
+    s = swarms(1, speedup=NET_SPEEDUP).start()
     conn = connect(s, 0)
     assert command(conn, 512, 148).result == 0
     av = recv(conn, "AUTOPILOT_VERSION")
@@ -94,7 +94,7 @@ def test_autopilot_version_home_and_request_message(swarms):
 
 
 def test_garbage_and_truncated_frames_on_every_port_never_crash_it(swarms):
-    s = swarms(2).start()
+    s = swarms(2, speedup=NET_SPEEDUP).start()
     rng = random.Random(5)
     good = connect(s, 0).mav.heartbeat_encode(6, 8, 0, 0, 0).pack(mavutil.mavlink.MAVLink(None, 255, 190))
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
