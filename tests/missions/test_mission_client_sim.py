@@ -108,3 +108,12 @@ def test_ten_vehicles_upload_at_once_over_one_port():
                 assert items_match(swarm.call(lambda s=s: swarm.vehicles[s - 1].missions.plan(0)), plan)
     finally:
         swarm.stop()
+
+
+def test_udpout_connection_to_the_vehicle_port(swarm):
+    swarm.set_link_faults(0, loss=0.0)
+    with MissionClient(f"udpout:127.0.0.1:{swarm.ports(0)['gcs']}") as c:
+        assert c.wait_vehicle(timeout_s=10) == 1  # our heartbeat opens the link
+        plan = mission_plan(50, 2)
+        c.upload(plan, verify=True)
+        assert items_match(stored(swarm, 2), plan)
