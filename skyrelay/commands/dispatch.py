@@ -1,0 +1,128 @@
+"""``skyrelay dispatch``: fly a delivery instance on real or simulated MAVLink vehicles.
+
+Inputs: ``--world`` (world JSON), ``--stations`` (an instance file from ``skyrelay fleet generate``, or its
+``cells`` object alone), ``--jobs`` (an instance file, or a JSON list of ``{"id", "destination": [x, y]}``),
+``--vehicles`` (a JSON list of ``{"id", "connect", "sysid", "station"}``: a pymavlink connection string,
+the vehicle's system id, and the index of its home station; each station needs as many vehicles as it has
+drones). The run is recorded in ``--db``; ``--resume DB`` continues a run after a crash. Progress is one
+line per event; the report goes to ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+__all__ = ["register"]
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("dispatch", help="fly a delivery instance on MAVLink vehicles (or resume a run)",
+                              description=__doc__.split("\n\n")[1].replace("\n", " "))
+    p.add_argument("--world", metavar="W", help="world JSON")
+    p.add_argument("--stations", metavar="S", help="instance file or cells JSON")
+    p.add_argument("--jobs", metavar="J", help="instance file or JSON list of jobs")
+    p.add_argument("--vehicles", metavar="V", help="vehicles JSON")
+    p.add_argument("--db", default="run.sqlite", metavar="FILE", help="run database (default run.sqlite)")
+    p.add_argument("--resume", metavar="DB", help="resume the run recorded in DB (other inputs come from it)")
+    p.add_argument("--out", default="dispatch-out", metavar="DIR", help="report folder (default dispatch-out)")
+    p.add_argument("--algorithm", default="ga-ls", help="scheduler: fcfs, fjf, pso, ga, ga-ls (default)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--cruise-alt", type=float, default=40.0, metavar="M", help="cruise altitude, metres")
+    p.add_argument("--speed", type=float, default=10.0, metavar="MPS", help="cruise speed, m/s")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=_dispatch)
+
+
+def _read_json(path: str, what: str) -> Any:
+    try:
+        return json.loads(Path(path).read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise _InputError(f"{path}: bad JSON in the {what} file at line {exc.lineno} column {exc.colno}") from None
+
+
+class _InputError(ValueError):
+    exit_code = 2
+
+
+def _instance(stations: str, jobs: str):
+    from fleet import Instance, Job
+
+    s = _read_json(stations, "stations")
+    cells = s.get("cells", s) if isinstance(s, dict) else None
+    if not isinstance(cells, dict):
+        raise _InputError(f"{stations}: expected an instance file or a cells object")
+    base = Instance.from_dict(s if "cells" in s else {"cells": cells}, source=stations, base=Path(stations).parent)
+    j = _read_json(jobs, "jobs")
+    items = j.get("jobs") if isinstance(j, dict) else j
+    if not isinstance(items, list):
+        raise _InputError(f"{jobs}: expected an instance file or a list of jobs")
+    out = []
+    for i, job in enumerate(items):
+        try:
+            dest = [float(v) for v in job["destination"]]
+            out.append(Job(str(job.get("id", f"p{i + 1}")), (dest[0], dest[1], dest[2] if len(dest) > 2 else 0.0),
+                           str(job.get("depot", "depot"))))
+        except (KeyError, TypeError, ValueError, IndexError):
+            raise _InputError(f"{jobs}: jobs[{i}]: needs a destination [x, y]") from None
+    return Instance(base.model, tuple(out), base.speed_mps, base.capacity_s, base.charge_rate, base.handoff,
+                    base.legs)
+
+
+def _vehicles(path: str):
+    from fleet.telemetry import VehicleSpec
+
+    data = _read_json(path, "vehicles")
+    if not isinstance(data, list) or not data:
+        raise _InputError(f"{path}: expected a non-empty JSON list of vehicles")
+    out = []
+    for i, v in enumerate(data):
+        try:
+            out.append(VehicleSpec(str(v.get("id", f"drone{i + 1}")), str(v["connect"]), int(v["sysid"]),
+                                   int(v["station"])))
+        except (KeyError, TypeError, ValueError, AttributeError):
+            raise _InputError(f"{path}: vehicles[{i}]: needs connect, sysid and station") from None
+    return out
+
+
+def _printer(quiet: bool):
+    def on_event(kind: str, data: dict[str, Any]) -> None:
+        if quiet or kind == "operation-done":
+            return
+        extra = " ".join(f"{k}={v:.0f}" if isinstance(v, float) else f"{k}={v}" for k, v in data.items()
+                         if k not in ("t_s", "vehicle", "job") and v is not None)
+        who = " ".join(str(x) for x in (data.get("vehicle"), data.get("job")) if x)
+        print(f"t={data['t_s']:7.1f}s {kind:17s} {who:18s} {extra}", flush=True)
+    return on_event
+
+
+def _dispatch(args: argparse.Namespace) -> int:
+    from fleet.dispatch import Dispatcher, DispatchOptions
+    from fleet.dispatch_report import write_outputs
+    from planner import World
+
+    if args.resume:
+        dispatcher = Dispatcher.resume(args.resume, on_event=_printer(args.quiet))
+    else:
+        missing = [n for n in ("world", "stations", "jobs", "vehicles") if getattr(args, n) is None]
+        if missing:
+            raise _InputError("missing " + ", ".join(f"--{m}" for m in missing) + " (or give --resume DB)")
+        world = World.load(args.world)
+        instance = _instance(args.stations, args.jobs)
+        options = DispatchOptions(algorithm=args.algorithm, seed=args.seed, cruise_alt_m=args.cruise_alt,
+                                  speed_mps=args.speed)
+        dispatcher = Dispatcher(world, instance, _vehicles(args.vehicles), args.db, options,
+                                on_event=_printer(args.quiet))
+    try:
+        report = dispatcher.run()
+        model = dispatcher.instance.model
+        files = write_outputs(args.out, report, dispatcher.store, dispatcher.world, model, dispatcher.schedule,
+                              [(j.id, j.destination[0], j.destination[1]) for j in dispatcher.instance.jobs])
+    finally:
+        dispatcher.close()
+    print(f"delivered {report['delivered']}/{len(report['parcels'])}, lost {report['lost']}, "
+          f"hand-offs {report['handoffs']}, failures {len(report['failures'])}; report in {files[0]}")
+    return 0 if report["lost"] == 0 else 1
+
