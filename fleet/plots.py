@@ -49,6 +49,7 @@ def gantt(schedule: Schedule, path: str | Path, title: str | None = None) -> Pat
         ax.axvline(schedule.lower_bound, color="green", linestyle="--", linewidth=1,
                    label=f"lower bound {schedule.lower_bound:.2f} s")
     ax.set_yticks(range(len(drones)))
+    ax.set_ylim(-0.6, len(drones) - 0.4)
     ax.set_yticklabels([f"{d}@{int(t.drone_station[d])}" for d in drones], fontsize=5 if len(drones) > 40 else 7)
     ax.set_xlim(0, schedule.makespan * 1.02 if schedule.makespan > 0 else 1)
     ax.set_xlabel("time (s)")
