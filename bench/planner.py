@@ -1,8 +1,9 @@
 """Benchmark of the layered-graph planner against the visibility-graph reference and OMPL.
 
-    .venv/bin/python bench/planner.py            # default: every thesis count, hard families, 1 seed
-    .venv/bin/python bench/planner.py --quick    # a few cases, short OMPL budgets (~2 min)
-    .venv/bin/python bench/planner.py --full     # + Table 7 sizes, 3 seeds, longer OMPL budgets
+    .venv/bin/python bench/planner.py            # default: 3 thesis counts, 5 heights, dense, maze,
+                                                 #   Helsinki; 3 s OMPL budgets (a few minutes)
+    .venv/bin/python bench/planner.py --quick    # 4 cases, 1 s OMPL budgets (about a minute)
+    .venv/bin/python bench/planner.py --full     # every thesis count, Table 7 sizes, 3 seeds, 30 s OMPL
 
 For each case, in one process: our time, peak memory (resident, above the level at the call), nodes
 expanded and cost gap to the reference (planner.reference); then OMPL's RRT*, InformedRRT* and BIT* on
@@ -47,12 +48,22 @@ except Exception:  # noqa: BLE001 - the columns stay empty and the JSON says why
 
 
 def cases(mode: str):
+    from planner.environments import Environment
+
+    if mode == "quick":
+        yield "thesis", thesis_boxes(100, seed=0)
+        yield "thesis", thesis_boxes(1000, seed=0)
+        yield "dense", dense_city(seed=0)
+        if HELSINKI.exists():
+            w = World.load(HELSINKI)
+            yield "helsinki", Environment("helsinki-west-east", w, (-540.0, 0.0, 15.0), (540.0, 100.0, 15.0))
+        return
     seeds = (0, 1, 2) if mode == "full" else (0,)
-    counts = (100, 550, 1000) if mode == "quick" else THESIS_COUNTS
+    counts = THESIS_COUNTS if mode == "full" else (100, 550, 1000)
     for s in seeds:
         for n in counts:
             yield "thesis", thesis_boxes(n, seed=s)
-        for n in ((1000,) if mode == "quick" else (100, 550, 1000)):
+        for n in ((100, 550, 1000) if mode == "full" else (1000,)):
             yield "thesis-5h", thesis_boxes(n, seed=s, five_heights=True)
         if mode == "full":
             for n, size in TABLE7:
@@ -60,8 +71,6 @@ def cases(mode: str):
         yield "dense", dense_city(seed=s)
         yield "maze", maze(seed=s)
     if HELSINKI.exists():
-        from planner.environments import Environment
-
         w = World.load(HELSINKI)
         yield "helsinki", Environment("helsinki-diagonal", w, (-500.0, -800.0, 10.0), (500.0, 800.0, 10.0))
         yield "helsinki", Environment("helsinki-west-east", w, (-540.0, 0.0, 15.0), (540.0, 100.0, 15.0))
@@ -198,7 +207,7 @@ def summary(rows: list[dict]) -> dict:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     g = ap.add_mutually_exclusive_group()
-    g.add_argument("--quick", action="store_true", help="few cases, 3 s OMPL budgets")
+    g.add_argument("--quick", action="store_true", help="4 cases, 1 s OMPL budgets")
     g.add_argument("--full", action="store_true", help="Table 7 sizes, 3 seeds, 30 s OMPL budgets")
     ap.add_argument("--no-ompl", action="store_true")
     ap.add_argument("--no-reference", action="store_true")
@@ -209,7 +218,7 @@ def main() -> int:
     args = ap.parse_args()
     mode = "quick" if args.quick else "full" if args.full else "default"
     if args.ompl_budget is None:
-        args.ompl_budget = {"quick": 3.0, "default": 5.0, "full": 30.0}[mode]
+        args.ompl_budget = {"quick": 1.0, "default": 3.0, "full": 30.0}[mode]
     args.check_determinism = True
     print(f"planner benchmark ({mode}); OMPL {'available' if OMPL else 'NOT available: columns empty'}; "
           f"OMPL cell = time to reach our cost (s, '>budget' if not) / its final gap to the reference (%)")

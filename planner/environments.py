@@ -101,7 +101,7 @@ def thesis_boxes(n: int, size: float = 1500.0, seed: int = 0, five_heights: bool
             return int(r.integers(1, 81))
     boxes = _place(rng, n, size, 5, 20, heights, (start, goal))
     world = World(ORIGIN, Bounds(0.0, 0.0, 0.0, float(size), float(size), float(height)), boxes)
-    tag = "5h" if five_heights else "h"
+    tag = "-5h" if five_heights else ""
     return Environment(f"thesis-{n}{tag}-{int(size)}", world, start, goal)
 
 

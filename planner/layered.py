@@ -22,8 +22,9 @@ checked by the shared collision checker when first needed. Options (``PlanningPr
   weight (weighted A*). With 1.0 the search must expand every node whose f is under the optimum, in 3D
   a thick ellipsoid of nodes (117,000 expansions for 100 boxes). The first weight finds a path fast
   (it is the one the region logic uses); each later weight searches again, within
-  ``min(improve_expansions (default 20000), 4 * expansions of the stage before + 3000)``
-  expansions, and only while half the time budget is left; and its pruned path
+  ``min(improve_expansions (default 20000), 4 * expansions of the stage before + 3000, all expansions
+  so far)`` expansions (so a stage at most doubles the work, and results do not depend on the clock),
+  and only while half the time budget is left; and its pruned path
   replaces the first when cheaper (an anytime scheme in the spirit of ARA*). Measured in README.
 * ``first_planes`` (default 4): the first search in a region uses only the start, goal, lowest and top
   planes; only when that finds nothing does the full graph search the region (the walled-in verdicts
@@ -35,7 +36,8 @@ Region. The search runs in the padded region of chapter 4 (:mod:`planner.search_
 is exhausted; a start or goal whose reachable set never touches an open side of the region is walled in
 and reported at once (no widening needed: no path exists anywhere). A found path whose cost exceeds the
 lower bound of any path leaving the region triggers one more search over the ellipse that holds every
-cheaper path.
+cheaper path (within ``4 * expansions so far + 3000`` expansions; ``stats["certified"]`` says whether
+the final region provably holds every cheaper path of the graph).
 """
 
 from __future__ import annotations
@@ -74,7 +76,7 @@ class SearchOutcome:
 
 def astar(graph: LayeredGraph, checker: CollisionChecker, cost: EnergyCost, source: int, target: int,
           deadline: float, max_expansions: int | None = None, heuristic: str = "admissible",
-          any_angle: bool = True, weight: float = 1.0) -> SearchOutcome:
+          any_angle: bool = True, weight: float = 1.0, stop_on_open_side: bool = False) -> SearchOutcome:
     """A* (Theta* relaxation when ``any_angle``) from ``source`` to ``target`` over ``graph``.
 
     Raises :class:`NoPathError` when ``deadline`` (perf_counter seconds) or ``max_expansions`` is hit.
@@ -112,6 +114,8 @@ def astar(graph: LayeredGraph, checker: CollisionChecker, cost: EnergyCost, sour
             raise NoPathError(f"layered planner: expansion budget of {max_expansions} ran out")
         if not touched and graph.on_open_side(u):
             touched = True
+            if stop_on_open_side:
+                return SearchOutcome(None, expanded, touched, generated)
         nb = [v for v in graph.neighbours(u).tolist() if v not in closed]
         if not nb:
             continue
@@ -219,15 +223,21 @@ def solve_layered(problem: PlanningProblem, budget: Budget) -> PlanResult:
                                       f"({stats['expanded']} nodes expanded)")
                 region = widened(region, s, goal)
             c = cost.cost(best)
-            if c > cost.w_length * exit_bound(region, s, goal):
+            stats["certified"] = c <= cost.w_length * exit_bound(region, s, goal)
+            if not stats["certified"]:
                 wider = region.union(ellipse_region(b, s, goal, c / cost.w_length))
-                if wider != region:
-                    region = wider
-                    out, graph = _search_region(problem, region, deadline, budget, max_planes, kw, stats)
+                limit = 4 * max(stats["expanded"], 1) + 3000
+                try:
+                    planes = first_planes if 0 < first_planes < max_planes else max_planes
+                    out, graph2 = _search_region(problem, wider, deadline, budget, planes, kw, stats, limit)
+                    region, graph = wider, graph2
+                    stats["certified"] = True
                     if out.path is not None:
                         other = prune(out.path, checker, cost, rounds)
                         if cost.cost(other) < c:
                             best = other
+                except NoPathError:
+                    stats["regions"].append({"region": wider.as_list(), "stopped": f"expansion cap {limit}"})
             if graph.nh < min(max_planes, _distinct_heights(graph)):
                 graph = LayeredGraph(checker, region, s, goal, max_planes,
                                      tuple(opts.get("jumps", DEFAULT_JUMPS)))
@@ -237,12 +247,12 @@ def solve_layered(problem: PlanningProblem, budget: Budget) -> PlanResult:
                 if time.perf_counter() > t0 + 0.5 * budget.time_s:
                     break
                 # each stage may take a few times the expansions of the one before (bounded by cap)
-                limit = min(cap, 4 * last + 3000)
+                limit = min(cap, 4 * last + 3000, max(stats["expanded"], 3000))
                 try:
                     out = astar(graph, checker, cost, graph.start_id, graph.goal_id, deadline,
                                 min(limit, _remaining(budget, stats) or limit), **{**kw, "weight": w})
                 except NoPathError:
-                    stats["stages"].append({"weight": w, "stopped": f"expansion cap {limit}"})
+                    stats["stages"].append({"weight": w, "stopped": f"cap of {limit} expansions or time"})
                     break
                 stats["expanded"] += out.expanded
                 last = max(out.expanded, 1)
@@ -261,11 +271,13 @@ def solve_layered(problem: PlanningProblem, budget: Budget) -> PlanResult:
 
 
 def _search_region(problem: PlanningProblem, region, deadline: float, budget: Budget, max_planes: int,
-                   kw: dict, stats: dict) -> tuple[SearchOutcome, LayeredGraph]:
+                   kw: dict, stats: dict, limit: int | None = None) -> tuple[SearchOutcome, LayeredGraph]:
     jumps = tuple(problem.options.get("jumps", DEFAULT_JUMPS))
     graph = LayeredGraph(problem.checker, region, problem.start, problem.goal, max_planes, jumps)
-    out = astar(graph, problem.checker, problem.cost, graph.start_id, graph.goal_id, deadline,
-                _remaining(budget, stats), **kw)
+    cap = _remaining(budget, stats)
+    if limit is not None:
+        cap = limit if cap is None else min(cap, limit)
+    out = astar(graph, problem.checker, problem.cost, graph.start_id, graph.goal_id, deadline, cap, **kw)
     stats["expanded"] += out.expanded
     stats["generated"] += out.generated
     stats["graph_nodes_max"] = max(stats["graph_nodes_max"], graph.size)
@@ -293,8 +305,9 @@ def _raise_if_walled_in(problem: PlanningProblem, graph: LayeredGraph, out: Sear
     if not out.touched_open_side and graph.region.open_sides():
         raise NoPathError("no path: the start is walled in (its reachable space is enclosed, "
                           f"{out.expanded} nodes expanded)")
+    # the goal's side only has to reach an open side of the region to show it is not enclosed
     back = astar(graph, problem.checker, problem.cost, graph.goal_id, graph.start_id, deadline,
-                 _remaining(budget, stats), **kw)
+                 _remaining(budget, stats), **kw, stop_on_open_side=True)
     stats["expanded"] += back.expanded
     if not back.touched_open_side:
         raise NoPathError("no path: the goal is walled in (its reachable space is enclosed, "
