@@ -12,10 +12,25 @@ package's mission server, and in-test responders). Both are driven the same way:
   ids) and ``events``;
 * ``now_s`` is seconds on any monotonic clock, so tests use a fake one.
 
-Timers are the spec's (1.5 s default, 0.25 s per item, 5 retries of the opening messages) with one
-documented choice, in :class:`TransferTimeouts`: the item phase gives up on 5 s of silence, not on a count
-of repetitions. Fence (type 1) and rally (type 2) transfers need MAVLink 2 framing (``mission_type`` is an
-extension field).
+Timers are the spec's (1.5 s default, 0.25 s per item, 5 retries of the opening messages) with three
+documented choices, in :class:`TransferTimeouts`: the item phase gives up on 5 s of silence, not on a
+count of repetitions; the uploading client resends its last item after 0.125 s of silence; copies of a
+message within 50 ms are network duplicates and are not answered. Fence (type 1) and rally (type 2)
+transfers need MAVLink 2 framing (``mission_type`` is an extension field).
+
+Public API (both sides):
+
+* ``MissionClientTransfer(target_system=1, target_component=1, *, own_system=255, own_component=190,
+  timeouts=None, set_current_message=False)`` with ``start_upload(items, now_s, mission_type=None)``,
+  ``start_download(mission_type, now_s)``, ``start_clear(mission_type, now_s)``,
+  ``start_set_current(seq, now_s)``, ``cancel(now_s)``, ``handle(msg, now_s)``, ``poll(now_s)``,
+  ``next_deadline()``, ``busy``, ``op``; events ``TransferProgress``, ``TransferDone``,
+  ``TransferFailed`` (``.error()`` -> the named exception).
+* ``MissionTransferServer(system_id=1, component_id=1, *, timeouts=None, max_items=5000,
+  check_item=validation.check_item, check_plan=validation.check_plan, mission_types=(0, 1, 2))`` with
+  ``handle(msg, now_s)``, ``poll(now_s)``, ``next_deadline()``, ``plan(mission_type)``,
+  ``plan_id(mission_type)``, ``set_plan(items, mission_type)``, ``busy``; events ``PlanAccepted``,
+  ``PlanCleared``, ``UploadFailed``, ``SetCurrentRequested``.
 
 Examples
 --------
