@@ -16,6 +16,7 @@ venv: $(STAMP)
 
 demo: $(STAMP)
 	$(VENV)/bin/skyrelay world info data/helsinki.json
+	$(VENV)/bin/skyrelay demo
 
 test: $(STAMP)
 	$(PY) -m pytest

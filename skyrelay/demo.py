@@ -64,7 +64,7 @@ def fleet_homes(world: World, instance: Instance) -> tuple[list[tuple[float, flo
     return homes, specs
 
 
-def run_demo(jobs: int = 12, k: int = 1, seed: int = 1, speedup: float = 12.0, failures: bool = True,
+def run_demo(jobs: int = 12, k: int = 1, seed: int = 1, speedup: float = 16.0, failures: bool = True,
              out: str | Path = "demo-out", cell_side_m: float = 200.0, world_path: str | Path = HELSINKI,
              print_fn: Callable[[str], None] = print, deadline_wall_s: float = 900.0) -> dict[str, Any]:
     """Run the demo (module docstring); returns the report."""

@@ -15,8 +15,8 @@ def register(subparsers) -> None:
     p.add_argument("--jobs", type=int, default=12, metavar="N", help="parcels (default 12)")
     p.add_argument("--k", type=int, default=1, metavar="K", help="drones per station (default 1)")
     p.add_argument("--seed", type=int, default=1, metavar="S", help="seed of destinations and schedule (default 1)")
-    p.add_argument("--speedup", type=float, default=12.0, metavar="X",
-                   help="simulated seconds per wall second (default 12)")
+    p.add_argument("--speedup", type=float, default=16.0, metavar="X",
+                   help="simulated seconds per wall second (default 16)")
     p.add_argument("--cell-side", type=float, default=200.0, metavar="M", help="hexagon side, metres (default 200)")
     p.add_argument("--no-failures", action="store_true", help="do not inject the motor failure")
     p.add_argument("--out", default="demo-out", metavar="DIR", help="output folder (default demo-out)")
