@@ -2,11 +2,11 @@
 
 For every streamed message there are two (n, 2) arrays, one row per vehicle and one column per link
 (0 GCS, 1 API): the interval in seconds (0 = off) and the next due time (simulated seconds). Each tick
-one comparison per message finds what is due. All streams of a vehicle start at the same random phase
-(PX4 sends a cycle's messages together), so both links of a vehicle are due on the same tick and each
-message is built once for both. The fast builders of :mod:`sim.telemetry_fast` fill whole columns of
-due vehicles with numpy and pack them straight into payloads; other messages use the pymavlink
-builders of :mod:`sim.telemetry`.
+one comparison per message finds what is due. All streams start at the same phase (PX4 sends a
+cycle's messages together; aligning the vehicles as well makes each tick's batch one numpy call), so
+both links of a vehicle are due on the same tick and each message is built once for both. The fast
+builders of :mod:`sim.telemetry_fast` fill whole columns of due vehicles with numpy and pack them
+straight into payloads; other messages use the pymavlink builders of :mod:`sim.telemetry`.
 """
 
 from __future__ import annotations

@@ -111,7 +111,9 @@ class Swarm(SwarmLoop, SwarmApi):
         self.selector = selectors.DefaultSelector()
         self.vehicles = [Vehicle(self, i, homes[i], home_enu[i], cfg.params) for i in range(n)]
         rng = random.Random(cfg.seed)
-        self.stream_clock = StreamClock(n, np.array([rng.random() for _ in range(n)]))
+        # every vehicle's streams share one phase: the high-rate messages of the whole swarm are due on the
+        # same ticks and built in one numpy batch (with one coordinate conversion) per tick
+        self.stream_clock = StreamClock(n, np.full(n, rng.random() * 0.2))
         try:
             for v in self.vehicles:
                 self._open_links(v, rng)

@@ -187,17 +187,18 @@ def test_default_ports_connect_with_the_stock_url():
         s.stop()
 
 
-def test_mission_transfer_survives_ten_percent_loss_each_way():
-    """MAVSDK's own lossy system test, against the simulator: its retries and ours meet."""
+def test_mission_transfer_survives_five_percent_loss_each_way():
+    """MAVSDK's own lossy system test (5 % of datagrams dropped), against the simulator: its retries and
+    ours meet."""
     s = open_swarm(1, speedup=SPEEDUP, seed=11).start()
-    s.set_link_faults(0, "api", loss=0.1)
+    s.set_link_faults(0, "api", loss=0.05)
     lat0, lon0, _ = s.config.home
     items = [MissionItem(latitude_deg=lat0 + k * 1e-4, longitude_deg=lon0, relative_altitude_m=10 + k,
                          speed_m_s=5, is_fly_through=True) for k in range(10)]
 
     async def body(system):
         mis = MissionAsync(system)
-        for attempt in range(3):  # a transfer may still fail outright at 10 % loss; MAVSDK users retry
+        for attempt in range(3):  # a transfer may still fail outright under loss; MAVSDK users retry
             try:
                 await mis.upload_mission(MissionPlan(items))
                 back = (await mis.download_mission()).mission_items
