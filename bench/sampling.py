@@ -326,7 +326,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--only", choices=("2d", "3d"), help="run one part only")
     ap.add_argument("--reps", type=int, metavar="N", help="override the repetitions (2D and 3D)")
     ap.add_argument("--scale", type=float, metavar="F", help="override the RRT*/IB-RRT* termination factor")
-    ap.add_argument("--counts", metavar="N,N", help="override the 3D family obstacle counts (one world each)")
+    ap.add_argument("--counts", metavar="N,N", help="3D family counts (one world each; '' none)")
     ap.add_argument("--table7", metavar="N,N", help="override the Table 7 obstacle counts ('' for none)")
     ap.add_argument("--table7-algorithms", metavar="A,B", help="override the algorithms of the Table 7 part")
     args = ap.parse_args(argv)
@@ -346,8 +346,8 @@ def main(argv: list[str] | None = None) -> int:
         reps2 = reps3 = t7_reps = args.reps
     if args.scale:
         scale2 = scale3 = args.scale
-    if args.counts:
-        fam_cases = [(int(n), 1500.0, 1) for n in args.counts.split(",")]
+    if args.counts is not None:
+        fam_cases = [(int(n), 1500.0, 1) for n in args.counts.split(",") if n]
     if args.table7 is not None:
         sizes = dict(TABLE7)
         t7_cases = [(int(n), sizes[int(n)], 1) for n in args.table7.split(",") if n]
