@@ -9,7 +9,8 @@ For each case, in one process: our time, peak memory (resident, above the level 
 expanded and cost gap to the reference (planner.reference); then OMPL's RRT*, InformedRRT* and BIT* on
 the same inflated obstacles with an exact motion validator (a class that calls our CollisionChecker, not
 a discrete one), as the time to reach our cost (a cost threshold on OMPL's path-length objective),
-or "-" when they do not within the budget. All planners minimise path length here (OMPL's objective;
+or ">budget" when they do not within the budget, which is at least 3x our time on that case. All
+planners minimise path length here (OMPL's objective;
 the thesis' figures are lengths). Prints a table and ends with one JSON line.
 """
 
@@ -150,8 +151,11 @@ def one_case(family: str, env, args) -> dict:
             row["ref_error"] = str(exc)
     row["ompl"] = []
     if OMPL and not args.no_ompl:
+        # OMPL gets at least 3x our time: "not reached" then means it is more than 3x slower
+        budget = min(max(args.ompl_budget, 3.0 * row["time_s"]), args.ompl_max_budget)
+        row["ompl_budget_s"] = budget
         for name in ("RRT*", "InformedRRT*", "BIT*"):
-            row["ompl"].append(run_ompl(name, problem, r.cost, args.ompl_budget))
+            row["ompl"].append(run_ompl(name, problem, r.cost, budget))
     return row
 
 
@@ -211,7 +215,8 @@ def main() -> int:
     g.add_argument("--full", action="store_true", help="Table 7 sizes, 3 seeds, 30 s OMPL budgets")
     ap.add_argument("--no-ompl", action="store_true")
     ap.add_argument("--no-reference", action="store_true")
-    ap.add_argument("--ompl-budget", type=float, help="seconds per OMPL run")
+    ap.add_argument("--ompl-budget", type=float, help="seconds per OMPL run, at least (and >= 3x ours)")
+    ap.add_argument("--ompl-max-budget", type=float, default=60.0, help="seconds per OMPL run, at most")
     ap.add_argument("--reference-limit", type=float, default=300.0)
     ap.add_argument("--reference-max-obstacles", type=int, default=4000)
     ap.add_argument("--family", action="append", help="only these families")
