@@ -17,7 +17,7 @@ checked by the shared collision checker when first needed. Options (``PlanningPr
   parent's incoming segment, so the search ranks states by (node, incoming direction of the kept
   parent). This is exact for the kept parent chain but, like Theta*, does not keep several headings
   per node; pruning re-evaluates every turn afterwards on the whole path.
-* ``jumps`` (default (1,), the thesis' graph): see :mod:`planner.layered_graph`.
+* ``jumps`` (default (1, 4, 16); ``(1,)`` is the thesis' graph): see :mod:`planner.layered_graph`.
 * ``weights`` (default (3.0, 1.5, 1.2, 1.05)) or one ``weight``: the admissible heuristic is multiplied by the
   weight (weighted A*). With 1.0 the search must expand every node whose f is under the optimum, in 3D
   a thick ellipsoid of nodes (117,000 expansions for 100 boxes). The first weight finds a path fast
@@ -25,7 +25,7 @@ checked by the shared collision checker when first needed. Options (``PlanningPr
   ``min(improve_expansions (default 20000), 4 * expansions of the stage before + 3000, all expansions
   so far)`` expansions (so a stage at most doubles the work, and results do not depend on the clock),
   and only while half the time budget is left; and its pruned path
-  replaces the first when cheaper (an anytime scheme in the spirit of ARA*). Measured in README.
+  replaces the first when cheaper (an anytime scheme in the spirit of ARA*). Figures: bench/planner.py.
 * ``first_planes`` (default 4): the first search in a region uses only the start, goal, lowest and top
   planes; only when that finds nothing does the full graph search the region (the walled-in verdicts
   come from the full graph). The improvement stages run on the full graph.

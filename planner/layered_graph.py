@@ -17,13 +17,12 @@ Choices:
   quantiles of the other heights. This is conservative: every edge is still checked exactly, a dropped
   top is flown over at the next kept plane above it (the top plane exists), a dropped bottom is flown
   under at the next kept plane below it.
-* Long jumps (an option, off by default): ``jumps=(1, 4, 16)`` also links each node to the nodes 4 and
-  16 grid lines away in the 8 in-plane directions. Lines through every corner make cells under a metre wide in a
-  city, so a path of kilometres would need thousands of expansions one cell at a time; a jump edge
-  is a straight segment checked exactly like any other, so nothing is lost, and the search crosses
-  free space in few steps. Measured: with the Theta* relaxation the search floods around obstacles
-  anyway, so the jumps added collision queries without cutting expansions; the default ``(1,)`` is
-  the thesis' graph.
+* Long jumps (beyond the thesis, ``jumps``, default (1, 4, 16)): each node also links to the nodes 4 and
+  16 grid lines away in the 8 in-plane directions. Lines through every corner make cells under a metre
+  wide in a city, so a path of kilometres over open roofs would need thousands of expansions one cell
+  at a time; a jump edge is a straight segment checked exactly like any other, so nothing unsafe is
+  added. Measured on Helsinki (LENGTH_ONLY, weight 1.2): 4291 expansions without, 226 with.
+  ``jumps=(1,)`` is the thesis' graph.
 * For polygon prisms only the vertices of the footprint's convex hull make lines: a shortest path bends
   only at convex corners, and around a building's outline it bends at hull corners unless it enters a
   courtyard; OSM outlines carry many near-collinear vertices that would only densify the grid.
