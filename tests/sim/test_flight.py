@@ -199,20 +199,20 @@ def test_a_delivery_leg_built_by_missions_moves_the_parcel(swarms, grab):
     s = swarms(1)
     v = s.vehicle(0)
     origin = Origin(*s.config.home)
-    s.add_parcel("leg-1", enu=(60.0, 0.0, 0.0))
-    leg = delivery_mission(origin, (0.0, 0.0), (60.0, 0.0), (60.0, 80.0), lambda a, b: np.array([a, b]),
-                           cruise_alt_m=15.0, grab=grab)
+    s.add_parcel("leg-1", enu=(30.0, 0.0, 0.0))
+    leg = delivery_mission(origin, (0.0, 0.0), (30.0, 0.0), (30.0, 40.0), lambda a, b: np.array([a, b]),
+                           cruise_alt_m=10.0, grab=grab)
     v.load_plan(list(leg.items))
     start_mission(s)
     assert run_until(s, lambda: v.nav.state == 5 and not v.armed, 400)
     chain = s.custody("leg-1")
     assert [(e["action"], e["vehicle"]) for e in chain] == [("placed", None), ("grabbed", 1), ("released", 1)]
-    assert abs(chain[-1]["x"] - 60.0) < 2.5 and abs(chain[-1]["y"] - 80.0) < 2.5
+    assert abs(chain[-1]["x"] - 30.0) < 2.5 and abs(chain[-1]["y"] - 40.0) < 2.5
     assert np.hypot(*v.kin.pos[0, :2]) < 2.5  # back home, landed
 
 
 def test_pymavlink_mavutil_helpers_drive_the_px4_modes(swarms):
-    s = swarms(1, speedup=10).start()
+    s = swarms(1, speedup=NET_SPEEDUP, params={"RTL_RETURN_ALT": 8.0}).start()
     m = connect(s)
     assert m.wait_heartbeat(timeout=5) is not None and m.flightmode == "LOITER"
 
