@@ -114,6 +114,8 @@ class Swarm(SwarmLoop, SwarmApi):
         # every vehicle's streams share one phase: the high-rate messages of the whole swarm are due on the
         # same ticks and built in one numpy batch (with one coordinate conversion) per tick
         self.stream_clock = StreamClock(n, np.full(n, rng.random() * 0.2))
+        if cfg.speedup < 1.0:  # slow motion: keep HEARTBEAT at 1 Hz of wall time (MAVSDK drops a link after 3 s)
+            self.stream_clock.interval["HEARTBEAT"][:] = cfg.speedup
         try:
             for v in self.vehicles:
                 self._open_links(v, rng)
