@@ -144,7 +144,7 @@ def _refine(path, nodes, alledges, inside, checker, cost, max_rounds: int = 30):
     for _ in range(max_rounds):
         q = p.copy()
         for i in range(1, len(q) - 1):
-            e = edge_of.get(tuple(np.round(path_point(q, i), 9)))
+            e = edge_of.get(tuple(np.round(q[i], 9)))
             if e is None:
                 e = _edge_at(q[i], checker)
             if e is None:
@@ -156,10 +156,6 @@ def _refine(path, nodes, alledges, inside, checker, cost, max_rounds: int = 30):
             break
         p, c = q, cq
     return p
-
-
-def path_point(p: np.ndarray, i: int) -> np.ndarray:
-    return p[i]
 
 
 def _edge_at(q: np.ndarray, checker: CollisionChecker):
