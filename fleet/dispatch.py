@@ -465,8 +465,7 @@ class Dispatcher:
             on_board = ()
         state = self.links.state(d.spec.id)
         progress = client.mission_progress(sysid)
-        same = len(on_board) == len(leg.items) and all(items_match(a, b) for a, b in zip(on_board, leg.items,
-                                                                                           strict=True))
+        same = items_match(on_board, leg.items)
         flown = state.in_air or state.armed or progress.state == 5 or progress.current > 1
         job = self.jobs[self.table.operations[op].job]
         if not (same and flown):

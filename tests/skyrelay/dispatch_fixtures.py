@@ -13,10 +13,10 @@ from planner import World
 from skyrelay.demo import fleet_homes
 
 WORLD = {"version": 1, "origin": {"lat": 60.17, "lon": 24.94, "alt": 5.0},
-         "bounds": [0, 0, 0, 400, 300, 120],
-         "obstacles": [{"box": [150, 100, 0, 180, 140, 50], "id": "tower"},
-                       {"box": [250, 180, 0, 270, 220, 70], "id": "hall"},
-                       {"polygon": [[60, 200], [100, 200], [80, 240]], "zmin": 0, "zmax": 30, "id": "church"}],
+         "bounds": [0, 0, 0, 400, 160, 120],
+         "obstacles": [{"box": [150, 60, 0, 180, 100, 50], "id": "tower"},
+                       {"box": [250, 110, 0, 270, 150, 70], "id": "hall"},
+                       {"polygon": [[90, 110], [120, 110], [105, 140]], "zmin": 0, "zmax": 30, "id": "church"}],
          "no_fly": []}
 
 
@@ -25,8 +25,8 @@ def small_city(tmp_path: Path):
     world = World.from_dict(WORLD)
     path = tmp_path / "city.json"
     world.save(path)
-    model = CellModel.for_world(world, 50.0, 1, depots=[[60, 150]])
-    jobs = (Job("p1", (340.0, 150.0, 0.0), "depot"), Job("p2", (200.0, 250.0, 0.0), "depot"))
+    model = CellModel.for_world(world, 50.0, 1, depots=[[60, 80]])
+    jobs = (Job("p1", (340.0, 80.0, 0.0), "depot"), Job("p2", (200.0, 135.0, 0.0), "depot"))
     instance = Instance(model, jobs, speed_mps=10.0, capacity_s=30.0)
     homes, specs = fleet_homes(world, instance)
     return world, path, instance, homes, specs

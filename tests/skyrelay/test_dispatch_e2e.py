@@ -21,7 +21,7 @@ from fleet.store import DispatchStore
 from fleet.telemetry import VehicleSpec
 from skyrelay.sim_process import SimProcess
 
-SPEEDUP = 25.0
+SPEEDUP = 30.0
 pytestmark = pytest.mark.timeout(420)
 
 
@@ -117,14 +117,18 @@ def test_motor_failure_mid_leg_is_recovered(tmp_path):
     assert next(p for p in report["parcels"] if p["id"] == "p2")["status"] == "delivered"
 
 
-def _handoffs(db) -> int:
+def _mid_flight(db) -> bool:
+    """At least one hand-off done, and a parcel in a gripper on a leg under way."""
     try:
         con = sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=1)
-        n = con.execute("SELECT coalesce(sum(handoffs), 0) FROM jobs").fetchone()[0]
+        handoffs = con.execute("SELECT coalesce(sum(handoffs), 0) FROM jobs").fetchone()[0]
+        held = con.execute(
+            "SELECT count(*) FROM operations o WHERE o.status = 'active' AND (SELECT holder_kind FROM custody c "
+            "WHERE c.parcel = o.job ORDER BY seq DESC LIMIT 1) = 'drone'").fetchone()[0]
         con.close()
-        return int(n)
+        return handoffs >= 1 and held >= 1
     except sqlite3.Error:
-        return 0
+        return False
 
 
 def test_killed_dispatcher_resumes_and_delivers_each_parcel_once(tmp_path):
@@ -145,10 +149,10 @@ def test_killed_dispatcher_resumes_and_delivers_each_parcel_once(tmp_path):
         first = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         try:
             deadline = time.monotonic() + 240
-            while _handoffs(db) < 1 and time.monotonic() < deadline and first.poll() is None:
-                time.sleep(0.2)
+            while not _mid_flight(db) and time.monotonic() < deadline and first.poll() is None:
+                time.sleep(0.1)
             assert first.poll() is None, first.stderr.read()
-            assert _handoffs(db) >= 1
+            assert _mid_flight(db)
             os.kill(first.pid, signal.SIGKILL)
         finally:
             first.kill()
@@ -162,7 +166,8 @@ def test_killed_dispatcher_resumes_and_delivers_each_parcel_once(tmp_path):
     jobs = store.jobs()
     assert {j: v["status"] for j, v in jobs.items()} == {"p1": "delivered", "p2": "delivered"}
     assert len(store.events("delivered")) == 2
-    assert len(store.events("resumed")) == 1
+    resumed_events = store.events("resumed")
+    assert len(resumed_events) == 1 and resumed_events[0]["reattach"]  # a vehicle was still flying its leg
     for job in instance.jobs:
         chain = custody[job.id]
         finals = [c for c in chain if c["action"] == "released"
