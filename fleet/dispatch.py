@@ -25,6 +25,10 @@ How it executes, and why:
   is reported lost with its position. An upload that fails after the client's retries is a failure too.
 * **A grab that misses** (the vehicle says "no parcel in reach") is flown again by the same drone once
   it is home, up to ``max_attempts`` times.
+* **New no-fly zones** (:meth:`Dispatcher.add_no_fly`): every flight whose remaining track crosses the
+  zone is re-planned from the vehicle's position (:func:`fleet.leg_flight.rest_of_leg`) and its
+  mission re-uploaded and restarted; every later leg plans around the zone and uploads the new fence.
+  The fence of a vehicle already flying is not changed (it could be inside the new zone already).
 * **Durable**: every state change goes to SQLite first (:mod:`fleet.store`), so ``resume`` after a kill
   re-attaches to the vehicles still flying and finishes the run without losing or repeating a delivery.
 
@@ -38,16 +42,16 @@ import math
 import threading
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from pymavlink.dialects.v20 import common as mavlink
-from shapely.geometry import Point
+from shapely.geometry import LineString, Point
 
 from fleet.errors import FleetError, ScheduleError
 from fleet.instance import Instance
-from fleet.leg_flight import Leg, LegWatch, build_leg, wait_until
+from fleet.leg_flight import Leg, LegWatch, build_leg, rest_of_leg, wait_until
 from fleet.schedule import Schedule
 from fleet.schedulers import reschedule, solve
 from fleet.store import DispatchStore
@@ -55,7 +59,7 @@ from fleet.telemetry import VehicleLinks, VehicleSpec
 from missions import fence_from_world, rally_items
 from missions.errors import MissionError
 from missions.items import items_match
-from planner import World
+from planner import PlanningError, Prism, World
 from planner.cost import EnergyCost
 
 __all__ = ["Dispatcher", "DispatchOptions", "DispatchError", "parcel_spot", "assign_vehicles"]
@@ -201,6 +205,7 @@ class Dispatcher:
         self.spots: dict[tuple[str, int], tuple[float, float, float]] = {}
         self.legs: dict[int, Leg] = {}
         self._reattach: dict[int, int] = {}
+        self._replan: dict[int, bool] = {}
         self._track_saved: dict[str, int] = {}
 
     # ---- set-up ---------------------------------------------------------------------------------
@@ -429,7 +434,14 @@ class Dispatcher:
     def _fly(self, d: _Drone, op: int) -> None:
         o = self.table.operations[op]
         job = self.jobs[o.job]
-        leg = self._build_leg(d, op)
+        try:
+            leg = self._build_leg(d, op)
+        except PlanningError as exc:  # the leg cannot be flown by anyone: the parcel stays where it is
+            with self._cv:
+                d.queue.pop(0)
+                self._lose(job, f"leg {o.index} cannot be planned: {exc}")
+                self._cv.notify_all()
+            return
         client, sysid = self.links.client(d.spec.id), d.spec.sysid
         # a drone leaves only from home, on the ground (after a resume it may still be flying back)
         wait_until(lambda: (s := self.links.state(d.spec.id)).on_ground and not s.armed, 600.0, 0.1)
@@ -487,6 +499,10 @@ class Dispatcher:
                          link_timeout_s=self.options.link_timeout_s)
         final = o.dropoff_station is None
         while not self._stop:
+            if self._replan.pop(d.index, False):
+                replanned = self._replan_flight(d, op, watch, home)
+                if replanned is not None:
+                    leg, watch = replanned
             for ev in watch.poll():
                 if ev.kind == "grabbed":
                     with self._cv:
@@ -506,6 +522,59 @@ class Dispatcher:
                     self._drone_failed(d, op, ev.kind, ev.detail, ev.t_s, position)
                     return
             time.sleep(0.05)
+
+    def _replan_flight(self, d: _Drone, op: int, watch: LegWatch, home):
+        """Re-plan the rest of a flight from where the vehicle is (a no-fly zone appeared on its way),
+        upload it and start it; returns the new (leg, watch), or None when it could not be done (the
+        vehicle then flies on with its old mission and the failure checks still apply)."""
+        here = watch.position_enu()
+        if here is None:
+            return None
+        try:
+            leg = rest_of_leg(self.world, here, home, self._pickup(op), self._dropoff(op), grabbed=watch.grabbed,
+                              released=watch.released, cruise_alt_m=self.options.cruise_alt_m,
+                              speed_mps=self.options.speed_mps, clearance_m=self.options.clearance_m, cost=self.cost)
+            client, sysid = self.links.client(d.spec.id), d.spec.sysid
+            client.upload(leg.items, system=sysid, verify=True)
+            client.start_mission(system=sysid)
+        except (PlanningError, MissionError) as exc:
+            self._event("replan-failed", d, self.jobs[self.table.operations[op].job], reason=str(exc))
+            return None
+        self.legs[op] = leg
+        o = self.table.operations[op]
+        with self._store_lock:
+            self.store.log("replanned", self.links.clock_s(), d.spec.id, self.jobs[o.job].id, index=o.index,
+                           from_enu=list(here), items=len(leg.items))
+        self._event("replanned", d, self.jobs[o.job], index=o.index, items=len(leg.items))
+        new = LegWatch(self.links, d.spec.id, self.world, leg, home, grabbed=watch.grabbed, released=watch.released,
+                       missed_grab=watch.missed_grab, link_timeout_s=self.options.link_timeout_s)
+        new.started_s = watch.started_s
+        return leg, new
+
+    def add_no_fly(self, zone: Prism) -> list[str]:
+        """A new no-fly zone, now: every later leg plans around it (and uploads the new fence), and every
+        flight whose remaining track crosses it is re-planned from where the vehicle is and re-uploaded.
+        Returns the vehicles asked to re-plan."""
+        with self._cv:
+            self.world = replace(self.world, no_fly=self.world.no_fly + (zone,))
+            self._paths.clear()
+            for d in self.drones.values():
+                d.fence_sent = False
+            shape = zone.shape
+            hit = []
+            for d in self.drones.values():
+                leg = self.legs.get(d.queue[0]) if d.busy and d.queue else None
+                if leg is None:
+                    continue
+                low = leg.track[:, 2] <= zone.zmax
+                if low.any() and LineString(leg.track[:, :2]).intersects(shape):
+                    self._replan[d.index] = True
+                    hit.append(d.spec.id)
+        with self._store_lock:
+            self.store.set_meta("world", self.world.to_dict())  # a resumed run plans around it too
+            self.store.log("no-fly-added", self.links.clock_s(), zone=zone.to_dict(), replanned=hit)
+        self._event("no-fly-added", None, None, zone=zone.id, replanning=hit)
+        return hit
 
     def _where_it_came_down(self, d: _Drone, watch: LegWatch, timeout_s: float = 60.0):
         """The failed vehicle's position once it is on the ground (the parcel falls with it), ENU metres;

@@ -22,18 +22,26 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from fleet.telemetry import VehicleLinks
 from missions import delivery_mission
-from missions.builder import GRIPPER_GRAB, GRIPPER_RELEASE, FlightSettings
-from missions.items import MAV_CMD_DO_GRIPPER, MissionItem
+from missions.builder import GRIPPER_GRAB, GRIPPER_RELEASE, FlightSettings, waypoint_items
+from missions.items import (
+    MAV_CMD_DO_CHANGE_SPEED,
+    MAV_CMD_DO_GRIPPER,
+    MAV_CMD_NAV_LAND,
+    MAV_FRAME_MISSION,
+    MissionItem,
+    enu_item,
+    renumber,
+)
 from planner import World, plan
 from planner.cost import EnergyCost
 
-__all__ = ["Leg", "build_leg", "LegWatch", "LegEvent", "FAILURE_WORDS"]
+__all__ = ["Leg", "build_leg", "rest_of_leg", "LegWatch", "LegEvent", "FAILURE_WORDS"]
 
 MISSION_STATE_ACTIVE, MISSION_STATE_COMPLETE = 3, 5
 FAILURE_WORDS = (("motor", "motor"), ("battery", "battery"), ("fence", "fence-breach"), ("crash", "crash"),
@@ -77,6 +85,44 @@ def build_leg(world: World, home, pickup, dropoff, *, cruise_alt_m: float, speed
     vertical = 2 * (cruise_alt_m - grab_alt_m) * 2 + 2 * cruise_alt_m
     duration = pc.length / speed_mps + vertical / 2.0 + 2 * grab_hold_s
     return Leg(m.items, grab, release, m.track, float(pc.cost), float(pc.length), float(duration))
+
+
+def rest_of_leg(world: World, position, home, pickup, dropoff, *, grabbed: bool, released: bool,
+                cruise_alt_m: float, speed_mps: float, clearance_m: float, cost: EnergyCost,
+                grab_alt_m: float = 1.5, grab_hold_s: float = 2.0) -> Leg:
+    """What is left of a leg, flown from ``position`` (ENU metres, in the air) with no take-off: to the
+    pickup and grab unless ``grabbed``, to the drop-off and release unless ``released``, home and land.
+    Used when a new no-fly zone crosses a flight under way (every part is planned anew)."""
+    origin, home_z = world.origin, float(home[2]) if len(home) > 2 else 0.0
+    settings = FlightSettings(acceptance_radius_m=2.0, speed_mps=speed_mps)
+    here = np.asarray(position, dtype=float)
+    items: list[MissionItem] = [MissionItem(0, MAV_FRAME_MISSION, MAV_CMD_DO_CHANGE_SPEED, 1.0, speed_mps, -1.0)]
+    track = [here[None, :]]
+    grab = release = -1
+    stops = ([(pickup, GRIPPER_GRAB)] if not grabbed else []) + ([(dropoff, GRIPPER_RELEASE)] if not released else [])
+    for ground, action in [*stops, (home, None)]:
+        g = np.array([ground[0], ground[1], ground[2] if len(ground) > 2 else 0.0], dtype=float)
+        above = g + np.array([0.0, 0.0, cruise_alt_m])
+        path = plan(world, tuple(here), tuple(above), cost=cost, clearance=clearance_m).path
+        items += waypoint_items(path[1:], origin, settings, home_z)
+        track.append(path[1:])
+        if action is None:
+            items.append(enu_item(0, MAV_CMD_NAV_LAND, g, origin, home_z_m=home_z, params=(0.0, 0.0, 0.0, math.nan)))
+            break
+        low = g + np.array([0.0, 0.0, grab_alt_m])
+        items += waypoint_items(low[None, :], origin, replace(settings, hold_s=grab_hold_s), home_z)
+        items.append(MissionItem(0, MAV_FRAME_MISSION, MAV_CMD_DO_GRIPPER, 1.0, float(action)))
+        if action == GRIPPER_GRAB:
+            grab = len(items) - 1
+        else:
+            release = len(items) - 1
+        items += waypoint_items(above[None, :], origin, settings, home_z)
+        here = above
+    items = list(renumber(items))
+    full = np.vstack(track)
+    pc = cost.path_cost(full)
+    duration = pc.length / speed_mps + len(stops) * (2 * (cruise_alt_m - grab_alt_m) / 2.0 + grab_hold_s)
+    return Leg(tuple(items), grab, release, full, float(pc.cost), float(pc.length), float(duration))
 
 
 @dataclass
