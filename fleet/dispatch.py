@@ -87,6 +87,7 @@ class DispatchOptions:
     link_timeout_s: float = 6.0
     max_attempts: int = 3
     deadline_wall_s: float = 1800.0
+    status_every_s: float = 10.0
     upload_fence: bool = True
     energy_j_per_m: float = 6.0
     hover_w: float = 150.0
@@ -337,13 +338,16 @@ class Dispatcher:
         for w in workers:
             w.start()
         deadline = time.monotonic() + self.options.deadline_wall_s
-        next_save = 0.0
+        next_save = next_status = 0.0
         with self._cv:
             while not self._finished() and time.monotonic() < deadline:
                 self._cv.wait(timeout=0.5)
                 if time.monotonic() >= next_save:
                     self._save_tracks()
                     next_save = time.monotonic() + 2.0
+                if time.monotonic() >= next_status:
+                    self._event("status", None, None, **self.status())
+                    next_status = time.monotonic() + self.options.status_every_s
             self._stop = True
             self._cv.notify_all()
         for w in workers:
@@ -354,6 +358,15 @@ class Dispatcher:
                     self._lose(j, "the run ended before it was delivered")
             self._save_tracks()
         return self.summary()
+
+    def status(self) -> dict[str, int]:
+        """Counts for a live display: parcels delivered, lost, in a gripper, waiting; drones flying, out."""
+        jobs = list(self.jobs.values())
+        return {"delivered": sum(j.status == "delivered" for j in jobs), "lost": sum(j.status == "lost" for j in jobs),
+                "carried": sum(j.at[0] == "drone" and j.status == "in_transit" for j in jobs),
+                "waiting": sum(j.at[0] != "drone" and j.status in ("pending", "in_transit") for j in jobs),
+                "parcels": len(jobs), "flying": sum(d.busy for d in self.drones.values()),
+                "out": sum(d.out for d in self.drones.values())}
 
     def _save_tracks(self) -> None:
         for d in self.drones.values():

@@ -35,6 +35,7 @@ from fleet.dispatch import Dispatcher, DispatchOptions
 from fleet.dispatch_report import write_outputs
 from fleet.telemetry import VehicleSpec
 from planner import World
+from skyrelay.progress import format_event
 from skyrelay.sim_process import SimProcess
 
 __all__ = ["run_demo", "HELSINKI", "demo_instance", "fleet_homes"]
@@ -82,10 +83,9 @@ def run_demo(jobs: int = 12, k: int = 1, seed: int = 1, speedup: float = 16.0, f
         injector = _MotorFailure(sim, speedup) if failures else None
 
         def on_event(kind: str, data: dict[str, Any]) -> None:
-            if kind not in ("operation-done", "schedule"):
-                extra = {k: v for k, v in data.items() if k not in ("t_s", "vehicle", "job") and v is not None}
-                who = " ".join(str(x) for x in (data.get("vehicle"), data.get("job")) if x)
-                print_fn(f"t={data['t_s']:7.1f}s {kind:17s} {who:18s} {_brief(extra)}")
+            line = format_event(kind, data)
+            if line is not None:
+                print_fn(line)
             if injector is not None:
                 injector.on_event(kind, data)
 
@@ -136,15 +136,6 @@ class _MotorFailure:
             self.sim.request("faults", vehicle=vehicle, motor_failure=True)
         except Exception:  # noqa: BLE001 - the simulator may be gone at the very end
             pass
-
-
-def _brief(extra: dict[str, Any]) -> str:
-    parts = []
-    for k, v in extra.items():
-        if isinstance(v, float):
-            v = f"{v:.0f}"
-        parts.append(f"{k}={v}")
-    return " ".join(parts)
 
 
 def _print_summary(report: dict[str, Any], files, print_fn) -> None:

@@ -88,13 +88,12 @@ def _vehicles(path: str):
 
 
 def _printer(quiet: bool):
+    from skyrelay.progress import format_event
+
     def on_event(kind: str, data: dict[str, Any]) -> None:
-        if quiet or kind == "operation-done":
-            return
-        extra = " ".join(f"{k}={v:.0f}" if isinstance(v, float) else f"{k}={v}" for k, v in data.items()
-                         if k not in ("t_s", "vehicle", "job") and v is not None)
-        who = " ".join(str(x) for x in (data.get("vehicle"), data.get("job")) if x)
-        print(f"t={data['t_s']:7.1f}s {kind:17s} {who:18s} {extra}", flush=True)
+        line = None if quiet else format_event(kind, data)
+        if line is not None:
+            print(line, flush=True)
     return on_event
 
 
