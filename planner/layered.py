@@ -22,8 +22,9 @@ checked by the shared collision checker when first needed. Options (``PlanningPr
   weight (weighted A*). With 1.0 the search must expand every node whose f is under the optimum, in 3D
   a thick ellipsoid of nodes (117,000 expansions for 100 boxes). The first weight finds a path fast
   (it is the one the region logic uses); each later weight searches again, within
-  ``min(improve_expansions (default 20000), 4 * expansions of the stage before + 3000, all expansions
-  so far)`` expansions (so a stage at most doubles the work, and results do not depend on the clock),
+  ``min(improve_expansions (default 20000), 4 * expansions of the stage before + F, max(all expansions
+  so far, F))`` expansions with ``F = improve_floor`` (default 3000) (so a stage at most doubles
+  the work, and results do not depend on the clock),
   and only while half the time budget is left; and its pruned path
   replaces the first when cheaper (an anytime scheme in the spirit of ARA*). Figures: bench/planner.py.
 * ``first_planes`` (default 4): the first search in a region uses only the start, goal, lowest and top
@@ -62,6 +63,7 @@ __all__ = ["solve_layered", "SearchOutcome", "astar", "DEFAULT_WEIGHTS"]
 DEFAULT_WEIGHTS = (3.0, 1.5, 1.2, 1.05)
 DEFAULT_IMPROVE_EXPANSIONS = 20000
 DEFAULT_FIRST_PLANES = 4
+DEFAULT_IMPROVE_FLOOR = 3000
 
 
 @dataclass
@@ -247,7 +249,8 @@ def solve_layered(problem: PlanningProblem, budget: Budget) -> PlanResult:
                 if time.perf_counter() > t0 + 0.5 * budget.time_s:
                     break
                 # each stage may take a few times the expansions of the one before (bounded by cap)
-                limit = min(cap, 4 * last + 3000, max(stats["expanded"], 3000))
+                floor = int(opts.get("improve_floor", DEFAULT_IMPROVE_FLOOR))
+                limit = min(cap, 4 * last + floor, max(stats["expanded"], floor))
                 try:
                     out = astar(graph, checker, cost, graph.start_id, graph.goal_id, deadline,
                                 min(limit, _remaining(budget, stats) or limit), **{**kw, "weight": w})
