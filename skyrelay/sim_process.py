@@ -1,22 +1,20 @@
-"""``skyrelay sim`` as a child process: started with free loopback ports, ended by its own handle.
+"""``skyrelay sim`` as a child process for the demo and the end-to-end tests, on free loopback ports.
 
-Used by the demo and the end-to-end tests: the simulator runs in its own process (as real vehicles
-would be elsewhere), the dispatcher talks to it over real UDP on 127.0.0.1, and faults and the parcel
-custody record go through its JSON control channel.
+:class:`sim.process.SwarmProcess` owns the child; this adds what a dispatch run needs around it: one
+vehicle per home (written to a homes file), free UDP ports found on 127.0.0.1, the charging stations,
+and control-channel requests that are safe from several threads (one short connection each: the demo's
+fault injector runs in a timer thread).
 """
 
 from __future__ import annotations
 
 import json
-import re
 import socket
-import subprocess
-import sys
 import tempfile
-from dataclasses import dataclass
 from pathlib import Path
 
 from sim.control import ControlClient
+from sim.process import SwarmProcess
 
 __all__ = ["SimProcess", "free_udp_base"]
 
@@ -40,15 +38,14 @@ def free_udp_base(count: int, start: int = 20000, stop: int = 60000) -> int:
     raise RuntimeError(f"no {count} consecutive free UDP ports between {start} and {stop}")
 
 
-@dataclass
 class SimProcess:
-    """A running simulator: its process, the GCS port the vehicles stream to, its control port."""
+    """A running simulator: the GCS port its vehicles stream to, and its control port."""
 
-    proc: subprocess.Popen
-    gcs_remote_port: int
-    control_port: int
-    workdir: tempfile.TemporaryDirectory
-    log: object
+    def __init__(self, swarm: SwarmProcess, workdir: tempfile.TemporaryDirectory) -> None:
+        self.swarm = swarm
+        self.workdir = workdir
+        self.gcs_remote_port = swarm.gcs_remote_port
+        self.control_port = swarm.control_port
 
     @classmethod
     def start(cls, homes: list[tuple[float, float, float]], *, speedup: float, world_path: str | None = None,
@@ -59,27 +56,20 @@ class SimProcess:
         work = tempfile.TemporaryDirectory(prefix="skyrelay-sim-")
         homes_file = Path(work.name) / "homes.json"
         homes_file.write_text(json.dumps([list(h) for h in homes]))
-        base = free_udp_base(2 * n + 1 + 10)
-        cmd = [sys.executable, "-m", "skyrelay.cli", "sim", "--vehicles", str(n), "--homes", str(homes_file),
-               "--speedup", str(speedup), "--control-port", "0", "--quiet", "--seed", str(seed),
-               "--gcs-port-base", str(base), "--gcs-remote-port", str(base + n),
-               "--api-port-base", str(base + n + 1), "--api-remote-base", str(base + 2 * n + 1)]
+        base = free_udp_base(2 * n + 11)
+        args = ["--vehicles", str(n), "--homes", str(homes_file), "--speedup", str(speedup), "--quiet",
+                "--seed", str(seed), "--gcs-port-base", str(base), "--gcs-remote-port", str(base + n),
+                "--api-port-base", str(base + n + 1), "--api-remote-base", str(base + 2 * n + 1)]
         if world_path:
-            cmd += ["--world", str(world_path)]
+            args += ["--world", str(world_path)]
         for lat, lon in stations:
-            cmd += ["--station", f"{lat:.8f},{lon:.8f},{station_radius_m:g}"]
-        log = open(Path(work.name) / "stderr.log", "w")  # noqa: SIM115 - closed in stop()
-        proc = subprocess.Popen(cmd + list(extra), stdout=subprocess.PIPE, stderr=log, text=True)
-        line = proc.stdout.readline()
-        m = re.search(r"control port (\d+)", line)
-        if m is None:
-            proc.kill()
-            proc.wait(timeout=10)
-            log.close()
-            err = (Path(work.name) / "stderr.log").read_text()
+            args += ["--station", f"{lat:.8f},{lon:.8f},{station_radius_m:g}"]
+        try:
+            swarm = SwarmProcess(args + list(extra))
+        except Exception:
             work.cleanup()
-            raise RuntimeError(f"the simulator did not start: {line.strip()} {err.strip()}")
-        return cls(proc, base + n, int(m.group(1)), work, log)
+            raise
+        return cls(swarm, work)
 
     def control(self) -> ControlClient:
         return ControlClient(self.control_port)
@@ -89,16 +79,7 @@ class SimProcess:
             return c.request(op, **fields)
 
     def stop(self) -> None:
-        if self.proc.poll() is None:
-            self.proc.terminate()
-            try:
-                self.proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait(timeout=10)
-        if self.proc.stdout is not None:
-            self.proc.stdout.close()
-        self.log.close()
+        self.swarm.stop()
         self.workdir.cleanup()
 
     def __enter__(self) -> SimProcess:
