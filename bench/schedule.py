@@ -14,7 +14,8 @@ and run time. The thesis' Table 10 / 11 values are printed beside ours.
 Modelling choices that move the numbers: a job's next leg starts only after the previous drone is back
 home (``handoff="home"``, what the thesis' flat k = 15 values imply); drones charge whenever idle at home
 (start full, never above capacity); the decoder's ties go to the cheapest option, then to the drone
-that has been ready longest; searches stop early once they reach the lower bound.
+that has been ready longest; searches stop early once they reach the lower bound. ``--no-idle-charging``
+runs the other reading of getRequiredRechargeTime (charge only in the wait before a flight).
 The last line is one JSON object with every figure.
 """
 
@@ -47,12 +48,12 @@ THESIS_T11 = {10: (60.84, 90.97, 97.02), 50: (20.95, 60.49, 84.31), 100: (7.86, 
 KS = (1, 5, 15)
 
 
-def run_cell(jobs: int, k: int, seeds: list[int]) -> dict:
+def run_cell(jobs: int, k: int, seeds: list[int], idle_charging: bool = True) -> dict:
     out: dict = {"jobs": jobs, "k": k, "seeds": seeds}
     per = {a: {"makespan": [], "time_s": [], "cpu_s": [], "idle": [], "gap": []} for a in ALGS}
     bounds = []
     for seed in seeds:
-        inst = thesis_instance(jobs, k, seed)
+        inst = thesis_instance(jobs, k, seed, charge_while_idle=idle_charging)
         inst.table()
         for alg in ALGS:
             t0, c0 = time.perf_counter(), time.process_time()
@@ -92,17 +93,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, nargs="+", help="instance seeds (overrides --quick/--full)")
     ap.add_argument("--jobs", type=int, nargs="+", default=[10, 50, 100, 200])
     ap.add_argument("--k", type=int, nargs="+", default=list(KS))
+    ap.add_argument("--no-idle-charging", action="store_true",
+                    help="drones charge only in the wait before a flight that needs it")
     args = ap.parse_args(argv)
     seeds = args.seeds or ([0, 1, 2, 3, 4] if args.full else [0])
     t_start = time.perf_counter()
+    charging = "only before a flight that needs it" if args.no_idle_charging else "while idle"
     print(f"Thesis layout, instances seeded {seeds}; handoff after the drone is back home; drones charge "
-          f"while idle. Mean makespan (s) and gap to the lower bound; thesis Table 10 on the right.")
+          f"{charging}. Mean makespan (s) and gap to the lower bound; thesis Table 10 on the right.")
     head = f"{'jobs':>4} {'k':>3} {'bound':>8} " + " ".join(f"{a.upper():>15}" for a in ALGS)
     print(head + " | " + " ".join(f"{'T10 ' + a.upper():>8}" for a in ("fcfs", "fjf", "pso", "ga")))
     cells = []
     for jobs in args.jobs:
         for k in args.k:
-            cell = run_cell(jobs, k, seeds)
+            cell = run_cell(jobs, k, seeds, not args.no_idle_charging)
             cells.append(cell)
             print(fmt_row(cell), flush=True)
     print("\nTable 11 (idle drones %, GA) and run times (s of CPU, mean / max; wall time in the JSON):")
@@ -146,7 +150,8 @@ def main(argv: list[str] | None = None) -> int:
           f"CPU a decode), makespan {s.makespan:.2f}")
     total = time.perf_counter() - t_start
     print(f"total {total:.1f} s")
-    print(json.dumps({"bench": "schedule", "seeds": seeds, "cells": cells, "ga_full_budget_200_k15": full_budget,
+    print(json.dumps({"bench": "schedule", "seeds": seeds, "charge_while_idle": not args.no_idle_charging,
+                      "cells": cells, "ga_full_budget_200_k15": full_budget,
                       "total_s": total}))
     return 0
 

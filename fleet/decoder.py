@@ -16,6 +16,10 @@ and its battery at ``t >= ready`` is ``capacity - rate * max(0, full_at - t)``. 
 beyond ``max(release, ready)``. This closed form lets the inner loop stop at the first drone of a
 station that is ready and charged enough at the release time: no later drone there can finish earlier.
 
+Without idle charging (``charge_while_idle=False``, the other reading of getRequiredRechargeTime), a
+drone's battery rises only in the wait just before a flight it is too short for, by exactly what that
+flight needs; ties then go to the first drone of the first (cheapest) station.
+
 When the next operation of a job may start (``handoff``): ``"home"`` (0), after the previous drone is
 back home, which is what the thesis' flat k = 15 figures imply; or ``"dropped"`` (1), as soon as the
 parcel is put down at the station.
@@ -88,7 +92,7 @@ def _repair(order, op_job, op_class, n_classes, next_op, out):
 
 @njit(cache=True)
 def _decode(order, op_job, opt_ptr, opt_station, opt_time, opt_energy, opt_drop, drone_ptr,
-            capacity, rate, handoff, energy_weight, ready0, full0, release0, slots0,
+            capacity, rate, handoff, energy_weight, idle, ready0, full0, release0, slots0,
             start, end, drone, option):
     ready = ready0.copy()
     full_at = full0.copy()
@@ -163,8 +167,69 @@ def _decode(order, op_job, opt_ptr, opt_station, opt_time, opt_energy, opt_drop,
 
 
 @njit(cache=True)
+def _decode_noidle(order, op_job, opt_ptr, opt_station, opt_time, opt_energy, opt_drop, drone_ptr,
+                   capacity, rate, handoff, energy_weight, idle, ready0, full0, release0, slots0,
+                   start, end, drone, option):
+    """Algorithm 9 when drones charge only in the wait before a flight that needs it."""
+    ready = ready0.copy()
+    release = release0.copy()
+    n = ready.shape[0]
+    battery = np.zeros(n)
+    for d in range(n):
+        if ready0[d] < np.inf:
+            b = capacity - rate * (full0[d] - ready0[d])
+            battery[d] = 0.0 if b < 0.0 else (capacity if b > capacity else b)
+    inv_rate = 1.0 / rate
+    makespan = 0.0
+    for i in range(order.shape[0]):
+        o = order[i]
+        j = op_job[o]
+        r = release[j]
+        best = np.inf
+        best_end = 0.0
+        best_d = -1
+        best_c = -1
+        best_start = 0.0
+        for c in range(opt_ptr[o], opt_ptr[o + 1]):
+            p = opt_time[c]
+            e = opt_energy[c]
+            penalty = energy_weight * e
+            if r + p + penalty >= best:
+                if energy_weight == 0.0:
+                    break
+                continue
+            s = opt_station[c]
+            for d in range(drone_ptr[s], drone_ptr[s + 1]):
+                t = ready[d] if ready[d] > r else r
+                if battery[d] < e:
+                    t += (e - battery[d]) * inv_rate
+                f = t + p
+                if f + penalty < best:
+                    best = f + penalty
+                    best_end = f
+                    best_d = d
+                    best_c = c
+                    best_start = t
+        if best_d < 0:
+            return -1.0 - i
+        d = best_d
+        e = opt_energy[best_c]
+        b = battery[d] if battery[d] > e else e
+        battery[d] = b - e
+        ready[d] = best_end
+        release[j] = best_end if handoff == 0 else best_start + opt_drop[best_c]
+        start[o] = best_start
+        end[o] = best_end
+        drone[o] = d
+        option[o] = best_c
+        if best_end > makespan:
+            makespan = best_end
+    return makespan
+
+
+@njit(cache=True)
 def _decode_many(orders, needs, op_job, op_class, n_classes, next_op, opt_ptr, opt_station, opt_time,
-                 opt_energy, opt_drop, drone_ptr, capacity, rate, handoff, energy_weight, ready0, full0,
+                 opt_energy, opt_drop, drone_ptr, capacity, rate, handoff, energy_weight, idle, ready0, full0,
                  release0, slots0, n_total, out_makespan):
     m = orders.shape[1]
     fixed = np.empty(m, dtype=np.int64)
@@ -177,24 +242,31 @@ def _decode_many(orders, needs, op_job, op_class, n_classes, next_op, opt_ptr, o
             continue
         _repair(orders[k], op_job, op_class, n_classes, next_op, fixed)
         orders[k, :] = fixed
-        out_makespan[k] = _decode(fixed, op_job, opt_ptr, opt_station, opt_time, opt_energy, opt_drop,
-                                  drone_ptr, capacity, rate, handoff, energy_weight, ready0, full0,
-                                  release0, slots0, start, end, drone, option)
+        if idle:
+            out_makespan[k] = _decode(fixed, op_job, opt_ptr, opt_station, opt_time, opt_energy, opt_drop,
+                                      drone_ptr, capacity, rate, handoff, energy_weight, idle, ready0, full0,
+                                      release0, slots0, start, end, drone, option)
+        else:
+            out_makespan[k] = _decode_noidle(fixed, op_job, opt_ptr, opt_station, opt_time, opt_energy,
+                                             opt_drop, drone_ptr, capacity, rate, handoff, energy_weight, idle,
+                                             ready0, full0, release0, slots0, start, end, drone, option)
 
 
 class Decoder:
     """Algorithm 9 bound to one operation table and one starting state (see the module docstring)."""
 
     def __init__(self, table, handoff: str = "home", state: DecoderState | None = None,
-                 energy_weight: float = 0.0):
+                 energy_weight: float = 0.0, charge_while_idle: bool = True):
         """``table``: :class:`fleet.jobs.OperationTable`; ``handoff``: "home" or "dropped"; ``state``: where
         the fleet stands (default: all home and full at 0); ``energy_weight``: 0 for Algorithm 9, > 0 to
-        minimise ``finish + energy_weight * energy`` instead (:mod:`fleet.schedulers.memetic`)."""
+        minimise ``finish + energy_weight * energy`` instead (:mod:`fleet.schedulers.memetic`);
+        ``charge_while_idle``: False to charge only in the wait before a flight that needs it."""
         if handoff not in HANDOFF:
             raise ValueError(f"handoff must be one of {sorted(HANDOFF)}, got {handoff!r}")
         self.table = table
         self.handoff = handoff
         self.energy_weight = float(energy_weight)
+        self.charge_while_idle = bool(charge_while_idle)
         self.state = state if state is not None else initial_state(table)
         pri = table.priority[table.op_job]
         levels = np.unique(pri)[::-1]
@@ -217,7 +289,8 @@ class Decoder:
     def _args(self):
         t = self.table
         return (t.opt_ptr, t.opt_station, t.opt_time, t.opt_energy, t.opt_drop, t.drone_ptr,
-                t.capacity_s, t.charge_rate, HANDOFF[self.handoff], self.energy_weight)
+                t.capacity_s, t.charge_rate, HANDOFF[self.handoff], self.energy_weight,
+                int(self.charge_while_idle))
 
     def repair(self, order: np.ndarray) -> np.ndarray:
         """A precedence- (and priority-) respecting copy of an order of the remaining operation ids."""
@@ -236,8 +309,9 @@ class Decoder:
         drone = np.full(n, -1, dtype=np.int64)
         option = np.full(n, -1, dtype=np.int64)
         s = self.state
-        f = _decode(fixed, self.table.op_job, *self._args(), s.ready, s.full_at, s.release, self.slots,
-                    start, end, drone, option)
+        kernel = _decode if self.charge_while_idle else _decode_noidle
+        f = kernel(fixed, self.table.op_job, *self._args(), s.ready, s.full_at, s.release, self.slots,
+                   start, end, drone, option)
         if f < 0:
             o = int(fixed[int(-1.0 - f)])
             op = self.table.operations[o]

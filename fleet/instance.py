@@ -7,6 +7,7 @@ Instance file (JSON, version 1)::
      "capacity": 30.0,        # flight time of a full charge, s
      "charge_rate": 1.0,      # flight time regained per second at home
      "handoff": "home",       # when a job's next leg may start: "home" or "dropped" (see fleet.decoder)
+     "charge_while_idle": true,   # false: charge only in the wait before a flight that needs it
      "legs": {"source": "euclidean"},   # or {"source": "planner", "world": "city.json", "altitude": 30}
      "cells": {...},          # fleet.cells.CellModel.to_dict(): side_m, origin, region, cells, stations, depots
      "jobs": [{"id": "j0", "destination": [x, y], "priority": 0, "depot": "depot", "release": 0.0}],
@@ -49,6 +50,7 @@ class Instance:
     handoff: str = "home"
     legs: LegSource | None = None
     world_path: str | None = None
+    charge_while_idle: bool = True
     _table: OperationTable | None = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -69,6 +71,7 @@ class Instance:
             "version": 1, "kind": "skyrelay-instance",
             "speed": self.speed_mps, "capacity": self.capacity_s, "charge_rate": self.charge_rate,
             "handoff": self.handoff,
+            "charge_while_idle": self.charge_while_idle,
             "legs": describe() if describe else {"source": "euclidean"},
             "cells": self.model.to_dict(),
             "jobs": [{"id": j.id, "destination": list(j.destination), "priority": j.priority, "depot": j.depot,
@@ -124,7 +127,7 @@ class Instance:
         world = data.get("world")
         return cls(model, tuple(jobs), speed, _positive(data, "capacity", 30.0, source),
                    _positive(data, "charge_rate", 1.0, source), str(data.get("handoff", "home")), legs,
-                   None if world is None else str(world))
+                   None if world is None else str(world), bool(data.get("charge_while_idle", True)))
 
 
 def _positive(data: dict, key: str, default: float, source: str) -> float:
@@ -173,11 +176,12 @@ def random_jobs(model: CellModel, n: int, rng: np.random.Generator, prefix: str 
     return tuple(jobs)
 
 
-def thesis_instance(n_jobs: int, k: int, seed: int = 0, handoff: str = "home") -> Instance:
+def thesis_instance(n_jobs: int, k: int, seed: int = 0, handoff: str = "home",
+                    charge_while_idle: bool = True) -> Instance:
     """The thesis' experiment (module docstring) with ``n_jobs`` random jobs and ``k`` drones a station."""
     model = CellModel.thesis(k)
     jobs = random_jobs(model, n_jobs, np.random.default_rng(seed))
-    return Instance(model, jobs, 1.0, 30.0, 1.0, handoff)
+    return Instance(model, jobs, 1.0, 30.0, 1.0, handoff, charge_while_idle=charge_while_idle)
 
 
 def world_instance(world, world_path: str | None, side_m: float, n_jobs: int, k: int, seed: int = 0,

@@ -62,6 +62,7 @@ class Schedule:
     seed: int | None = None
     lower_bound: float | None = None
     stats: dict[str, Any] = field(default_factory=dict)
+    charge_while_idle: bool = True
 
     # ---- figures --------------------------------------------------------------------------------
     @property
@@ -86,19 +87,26 @@ class Schedule:
 
     def timeline(self, drone: int) -> list[tuple[str, float, float, int | None]]:
         """Drone ``drone``'s events in time order: ("fly", start, end, op id) and ("charge", start, end,
-        None), the charging at home after each flight until full or until the next flight."""
+        None): with idle charging, the charging at home after each flight until full or until the next
+        flight; without, the wait just before a flight that needs it."""
         t = self.table
         ops = sorted((o for o in self.operations if o.drone == drone), key=lambda o: o.start_s)
         out: list[tuple[str, float, float, int | None]] = []
         battery, clock = t.capacity_s, 0.0
         for o in ops:
-            need = (t.capacity_s - battery) / t.charge_rate
-            if need > 1e-12 and o.start_s > clock:
-                out.append(("charge", clock, min(o.start_s, clock + need), None))
-            battery = min(t.capacity_s, battery + (o.start_s - clock) * t.charge_rate) - o.energy_s
+            if self.charge_while_idle:
+                need = (t.capacity_s - battery) / t.charge_rate
+                if need > 1e-12 and o.start_s > clock:
+                    out.append(("charge", clock, min(o.start_s, clock + need), None))
+                battery = min(t.capacity_s, battery + (o.start_s - clock) * t.charge_rate) - o.energy_s
+            else:
+                need = max(0.0, o.energy_s - battery) / t.charge_rate
+                if need > 1e-12:
+                    out.append(("charge", o.start_s - need, o.start_s, None))
+                battery = max(battery, o.energy_s) - o.energy_s
             out.append(("fly", o.start_s, o.end_s, o.op))
             clock = o.end_s
-        if battery < t.capacity_s - 1e-12:
+        if self.charge_while_idle and battery < t.capacity_s - 1e-12:
             out.append(("charge", clock, clock + (t.capacity_s - battery) / t.charge_rate, None))
         return out
 
@@ -118,7 +126,7 @@ class Schedule:
             "capacity": t.capacity_s,
             "charge_rate": t.charge_rate,
             "handoff": self.handoff,
-            "charge_while_idle": True,
+            "charge_while_idle": self.charge_while_idle,
             "jobs": [{"id": j.id, "destination": list(j.destination[:2]), "route": list(r), "depot": j.depot,
                       **({"priority": j.priority} if j.priority else {})}
                      for j, r in zip(t.jobs, t.routes, strict=True)],
@@ -169,7 +177,7 @@ class Schedule:
         stats = {"speed": data.get("speed", 1.0)}
         return cls(table, handoff, tuple(ops[o] for o in range(table.n_ops)),
                    float(max((o.end_s for o in ops.values()), default=0.0)), str(data.get("algorithm", "")),
-                   data.get("seed"), data.get("lower_bound"), stats)
+                   data.get("seed"), data.get("lower_bound"), stats, bool(data.get("charge_while_idle", True)))
 
 
 def from_decoded(table: OperationTable, handoff: str, decoded: dict[str, Any],

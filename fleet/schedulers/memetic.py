@@ -84,7 +84,8 @@ def pick_energy_weight(decoder: Decoder, seed: int = 0, probes: int = 150,
     pop[0] = fjf_order(decoder)
     best_w, best_f = 0.0, np.inf
     for w in weights:
-        spans = Decoder(decoder.table, decoder.handoff, decoder.state, w).makespans(pop.copy())
+        probe = Decoder(decoder.table, decoder.handoff, decoder.state, w, decoder.charge_while_idle)
+        spans = probe.makespans(pop.copy())
         spans = spans[spans >= 0]
         if len(spans) and spans.min() < best_f - 1e-9:
             best_w, best_f = w, float(spans.min())
@@ -98,7 +99,7 @@ def memetic_orders(decoder: Decoder, seed: int = 0, tries: int = 24, energy_weig
     meant for a decoder with that weight: the stats name it."""
     if energy_weight is None:
         energy_weight = pick_energy_weight(decoder, seed)
-    weighted = Decoder(decoder.table, decoder.handoff, decoder.state, energy_weight)
+    weighted = Decoder(decoder.table, decoder.handoff, decoder.state, energy_weight, decoder.charge_while_idle)
     search = LocalSearch(weighted, tries)
     order, makespan, stats = ga_orders(weighted, seed=seed, improve=search, **ga_params)
     stats["local_search_decodes"] = search.decodes

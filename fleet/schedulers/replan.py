@@ -57,10 +57,17 @@ def state_at(schedule: Schedule, now_s: float, removed_drones: Iterable[int] = (
     clock = np.zeros(t.n_drones)
     for op in sorted(fixed.values(), key=lambda o: o.start_s):
         d = op.drone
-        battery[d] = min(t.capacity_s, battery[d] + (op.start_s - clock[d]) * t.charge_rate) - op.energy_s
+        if schedule.charge_while_idle:
+            battery[d] = min(t.capacity_s, battery[d] + (op.start_s - clock[d]) * t.charge_rate) - op.energy_s
+        else:
+            battery[d] = max(battery[d], op.energy_s) - op.energy_s
         clock[d] = ready[d] = op.end_s
-    full_at = ready + (t.capacity_s - battery) / t.charge_rate
-    ready = np.maximum(ready, now_s)
+    if schedule.charge_while_idle:  # it goes on charging until now: full_at counts from its return
+        full_at = ready + (t.capacity_s - battery) / t.charge_rate
+        ready = np.maximum(ready, now_s)
+    else:  # the decoder reads the battery back as capacity - rate * (full_at - ready)
+        ready = np.maximum(ready, now_s)
+        full_at = ready + (t.capacity_s - battery) / t.charge_rate
     ready[list(removed)] = np.inf
     release = np.maximum(t.release, now_s)
     next_op = t.first.copy()
@@ -79,12 +86,13 @@ def reschedule(schedule: Schedule, now_s: float, removed_drones: Iterable[int] =
     and ``params`` as :func:`fleet.schedulers.solve_decoder`. See the module docstring for the rules."""
     removed = sorted(set(int(d) for d in removed_drones))
     state, fixed, aborted = state_at(schedule, now_s, removed)
-    decoder = Decoder(schedule.table, schedule.handoff, state)
+    decoder = Decoder(schedule.table, schedule.handoff, state, 0.0, schedule.charge_while_idle)
     order, _, stats = solve_decoder(decoder, algorithm, seed, **params)
     if stats.get("energy_weight"):
-        decoder = Decoder(schedule.table, schedule.handoff, state, stats["energy_weight"])
+        decoder = Decoder(schedule.table, schedule.handoff, state, stats["energy_weight"],
+                          schedule.charge_while_idle)
     decoded = decoder.decode(order)
     stats.update({"rescheduled_at": now_s, "removed_drones": removed, "aborted": aborted,
                   "speed": schedule.stats.get("speed", 1.0)})
     return from_decoded(schedule.table, schedule.handoff, decoded, fixed, algorithm=algorithm, seed=seed,
-                        stats=stats)
+                        stats=stats, charge_while_idle=schedule.charge_while_idle)

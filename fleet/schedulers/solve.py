@@ -54,14 +54,14 @@ def solve(instance: Instance, algorithm: str = "ga", seed: int = 0, **params: An
     t0 = time.perf_counter()
     table = instance.table()
     bound = lower_bound(table, instance.handoff)
-    decoder = Decoder(table, instance.handoff)
+    decoder = Decoder(table, instance.handoff, None, 0.0, instance.charge_while_idle)
     if algorithm in ("ga", "ga-ls", "pso"):
         params.setdefault("stop_at", bound)
     order, _, stats = solve_decoder(decoder, algorithm, seed, **params)
     if stats.get("energy_weight"):
-        decoder = Decoder(table, instance.handoff, None, stats["energy_weight"])
+        decoder = Decoder(table, instance.handoff, None, stats["energy_weight"], instance.charge_while_idle)
     decoded = decoder.decode(order)
     stats["time_s"] = time.perf_counter() - t0
     stats["speed"] = instance.speed_mps
     return from_decoded(table, instance.handoff, decoded, algorithm=algorithm, seed=seed, lower_bound=bound,
-                        stats=stats)
+                        stats=stats, charge_while_idle=instance.charge_while_idle)

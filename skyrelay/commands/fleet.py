@@ -40,6 +40,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="where a station inside a building goes (default the nearest free ground point)")
     g.add_argument("--handoff", choices=("home", "dropped"), default="home",
                    help="when a job's next leg may start (default home, as the thesis)")
+    g.add_argument("--no-idle-charging", action="store_true",
+                   help="drones charge only in the wait before a flight that needs it (default: whenever idle)")
     g.add_argument("--express", type=float, default=0.0, metavar="SHARE",
                    help="share of jobs with priority 1 (express), 0..1 (default 0)")
     g.add_argument("-o", "--out", type=Path, required=True, metavar="INSTANCE.json")
@@ -54,6 +56,7 @@ def _generate(args: argparse.Namespace) -> int:
         raise InstanceError(f"--express must be a share in 0..1, got {args.express}")
     if args.thesis:
         inst = thesis_instance(args.jobs, args.k, args.seed, args.handoff)
+        inst.charge_while_idle = not args.no_idle_charging
     else:
         from planner.world import World
 
@@ -69,12 +72,13 @@ def _generate(args: argparse.Namespace) -> int:
                               args.capacity, planned=args.planned, altitude_m=args.altitude,
                               placement=args.placement)
         inst.handoff = args.handoff
+        inst.charge_while_idle = not args.no_idle_charging
     if args.express:
         rng = np.random.default_rng(args.seed + 1)
         jobs = tuple(type(j)(j.id, j.destination, j.depot, int(rng.random() < args.express), j.release_s)
                      for j in inst.jobs)
         inst = Instance(inst.model, jobs, inst.speed_mps, inst.capacity_s, inst.charge_rate, inst.handoff,
-                        inst.legs)
+                        inst.legs, inst.world_path, inst.charge_while_idle)
     inst.table()  # fail now, naming the job, rather than at schedule time
     inst.save(args.out)
     print(f"{args.out}: {len(inst.model.cells)} cells, {len(inst.model.stations)} stations, "

@@ -4,7 +4,8 @@ It returns the list of violations (empty when the schedule is feasible): each jo
 depot -> route stations -> destination in index order; each starts after its predecessor is done (back
 home, or put down, per ``handoff``); each takes at least its straight round trip home -> pickup ->
 drop-off -> home at ``speed`` (so the drone ends at home); one operation at a time per drone; the
-battery, full at 0 and recharged at ``charge_rate`` while idle, never below zero; the makespan is the
+battery, full at 0 and recharged at ``charge_rate`` while idle (or, with ``charge_while_idle`` false,
+only just before a flight that needs it, within the gap), never below zero; the makespan is the
 last end; the operations are listed in time order.
 """
 
@@ -66,7 +67,13 @@ def violations(s: dict, straight: bool = True) -> list[str]:
         for op in ops:
             if op["start"] < clock - EPS:
                 out.append(f"drone {d}: two operations at once at {op['start']}")
-            battery = min(cap, battery + (op["start"] - clock) * rate) - op["energy"]
+            if s.get("charge_while_idle", True):
+                battery = min(cap, battery + (op["start"] - clock) * rate) - op["energy"]
+            else:  # charging only in the wait before a flight, by what it needs, within the gap
+                need = max(0.0, op["energy"] - battery)
+                if need / rate > op["start"] - clock + EPS:
+                    out.append(f"drone {d}: no time to charge {need:.6f} before {op['start']}")
+                battery = battery + need - op["energy"]
             if battery < -EPS:
                 out.append(f"drone {d}: battery {battery:.6f} below zero at {op['start']}")
             clock = op["end"]

@@ -107,3 +107,21 @@ def test_pair_bound_sees_two_jobs_competing_for_the_top_drone():
     # chain bound 10 (the top drone); two of the jobs cannot both have it at t = 0, so >= 11.359
     assert lower_bound(inst.table()) == pytest.approx(SIDE_OP)
     assert solve(inst, "ga", generations=5, population=4).makespan == pytest.approx(SIDE_OP)
+
+
+def test_idle_charging_or_not_on_the_hand_example():
+    """The four jobs above, then a fifth released at t = 100. With idle charging every drone is full by
+    then: the top drone flies it 100 -> 110. Without, the top drone came back from j3 empty at 36 and
+    charges only now: 10 s of flight at 0.5 take 20 s, so 120 -> 130 (the side drones, 0.641 left, would
+    need 21.44 s and finish at 132.8)."""
+    jobs = _one_cell(4).jobs + (Job("late", (22.5, 22.0, 0.0), release_s=100.0),)
+    model = _one_cell(4).model
+    idle = Instance(model, jobs, 1.0, 12.0, 0.5)
+    busy = Instance(model, jobs, 1.0, 12.0, 0.5, charge_while_idle=False)
+    a = solve(idle, "fcfs")
+    b = solve(busy, "fcfs")
+    assert (a.operations[4].start_s, a.operations[4].end_s) == pytest.approx((100.0, 110.0))
+    assert (b.operations[4].start_s, b.operations[4].end_s) == pytest.approx((120.0, 130.0))
+    assert b.operations[4].drone == b.operations[0].drone
+    assert [e[0] for e in b.timeline(b.operations[0].drone)] == ["fly", "charge", "fly", "charge", "fly"]
+    assert violations(a.to_dict()) == [] and violations(b.to_dict()) == []

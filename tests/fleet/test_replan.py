@@ -61,3 +61,15 @@ def test_reschedule_from_schedule_json_after_a_restart(thesis_30_k5, tmp_path):
     broken["operations"].pop()
     with pytest.raises(ScheduleError, match="is missing"):
         Schedule.from_dict(thesis_30_k5.table(), broken)
+
+
+def test_reschedule_without_idle_charging():
+    from fleet import thesis_instance
+
+    inst = thesis_instance(25, 2, seed=8, charge_while_idle=False)
+    s = solve(inst, "ga", seed=0, **SMALL_GA)
+    now = s.makespan / 2
+    gone = sorted({o.drone for o in s.operations if o.start_s >= now})[:3]
+    r = reschedule(s, now, gone, "ga", seed=0, **SMALL_GA)
+    assert r.charge_while_idle is False
+    assert violations(r.to_dict()) == []

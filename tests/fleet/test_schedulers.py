@@ -75,3 +75,20 @@ def test_idle_figures(thesis_30_k5):
     used = {o.drone for o in s.operations}
     assert s.idle_drones_pct == pytest.approx(100 * (1 - len(used) / (5 * 66)))
     assert 0 < s.idle_time_pct < 100
+
+
+def test_without_idle_charging_schedules_are_feasible():
+    busy = thesis_instance(25, 1, seed=6, charge_while_idle=False)
+    for alg in ALGORITHMS:
+        s = solve(busy, alg, seed=0, **_params(alg))
+        d = s.to_dict()
+        assert d["charge_while_idle"] is False
+        assert violations(d) == []
+        assert s.makespan >= s.lower_bound - 1e-9
+
+
+def test_the_checker_knows_the_charging_model(thesis_30_k1):
+    d = solve(thesis_30_k1, "fcfs").to_dict()
+    # an idle-charging schedule read as no-idle charging needs charge it had no time for
+    strict = dict(d, charge_while_idle=False)
+    assert any("no time to charge" in v or "battery" in v for v in violations(strict))
