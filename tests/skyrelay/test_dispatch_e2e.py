@@ -149,11 +149,14 @@ def test_killed_dispatcher_resumes_and_delivers_each_parcel_once(tmp_path):
         first = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         try:
             deadline = time.monotonic() + 240
-            while not _mid_flight(db) and time.monotonic() < deadline and first.poll() is None:
-                time.sleep(0.1)
-            assert first.poll() is None, first.stderr.read()
-            assert _mid_flight(db)
-            os.kill(first.pid, signal.SIGKILL)
+            caught = False
+            while not caught and time.monotonic() < deadline and first.poll() is None:
+                caught = _mid_flight(db)
+                if caught:
+                    os.kill(first.pid, signal.SIGKILL)  # at once: the parcel is in a gripper right now
+                else:
+                    time.sleep(0.1)
+            assert caught, first.stderr.read() if first.poll() is not None else "no leg under way in time"
         finally:
             first.kill()
             first.wait(timeout=10)
