@@ -142,8 +142,11 @@ def test_gps_loss_lands_and_blocks_arming(swarms):
     assert recv(conn, "GPS_RAW_INT", 5, where=lambda m: m.fix_type == 0) is not None
     assert s.wait_for(lambda: s.vehicle(0).mode == modes.AUTO_LAND, 5)
     assert s.wait_for(lambda: not s.vehicle(0).armed, 60)
+    while conn.recv_match(blocking=False) is not None:  # a loaded machine leaves a backlog of telemetry
+        pass
     conn.mav.command_long_send(1, 1, 400, 0, 1, 0, 0, 0, 0, 0, 0)
-    assert recv(conn, "COMMAND_ACK", where=lambda m: m.command == 400).result == 2
+    ack = recv(conn, "COMMAND_ACK", 15.0, where=lambda m: m.command == 400)
+    assert ack is not None and ack.result == 2
     while conn.recv_match(blocking=False) is not None:
         pass
     assert recv(conn, "GLOBAL_POSITION_INT", 1.0) is None  # no fix, no position
