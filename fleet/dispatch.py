@@ -496,7 +496,8 @@ class Dispatcher:
         if not (same and flown):
             self._event("reattach", d, job, flying=False)
             return
-        start = self.store.events("operation-started")
+        with self._store_lock:
+            start = self.store.events("operation-started")
         start_s = next((e["t_s"] for e in reversed(start) if e["job"] == job.id and e["vehicle"] == d.spec.id),
                        self.links.clock_s())
         self._event("reattach", d, job, flying=True)
@@ -625,7 +626,8 @@ class Dispatcher:
             if missed:
                 with self._store_lock:
                     self.store.fail_operation(job.id, o.index, d.spec.id, t_s, "grab missed: no parcel in reach")
-                attempts = sum(1 for e in self.store.events("operation-failed") if e["job"] == job.id)
+                    failed = self.store.events("operation-failed")
+                attempts = sum(1 for e in failed if e["job"] == job.id and e["index"] == o.index)
                 if attempts >= self.options.max_attempts:
                     d.queue.pop(0)
                     self._lose(job, f"grab missed {attempts} times")
@@ -644,7 +646,7 @@ class Dispatcher:
                 o = self.table.operations[op]
                 job = self.jobs[o.job]
                 if job.at[0] == "drone" and job.at[1] == d.spec.id:
-                    handled = self._parcel_came_down(job, position, t_s)
+                    handled = self._parcel_came_down(job, position, t_s, kind, d.spec.id)
                 if job.status not in ("delivered", "lost") and job.next_op == o.index:
                     with self._store_lock:
                         self.store.fail_operation(job.id, o.index, d.spec.id, t_s, f"{kind}: {detail}")
@@ -654,10 +656,17 @@ class Dispatcher:
             self._cv.notify_all()
         self._event("failure", d, None, failure=kind, detail=detail, handled_by=handled)
 
-    def _parcel_came_down(self, job: _Job, position, t_s: float) -> str:
+    def _parcel_came_down(self, job: _Job, position, t_s: float, kind: str, vehicle: str) -> str:
+        """Where a parcel is after its carrier failed. A silent carrier may still be flying with it: the
+        parcel is lost at its last known position; otherwise it lies under the vehicle."""
         if position is None:
-            self._lose(job, "the carrying vehicle stopped answering; position unknown")
-            return "parcel lost (position unknown)"
+            s = self.links.state(vehicle)
+            if s.lat is not None:
+                p = self.world.from_geodetic([[s.lat, s.lon, s.alt_m]])[0]
+                position = (float(p[0]), float(p[1]), float(p[2]))
+        if position is None or kind == "link-lost":
+            self._lose(job, f"its carrier {vehicle} failed ({kind}) with it on board", position)
+            return "parcel lost with its carrier" + ("" if position else " (position unknown)")
         ground = (position[0], position[1], 0.0)
         inside = [p for p in self.world.prisms if p.shape.contains(Point(ground[:2]))]
         if inside:
