@@ -23,8 +23,10 @@ Semantics (the choices, and why):
   are).
 
 Method: a broad phase (a shapely ``STRtree`` over the footprints) turns each query into the few
-obstacles whose footprint envelope meets the segment's envelope and whose heights overlap it; then a
-narrow phase. Axis-aligned boxes take a vectorised slab test (numpy, all candidate pairs at once).
+obstacles whose footprint envelope meets the segment's envelope and whose heights overlap it (a long
+segment is cut into pieces of about four obstacle widths first, so a diagonal across the city meets
+the obstacles along it, not all those in its bounding box); then a narrow phase. Axis-aligned boxes
+take a vectorised slab test (numpy, all candidate pairs at once).
 General polygon prisms (non-convex OSM footprints, circles as 32-gons) are clipped to the prism's height
 range along the segment, and the remaining 2D sub-segment is tested against the shrunk footprint with
 GEOS's exact ``intersects`` (vectorised over pairs by shapely). python-fcl was considered: it has no
@@ -111,9 +113,9 @@ class CollisionChecker:
         self._shapes = np.array(shrunk, dtype=object)
         shapely.prepare(self._shapes)
         self._tree = shapely.STRtree(self._shapes) if n else None
-        # segments whose ground track spans more than this (m) use the exact-track broad phase
+        # segments whose ground track spans more than this (m) are cut into pieces for the broad phase
         sizes = bb[:, 3:5] - bb[:, :2]
-        self._long_m = float(4.0 * np.median(sizes.max(axis=1))) if n else np.inf
+        self._long_m = float(max(4.0 * np.median(sizes.max(axis=1)), 20.0)) if n else np.inf
 
     # ---- public queries ---------------------------------------------------------------------------
     def point_free(self, p: Sequence[float]) -> bool:
@@ -211,13 +213,21 @@ class CollisionChecker:
         span = np.maximum(hi[:, 0] - lo[:, 0], hi[:, 1] - lo[:, 1])
         long = span > self._long_m
         if long.any():
-            # long diagonal segments: their envelope holds many prisms, let GEOS keep only the footprints
-            # the segment's ground track meets (exact for the shrunk footprints)
+            # a long diagonal segment's envelope holds a large share of the world: query the envelopes of
+            # its pieces instead (pieces no longer than _long_m), then merge the pairs per segment
             qi_s, oj_s = self._envelope_query(lo[~long], hi[~long])
             qi_s = np.nonzero(~long)[0][qi_s]
-            tracks = shapely.linestrings(np.stack([a[long, :2], b[long, :2]], axis=1))
-            qi_l, oj_l = self._tree.query(tracks, predicate="intersects")
-            qi_l = np.nonzero(long)[0][qi_l]
+            li = np.nonzero(long)[0]
+            k = np.ceil(span[li] / self._long_m).astype(np.int64)
+            owner = np.repeat(li, k)
+            first = np.repeat(np.cumsum(k) - k, k)
+            j = np.arange(len(owner)) - first
+            kk = np.repeat(k, k).astype(float)
+            p0 = a[owner, :2] + (j / kk)[:, None] * (b[owner, :2] - a[owner, :2])
+            p1 = a[owner, :2] + ((j + 1) / kk)[:, None] * (b[owner, :2] - a[owner, :2])
+            qi_l, oj_l = self._envelope_query(np.minimum(p0, p1), np.maximum(p0, p1))
+            pairs = np.unique(owner[qi_l].astype(np.int64) * (len(self.prisms) + 1) + oj_l)
+            qi_l, oj_l = pairs // (len(self.prisms) + 1), pairs % (len(self.prisms) + 1)
             qi, oj = np.concatenate([qi_s, qi_l]), np.concatenate([oj_s, oj_l])
         else:
             qi, oj = self._envelope_query(lo, hi)
