@@ -25,6 +25,7 @@ import math
 import threading
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -50,7 +51,7 @@ def demo_instance(world: World, world_path: str, jobs: int, k: int, seed: int, c
     shapes = [p.shape.buffer(clear_m) for p in world.prisms]
     keep = [j for j in base.jobs if not any(s.contains(Point(j.destination[:2])) for s in shapes)][:jobs]
     chosen = tuple(Job(f"p{i + 1}", j.destination, j.depot) for i, j in enumerate(keep))
-    return Instance(base.model, chosen, base.speed_mps, base.capacity_s, base.charge_rate, base.handoff)
+    return replace(base, jobs=chosen, _table=None)
 
 
 def fleet_homes(world: World, instance: Instance) -> tuple[list[tuple[float, float, float]], list[VehicleSpec]]:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -67,8 +68,7 @@ def _instance(stations: str, jobs: str):
                            str(job.get("depot", "depot"))))
         except (KeyError, TypeError, ValueError, IndexError):
             raise _InputError(f"{jobs}: jobs[{i}]: needs a destination [x, y]") from None
-    return Instance(base.model, tuple(out), base.speed_mps, base.capacity_s, base.charge_rate, base.handoff,
-                    base.legs)
+    return replace(base, jobs=tuple(out), _table=None)
 
 
 def _vehicles(path: str):
