@@ -1,7 +1,8 @@
 """Benchmark of mission uploads: our client against MAVSDK-Python, on one simulated vehicle, with loss.
 
-One run, one simulated vehicle (``sim.Swarm``, PX4-SITL-like, mission server on ``missions.transfer``),
-both clients over real UDP on 127.0.0.1: ours on the GCS link, MAVSDK's ``mission_raw.upload_mission``
+One run, one simulated vehicle (``sim.Swarm``, PX4-SITL-like, mission server on ``missions.transfer``)
+in a process of its own (so that neither client shares an interpreter with the simulator's loop), both
+clients over real UDP on 127.0.0.1: ours on the GCS link, MAVSDK's ``mission_raw.upload_mission``
 on the API link. The simulator drops each datagram with probability p in both directions on both links
 (telemetry and heartbeats included). For each (client, p, items) it uploads ``tries`` times and records
 whether the client reported success, whether the vehicle really stored the plan (read from the vehicle
@@ -21,6 +22,11 @@ Runs (the issue's full matrix takes hours at 30 % loss, where every item costs ~
 * ``--fleet 100``: instead, 100 vehicles upload and verify a 100-item mission at once through one
   client on one UDP port (the "one process drives 100 vehicles" claim).
 
+Reading the 0 % figures: the simulator answers once per physics tick (50 Hz of simulated time, so
+2 ms of wall time at the default ``--speedup 10``), which bounds both clients at one item per tick. At
+``--speedup 20`` (1 ms ticks, the simulator near saturation) MAVSDK's native turnaround makes more ticks
+than our Python reader thread and wins at 1,000 items; say which speedup you quote.
+
 Prints a table and ends with one JSON line.
 """
 
@@ -29,6 +35,7 @@ from __future__ import annotations
 import argparse
 import asyncio
 import json
+import multiprocessing
 import os
 import random
 import socket
@@ -72,20 +79,85 @@ def open_swarm(speedup: float, vehicles: int = 1) -> Swarm:
     raise RuntimeError("no free UDP port range")
 
 
-def reset_vehicle(swarm: Swarm) -> None:
-    """Let a transfer still running on the vehicle end (its 5 s silence timeout), then empty its mission."""
-    deadline = time.monotonic() + 8.0
-    while swarm.call(lambda: swarm.vehicles[0].missions.busy) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    swarm.call(lambda: swarm.vehicles[0].missions.set_plan((), 0))
+def _serve_sim(conn, speedup: float, vehicles: int) -> None:
+    """The simulator's process: a swarm, driven by requests on a pipe (so that neither client shares a
+    Python interpreter, and its lock, with the simulator's loop)."""
+    swarm = open_swarm(speedup, vehicles)
+    cfg = swarm.config
+    conn.send({"gcs_remote": cfg.gcs_remote_port, "api_remote": swarm.ports(0)["api_remote"],
+               "homes": [tuple(swarm.vehicles[i].home_geo) for i in range(vehicles)]})
+    try:
+        while True:
+            op, *args = conn.recv()
+            if op == "stop":
+                break
+            try:
+                if op == "faults":
+                    swarm.set_link_faults(None, loss=args[0])
+                    conn.send((True, None))
+                elif op == "reset":
+                    i = args[0]
+                    deadline = time.monotonic() + 8.0  # let a transfer still running end (5 s silence)
+                    while swarm.call(lambda i=i: swarm.vehicles[i].missions.busy) and time.monotonic() < deadline:
+                        time.sleep(0.05)
+                    swarm.call(lambda i=i: swarm.vehicles[i].missions.set_plan((), 0))
+                    conn.send((True, None))
+                elif op == "plan":
+                    conn.send((True, tuple(swarm.call(lambda i=args[0]: swarm.vehicles[i].missions.plan(0)))))
+                else:
+                    conn.send((False, f"unknown op {op}"))
+            except Exception as exc:  # noqa: BLE001 - reported to the parent
+                conn.send((False, repr(exc)))
+    finally:
+        swarm.stop()
+        conn.send((True, None))
 
 
-def stored_ok(swarm: Swarm, plan) -> bool:
-    return items_match(swarm.call(lambda: swarm.vehicles[0].missions.plan(0)), plan)
+class SimProcess:
+    """A swarm in a child process; ``call(op, *args)`` runs one request there."""
+
+    def __init__(self, speedup: float, vehicles: int = 1) -> None:
+        ctx = multiprocessing.get_context("spawn")
+        self.conn, child = ctx.Pipe()
+        self.proc = ctx.Process(target=_serve_sim, args=(child, speedup, vehicles), daemon=True)
+        self.proc.start()
+        self.info = self.conn.recv()
+
+    def call(self, op: str, *args):
+        self.conn.send((op, *args))
+        ok, value = self.conn.recv()
+        if not ok:
+            raise RuntimeError(value)
+        return value
+
+    def close(self) -> None:
+        try:
+            self.conn.send(("stop",))
+            self.conn.recv()
+        except (OSError, EOFError):
+            pass
+        self.proc.join(timeout=10)
+        if self.proc.is_alive():
+            self.proc.terminate()
+            self.proc.join(timeout=5)
 
 
-def run_ours(swarm: Swarm, client: MissionClient, plan, tries: int) -> list[dict]:
+def reset_vehicle(sim: SimProcess, i: int = 0) -> None:
+    sim.call("reset", i)
+
+
+def stored_ok(sim: SimProcess, plan, i: int = 0) -> bool:
+    return items_match(sim.call("plan", i), plan)
+
+
+def run_ours(swarm: SimProcess, plan, tries: int) -> list[dict]:
     out = []
+    client = MissionClient(f"udpin:127.0.0.1:{swarm.info['api_remote']}")
+    try:
+        client.wait_vehicle(1, timeout_s=30)
+    except MissionError:
+        client.close()
+        return [{"ok": False, "time_s": 0.0, "stored": False, "error": "no vehicle"}] * tries
     for _ in range(tries):
         reset_vehicle(swarm)
         t0 = time.perf_counter()
@@ -95,10 +167,11 @@ def run_ours(swarm: Swarm, client: MissionClient, plan, tries: int) -> list[dict
         except MissionError as exc:
             ok, error = False, type(exc).__name__
         out.append({"ok": ok, "time_s": time.perf_counter() - t0, "stored": stored_ok(swarm, plan), "error": error})
+    client.close()
     return out
 
 
-def run_mavsdk(swarm: Swarm, plan, tries: int) -> list[dict]:
+def run_mavsdk(swarm: SimProcess, plan, tries: int) -> list[dict]:
     from mavsdk.asyncio import ComponentType, Configuration, Mavsdk
     from mavsdk.asyncio.plugins.mission_raw import MissionItem as RawItem
     from mavsdk.asyncio.plugins.mission_raw import MissionRawAsync
@@ -109,7 +182,7 @@ def run_mavsdk(swarm: Swarm, plan, tries: int) -> list[dict]:
         config = Configuration.create_with_component_type(ComponentType.GROUND_STATION)
         out = []
         async with Mavsdk(config) as m:
-            await m.add_any_connection(f"udpin://127.0.0.1:{swarm.ports(0)['api_remote']}")
+            await m.add_any_connection(f"udpin://127.0.0.1:{swarm.info['api_remote']}")
             system = await m.first_autopilot(timeout_s=30.0)
             if system is None:
                 return [{"ok": False, "time_s": 0.0, "stored": False, "error": "no autopilot"}] * tries
@@ -131,21 +204,19 @@ def run_mavsdk(swarm: Swarm, plan, tries: int) -> list[dict]:
 
 def run_fleet(vehicles: int, items: int, speedup: float) -> dict:
     """All vehicles of a swarm upload (and verify) a mission at once through one client on one port."""
-    swarm = open_swarm(speedup, vehicles)
+    sim = SimProcess(speedup, vehicles)
     try:
-        with MissionClient(f"udpin:127.0.0.1:{swarm.config.gcs_remote_port}") as client:
+        with MissionClient(f"udpin:127.0.0.1:{sim.info['gcs_remote']}") as client:
             for sysid in range(1, vehicles + 1):
                 client.wait_vehicle(sysid, timeout_s=30)
-            plans = {s: plan_of(items, swarm.config.homes[s - 1] if swarm.config.homes else swarm.config.home)
-                     for s in range(1, vehicles + 1)}
+            plans = {s: plan_of(items, sim.info["homes"][s - 1]) for s in range(1, vehicles + 1)}
             t0 = time.perf_counter()
             futures = {s: client.upload_async(p, system=s, verify=True) for s, p in plans.items()}
             ok = sum(f.exception(timeout=600) is None for f in futures.values())
             dt = time.perf_counter() - t0
-        stored = sum(items_match(swarm.call(lambda s=s: swarm.vehicles[s - 1].missions.plan(0)), p)
-                     for s, p in plans.items())
+        stored = sum(stored_ok(sim, p, s - 1) for s, p in plans.items())
     finally:
-        swarm.stop()
+        sim.close()
     return {"vehicles": vehicles, "items": items, "uploaded_ok": ok, "stored_ok": stored, "time_s": dt}
 
 
@@ -168,7 +239,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--lossy-tries", type=int, help="tries with loss (default 4, --full 20)")
     ap.add_argument("--lossy-sizes", type=lambda s: [int(v) for v in s.split(",")],
                     help="item counts tried with loss (default 100; --full: the sizes)")
-    ap.add_argument("--speedup", type=float, default=20.0, help="simulator clock (default 20)")
+    ap.add_argument("--speedup", type=float, default=10.0,
+                    help="simulator clock (default 10: a 2 ms tick, which the simulator holds on a shared core)")
     ap.add_argument("--fleet", type=int, metavar="N",
                     help="instead: N vehicles upload and verify a 100-item mission at once over one port")
     args = ap.parse_args(argv)
@@ -187,29 +259,26 @@ def main(argv: list[str] | None = None) -> int:
     sizes, losses = args.sizes or sizes, args.losses if args.losses is not None else losses
     tries, lossy_tries = args.tries or tries, args.lossy_tries or lossy_tries
     lossy_sizes = args.lossy_sizes or lossy_sizes
-    swarm = open_swarm(args.speedup)
+    sim = SimProcess(args.speedup)
     rows = []
     try:
-        home = swarm.config.home
-        with MissionClient(f"udpin:127.0.0.1:{swarm.config.gcs_remote_port}") as ours:
-            ours.wait_vehicle(1, timeout_s=10)
-            for loss in losses:
-                swarm.set_link_faults(0, loss=loss)
-                for n in sizes if loss == 0 else lossy_sizes:
-                    plan = plan_of(n, home)
-                    k = tries if loss == 0 else lossy_tries
-                    for name, runner in (("skyrelay", lambda p=plan, k=k: run_ours(swarm, ours, p, k)),
-                                         ("mavsdk", lambda p=plan, k=k: run_mavsdk(swarm, p, k))):
-                        row = summary(name, loss, n, runner())
-                        rows.append(row)
-                        med = f"{row['median_s']:.3f}" if row["median_s"] is not None else "-"
-                        print(f"{name:9s} loss {loss:4.0%} items {n:5d}"
-                              f"  reported {row['reported_ok']:2d}/{row['tries']}"
-                              f"  stored {row['stored_ok']:2d}/{row['tries']}  median {med:>7s} s"
-                              f"  {','.join(row['errors'])}", flush=True)
+        home = sim.info["homes"][0]
+        for loss in losses:
+            sim.call("faults", loss)
+            for n in sizes if loss == 0 else lossy_sizes:
+                plan = plan_of(n, home)
+                k = tries if loss == 0 else lossy_tries
+                for name, runner in (("skyrelay", lambda p=plan, k=k: run_ours(sim, p, k)),
+                                     ("mavsdk", lambda p=plan, k=k: run_mavsdk(sim, p, k))):
+                    row = summary(name, loss, n, runner())
+                    rows.append(row)
+                    med = f"{row['median_s']:.3f}" if row["median_s"] is not None else "-"
+                    print(f"{name:9s} loss {loss:4.0%} items {n:5d}"
+                          f"  reported {row['reported_ok']:2d}/{row['tries']}"
+                          f"  stored {row['stored_ok']:2d}/{row['tries']}  median {med:>7s} s"
+                          f"  {','.join(row['errors'])}", flush=True)
     finally:
-        swarm.set_link_faults(0, loss=0.0)
-        swarm.stop()
+        sim.close()
     ratios = {}
     for n in sizes:
         a = next((r for r in rows if r["client"] == "skyrelay" and r["loss"] == 0 and r["items"] == n), None)
