@@ -13,8 +13,10 @@ the 2D runs; we use 25 m. The optimum is the visibility-graph path of :mod:`plan
 1-80 m tall; Table 7 sizes up to 10,000 boxes in 5500 x 5500), start and goal at opposite corners at
 10 m, Table 6 termination (x + 50,000 / 15,000 / 2,000 / 2,000 samples), eta = l(p_init, p_dest), and
 the layered graph on the same problems. ``--quick`` divides the RRT* and IB-RRT* extra samples (and
-the 2D node counts) by 33, runs them once per world (2D: 2 repetitions), and runs 100 and 1000 boxes and Table 7's 2000
-only; the tables say so.
+the 2D node counts) by 33 and runs them once per world, 3 repetitions otherwise, 100, 550 and 1000
+boxes and Table 7's 2000 and 4000; the tables say so. Times depend on the machine's load: compare
+ratios within one run. The layered planner is anytime (it may spend up to half its budget improving a
+found path), so its time grows with the budget given (30 s here, 300 s with ``--full``).
 ``--full``: 20 repetitions in 2D; 2 worlds per family x 5 repetitions; every Table 7 size once x 3.
 
 Cost: path length (``LENGTH_ONLY``, the thesis' metric). Margin: 0.5 m (drone radius), no clearance.
@@ -338,10 +340,10 @@ def main(argv: list[str] | None = None) -> int:
         t7_cases = [(n, s, 1) for n, s in TABLE7]
         t7_reps = 3
     else:
-        reps2, scale2, reps3, scale3, t_lim = 2, 0.03, 3, 0.03, 30.0
-        fam_cases = [(100, 1500.0, 1), (1000, 1500.0, 1)]
-        t7_cases = [(2000, 1500.0, 1)]
-        t7_reps = 2
+        reps2, scale2, reps3, scale3, t_lim = 3, 0.03, 3, 0.03, 30.0
+        fam_cases = [(100, 1500.0, 1), (550, 1500.0, 1), (1000, 1500.0, 1)]
+        t7_cases = [(2000, 1500.0, 1), (4000, 3000.0, 1)]
+        t7_reps = 3
     if args.reps:
         reps2 = reps3 = t7_reps = args.reps
     if args.scale:
