@@ -84,7 +84,7 @@ def resolve(algorithm: str) -> tuple[str, Solver]:
     return name, PLANNERS[name]
 
 
-def plan(world: World, start: Sequence[float], goal: Sequence[float], algorithm: str = "layered",
+def plan(world: World, start: Sequence[float], goal: Sequence[float], algorithm: str = "auto",
          cost: EnergyCost | None = None, clearance: float = DEFAULT_CLEARANCE_M,
          drone_radius: float = DEFAULT_DRONE_RADIUS_M, budget: Budget | None = None,
          **options: Any) -> PlanResult:

@@ -27,8 +27,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--start", type=_xyz, required=True, metavar="X,Y,Z",
                    help="start, ENU metres (write --start=-5,2,10 when X is negative)")
     p.add_argument("--goal", type=_xyz, required=True, metavar="X,Y,Z", help="goal, ENU metres")
-    p.add_argument("--algorithm", default="layered", metavar="NAME",
-                   help="planner name (default layered; 'auto' picks the default planner)")
+    p.add_argument("--algorithm", default="auto", metavar="NAME",
+                   help="planner: layered, rrt, rrt-star, ib-rrt-star, rrt-star-ab, birrt-star-ab, or auto (default:"
+                   " the layered graph, BiRRT*-AB when it runs out of budget)")
+    p.add_argument("--seed", type=int, default=0, metavar="N", help="random seed of the sampling planners")
     p.add_argument("--clearance", type=float, default=DEFAULT_CLEARANCE_M, metavar="M",
                    help=f"distance kept from every obstacle, metres (default {DEFAULT_CLEARANCE_M:g})")
     p.add_argument("--drone-radius", type=float, default=DEFAULT_DRONE_RADIUS_M, metavar="M",
@@ -70,7 +72,7 @@ def _plan(args: argparse.Namespace) -> int:
             raise PlanningError(f"--time-limit must be > 0 seconds, got {args.time_limit}")
         result = plan(world, args.start, args.goal, algorithm=args.algorithm, cost=cost,
                       clearance=args.clearance, drone_radius=args.drone_radius,
-                      budget=Budget(time_s=args.time_limit))
+                      budget=Budget(time_s=args.time_limit), seed=args.seed)
     except (PlanningError, WorldError) as exc:
         if not args.json:
             raise
