@@ -98,6 +98,9 @@ def plan(world: World, start: Sequence[float], goal: Sequence[float], algorithm:
     _, solver = resolve(algorithm)
     problem = PlanningProblem.create(world, start, goal, cost, clearance, drone_radius, **options)
     result = solver(problem, budget or Budget())
+    if not problem.checker.path_free(result.path):  # a last guard: no planner bug reaches a vehicle
+        raise PlanningError(f"{result.algorithm} returned a path that is not collision-free from {tuple(start)} "
+                            f"to {tuple(goal)}; refusing it (please report this as a planner bug)")
     if result.algorithm != algorithm and algorithm in ALIASES:
         result.stats.setdefault("requested", algorithm)
     return result
