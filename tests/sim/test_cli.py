@@ -46,7 +46,8 @@ def test_cli_runs_prints_events_and_serves_the_control_channel():
         with pytest.raises(ControlError, match="no vehicle 5"):
             p.request("state", vehicle=5)
         with socket.create_connection(("127.0.0.1", p.control_port), timeout=5) as raw:
-            raw.sendall(b"{not json\n[1, 2]\n" + bytes(range(256)) + b"\n")
+            garbage = bytes(b for b in range(256) if b != ord("\n"))  # one line: no newline inside
+            raw.sendall(b"{not json\n[1, 2]\n" + garbage + b"\n")
             buf = b""
             for _ in range(50):
                 if buf.count(b"\n") >= 3:
