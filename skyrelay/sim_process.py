@@ -9,33 +9,14 @@ fault injector runs in a timer thread).
 from __future__ import annotations
 
 import json
-import socket
 import tempfile
 from pathlib import Path
 
 from sim.control import ControlClient
+from sim.ports import free_udp_base
 from sim.process import SwarmProcess
 
 __all__ = ["SimProcess", "free_udp_base"]
-
-
-def free_udp_base(count: int, start: int = 20000, stop: int = 60000) -> int:
-    """A port number p such that UDP ports p .. p + count - 1 on 127.0.0.1 are free right now."""
-    p = start
-    while p + count < stop:
-        socks = []
-        try:
-            for i in range(count):
-                s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-                socks.append(s)
-                s.bind(("127.0.0.1", p + i))
-            return p
-        except OSError:
-            p += count + 7
-        finally:
-            for s in socks:
-                s.close()
-    raise RuntimeError(f"no {count} consecutive free UDP ports between {start} and {stop}")
 
 
 class SimProcess:

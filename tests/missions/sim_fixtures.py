@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import os
 import random
-import socket
 import time
 
 from sim import Swarm, SwarmConfig
 from sim.errors import SimConfigError
+from sim.ports import ports_free
 
 _rng = random.Random(os.getpid() ^ int(time.time() * 1000) ^ 0x6D15)
 
@@ -21,19 +21,6 @@ _rng = random.Random(os.getpid() ^ int(time.time() * 1000) ^ 0x6D15)
 MAX_ITEMS = 2000
 
 
-def _free(ports: list[int]) -> bool:
-    socks = []
-    try:
-        for p in ports:
-            s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-            socks.append(s)
-            s.bind(("127.0.0.1", p))
-        return True
-    except OSError:
-        return False
-    finally:
-        for s in socks:
-            s.close()
 
 
 def open_swarm(vehicles: int = 1, **options) -> Swarm:
@@ -42,7 +29,7 @@ def open_swarm(vehicles: int = 1, **options) -> Swarm:
     for _ in range(50):
         base = _rng.randrange(21000, 59000 - 2 * vehicles, 10)
         ports = list(range(base, base + 20 + 2 * vehicles))
-        if not _free(ports):
+        if not ports_free(ports):
             continue
         cfg = SwarmConfig(vehicles=vehicles, gcs_remote_port=base, api_remote_base=base + 1,
                           gcs_port_base=base + 20, api_port_base=base + 20 + vehicles, params=params,

@@ -11,13 +11,13 @@ import os
 os.environ.setdefault("MAVLINK20", "1")  # before pymavlink's mavutil is imported anywhere
 
 import random  # noqa: E402
-import socket  # noqa: E402
 import time  # noqa: E402
 
 from pymavlink import mavutil  # noqa: E402
 
 from sim import Swarm, SwarmConfig  # noqa: E402
-from sim.errors import SimConfigError  # noqa: E402
+from sim.errors import SimConfigError
+from sim.ports import ports_free  # noqa: E402
 
 _rng = random.Random(os.getpid() ^ int(time.time() * 1000))
 
@@ -26,19 +26,6 @@ _rng = random.Random(os.getpid() ^ int(time.time() * 1000))
 NET_SPEEDUP = 20.0
 
 
-def _free(ports: list[int]) -> bool:
-    socks = []
-    try:
-        for p in ports:
-            s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-            socks.append(s)
-            s.bind(("127.0.0.1", p))
-        return True
-    except OSError:
-        return False
-    finally:
-        for s in socks:
-            s.close()
 
 
 def open_swarm(vehicles: int = 1, **options) -> Swarm:
@@ -46,7 +33,7 @@ def open_swarm(vehicles: int = 1, **options) -> Swarm:
     for _ in range(50):
         base = _rng.randrange(21000, 59000 - 2 * vehicles, 10)
         ports = list(range(base, base + 20 + 2 * vehicles))
-        if not _free(ports):
+        if not ports_free(ports):
             continue
         cfg = SwarmConfig(vehicles=vehicles, gcs_remote_port=base, api_remote_base=base + 1,
                           gcs_port_base=base + 20, api_port_base=base + 20 + vehicles,

@@ -6,16 +6,17 @@ import json
 import socket
 
 import pytest
-from sim_harness import _free, _rng
+from sim_harness import _rng
 
 from sim import ControlError, SwarmProcess
+from sim.ports import ports_free
 from skyrelay.cli import main
 
 
 def _ports():
     for _ in range(50):
         base = _rng.randrange(21000, 59000, 10)
-        if _free(list(range(base, base + 40))):
+        if ports_free(list(range(base, base + 40))):
             return base
     raise RuntimeError("no free ports")
 

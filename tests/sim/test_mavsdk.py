@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import asyncio
 import math
-import socket
 
 import pytest
 from sim_harness import open_swarm
@@ -17,6 +16,8 @@ from mavsdk.asyncio.plugins.mission import MissionAsync, MissionItem, MissionPla
 from mavsdk.asyncio.plugins.mission_raw import MissionItem as RawItem  # noqa: E402
 from mavsdk.asyncio.plugins.mission_raw import MissionRawAsync  # noqa: E402
 from mavsdk.asyncio.plugins.telemetry import TelemetryAsync  # noqa: E402
+
+from sim.ports import ports_free  # noqa: E402
 
 SPEEDUP = 20.0
 
@@ -155,18 +156,7 @@ def test_action_takeoff_land_and_return_to_launch(swarm):
 
 
 def _default_ports_free() -> bool:
-    socks = []
-    try:
-        for p in (18570, 14580, 14540, 14550):
-            s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-            socks.append(s)
-            s.bind(("127.0.0.1", p))
-        return True
-    except OSError:
-        return False
-    finally:
-        for s in socks:
-            s.close()
+    return ports_free([18570, 14580, 14540, 14550])
 
 
 def test_default_ports_connect_with_the_stock_url():
