@@ -23,6 +23,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from missions.client import MissionClient
+from planner.geo import Origin, geodetic_to_enu
 
 __all__ = ["VehicleState", "VehicleLinks", "VehicleSpec", "PX4_MODES"]
 
@@ -165,7 +166,5 @@ class VehicleLinks:
             s.track.append(point)
             return
         t, lat, lon, alt = s.track[-1]
-        north = (s.lat - lat) * 111_320.0
-        east = (s.lon - lon) * 111_320.0 * math.cos(math.radians(lat))
-        if s.time_s - t >= 1.0 or math.hypot(north, east, s.alt_m - alt) >= 1.0:
+        if s.time_s - t >= 1.0 or math.hypot(*geodetic_to_enu(s.lat, s.lon, s.alt_m, Origin(lat, lon, alt))) >= 1.0:
             s.track.append(point)
