@@ -50,6 +50,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from planner.collision_kernels import Grid, PolygonRings, points_status, segments_status
 from planner.world import Bounds, World
 
 __all__ = ["CollisionChecker", "CollisionStats", "DEFAULT_TOLERANCE_M"]
@@ -130,6 +131,19 @@ class CollisionChecker:
         # segments whose ground track spans more than this (m) are cut into pieces for the broad phase
         sizes = bb[:, 3:5] - bb[:, :2]
         self._long_m = float(max(4.0 * np.median(sizes.max(axis=1)), 20.0)) if n else np.inf
+        self._compile()
+
+    def _compile(self) -> None:
+        """The compiled phases' tables (:mod:`planner.collision_kernels`): a grid over the envelopes of
+        the shapes, and the polygons' rings."""
+        env = shapely.bounds(self._shapes).reshape(-1, 4) if len(self._shapes) else np.zeros((0, 4))
+        box = self._is_box[:, None]
+        self._env_lo = np.where(box, self._lo3[:, :2], env[:, :2])
+        self._env_hi = np.where(box, self._hi3[:, :2], env[:, 2:])
+        self._rings = PolygonRings(self._shapes, self._is_box)
+        self._grid = Grid(self._env_lo, self._env_hi)
+        self._kernel_args = (np.ascontiguousarray(self._lo3), np.ascontiguousarray(self._hi3),
+                             *self._rings.args(), *self._grid.args())
 
     # ---- public queries ---------------------------------------------------------------------------
     def point_free(self, p: Sequence[float]) -> bool:
@@ -142,7 +156,10 @@ class CollisionChecker:
         self.stats.point_queries += len(P)
         free = self._in_bounds(P)
         if self._tree is not None and len(P):
-            idx = np.nonzero(free)[0]
+            lo3, hi3, *rest = self._kernel_args
+            st = points_status(np.ascontiguousarray(P), free, self._zlo, self._zhi, lo3, hi3, *rest)
+            free &= st != 1
+            idx = np.nonzero(st == 2)[0]
             if len(idx):
                 pts = shapely.points(P[idx, :2])
                 qi, oj = self._tree.query(pts, predicate="intersects")
@@ -169,9 +186,12 @@ class CollisionChecker:
         if self._tree is None or m == 0:
             self.stats.collisions += int((~free).sum())
             return free
-        qi, oj = self._candidates(A, B, np.nonzero(free)[0])
+        st, tested = segments_status(np.ascontiguousarray(A), np.ascontiguousarray(B), free, *self._kernel_args)
+        self.stats.obstacles_tested += int(tested)
+        free &= st != 1
+        # what the compiled test could not decide for certain (see planner.collision_kernels): GEOS
+        qi, oj = self._candidates(A, B, np.nonzero(st == 2)[0])
         if len(qi):
-            self.stats.obstacles_tested += len(qi)
             hit = self._narrow(A[qi], B[qi], oj)
             free[qi[hit]] = False
         self.stats.collisions += int((~free).sum())
