@@ -51,6 +51,7 @@ import numpy as np
 import shapely
 
 from planner.collision_kernels import Grid, PolygonRings, points_status, segments_status
+from planner.collision_shapes import contacts, shrunk_shape
 from planner.world import Bounds, World
 
 __all__ = ["CollisionChecker", "CollisionStats", "DEFAULT_TOLERANCE_M"]
@@ -96,37 +97,63 @@ class CollisionChecker:
         self._box_lo, self._box_hi = bt[:3] - 1e-9, bt[3:] + 1e-9
         prisms = world_inflated.prisms
         self.prisms = prisms
-        b = self.bounds
-        eps = self.tol_m
         n = len(prisms)
-        # heights, shrunk by the tolerance; floor and ceiling prisms are unbounded there
-        zlo = np.array([p.zmin for p in prisms], dtype=float).reshape(n)
-        zhi = np.array([p.zmax for p in prisms], dtype=float).reshape(n)
-        self._zlo = np.where(zlo <= b.zmin + 1e-9, -np.inf, zlo + eps)
-        self._zhi = np.where(zhi >= b.zmax - 1e-9, np.inf, zhi - eps)
-        bb = np.array([p.bbox for p in prisms], dtype=float).reshape(n, 6)
-        contacts = _contacts(prisms, bb, b, eps)
-        # a prism with a closed contact leaves the box fast path: its shape is no longer a box
-        self._is_box = np.array([p.is_box and not contacts[i] for i, p in enumerate(prisms)],
-                                dtype=bool).reshape(n)
-        # per-prism slab limits: boxes in x, y, z; polygons only in z (x, y are left to GEOS)
+        self._raw = _raw_shapes(prisms)
+        self._zlo, self._zhi, self._bb = _limits(prisms, self.bounds, self.tol_m)
+        self._contacts = contacts(self._raw, self._bb, self.bounds, self.tol_m)
+        self._shapes = np.empty(n, dtype=object)
+        self._is_box = np.zeros(n, dtype=bool)
+        self._set_shapes(np.arange(n))
+        self._finish()
+
+    def extended(self, world_inflated: World) -> CollisionChecker:
+        """The checker of ``world_inflated``, whose prisms are this checker's (the same objects, first)
+        and new ones (the dispatcher's new no-fly zones): only the new prisms and the old ones they touch
+        are worked out again; the result is the one ``CollisionChecker(world_inflated)`` would give."""
+        n_old = len(self.prisms)
+        prisms = world_inflated.prisms
+        if (world_inflated.bounds != self.bounds or len(prisms) < n_old
+                or any(a is not b for a, b in zip(prisms[:n_old], self.prisms, strict=False))):
+            return CollisionChecker(world_inflated, self.tol_m)
+        c = object.__new__(CollisionChecker)
+        c.world, c.bounds, c.tol_m, c.stats = world_inflated, self.bounds, self.tol_m, CollisionStats()
+        c._box_lo, c._box_hi = self._box_lo, self._box_hi
+        c.prisms = prisms
+        added = prisms[n_old:]
+        new = np.arange(n_old, len(prisms))
+        zlo, zhi, bb = _limits(added, self.bounds, self.tol_m)
+        c._raw = np.concatenate([self._raw, _raw_shapes(added)])
+        c._zlo, c._zhi = np.concatenate([self._zlo, zlo]), np.concatenate([self._zhi, zhi])
+        c._bb = np.concatenate([self._bb, bb])
+        c._contacts = [list(x) for x in self._contacts] + [[] for _ in added]
+        before = [len(x) for x in c._contacts]
+        contacts(c._raw, c._bb, self.bounds, self.tol_m, only=new, out=c._contacts)
+        changed = [i for i in range(n_old) if len(c._contacts[i]) != before[i]]
+        c._shapes = np.concatenate([self._shapes, np.empty(len(added), dtype=object)])
+        c._is_box = np.concatenate([self._is_box, np.zeros(len(added), dtype=bool)])
+        c._set_shapes(np.concatenate([np.array(changed, dtype=np.int64), new]))
+        c._finish()
+        return c
+
+    def _set_shapes(self, idx: np.ndarray) -> None:
+        """The tolerance-shrunk (contact-closed) shapes of prisms ``idx`` and whether each stays a box."""
+        for i in idx.tolist():
+            p, con = self.prisms[i], self._contacts[i]
+            # a prism with a closed contact leaves the box fast path: its shape is no longer a box
+            self._is_box[i] = p.is_box and not con
+            self._shapes[i] = shrunk_shape(p, self._raw[i], [self._raw[j] for j in con if j >= 0], -1 in con,
+                                           self.bounds, self.tol_m)
+        if len(idx):
+            shapely.prepare(self._shapes[idx])
+
+    def _finish(self) -> None:
+        n, eps, bb = len(self.prisms), self.tol_m, self._bb
+        # per-prism slab limits: boxes in x, y, z; polygons only in z (x, y are left to the polygon test)
         self._lo3 = np.column_stack([np.where(self._is_box, bb[:, 0] + eps, -np.inf),
                                      np.where(self._is_box, bb[:, 1] + eps, -np.inf), self._zlo])
         self._hi3 = np.column_stack([np.where(self._is_box, bb[:, 3] - eps, np.inf),
                                      np.where(self._is_box, bb[:, 4] - eps, np.inf), self._zhi])
-        shrunk = []
-        for i, p in enumerate(prisms):
-            if contacts[i]:
-                shrunk.append(_closed_shape(p, [prisms[j] for j in contacts[i] if j >= 0],
-                                            -1 in contacts[i], b, eps))
-            elif p.is_box:
-                x0, y0, _, x1, y1, _ = p.bbox
-                shrunk.append(shapely.box(x0 + eps, y0 + eps, x1 - eps, y1 - eps))
-            else:
-                shrunk.append(shapely.buffer(p.shape, -eps, join_style="mitre"))
-        self.closed_contacts = sum(1 for c in contacts if c)
-        self._shapes = np.array(shrunk, dtype=object)
-        shapely.prepare(self._shapes)
+        self.closed_contacts = sum(1 for c in self._contacts if c)
         self._tree = shapely.STRtree(self._shapes) if n else None
         # segments whose ground track spans more than this (m) are cut into pieces for the broad phase
         sizes = bb[:, 3:5] - bb[:, :2]
@@ -312,45 +339,18 @@ def _slab3(a: np.ndarray, d: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tupl
     return t0, t1
 
 
-def _contacts(prisms, bb: np.ndarray, b: Bounds, eps: float) -> list[list[int]]:
-    """Per prism, the indices of the prisms it touches (closer than ``2 eps``, heights overlapping) and
-    ``-1`` when it touches a lateral side of the bounds."""
-    n = len(prisms)
-    out: list[list[int]] = [[] for _ in range(n)]
-    if not n:
-        return out
-    near = 2.0 * eps
-    side = ((bb[:, 0] <= b.xmin + near) | (bb[:, 1] <= b.ymin + near)
-            | (bb[:, 3] >= b.xmax - near) | (bb[:, 4] >= b.ymax - near))
-    for i in np.nonzero(side)[0].tolist():
-        out[i].append(-1)
-    shapes = np.array([p.shape for p in prisms], dtype=object)
-    tree = shapely.STRtree(shapes)
-    qi, oj = tree.query(shapes, predicate="dwithin", distance=near)
-    keep = qi < oj
-    qi, oj = qi[keep], oj[keep]
-    # prisms that overlap leave no slit between them (convex footprints; a non-convex pair that overlaps
-    # in one place and only touches in another keeps its slit there, a case we accept)
-    inner = shapely.buffer(shapes[np.unique(np.concatenate([qi, oj]))], -2.0 * eps, join_style="mitre")
-    inner_of = dict(zip(np.unique(np.concatenate([qi, oj])).tolist(), inner, strict=True))
-    apart = ~shapely.intersects(np.array([inner_of[i] for i in qi.tolist()], dtype=object),
-                                np.array([inner_of[j] for j in oj.tolist()], dtype=object))
-    qi, oj = qi[apart], oj[apart]
-    lo = bb[:, 2]
-    hi = bb[:, 5]
-    overlap = (np.minimum(hi[qi], hi[oj]) - np.maximum(lo[qi], lo[oj])) > 0
-    for i, j in zip(qi[overlap].tolist(), oj[overlap].tolist(), strict=True):
-        out[i].append(j)
-        out[j].append(i)
+def _raw_shapes(prisms) -> np.ndarray:
+    out = np.empty(len(prisms), dtype=object)
+    for i, p in enumerate(prisms):
+        out[i] = p.shape
     return out
 
 
-def _closed_shape(p, touching: list, at_bounds: bool, b: Bounds, eps: float):
-    """The footprint of ``p`` shrunk by ``eps`` except where it touches the bounds or other prisms."""
-    parts = [p.shape] + [q.shape for q in touching]
-    if at_bounds:
-        big = shapely.box(b.xmin - 1.0, b.ymin - 1.0, b.xmax + 1.0, b.ymax + 1.0)
-        parts.append(big.difference(b.footprint))
-    merged = shapely.buffer(shapely.union_all(parts), -eps, join_style="mitre")
-    return shapely.intersection(merged, shapely.buffer(p.shape, eps, join_style="mitre"))
-
+def _limits(prisms, b: Bounds, eps: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Heights shrunk by the tolerance (floor and ceiling prisms unbounded there) and bounding boxes."""
+    n = len(prisms)
+    zlo = np.array([p.zmin for p in prisms], dtype=float).reshape(n)
+    zhi = np.array([p.zmax for p in prisms], dtype=float).reshape(n)
+    zlo = np.where(zlo <= b.zmin + 1e-9, -np.inf, zlo + eps)
+    zhi = np.where(zhi >= b.zmax - 1e-9, np.inf, zhi - eps)
+    return zlo, zhi, np.array([p.bbox for p in prisms], dtype=float).reshape(n, 6)

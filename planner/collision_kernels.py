@@ -23,7 +23,7 @@ import numba
 import numpy as np
 import shapely
 
-__all__ = ["Grid", "PolygonRings", "segments_status", "points_status"]
+__all__ = ["Grid", "PolygonRings", "segments_status", "segment_status", "points_status"]
 
 #: relative error bound of an orientation determinant (Shewchuk's ccwerrboundA is 3.3e-16; widened)
 _ORIENT_ERR = 1e-14
@@ -199,68 +199,69 @@ def _slab(ax, ay, az, bx, by, bz, lo, hi, j):
 
 
 @numba.njit(cache=True)
+def segment_status(ax, ay, az, bx, by, bz, mark, stamp, lo, hi, kind, ring_ptr, pt_ptr, xy, area, origin, cell, nx,
+                   ny, start, members):
+    """One segment a -> b (metres, inside the bounds): (0 free, 1 hits a prism, 2 unsure; pairs tested).
+    ``stamp`` (one int per prism) must hold no value ``mark``: each prism is tested once."""
+    pad = 1e-9 * cell + 1e-9
+    tested = 0
+    x0, x1 = min(ax, bx) - pad, max(ax, bx) + pad
+    c0x = max(int(math.floor((x0 - origin[0]) / cell)), 0)
+    c1x = min(int(math.floor((x1 - origin[0]) / cell)), nx - 1)
+    ddx, ddy = bx - ax, by - ay
+    status = 0
+    for cx in range(c0x, c1x + 1):
+        X0 = max(x0, origin[0] + cx * cell)
+        X1 = min(x1, origin[0] + (cx + 1) * cell)
+        if ddx != 0.0:
+            ya = ay + (X0 - ax) * (ddy / ddx)
+            yb = ay + (X1 - ax) * (ddy / ddx)
+            y0, y1 = min(ya, yb), max(ya, yb)
+            y0, y1 = max(y0, min(ay, by)), min(y1, max(ay, by))
+        else:
+            y0, y1 = min(ay, by), max(ay, by)
+        y0 -= pad + 1e-9 * abs(y0)
+        y1 += pad + 1e-9 * abs(y1)
+        c0y = max(int(math.floor((y0 - origin[1]) / cell)), 0)
+        c1y = min(int(math.floor((y1 - origin[1]) / cell)), ny - 1)
+        for cy in range(c0y, c1y + 1):
+            c = cx * ny + cy
+            for q in range(start[c], start[c + 1]):
+                j = members[q]
+                if stamp[j] == mark:
+                    continue
+                stamp[j] = mark
+                tested += 1
+                t0, t1 = _slab(ax, ay, az, bx, by, bz, lo, hi, j)
+                if t0 > t1:
+                    continue
+                if kind[j] == KIND_BOX:
+                    return 1, tested
+                s = _seg_rings(ax + t0 * ddx, ay + t0 * ddy, ax + t1 * ddx, ay + t1 * ddy, j,
+                               ring_ptr, pt_ptr, xy, area)
+                if s == 1:
+                    return 1, tested
+                if s == 2:
+                    status = 2
+    return status, tested
+
+
+@numba.njit(cache=True)
 def segments_status(A, B, todo, lo, hi, kind, ring_ptr, pt_ptr, xy, area, origin, cell, nx, ny, start, members):
     """Per segment A[k] -> B[k] ((m, 3) metres) with ``todo[k]``: 0 free, 1 hits a prism, 2 unsure (a
-    polygon test that was not certain, or a GEOS-only shape on its way; the caller asks GEOS); and the
-    number of (segment, prism) pairs tested."""
+    polygon test that was not certain; the caller asks GEOS); and the number of (segment, prism) pairs
+    tested."""
     m = A.shape[0]
     out = np.zeros(m, dtype=np.int8)
     tested = 0
     stamp = np.full(len(kind), -1, dtype=np.int64)
-    pad = 1e-9 * cell + 1e-9
     for k in range(m):
         if not todo[k]:
             continue
-        ax, ay, az = A[k, 0], A[k, 1], A[k, 2]
-        bx, by, bz = B[k, 0], B[k, 1], B[k, 2]
-        x0, x1 = min(ax, bx) - pad, max(ax, bx) + pad
-        c0x = max(int(math.floor((x0 - origin[0]) / cell)), 0)
-        c1x = min(int(math.floor((x1 - origin[0]) / cell)), nx - 1)
-        ddx, ddy = bx - ax, by - ay
-        status = 0
-        for cx in range(c0x, c1x + 1):
-            X0 = max(x0, origin[0] + cx * cell)
-            X1 = min(x1, origin[0] + (cx + 1) * cell)
-            if ddx != 0.0:
-                ya = ay + (X0 - ax) * (ddy / ddx)
-                yb = ay + (X1 - ax) * (ddy / ddx)
-                y0, y1 = min(ya, yb), max(ya, yb)
-                y0, y1 = max(y0, min(ay, by)), min(y1, max(ay, by))
-            else:
-                y0, y1 = min(ay, by), max(ay, by)
-            y0 -= pad + 1e-9 * abs(y0)
-            y1 += pad + 1e-9 * abs(y1)
-            c0y = max(int(math.floor((y0 - origin[1]) / cell)), 0)
-            c1y = min(int(math.floor((y1 - origin[1]) / cell)), ny - 1)
-            for cy in range(c0y, c1y + 1):
-                c = cx * ny + cy
-                for q in range(start[c], start[c + 1]):
-                    j = members[q]
-                    if stamp[j] == k:
-                        continue
-                    stamp[j] = k
-                    tested += 1
-                    t0, t1 = _slab(ax, ay, az, bx, by, bz, lo, hi, j)
-                    if t0 > t1:
-                        continue
-                    if kind[j] == KIND_BOX:
-                        status = 1
-                    elif kind[j] == KIND_RINGS:
-                        s = _seg_rings(ax + t0 * ddx, ay + t0 * ddy, ax + t1 * ddx, ay + t1 * ddy, j,
-                                       ring_ptr, pt_ptr, xy, area)
-                        if s == 1:
-                            status = 1
-                        elif s == 2:
-                            status = 2
-                    else:
-                        status = 2
-                    if status == 1:
-                        break
-                if status == 1:
-                    break
-            if status == 1:
-                break
-        out[k] = status
+        st, t = segment_status(A[k, 0], A[k, 1], A[k, 2], B[k, 0], B[k, 1], B[k, 2], k, stamp, lo, hi, kind,
+                               ring_ptr, pt_ptr, xy, area, origin, cell, nx, ny, start, members)
+        out[k] = st
+        tested += t
     return out, tested
 
 

@@ -17,10 +17,9 @@ import numpy as np
 
 from planner.collision import CollisionChecker
 from planner.cost import EnergyCost
+from planner.prune_kernels import tighten_compiled
 
 __all__ = ["shortcut", "refine", "tighten", "prune"]
-
-_STEPS = np.array([1.0, 0.5, 0.25, 0.125, 0.0625, 0.03125])
 
 _EPS = 1e-9
 
@@ -96,95 +95,11 @@ def tighten(path: np.ndarray, checker: CollisionChecker, cost: EnergyCost, sweep
     cheapest free candidate that lowers the cost of its two segments and the turns around them. Sweeps
     repeat (then a shortcut pass drops the vertices that became collinear) until a sweep gains less than
     ``rel_tol`` of the cost.
+
+    Compiled (:mod:`planner.prune_kernels`) on the checker's compiled segment test: a segment that test
+    is not certain about (grazing a polygon) counts as blocked, so moves stay provably free.
     """
-    p = shortcut(path, checker, cost)
-    c = cost.cost(p)
-    for _ in range(sweeps):
-        # vertices three apart move independently (a vertex's local cost reaches two vertices either
-        # side), so each third of them is tried in one collision query
-        for r in range(3):
-            p = _tighten_vertices(p, np.arange(1 + r, len(p) - 1, 3), checker, cost)
-        p = shortcut(p, checker, cost)
-        cp = cost.cost(p)
-        if cp > c - rel_tol * max(c, 1.0):
-            c = min(c, cp)
-            break
-        c = cp
-    return p
-
-
-def _tighten_vertices(p: np.ndarray, idx: np.ndarray, checker: CollisionChecker, cost: EnergyCost) -> np.ndarray:
-    """Move each vertex of ``idx`` (at least three apart) to its cheapest free candidate, if it is cheaper."""
-    work = []
-    for i in idx.tolist():
-        cand = _candidates(p, i, cost)
-        if cand is not None:
-            work.append((i, cand))
-    if not work:
-        return p
-    A = np.concatenate([np.concatenate([np.repeat(p[i - 1][None], len(c), axis=0), c]) for i, c in work])
-    B = np.concatenate([np.concatenate([c, np.repeat(p[i + 1][None], len(c), axis=0)]) for i, c in work])
-    ok = checker.segments_free(A, B)
-    q = p.copy()
-    at = 0
-    for i, c in work:
-        m = len(c)
-        good = ok[at:at + m] & ok[at + m:at + 2 * m]
-        at += 2 * m
-        if good.any():
-            q[i] = c[int(np.argmax(good))]
-    return q
-
-
-def _candidates(p: np.ndarray, i: int, cost: EnergyCost) -> np.ndarray | None:
-    """The candidate positions of vertex ``i`` that lower its local cost, cheapest first (or None)."""
-    a, v, b = p[i - 1], p[i], p[i + 1]
-    ab = b - a
-    n2 = float(ab @ ab)
-    if n2 <= _EPS:
-        return None
-    t = float(np.clip((v - a) @ ab / n2, 0.0, 1.0))
-    proj = a + t * ab
-    z_only = v.copy()
-    z_only[2] = proj[2]
-    xy_only = proj.copy()
-    xy_only[2] = v[2]
-    targets = np.array([proj, z_only, xy_only])
-    cand = (v[None, None, :] + _STEPS[None, :, None] * (targets[:, None, :] - v[None, None, :])).reshape(-1, 3)
-    costs = _local_costs(p, i, cand, cost)
-    base = float(_local_costs(p, i, v[None], cost)[0])
-    better = np.nonzero(costs < base - _EPS)[0]
-    if not len(better):
-        return None
-    return cand[better[np.argsort(costs[better], kind="stable")]]
-
-
-def _local_costs(p: np.ndarray, i: int, Q: np.ndarray, cost: EnergyCost) -> np.ndarray:
-    """Cost of the part of ``p`` that moving vertex ``i`` to each row of ``Q`` changes (vectorised).
-
-    Its two segments, and with turn costs the turns at ``i - 1``, ``i`` and ``i + 1``.
-    """
-    a, b = p[i - 1], p[i + 1]
-    c = cost.move_cost(Q - a) + cost.move_cost(b - Q)
-    if cost.has_turn_cost:
-        c = c + cost.turn_costs(_angles(a - Q, b - Q, flip=True))
-        if i - 2 >= 0:
-            c = c + cost.turn_costs(_angles(np.broadcast_to(a - p[i - 2], Q.shape), Q - a))
-        if i + 2 < len(p):
-            c = c + cost.turn_costs(_angles(b - Q, np.broadcast_to(p[i + 2] - b, Q.shape)))
-    return c
-
-
-def _angles(u: np.ndarray, w: np.ndarray, flip: bool = False) -> np.ndarray:
-    """Heading change (degrees) from direction u to direction w, rows; ``flip`` when u points backwards."""
-    if flip:
-        u = -u
-    nu = np.linalg.norm(u, axis=-1)
-    nw = np.linalg.norm(w, axis=-1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cos = np.einsum("...i,...i->...", u, w) / (nu * nw)
-    cos = np.where((nu > _EPS) & (nw > _EPS), cos, 1.0)
-    return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    return tighten_compiled(path, checker, cost, sweeps, rel_tol)
 
 
 def prune(path: np.ndarray, checker: CollisionChecker, cost: EnergyCost, refine_rounds: int = 12,

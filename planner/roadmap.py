@@ -45,7 +45,7 @@ from planner.collision import CollisionChecker
 from planner.layered_graph import TOP_FACTOR, _hull, _planes
 from planner.roadmap_geometry import bitangent, free3, level_free
 
-__all__ = ["Roadmap", "RoadmapSettings", "FORMAT"]
+__all__ = ["Roadmap", "RoadmapSettings", "FORMAT", "unique_sorted"]
 
 FORMAT = 1
 #: a query height this close to a plane (metres) uses that plane instead of adding one
@@ -84,9 +84,15 @@ class Roadmap:
         self.indices = indices
         self.build_s = build_s
         self.dirty = False
-        self._table = _corner_table(checker)
+        self._table_cache: np.ndarray | None = None
         self._trees: dict[int, tuple[cKDTree, np.ndarray]] = {}
         self.comp = _components(indptr, indices, len(V))
+
+    @property
+    def _table(self) -> np.ndarray:
+        if self._table_cache is None:
+            self._table_cache = _corner_table(self.checker)
+        return self._table_cache
 
     # ---- construction ------------------------------------------------------------------------------
     @classmethod
@@ -111,7 +117,9 @@ class Roadmap:
             Es.append(_between(checker, V, layer, k, k + 1, settings.up_links))
         E = np.concatenate(Es) if Es else np.zeros((0, 2), dtype=np.int64)
         indptr, indices = _csr(E, len(V))
-        return cls(checker, settings, V, layer, heights, indptr, indices, time.perf_counter() - t0)
+        r = cls(checker, settings, V, layer, heights, indptr, indices, time.perf_counter() - t0)
+        r._table_cache = table
+        return r
 
     def add_layer(self, h: float) -> int:
         """Index of the plane at height ``h`` (metres), built and joined to its neighbours when missing."""
@@ -188,11 +196,23 @@ def default_heights(checker: CollisionChecker, max_layers: int) -> np.ndarray:
 def _corner_table(checker: CollisionChecker) -> np.ndarray:
     """Every prism's candidate corners: rows (x, y, prism index, x, y of the previous and of the next
     corner on its ring), (m, 7)."""
-    rows = []
-    for i, p in enumerate(checker.prisms):
-        c = p.footprint if p.is_box else _hull(p.footprint)
-        rows.append(np.column_stack([c, np.full(len(c), i), np.roll(c, 1, axis=0), np.roll(c, -1, axis=0)]))
-    return np.concatenate(rows) if rows else np.zeros((0, 7))
+    return _corner_rows(checker.prisms, 0)
+
+
+def _corner_rows(prisms, first_index: int) -> np.ndarray:
+    """The rows of :func:`_corner_table` for ``prisms``, numbered from ``first_index``."""
+    rings = [p.footprint if p.is_box else _hull(p.footprint) for p in prisms]
+    if not rings:
+        return np.zeros((0, 7))
+    counts = np.array([len(c) for c in rings], dtype=np.int64)
+    c = np.concatenate(rings).reshape(-1, 2)
+    first = np.repeat(np.cumsum(counts) - counts, counts)
+    k = np.arange(len(c)) - first
+    cnt = np.repeat(counts, counts)
+    prev = first + (k - 1) % cnt
+    nxt = first + (k + 1) % cnt
+    owner = np.repeat(np.arange(len(rings)) + first_index, counts)
+    return np.column_stack([c, owner, c[prev], c[nxt]])
 
 
 def _plane(checker: CollisionChecker, table: np.ndarray, h: float, settings: RoadmapSettings,
@@ -207,8 +227,7 @@ def _plane(checker: CollisionChecker, table: np.ndarray, h: float, settings: Roa
     b = checker.bounds
     t = t[(t[:, 0] >= b.xmin) & (t[:, 0] <= b.xmax) & (t[:, 1] >= b.ymin) & (t[:, 1] <= b.ymax)]
     if len(t):
-        _, first = np.unique(np.round(t[:, :2], 6), axis=0, return_index=True)
-        t = t[np.sort(first)]
+        t = t[_first_of_each(np.round(t[:, :2], 6))]
     P = np.column_stack([t[:, :2], np.full(len(t), h)])
     if len(P):
         free = checker.points_free(P)
@@ -247,11 +266,32 @@ def _candidates(xy: np.ndarray, prev: np.ndarray, nxt: np.ndarray, knn: int, nei
 
 
 def _unique_pairs(E: np.ndarray, n: int) -> np.ndarray:
-    """Distinct unordered pairs (i < j) of (e, 2) indices below ``n``, self-pairs dropped."""
+    """Distinct unordered pairs (i < j) of (e, 2) indices below ``n``, self-pairs dropped, in order."""
     E = np.sort(np.asarray(E, dtype=np.int64), axis=1)
     E = E[E[:, 0] != E[:, 1]]
-    key = np.unique(E[:, 0] * n + E[:, 1])
+    key = unique_sorted(E[:, 0] * n + E[:, 1])
     return np.column_stack([key // n, key % n])
+
+
+def unique_sorted(a: np.ndarray) -> np.ndarray:
+    """``np.unique`` of a 1-D array by a sort (numpy 2.4's ``unique`` is many times slower here)."""
+    s = np.sort(np.asarray(a).reshape(-1))
+    if len(s) < 2:
+        return s
+    keep = np.empty(len(s), dtype=bool)
+    keep[0] = True
+    np.not_equal(s[1:], s[:-1], out=keep[1:])
+    return s[keep]
+
+
+def _first_of_each(xy: np.ndarray) -> np.ndarray:
+    """Indices (ascending) of the first row of each distinct (x, y) row of ``xy``."""
+    order = np.lexsort((xy[:, 1], xy[:, 0]))
+    s = xy[order]
+    new = np.ones(len(s), dtype=bool)
+    new[1:] = np.any(s[1:] != s[:-1], axis=1)
+    # lexsort is stable: the first of each run is the lowest index
+    return np.sort(order[new])
 
 
 def _between(checker: CollisionChecker, V: np.ndarray, layer: np.ndarray, a: int, b: int,

@@ -110,7 +110,7 @@ def context(world: World, clearance_m: float, drone_radius_m: float, layers: tup
         n_old = len(parent.world.no_fly)
         grown = World(world.origin, world.bounds, (), world.no_fly[n_old:]).inflated(margin).no_fly
         inflated = replace(parent.checker.world, no_fly=parent.checker.world.no_fly + grown)
-        ctx = Context(world, settings, CollisionChecker(inflated), disk, parent=parent,
+        ctx = Context(world, settings, parent.checker.extended(inflated), disk, parent=parent,
                       parent_prisms=len(parent.checker.prisms))
     else:
         ctx = Context(world, settings, CollisionChecker(world.inflated(drone_radius_m + clearance_m)), disk)

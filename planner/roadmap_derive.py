@@ -17,7 +17,7 @@ import shapely
 from scipy.spatial import cKDTree
 
 from planner.collision import CollisionChecker
-from planner.roadmap import Roadmap, _csr, _edges_of, _unique_pairs
+from planner.roadmap import Roadmap, _corner_rows, _csr, _edges_of, _unique_pairs
 from planner.roadmap_geometry import _rectangles_hit, free3, level_free
 
 __all__ = ["derive"]
@@ -58,12 +58,17 @@ def derive(old: Roadmap, checker: CollisionChecker, n_old: int) -> Roadmap:
             if len(mine) and 0 <= q < len(old.heights):
                 Es.append(_links_to_plane(checker, V2, L2, mine, q, old.settings.up_links))
     indptr, indices = _csr(np.concatenate(Es), len(V2))
-    return Roadmap(checker, old.settings, V2, L2, old.heights.copy(), indptr, indices, time.perf_counter() - t0)
+    r = Roadmap(checker, old.settings, V2, L2, old.heights.copy(), indptr, indices, time.perf_counter() - t0)
+    if old._table_cache is not None:
+        # the corner table of the old prisms is the old one; the new prisms' rows follow
+        extra = _corner_rows([checker.prisms[i] for i in new.tolist()], n_old)
+        r._table_cache = np.concatenate([old._table_cache, extra])
+    return r
 
 
 def _touching(checker: CollisionChecker, new: np.ndarray) -> np.ndarray:
     """Old prisms within the checker's contact distance of a new one (their shapes may have changed)."""
-    shapes = np.array([p.shape for p in checker.prisms], dtype=object)
+    shapes = checker._raw
     tree = shapely.STRtree(shapes)
     _, oj = tree.query(shapes[new], predicate="dwithin", distance=2.0 * checker.tol_m + 1e-9)
     return np.setdiff1d(np.unique(oj), new)
@@ -71,7 +76,7 @@ def _touching(checker: CollisionChecker, new: np.ndarray) -> np.ndarray:
 
 def _boxes_of(checker: CollisionChecker, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """3D envelopes (lo, hi) of prisms ``idx`` (their footprints' bounds, a hair wider; heights)."""
-    env = shapely.bounds(np.array([checker.prisms[i].shape for i in idx.tolist()], dtype=object)).reshape(-1, 4)
+    env = shapely.bounds(checker._raw[idx]).reshape(-1, 4)
     lo = np.column_stack([env[:, :2] - 1e-6, checker._zlo[idx]])
     hi = np.column_stack([env[:, 2:] + 1e-6, checker._zhi[idx]])
     return lo, hi

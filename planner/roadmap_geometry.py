@@ -1,9 +1,8 @@
 """Compiled exact segment tests for building a roadmap (:mod:`planner.roadmap`), in the checker's terms.
 
-Each answers what :class:`~planner.collision.CollisionChecker` would answer (the same tolerance-shrunk
-slab limits of its boxes, its own shapes for every other prism), only faster for the hundreds of
-thousands of candidate edges of a build: the boxes go through a numba slab test over a uniform grid of
-cells, the rest through GEOS or the checker itself, only for the edges near them. ENU metres.
+The edge tests are the checker's own (:meth:`CollisionChecker.segments_free`, compiled over a grid);
+here are the bitangent filter of candidate edges and a slab test of segments against arbitrary boxes
+(envelopes of new prisms, :mod:`planner.roadmap_derive`). ENU metres.
 """
 
 from __future__ import annotations
@@ -12,7 +11,6 @@ import math
 
 import numba
 import numpy as np
-import shapely
 
 from planner.collision import CollisionChecker
 
@@ -20,31 +18,12 @@ __all__ = ["level_free", "free3", "bitangent"]
 
 
 def level_free(checker: CollisionChecker, blocking: np.ndarray, P: np.ndarray, E: np.ndarray) -> np.ndarray:
-    """Which level edges (e, 2) between vertices ``P`` are free of the prisms that block their height.
-
-    Boxes (the checker's box fast path) with the same slab test as the checker, compiled, over a uniform
-    grid; every other prism with GEOS ``intersects`` against the checker's own shapes.
-    """
-    ok = np.ones(len(E), dtype=bool)
+    """Which level edges (e, 2) between vertices ``P`` (at one height, inside the bounds) are free of the
+    prisms that block that height: the checker's own answer (its compiled test, see
+    :mod:`planner.collision_kernels`); ``blocking`` is implied by the height and kept for callers."""
     if not len(E):
-        return ok
-    idx = np.nonzero(blocking)[0]
-    boxes = idx[checker._is_box[idx]]
-    others = idx[~checker._is_box[idx]]
-    A, B = P[E[:, 0], :2], P[E[:, 1], :2]
-    if len(boxes):
-        ok &= ~_rectangles_hit(A, B, checker._lo3[boxes, :2], checker._hi3[boxes, :2])
-    if len(others):
-        shapes = checker._shapes[others]
-        env = shapely.bounds(shapes)
-        # GEOS only for the edges that meet one of those prisms' envelopes (found like the boxes)
-        rest = np.nonzero(ok)[0]
-        rest = rest[_rectangles_hit(A[rest], B[rest], env[:, :2] - 1e-9, env[:, 2:] + 1e-9)]
-        if len(rest):
-            lines = shapely.linestrings(np.stack([A[rest], B[rest]], axis=1))
-            qi, _ = shapely.STRtree(shapes).query(lines, predicate="intersects")
-            ok[rest[qi]] = False
-    return ok
+        return np.ones(0, dtype=bool)
+    return checker.segments_free(P[E[:, 0]], P[E[:, 1]])
 
 
 def _rectangles_hit(A: np.ndarray, B: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -140,17 +119,5 @@ def bitangent(xy, prev, nxt, pairs):
 
 
 def free3(checker: CollisionChecker, A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """:meth:`CollisionChecker.segments_free` for (m, 3) segments inside the bounds, with the boxes
-    tested by the compiled slab test and only the segments near another prism sent to the checker."""
-    box = np.nonzero(checker._is_box)[0]
-    other = np.nonzero(~checker._is_box)[0]
-    ok = ~_rectangles_hit(A, B, checker._lo3[box], checker._hi3[box])
-    if len(other):
-        rest = np.nonzero(ok)[0]
-        env = shapely.bounds(checker._shapes[other])
-        lo = np.column_stack([env[:, :2] - 1e-9, checker._zlo[other]])
-        hi = np.column_stack([env[:, 2:] + 1e-9, checker._zhi[other]])
-        rest = rest[_rectangles_hit(A[rest], B[rest], lo, hi)]
-        if len(rest):
-            ok[rest] = checker.segments_free(A[rest], B[rest])
-    return ok
+    """:meth:`CollisionChecker.segments_free` for (m, 3) segments (kept for the callers of this module)."""
+    return checker.segments_free(A, B)
