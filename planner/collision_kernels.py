@@ -106,9 +106,11 @@ class PolygonRings:
         self.pt_ptr = np.searchsorted(pos[cowner][pt_order], np.arange(len(geoms) + 1)).astype(np.int64)
         self.ring_ptr = np.searchsorted(gowner[order], np.arange(n + 1)).astype(np.int64)
         self.area = area[order]
+        #: (n, 4) envelopes (xmin, ymin, xmax, ymax) of the shapes (boxes: never read)
+        self.env = np.ascontiguousarray(np.nan_to_num(shapely.bounds(shapes).reshape(-1, 4), nan=0.0))
 
     def args(self) -> tuple:
-        return (self.kind, self.ring_ptr, self.pt_ptr, self.xy, self.area)
+        return (self.kind, self.ring_ptr, self.pt_ptr, self.xy, self.area, self.env)
 
 
 @numba.njit(cache=True, inline="always")
@@ -199,7 +201,7 @@ def _slab(ax, ay, az, bx, by, bz, lo, hi, j):
 
 
 @numba.njit(cache=True)
-def segment_status(ax, ay, az, bx, by, bz, mark, stamp, lo, hi, kind, ring_ptr, pt_ptr, xy, area, origin, cell, nx,
+def segment_status(ax, ay, az, bx, by, bz, mark, stamp, lo, hi, kind, ring_ptr, pt_ptr, xy, area, env, origin, cell, nx,
                    ny, start, members):
     """One segment a -> b (metres, inside the bounds): (0 free, 1 hits a prism, 2 unsure; pairs tested).
     ``stamp`` (one int per prism) must hold no value ``mark``: each prism is tested once."""
@@ -237,8 +239,12 @@ def segment_status(ax, ay, az, bx, by, bz, mark, stamp, lo, hi, kind, ring_ptr, 
                     continue
                 if kind[j] == KIND_BOX:
                     return 1, tested
-                s = _seg_rings(ax + t0 * ddx, ay + t0 * ddy, ax + t1 * ddx, ay + t1 * ddy, j,
-                               ring_ptr, pt_ptr, xy, area)
+                p0x, p0y, p1x, p1y = ax + t0 * ddx, ay + t0 * ddy, ax + t1 * ddx, ay + t1 * ddy
+                # the polygon lies inside its envelope: a sub-segment whose envelope misses it, misses it
+                if (max(p0x, p1x) < env[j, 0] or min(p0x, p1x) > env[j, 2] or max(p0y, p1y) < env[j, 1]
+                        or min(p0y, p1y) > env[j, 3]):
+                    continue
+                s = _seg_rings(p0x, p0y, p1x, p1y, j, ring_ptr, pt_ptr, xy, area)
                 if s == 1:
                     return 1, tested
                 if s == 2:
@@ -247,7 +253,7 @@ def segment_status(ax, ay, az, bx, by, bz, mark, stamp, lo, hi, kind, ring_ptr, 
 
 
 @numba.njit(cache=True)
-def segments_status(A, B, todo, lo, hi, kind, ring_ptr, pt_ptr, xy, area, origin, cell, nx, ny, start, members):
+def segments_status(A, B, todo, lo, hi, kind, ring_ptr, pt_ptr, xy, area, env, origin, cell, nx, ny, start, members):
     """Per segment A[k] -> B[k] ((m, 3) metres) with ``todo[k]``: 0 free, 1 hits a prism, 2 unsure (a
     polygon test that was not certain; the caller asks GEOS); and the number of (segment, prism) pairs
     tested."""
@@ -259,14 +265,15 @@ def segments_status(A, B, todo, lo, hi, kind, ring_ptr, pt_ptr, xy, area, origin
         if not todo[k]:
             continue
         st, t = segment_status(A[k, 0], A[k, 1], A[k, 2], B[k, 0], B[k, 1], B[k, 2], k, stamp, lo, hi, kind,
-                               ring_ptr, pt_ptr, xy, area, origin, cell, nx, ny, start, members)
+                               ring_ptr, pt_ptr, xy, area, env, origin, cell, nx, ny, start, members)
         out[k] = st
         tested += t
     return out, tested
 
 
 @numba.njit(cache=True)
-def points_status(P, todo, zlo, zhi, lo, hi, kind, ring_ptr, pt_ptr, xy, area, origin, cell, nx, ny, start, members):
+def points_status(P, todo, zlo, zhi, lo, hi, kind, ring_ptr, pt_ptr, xy, area, env, origin, cell, nx, ny, start,
+                  members):
     """Per point P[k] ((m, 3) metres) with ``todo[k]``: 0 free, 1 inside a prism, 2 unsure (ask GEOS)."""
     m = P.shape[0]
     out = np.zeros(m, dtype=np.int8)

@@ -1,7 +1,7 @@
 """Path pruning (thesis 5.3.4), shared by every planner: shortcuts until none lowers the cost.
 
-:func:`shortcut` walks the path from the start; from each kept vertex it asks the collision checker, in
-one vectorised call, which later vertices it sees, and jumps to the farthest one whose shortcut does not
+:func:`shortcut` walks the path from the start; from each kept vertex it asks the collision checker
+which later vertices it sees, farthest first, and jumps to the farthest one whose shortcut does not
 raise the path's cost (turns included, re-evaluated on the whole path). Passes repeat until one changes
 nothing. :func:`refine` then alternates subdividing the segments and shortcutting, so the bends can
 slide off the graph's nodes onto obstacle edges (the optimal 3D path bends on edges, not only at
@@ -17,7 +17,7 @@ import numpy as np
 
 from planner.collision import CollisionChecker
 from planner.cost import EnergyCost
-from planner.prune_kernels import tighten_compiled
+from planner.prune_kernels import shortcut_compiled, tighten_compiled
 
 __all__ = ["shortcut", "refine", "tighten", "prune"]
 
@@ -25,47 +25,10 @@ _EPS = 1e-9
 
 
 def shortcut(path: np.ndarray, checker: CollisionChecker, cost: EnergyCost, max_passes: int = 50) -> np.ndarray:
-    """Remove vertices while a straight, collision-free shortcut does not raise the cost."""
-    p = _dedupe(np.asarray(path, dtype=float).reshape(-1, 3))
-    for _ in range(max_passes):
-        q, changed = _one_pass(p, checker, cost)
-        p = q
-        if not changed:
-            break
-    return p
-
-
-_ALL_PAIRS_MAX = 160
-
-
-def _one_pass(p: np.ndarray, checker: CollisionChecker, cost: EnergyCost) -> tuple[np.ndarray, bool]:
-    changed = False
-    i = 0
-    n = len(p)
-    # a pass only deletes vertices, so which of them see each other is fixed: for a path of moderate
-    # length ask about every pair in one query (ids[k] is the original index of p[k])
-    seen = None
-    if 3 <= n <= _ALL_PAIRS_MAX:
-        a, b = np.triu_indices(n, 2)
-        seen = np.zeros((n, n), dtype=bool)
-        seen[a, b] = checker.segments_free(p[a], p[b])
-    ids = np.arange(n)
-    while i < len(p) - 2:
-        js = np.arange(len(p) - 1, i + 1, -1)             # farthest first
-        if seen is not None:
-            free = seen[ids[i], ids[js]]
-        else:
-            free = checker.segments_free(np.repeat(p[i:i + 1], len(js), axis=0), p[js])
-        base = cost.cost(p) if cost.has_turn_cost else None
-        for j in js[free]:
-            q = np.concatenate([p[:i + 1], p[j:]])
-            if base is None or cost.cost(q) <= base + _EPS:
-                p = q
-                ids = np.concatenate([ids[:i + 1], ids[j:]])
-                changed = True
-                break
-        i += 1
-    return p, changed
+    """Remove vertices while a straight, collision-free shortcut does not raise the cost (compiled,
+    :mod:`planner.prune_kernels`: a segment the checker's compiled test is not certain about counts as
+    blocked)."""
+    return shortcut_compiled(path, checker, cost, max_passes)
 
 
 def refine(path: np.ndarray, checker: CollisionChecker, cost: EnergyCost, rounds: int = 12,
@@ -120,15 +83,3 @@ def _subdivide(p: np.ndarray, pieces: int) -> np.ndarray:
     t = np.arange(pieces) / pieces
     seg = p[:-1, None, :] + t[None, :, None] * (p[1:, None, :] - p[:-1, None, :])
     return np.concatenate([seg.reshape(-1, 3), p[-1:]])
-
-
-def _dedupe(p: np.ndarray) -> np.ndarray:
-    if len(p) < 2:
-        return p
-    keep = np.ones(len(p), dtype=bool)
-    keep[1:] = np.linalg.norm(np.diff(p, axis=0), axis=1) > _EPS
-    keep[-1] = True
-    out = p[keep]
-    if len(out) >= 2 and np.linalg.norm(out[-1] - out[-2]) <= _EPS:
-        out = np.delete(out, -2, axis=0)
-    return out

@@ -1,5 +1,6 @@
-"""Compiled (numba) :func:`planner.prune.tighten`: the same sweeps, candidates, order and acceptance rules,
-on the collision checker's compiled segment test (:func:`planner.collision_kernels.segment_status`).
+"""Compiled (numba) :func:`planner.prune.tighten` and :func:`planner.prune.shortcut`: the same sweeps,
+candidates, order and acceptance rules, on the collision checker's compiled segment test
+(:func:`planner.collision_kernels.segment_status`).
 
 A segment the compiled test is not certain about (it grazes a polygon's vertex or edge; the checker
 would ask GEOS) counts as blocked here: a move is only made onto segments proven free, so the path stays
@@ -15,7 +16,7 @@ import numpy as np
 
 from planner.collision_kernels import segment_status
 
-__all__ = ["tighten_compiled"]
+__all__ = ["tighten_compiled", "shortcut_compiled"]
 
 _EPS = 1e-9
 _EPS_LEN = 1e-9
@@ -74,7 +75,7 @@ def _free(a, b, box_lo, box_hi, state, stamp, k):
             return False
     state[0] += 1
     st, _ = segment_status(a[0], a[1], a[2], b[0], b[1], b[2], state[0], stamp, k[0], k[1], k[2], k[3], k[4],
-                           k[5], k[6], k[7], k[8], k[9], k[10], k[11], k[12])
+                           k[5], k[6], k[7], k[8], k[9], k[10], k[11], k[12], k[13])
     return st == 0
 
 
@@ -192,5 +193,16 @@ def tighten_compiled(path: np.ndarray, checker, cost, sweeps: int, rel_tol: floa
     stamp = np.full(max(len(checker.prisms), 1), -1, dtype=np.int64)
     out = _tighten(p, w, int(sweeps), float(rel_tol), checker._box_lo, checker._box_hi, state, stamp,
                    checker._kernel_args)
+    checker.stats.segment_queries += int(state[1])
+    return out
+
+
+def shortcut_compiled(path: np.ndarray, checker, cost, max_passes: int) -> np.ndarray:
+    """:func:`planner.prune.shortcut` compiled (see the module docstring)."""
+    w = np.array([cost.w_length, cost.w_climb, cost.w_descent, cost.w_turn, cost.turn_threshold_deg], dtype=float)
+    p = np.ascontiguousarray(np.asarray(path, dtype=float).reshape(-1, 3)).copy()
+    state = np.zeros(2, dtype=np.int64)
+    stamp = np.full(max(len(checker.prisms), 1), -1, dtype=np.int64)
+    out = _shortcut(p, w, checker._box_lo, checker._box_hi, state, stamp, checker._kernel_args, int(max_passes))
     checker.stats.segment_queries += int(state[1])
     return out

@@ -22,7 +22,8 @@ Choices (and why):
 * Candidate edges on a plane: the pairs of vertices within the radius that holds about ``neighbours``
   (default 128) of them whose line leaves both corners' polygons on one side (bitangents: a shortest
   path bends round a corner only along such a line), the Delaunay triangulation (long edges over open
-  areas; it keeps the graph connected) and each vertex's ``knn`` (default 8) nearest; not the complete
+  areas; it keeps the graph connected; GEOS's, three times faster than Qhull's on the many cocircular
+  corners of boxes) and each vertex's ``knn`` (default 8) nearest; not the complete
   visibility graph (quadratic): the query shortcuts the graph path with the exact checker. Measured on
   thesis-1000: 64 neighbours 0.29 % gap, 128 neighbours 0.14 % (build 0.8 s to 0.9 s). Between planes:
   each vertex's ``up_links`` (default 4) nearest vertices of the plane above and of the plane below.
@@ -39,11 +40,11 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
-from scipy.spatial import Delaunay, QhullError, cKDTree
+from scipy.spatial import cKDTree
 
 from planner.collision import CollisionChecker
 from planner.layered_graph import TOP_FACTOR, _hull, _planes
-from planner.roadmap_geometry import bitangent, free3, level_free
+from planner.roadmap_geometry import bitangent_pairs, delaunay_edges, free3, level_free
 
 __all__ = ["Roadmap", "RoadmapSettings", "FORMAT", "unique_sorted"]
 
@@ -243,22 +244,16 @@ def _candidates(xy: np.ndarray, prev: np.ndarray, nxt: np.ndarray, knn: int, nei
     """Unique pairs (i < j): Delaunay edges, k nearest neighbours, and the bitangent pairs within the
     radius that holds about ``neighbours`` vertices around each."""
     pairs = []
+    tree = cKDTree(xy)
     if neighbours > 0 and len(xy) > 2:
         lo, hi = xy.min(axis=0), xy.max(axis=0)
         area = max(float(np.prod(hi - lo)), 1.0)
         radius = float(np.sqrt(neighbours * area / (np.pi * len(xy))))
-        cand = cKDTree(xy).query_pairs(radius, output_type="ndarray")
-        if len(cand):
-            pairs.append(cand[bitangent(xy, prev, nxt, cand)])
+        pairs.append(bitangent_pairs(xy, prev, nxt, radius))
     if len(xy) >= 3:
-        try:
-            tri = Delaunay(xy)
-            s = tri.simplices
-            pairs.append(np.concatenate([s[:, [0, 1]], s[:, [1, 2]], s[:, [0, 2]]]))
-        except QhullError:  # collinear or degenerate points: the neighbours alone
-            pass
+        pairs.append(delaunay_edges(xy))
     k = min(knn + 1, len(xy))
-    _, nb = cKDTree(xy).query(xy, k=k)
+    _, nb = tree.query(xy, k=k)
     nb = np.asarray(nb).reshape(len(xy), -1)
     src = np.repeat(np.arange(len(xy)), nb.shape[1])
     pairs.append(np.column_stack([src, nb.reshape(-1)]))

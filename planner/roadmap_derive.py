@@ -59,6 +59,9 @@ def derive(old: Roadmap, checker: CollisionChecker, n_old: int) -> Roadmap:
                 Es.append(_links_to_plane(checker, V2, L2, mine, q, old.settings.up_links))
     indptr, indices = _csr(np.concatenate(Es), len(V2))
     r = Roadmap(checker, old.settings, V2, L2, old.heights.copy(), indptr, indices, time.perf_counter() - t0)
+    # a plane that gained no vertex keeps its vertex ids, so its k-d tree is the old one
+    grown = set(L2[added].tolist())
+    r._trees.update({k: t for k, t in old._trees.items() if k not in grown})
     if old._table_cache is not None:
         # the corner table of the old prisms is the old one; the new prisms' rows follow
         extra = _corner_rows([checker.prisms[i] for i in new.tolist()], n_old)

@@ -11,10 +11,12 @@ import math
 
 import numba
 import numpy as np
+import shapely
+from scipy.spatial import Delaunay, QhullError
 
 from planner.collision import CollisionChecker
 
-__all__ = ["level_free", "free3", "bitangent"]
+__all__ = ["level_free", "free3", "bitangent", "bitangent_pairs", "delaunay_edges"]
 
 
 def level_free(checker: CollisionChecker, blocking: np.ndarray, P: np.ndarray, E: np.ndarray) -> np.ndarray:
@@ -121,3 +123,78 @@ def bitangent(xy, prev, nxt, pairs):
 def free3(checker: CollisionChecker, A: np.ndarray, B: np.ndarray) -> np.ndarray:
     """:meth:`CollisionChecker.segments_free` for (m, 3) segments (kept for the callers of this module)."""
     return checker.segments_free(A, B)
+
+
+def delaunay_edges(xy: np.ndarray) -> np.ndarray:
+    """The edges (e, 2) of a Delaunay triangulation of distinct points ``xy`` (n, 2): GEOS's, mapped back
+    to indices by exact coordinates (Qhull's when a coordinate does not come back exactly)."""
+    if len(xy) < 3:
+        return np.zeros((0, 2), dtype=np.int64)
+    lines = shapely.delaunay_triangles(shapely.multipoints(xy), only_edges=True)
+    c = shapely.get_coordinates(lines)
+    if len(c) % 2 == 0:
+        key = xy[:, 0] + 1j * xy[:, 1]
+        order = np.argsort(key, kind="stable")
+        ck = c[:, 0] + 1j * c[:, 1]
+        pos = np.minimum(np.searchsorted(key[order], ck), len(xy) - 1)
+        idx = order[pos]
+        if np.array_equal(key[idx], ck):
+            return idx.reshape(-1, 2).astype(np.int64)
+    try:
+        s = Delaunay(xy).simplices
+    except QhullError:  # collinear or degenerate points: no triangulation
+        return np.zeros((0, 2), dtype=np.int64)
+    return np.concatenate([s[:, [0, 1]], s[:, [1, 2]], s[:, [0, 2]]]).astype(np.int64)
+
+
+def bitangent_pairs(xy: np.ndarray, prev: np.ndarray, nxt: np.ndarray, radius: float) -> np.ndarray:
+    """The pairs (i < j) of points ``xy`` (n, 2) no farther apart than ``radius`` (metres) that pass
+    :func:`bitangent`: the k-d tree's ``query_pairs`` and the filter in one compiled pass over a grid."""
+    if len(xy) < 2:
+        return np.zeros((0, 2), dtype=np.int64)
+    origin = xy.min(axis=0)
+    cell = max(float(radius), 1e-9)
+    ij = np.floor((xy - origin) / cell).astype(np.int64)
+    shape = ij.max(axis=0) + 1
+    cid = ij[:, 0] * shape[1] + ij[:, 1]
+    order = np.argsort(cid, kind="stable")
+    start = np.searchsorted(cid[order], np.arange(shape[0] * shape[1] + 1)).astype(np.int64)
+    return _bitangent_pairs(np.ascontiguousarray(xy), np.ascontiguousarray(prev), np.ascontiguousarray(nxt),
+                            float(radius) ** 2, ij, int(shape[0]), int(shape[1]), start, order.astype(np.int64))
+
+
+@numba.njit(cache=True, inline="always")
+def _side_ok(xy, prev, nxt, i, j):
+    dx, dy = xy[j, 0] - xy[i, 0], xy[j, 1] - xy[i, 1]
+    ca = dx * (prev[i, 1] - xy[i, 1]) - dy * (prev[i, 0] - xy[i, 0])
+    cb = dx * (nxt[i, 1] - xy[i, 1]) - dy * (nxt[i, 0] - xy[i, 0])
+    return not (ca * cb < -1e-9 * (abs(ca) + abs(cb) + 1.0))
+
+
+@numba.njit(cache=True)
+def _bitangent_pairs(xy, prev, nxt, r2, ij, nx, ny, start, members):
+    n = xy.shape[0]
+    out = np.empty((max(16 * n, 16), 2), dtype=np.int64)
+    m = 0
+    for i in range(n):
+        cx, cy = ij[i, 0], ij[i, 1]
+        for ax in range(max(cx - 1, 0), min(cx + 1, nx - 1) + 1):
+            for ay in range(max(cy - 1, 0), min(cy + 1, ny - 1) + 1):
+                c = ax * ny + ay
+                for q in range(start[c], start[c + 1]):
+                    j = members[q]
+                    if j <= i:
+                        continue
+                    dx, dy = xy[j, 0] - xy[i, 0], xy[j, 1] - xy[i, 1]
+                    if dx * dx + dy * dy > r2:
+                        continue
+                    if not (_side_ok(xy, prev, nxt, i, j) and _side_ok(xy, prev, nxt, j, i)):
+                        continue
+                    if m == out.shape[0]:
+                        grown = np.empty((2 * m, 2), dtype=np.int64)
+                        grown[:m] = out
+                        out = grown
+                    out[m, 0] = i
+                    out[m, 1] = j
+                    m += 1
+    return out[:m]
