@@ -168,10 +168,10 @@ def _seg_rings(p0x, p0y, p1x, p1y, j, ring_ptr, pt_ptr, xy, area):
 
 @numba.njit(cache=True)
 def _slab(ax, ay, az, bx, by, bz, lo, hi, j):
-    """The checker's slab test of a + t (b - a) against the closed box [lo[j], hi[j]]: (t0, t1)."""
-    t0, t1 = 0.0, 1.0
+    """The checker's slab test of a + t (b - a) against the closed box [lo[j], hi[j]]: (t0, t1), empty
+    when t0 > t1. Height first, and out as soon as the interval is empty (more axes only shrink it)."""
     near, far = -np.inf, np.inf
-    for a in range(3):
+    for a in (2, 0, 1):
         if a == 0:
             s, e = ax, bx
         elif a == 1:
@@ -183,7 +183,7 @@ def _slab(ax, ay, az, bx, by, bz, lo, hi, j):
             if s >= lo[j, a] and s <= hi[j, a]:
                 n_, f_ = -np.inf, np.inf
             else:
-                n_, f_ = np.inf, -np.inf
+                return np.inf, -np.inf
         else:
             inv = 1.0 / d
             ta = (lo[j, a] - s) * inv
@@ -195,9 +195,9 @@ def _slab(ax, ay, az, bx, by, bz, lo, hi, j):
                 n_, f_ = ta, ta
         near = max(near, n_)
         far = min(far, f_)
-    t0 = max(near, 0.0)
-    t1 = min(far, 1.0)
-    return t0, t1
+        if near > far or near > 1.0 or far < 0.0:
+            return np.inf, -np.inf
+    return max(near, 0.0), min(far, 1.0)
 
 
 @numba.njit(cache=True)
@@ -252,7 +252,7 @@ def segment_status(ax, ay, az, bx, by, bz, mark, stamp, lo, hi, kind, ring_ptr, 
     return status, tested
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def segments_status(A, B, todo, lo, hi, kind, ring_ptr, pt_ptr, xy, area, env, origin, cell, nx, ny, start, members):
     """Per segment A[k] -> B[k] ((m, 3) metres) with ``todo[k]``: 0 free, 1 hits a prism, 2 unsure (a
     polygon test that was not certain; the caller asks GEOS); and the number of (segment, prism) pairs
@@ -271,7 +271,7 @@ def segments_status(A, B, todo, lo, hi, kind, ring_ptr, pt_ptr, xy, area, env, o
     return out, tested
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def points_status(P, todo, zlo, zhi, lo, hi, kind, ring_ptr, pt_ptr, xy, area, env, origin, cell, nx, ny, start,
                   members):
     """Per point P[k] ((m, 3) metres) with ``todo[k]``: 0 free, 1 inside a prism, 2 unsure (ask GEOS)."""

@@ -34,7 +34,9 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -44,13 +46,15 @@ from scipy.spatial import cKDTree
 
 from planner.collision import CollisionChecker
 from planner.layered_graph import TOP_FACTOR, _hull, _planes
-from planner.roadmap_geometry import bitangent_pairs, delaunay_edges, free3, level_free
+from planner.roadmap_geometry import bitangent_pairs, delaunay_edges, free3, plane_edges
 
 __all__ = ["Roadmap", "RoadmapSettings", "FORMAT", "unique_sorted"]
 
 FORMAT = 1
 #: a query height this close to a plane (metres) uses that plane instead of adding one
 LAYER_SNAP_M = 0.5
+#: threads building the planes (``SKYRELAY_BUILD_THREADS``; default: 2, at most the CPU count)
+BUILD_THREADS = max(1, int(os.environ.get("SKYRELAY_BUILD_THREADS", min(2, os.cpu_count() or 1))))
 
 
 @dataclass(frozen=True)
@@ -106,16 +110,21 @@ class Roadmap:
         table = _corner_table(checker)
         Vs, Ls, Es = [], [], []
         base = 0
-        for k, h in enumerate(heights.tolist()):
-            V, E = _plane(checker, table, h, settings)
+        # the planes are independent: two threads (the compiled tests, GEOS and the k-d trees release
+        # the GIL), largest first
+        order = sorted(range(len(heights)), key=lambda k: -int(((checker._zlo <= heights[k])
+                                                                & (heights[k] <= checker._zhi)).sum()))
+        done = dict(zip(order, _map(lambda k: _plane(checker, table, float(heights[k]), settings), order),
+                        strict=True))
+        for k in range(len(heights)):
+            V, E = done[k]
             Vs.append(V)
             Ls.append(np.full(len(V), k, dtype=np.int32))
             Es.append(E + base)
             base += len(V)
         V = np.concatenate(Vs) if Vs else np.zeros((0, 3))
         layer = np.concatenate(Ls) if Ls else np.zeros(0, dtype=np.int32)
-        for k in range(len(heights) - 1):
-            Es.append(_between(checker, V, layer, k, k + 1, settings.up_links))
+        Es.extend(_map(lambda k: _between(checker, V, layer, k, k + 1, settings.up_links), range(len(heights) - 1)))
         E = np.concatenate(Es) if Es else np.zeros((0, 2), dtype=np.int64)
         indptr, indices = _csr(E, len(V))
         r = cls(checker, settings, V, layer, heights, indptr, indices, time.perf_counter() - t0)
@@ -179,6 +188,15 @@ class Roadmap:
                 "megabytes": self.nbytes / 1e6, "build_s": self.build_s}
 
 
+def _map(f, items) -> list:
+    """``[f(x) for x in items]``, on ``BUILD_THREADS`` threads when more than one."""
+    items = list(items)
+    if BUILD_THREADS <= 1 or len(items) <= 1:
+        return [f(x) for x in items]
+    with ThreadPoolExecutor(max_workers=BUILD_THREADS) as pool:
+        return list(pool.map(f, items))
+
+
 def default_heights(checker: CollisionChecker, max_layers: int) -> np.ndarray:
     """The planes of the module docstring: bottoms, tops and a top plane, at most ``max_layers``."""
     b = checker.bounds
@@ -235,8 +253,9 @@ def _plane(checker: CollisionChecker, table: np.ndarray, h: float, settings: Roa
         P, t = P[free], t[free]
     if len(P) < 2:
         return P, np.zeros((0, 2), dtype=np.int64)
-    E = _candidates(P[:, :2], t[:, 3:5], t[:, 5:7], settings.knn, settings.neighbours)
-    E = E[level_free(checker, blocking, P, E)]
+    xy = P[:, :2]
+    radius = _radius(xy, settings.neighbours) if settings.neighbours > 0 and len(xy) > 2 else 0.0
+    E = plane_edges(checker, xy, h, t[:, 3:5], t[:, 5:7], radius, _extra_pairs(xy, settings.knn, cKDTree(xy)))
     return P, E
 
 
@@ -244,20 +263,27 @@ def _candidates(xy: np.ndarray, prev: np.ndarray, nxt: np.ndarray, knn: int, nei
     """Unique pairs (i < j): Delaunay edges, k nearest neighbours, and the bitangent pairs within the
     radius that holds about ``neighbours`` vertices around each."""
     pairs = []
-    tree = cKDTree(xy)
     if neighbours > 0 and len(xy) > 2:
-        lo, hi = xy.min(axis=0), xy.max(axis=0)
-        area = max(float(np.prod(hi - lo)), 1.0)
-        radius = float(np.sqrt(neighbours * area / (np.pi * len(xy))))
-        pairs.append(bitangent_pairs(xy, prev, nxt, radius))
-    if len(xy) >= 3:
-        pairs.append(delaunay_edges(xy))
+        pairs.append(bitangent_pairs(xy, prev, nxt, _radius(xy, neighbours)))
+    pairs.append(_extra_pairs(xy, knn, cKDTree(xy)))
+    return _unique_pairs(np.concatenate(pairs), len(xy))
+
+
+def _radius(xy: np.ndarray, neighbours: int) -> float:
+    """The radius (metres) holding about ``neighbours`` of the points ``xy`` around each."""
+    lo, hi = xy.min(axis=0), xy.max(axis=0)
+    area = max(float(np.prod(hi - lo)), 1.0)
+    return float(np.sqrt(neighbours * area / (np.pi * len(xy))))
+
+
+def _extra_pairs(xy: np.ndarray, knn: int, tree: cKDTree) -> np.ndarray:
+    """The Delaunay edges and each point's ``knn`` nearest (pairs, any order, repeats)."""
+    pairs = [delaunay_edges(xy)] if len(xy) >= 3 else []
     k = min(knn + 1, len(xy))
     _, nb = tree.query(xy, k=k)
     nb = np.asarray(nb).reshape(len(xy), -1)
-    src = np.repeat(np.arange(len(xy)), nb.shape[1])
-    pairs.append(np.column_stack([src, nb.reshape(-1)]))
-    return _unique_pairs(np.concatenate(pairs), len(xy))
+    pairs.append(np.column_stack([np.repeat(np.arange(len(xy)), nb.shape[1]), nb.reshape(-1)]))
+    return np.concatenate(pairs)
 
 
 def _unique_pairs(E: np.ndarray, n: int) -> np.ndarray:

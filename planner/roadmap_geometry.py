@@ -15,8 +15,9 @@ import shapely
 from scipy.spatial import Delaunay, QhullError
 
 from planner.collision import CollisionChecker
+from planner.collision_kernels import segment_status
 
-__all__ = ["level_free", "free3", "bitangent", "bitangent_pairs", "delaunay_edges"]
+__all__ = ["level_free", "free3", "bitangent", "bitangent_pairs", "delaunay_edges", "plane_edges"]
 
 
 def level_free(checker: CollisionChecker, blocking: np.ndarray, P: np.ndarray, E: np.ndarray) -> np.ndarray:
@@ -171,7 +172,7 @@ def _side_ok(xy, prev, nxt, i, j):
     return not (ca * cb < -1e-9 * (abs(ca) + abs(cb) + 1.0))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _bitangent_pairs(xy, prev, nxt, r2, ij, nx, ny, start, members):
     n = xy.shape[0]
     out = np.empty((max(16 * n, 16), 2), dtype=np.int64)
@@ -198,3 +199,113 @@ def _bitangent_pairs(xy, prev, nxt, r2, ij, nx, ny, start, members):
                     out[m, 1] = j
                     m += 1
     return out[:m]
+
+
+def plane_edges(checker: CollisionChecker, xy: np.ndarray, h: float, prev: np.ndarray, nxt: np.ndarray,
+                radius: float, extra: np.ndarray) -> np.ndarray:
+    """The free level edges (e, 2), i < j, at height ``h`` among the vertices ``xy`` (n, 2, inside the
+    bounds): the pairs within ``radius`` that pass :func:`bitangent` and the ``extra`` pairs (Delaunay, k
+    nearest; any order, repeats allowed), each tested once with the checker's compiled test (and GEOS
+    where that is not certain), in one compiled pass."""
+    n = len(xy)
+    b = checker.bounds
+    if n < 2 or not (b.zmin - 1e-9 <= h <= b.zmax + 1e-9):
+        return np.zeros((0, 2), dtype=np.int64)
+    extra = np.asarray(extra, dtype=np.int64).reshape(-1, 2)
+    src = np.concatenate([extra[:, 0], extra[:, 1]])
+    dst = np.concatenate([extra[:, 1], extra[:, 0]])
+    o = np.argsort(src, kind="stable")
+    xptr = np.searchsorted(src[o], np.arange(n + 1)).astype(np.int64)
+    xidx = dst[o].astype(np.int64)
+    origin = xy.min(axis=0)
+    cell = max(float(radius), 1e-9) if radius > 0 else max(float(np.max(xy.max(axis=0) - origin)), 1.0)
+    ij = np.floor((xy - origin) / cell).astype(np.int64)
+    shape = ij.max(axis=0) + 1
+    cid = ij[:, 0] * shape[1] + ij[:, 1]
+    order = np.argsort(cid, kind="stable")
+    start = np.searchsorted(cid[order], np.arange(shape[0] * shape[1] + 1)).astype(np.int64)
+    stamp = np.full(max(len(checker.prisms), 1), -1, dtype=np.int64)
+    free, unsure = _plane_edges(np.ascontiguousarray(xy, dtype=float), float(h), np.ascontiguousarray(prev),
+                                np.ascontiguousarray(nxt), float(radius) ** 2 if radius > 0 else -1.0, ij,
+                                int(shape[0]), int(shape[1]), start, order.astype(np.int64), xptr, xidx, stamp,
+                                checker._kernel_args)
+    checker.stats.segment_queries += len(free) + len(unsure)
+    if len(unsure):
+        P = np.column_stack([xy, np.full(n, h)])
+        ok = checker.segments_free(P[unsure[:, 0]], P[unsure[:, 1]])
+        checker.stats.segment_queries -= len(unsure)
+        free = np.concatenate([free, unsure[ok]])
+    return free
+
+
+@numba.njit(cache=True, nogil=True)
+def _plane_edges(xy, h, prev, nxt, r2, ij, nx, ny, start, members, xptr, xidx, stamp, k):
+    n = xy.shape[0]
+    seen = np.full(n, -1, dtype=np.int64)
+    free = np.empty((max(8 * n, 16), 2), dtype=np.int64)
+    unsure = np.empty((16, 2), dtype=np.int64)
+    nf = 0
+    nu = 0
+    mark = 0
+    for i in range(n):
+        cx, cy = ij[i, 0], ij[i, 1]
+        # candidates j > i: the extra pairs first, then the bitangent pairs within the radius
+        nb = xidx[xptr[i]:xptr[i + 1]]
+        cand = np.empty(len(nb) + 0, dtype=np.int64)
+        m = 0
+        for j in nb:
+            if j > i and seen[j] != i:
+                seen[j] = i
+                cand[m] = j
+                m += 1
+        cand = cand[:m]
+        rad = np.empty(0, dtype=np.int64)
+        if r2 >= 0.0:
+            cnt = 0
+            for ax in range(max(cx - 1, 0), min(cx + 1, nx - 1) + 1):
+                for ay in range(max(cy - 1, 0), min(cy + 1, ny - 1) + 1):
+                    c = ax * ny + ay
+                    cnt += start[c + 1] - start[c]
+            rad = np.empty(cnt, dtype=np.int64)
+            cnt = 0
+            for ax in range(max(cx - 1, 0), min(cx + 1, nx - 1) + 1):
+                for ay in range(max(cy - 1, 0), min(cy + 1, ny - 1) + 1):
+                    c = ax * ny + ay
+                    for q in range(start[c], start[c + 1]):
+                        j = members[q]
+                        if j <= i or seen[j] == i:
+                            continue
+                        dx, dy = xy[j, 0] - xy[i, 0], xy[j, 1] - xy[i, 1]
+                        if dx * dx + dy * dy > r2:
+                            continue
+                        if not (_side_ok(xy, prev, nxt, i, j) and _side_ok(xy, prev, nxt, j, i)):
+                            continue
+                        seen[j] = i
+                        rad[cnt] = j
+                        cnt += 1
+            rad = rad[:cnt]
+        for part in range(2):
+            js = cand if part == 0 else rad
+            for j in js:
+                mark += 1
+                st, _ = segment_status(xy[i, 0], xy[i, 1], h, xy[j, 0], xy[j, 1], h, mark, stamp, k[0], k[1], k[2],
+                                       k[3], k[4], k[5], k[6], k[7], k[8], k[9], k[10], k[11], k[12], k[13])
+                if st == 1:
+                    continue
+                if st == 0:
+                    if nf == free.shape[0]:
+                        grown = np.empty((2 * nf, 2), dtype=np.int64)
+                        grown[:nf] = free
+                        free = grown
+                    free[nf, 0] = i
+                    free[nf, 1] = j
+                    nf += 1
+                else:
+                    if nu == unsure.shape[0]:
+                        grown = np.empty((2 * nu, 2), dtype=np.int64)
+                        grown[:nu] = unsure
+                        unsure = grown
+                    unsure[nu, 0] = i
+                    unsure[nu, 1] = j
+                    nu += 1
+    return free[:nf], unsure[:nu]
