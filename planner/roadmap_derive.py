@@ -14,7 +14,6 @@ import time
 
 import numpy as np
 import shapely
-from scipy.spatial import cKDTree
 
 from planner.collision import CollisionChecker
 from planner.roadmap import Roadmap, _corner_rows, _csr, _edges_of, _unique_pairs
@@ -56,7 +55,7 @@ def derive(old: Roadmap, checker: CollisionChecker, n_old: int) -> Roadmap:
         mine = added[L2[added] == k]
         for q in (k - 1, k + 1):
             if len(mine) and 0 <= q < len(old.heights):
-                Es.append(_links_to_plane(checker, V2, L2, mine, q, old.settings.up_links))
+                Es.append(_links_to_plane(checker, old, V2, L2, mine, q, old.settings.up_links))
     indptr, indices = _csr(np.concatenate(Es), len(V2))
     r = Roadmap(checker, old.settings, V2, L2, old.heights.copy(), indptr, indices, time.perf_counter() - t0)
     # a plane that gained no vertex keeps its vertex ids, so its k-d tree is the old one
@@ -106,37 +105,56 @@ def _new_corners(checker: CollisionChecker, old: Roadmap, new: np.ndarray, k: in
     if not len(P):
         return P, np.zeros((0, 2), dtype=np.int64)
     tree, ids = old.plane_tree(k)
-    others = old.V[ids] if tree is not None else np.zeros((0, 3))
-    allP = np.vstack([others, P])                         # local: plane's old vertices, then the new ones
-    m = len(others)
-    xy = allP[:, :2]
-    area = max(float(np.prod(xy.max(axis=0) - xy.min(axis=0))), 1.0)
-    radius = float(np.sqrt(old.settings.neighbours * area / (np.pi * len(xy))))
-    kd = cKDTree(xy)
+    m = len(ids)
+    # local ids: the plane's old vertices (their k-d tree is the old roadmap's), then the new ones
+    xy_new = P[:, :2]
+    if m:
+        lo = np.minimum(old.V[ids, :2].min(axis=0), xy_new.min(axis=0))
+        hi = np.maximum(old.V[ids, :2].max(axis=0), xy_new.max(axis=0))
+    else:
+        lo, hi = xy_new.min(axis=0), xy_new.max(axis=0)
+    area = max(float(np.prod(hi - lo)), 1.0)
+    radius = float(np.sqrt(old.settings.neighbours * area / (np.pi * (m + len(P)))))
+    old_near = tree.query_ball_point(xy_new, radius) if m else [[] for _ in range(len(P))]
+    dnew = np.hypot(*(xy_new[:, None, :] - xy_new[None, :, :]).transpose(2, 0, 1))
     pairs = []
-    for r, near in enumerate(kd.query_ball_point(P[:, :2], radius)):
-        near = np.asarray(near, dtype=np.int64)
-        d = xy[near] - P[r, :2]
+    for r in range(len(P)):
+        near = np.concatenate([np.asarray(old_near[r], dtype=np.int64), m + np.nonzero(dnew[r] <= radius)[0]])
+        xy = np.vstack([old.V[ids[near[near < m]], :2], xy_new[near[near >= m] - m]])
+        d = xy - P[r, :2]
         a, c = t[r, 2:4] - P[r, :2], t[r, 4:6] - P[r, :2]
         ca = d[:, 0] * a[1] - d[:, 1] * a[0]
         cb = d[:, 0] * c[1] - d[:, 1] * c[0]
-        near = near[ca * cb >= -1e-9 * (np.abs(ca) + np.abs(cb) + 1.0)]
+        near = np.concatenate([near[near < m], near[near >= m]])[ca * cb >= -1e-9 * (np.abs(ca) + np.abs(cb) + 1.0)]
         pairs.append(np.column_stack([np.full(len(near), m + r), near]))
-    _, nb = kd.query(P[:, :2], k=min(old.settings.knn + 1, len(xy)))
-    nb = np.asarray(nb).reshape(len(P), -1)
-    pairs.append(np.column_stack([np.repeat(np.arange(m, m + len(P)), nb.shape[1]), nb.reshape(-1)]))
-    E = _unique_pairs(np.concatenate(pairs), len(allP))
+    # the nearest few: among the old vertices (their tree) and every other new corner (a handful)
+    if m:
+        _, nb = tree.query(xy_new, k=min(old.settings.knn + 1, m))
+        nb = np.asarray(nb).reshape(len(P), -1)
+        pairs.append(np.column_stack([np.repeat(np.arange(m, m + len(P)), nb.shape[1]), nb.reshape(-1)]))
+    pairs.append(np.column_stack([np.repeat(np.arange(m, m + len(P)), len(P)), np.tile(np.arange(m, m + len(P)),
+                                                                                       len(P))]))
+    E = _unique_pairs(np.concatenate(pairs), m + len(P))
+    allP = np.vstack([old.V[ids], P])
     E = E[level_free(checker, blocking, allP, E)]
     glob = np.concatenate([ids, base + np.arange(len(P))]).astype(np.int64)
     return P, glob[E]
 
 
-def _links_to_plane(checker: CollisionChecker, V: np.ndarray, layer: np.ndarray, src: np.ndarray, q: int,
-                    m: int) -> np.ndarray:
-    dst = np.nonzero(layer == q)[0]
-    if not len(dst):
+def _links_to_plane(checker: CollisionChecker, old: Roadmap, V: np.ndarray, layer: np.ndarray, src: np.ndarray,
+                    q: int, m: int) -> np.ndarray:
+    """Free 3D edges from the new vertices ``src`` to plane ``q``: to the ``m`` nearest of its old vertices
+    (the old roadmap's k-d tree) and to every new vertex on it (a handful)."""
+    tree, ids = old.plane_tree(q)
+    Es = []
+    if tree is not None and len(ids):
+        _, nb = tree.query(V[src, :2], k=min(m, len(ids)))
+        nb = np.asarray(nb).reshape(len(src), -1)
+        Es.append(np.column_stack([np.repeat(src, nb.shape[1]), ids[nb.reshape(-1)]]))
+    fresh = np.nonzero(layer[len(old.V):] == q)[0] + len(old.V)
+    if len(fresh):
+        Es.append(np.column_stack([np.repeat(src, len(fresh)), np.tile(fresh, len(src))]))
+    if not Es:
         return np.zeros((0, 2), dtype=np.int64)
-    _, nb = cKDTree(V[dst, :2]).query(V[src, :2], k=min(m, len(dst)))
-    nb = np.asarray(nb).reshape(len(src), -1)
-    E = np.column_stack([np.repeat(src, nb.shape[1]), dst[nb.reshape(-1)]])
+    E = np.concatenate(Es)
     return E[free3(checker, V[E[:, 0]], V[E[:, 1]])]
