@@ -30,16 +30,19 @@ Semantics (the choices, and why):
   a seam this closes slightly more than the prism (a face-grazing path across the seam of two prisms of
   different heights, above the lower one, is refused there), which errs on the safe side.
 
-Method: a broad phase (a shapely ``STRtree`` over the footprints) turns each query into the few
-obstacles whose footprint envelope meets the segment's envelope and whose heights overlap it (a long
-segment is cut into pieces of about four obstacle widths first, so a diagonal across the city meets
-the obstacles along it, not all those in its bounding box); then a narrow phase. Axis-aligned boxes
-take a vectorised slab test (numpy, all candidate pairs at once).
-General polygon prisms (non-convex OSM footprints, circles as 32-gons) are clipped to the prism's height
-range along the segment, and the remaining 2D sub-segment is tested against the shrunk footprint with
-GEOS's exact ``intersects`` (vectorised over pairs by shapely). python-fcl was considered: it has no
-segment primitive (a zero-radius capsule is not supported and thin boxes are not exact), so it is not
-used for these queries.
+Method: compiled (numba, :mod:`planner.collision_kernels`). A uniform grid of cells over the shapes'
+envelopes is the broad phase (a segment visits the cells along its ground track, column by column);
+the narrow phase is a slab test over x, y, z for boxes (it decides them) and z for the other prisms,
+whose remaining 2D sub-segment is tested against the rings of the shrunk (contact-closed) shape with
+floating-point orientation tests under an error bound. Where a sign is not certain (a segment through a
+polygon's vertex or along its edge) the query goes to the GEOS path: a shapely ``STRtree`` broad phase
+(long segments cut into pieces of about four obstacle widths) and GEOS's exact ``intersects``
+(vectorised over pairs by shapely), as before; so the answers are GEOS's. python-fcl was considered: it
+has no segment primitive (a zero-radius capsule is not supported and thin boxes are not exact), so it
+is not used for these queries.
+
+:meth:`CollisionChecker.extended` gives the checker of the same world plus new prisms (the dispatcher's
+new no-fly zones) working out only the new prisms and those they touch.
 """
 
 from __future__ import annotations

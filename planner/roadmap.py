@@ -39,8 +39,8 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass
 
+import numba
 import numpy as np
-from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
@@ -55,6 +55,9 @@ FORMAT = 1
 LAYER_SNAP_M = 0.5
 #: threads building the planes (``SKYRELAY_BUILD_THREADS``; default: 2, at most the CPU count)
 BUILD_THREADS = max(1, int(os.environ.get("SKYRELAY_BUILD_THREADS", min(2, os.cpu_count() or 1))))
+#: worlds with more corners than this build one plane at a time: two planes at once hold twice the
+#: temporary arrays (10,000 boxes: a peak of about 340 MB resident against 260 MB)
+THREADED_MAX_CORNERS = 20_000
 
 
 @dataclass(frozen=True)
@@ -114,7 +117,8 @@ class Roadmap:
         # the GIL), largest first
         order = sorted(range(len(heights)), key=lambda k: -int(((checker._zlo <= heights[k])
                                                                 & (heights[k] <= checker._zhi)).sum()))
-        done = dict(zip(order, _map(lambda k: _plane(checker, table, float(heights[k]), settings), order),
+        threads = BUILD_THREADS if len(table) <= THREADED_MAX_CORNERS else 1
+        done = dict(zip(order, _map(lambda k: _plane(checker, table, float(heights[k]), settings), order, threads),
                         strict=True))
         for k in range(len(heights)):
             V, E = done[k]
@@ -124,7 +128,8 @@ class Roadmap:
             base += len(V)
         V = np.concatenate(Vs) if Vs else np.zeros((0, 3))
         layer = np.concatenate(Ls) if Ls else np.zeros(0, dtype=np.int32)
-        Es.extend(_map(lambda k: _between(checker, V, layer, k, k + 1, settings.up_links), range(len(heights) - 1)))
+        Es.extend(_map(lambda k: _between(checker, V, layer, k, k + 1, settings.up_links), range(len(heights) - 1),
+                       threads))
         E = np.concatenate(Es) if Es else np.zeros((0, 2), dtype=np.int64)
         indptr, indices = _csr(E, len(V))
         r = cls(checker, settings, V, layer, heights, indptr, indices, time.perf_counter() - t0)
@@ -188,12 +193,12 @@ class Roadmap:
                 "megabytes": self.nbytes / 1e6, "build_s": self.build_s}
 
 
-def _map(f, items) -> list:
-    """``[f(x) for x in items]``, on ``BUILD_THREADS`` threads when more than one."""
+def _map(f, items, threads: int) -> list:
+    """``[f(x) for x in items]``, on ``threads`` threads when more than one."""
     items = list(items)
-    if BUILD_THREADS <= 1 or len(items) <= 1:
+    if threads <= 1 or len(items) <= 1:
         return [f(x) for x in items]
-    with ThreadPoolExecutor(max_workers=BUILD_THREADS) as pool:
+    with ThreadPoolExecutor(max_workers=threads) as pool:
         return list(pool.map(f, items))
 
 
@@ -333,12 +338,40 @@ def _between(checker: CollisionChecker, V: np.ndarray, layer: np.ndarray, a: int
 
 
 def _csr(E: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    E = np.asarray(E, dtype=np.int64).reshape(-1, 2)
-    r = np.concatenate([E[:, 0], E[:, 1]])
-    c = np.concatenate([E[:, 1], E[:, 0]])
-    m = coo_matrix((np.ones(len(r), dtype=np.int8), (r, c)), shape=(n, n)).tocsr()
-    m.sum_duplicates()
-    return m.indptr.astype(np.int64), m.indices.astype(np.int32)
+    """The symmetric CSR adjacency (indptr int64, indices int32, each row sorted, repeats merged) of the
+    undirected edges (e, 2); compiled, without the (2e,) temporaries of a sparse-matrix conversion."""
+    E = np.ascontiguousarray(np.asarray(E, dtype=np.int64).reshape(-1, 2))
+    return _csr_kernel(E, int(n))
+
+
+@numba.njit(cache=True)
+def _csr_kernel(E, n):
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    for e in range(E.shape[0]):
+        indptr[E[e, 0] + 1] += 1
+        indptr[E[e, 1] + 1] += 1
+    for i in range(n):
+        indptr[i + 1] += indptr[i]
+    pos = indptr[:-1].copy()
+    ind = np.empty(indptr[-1], dtype=np.int32)
+    for e in range(E.shape[0]):
+        a, b = E[e, 0], E[e, 1]
+        ind[pos[a]] = b
+        pos[a] += 1
+        ind[pos[b]] = a
+        pos[b] += 1
+    out = np.zeros(n + 1, dtype=np.int64)
+    w = 0
+    for i in range(n):
+        row = np.sort(ind[indptr[i]:indptr[i + 1]])
+        last = -1
+        for v in row:
+            if v != last:
+                ind[w] = v
+                w += 1
+                last = v
+        out[i + 1] = w
+    return out, ind[:w].copy()
 
 
 def _edges_of(indptr: np.ndarray, indices: np.ndarray) -> np.ndarray:
