@@ -6,11 +6,13 @@ top is at it), and the edges join corners that see each other on the plane; cons
 by straight 3D edges. :mod:`planner.roadmap_query` answers a query on it; :mod:`planner.roadmap_cache`
 keeps it on disk and in the process.
 
-Frame and units: ENU metres. Every edge is checked exactly (no sampling): an edge on a plane against the
-collision checker's own (tolerance-shrunk, contact-closed) footprints of the prisms that block that
-height, the same test as :class:`~planner.collision.CollisionChecker` makes for a level segment (its
-slab test for boxes, compiled with numba over a uniform grid; GEOS's vectorised ``intersects`` for the
-other prisms); an edge between planes with :meth:`CollisionChecker.segments_free`.
+Frame and units: ENU metres. Every edge is checked exactly (no sampling) by the collision checker's
+own compiled test (:mod:`planner.collision_kernels`; GEOS where it is not certain): on a plane, one
+compiled pass (:func:`planner.roadmap_geometry.plane_edges`) walks each vertex's candidates and tests
+each once; an edge between planes with :meth:`CollisionChecker.segments_free`. The planes are
+independent and built on ``BUILD_THREADS`` (2) threads (the compiled passes, GEOS and the k-d trees
+release the GIL), one at a time above ``THREADED_MAX_CORNERS`` corners (peak memory). The CSR
+adjacency is assembled by a compiled counting pass.
 
 Choices (and why):
 
