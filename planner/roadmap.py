@@ -152,17 +152,18 @@ class Roadmap:
         n0 = len(self.V)
         V = np.concatenate([self.V, V_new])
         layer = np.concatenate([layer, np.full(len(V_new), k, dtype=np.int32)])
-        old = _edges_of(self.indptr, self.indices)
         # the planes now on either side of the new one were joined directly: keep those edges (they are
         # free) and add the new plane's links
-        Es = [old, E_new + n0]
+        Es = [E_new + n0]
         for a, b in ((k - 1, k), (k, k + 1)):
             if 0 <= a and b < len(heights):
                 Es.append(_between(self.checker, V, layer, a, b, self.settings.up_links))
+        added = np.concatenate(Es).astype(np.int64).reshape(-1, 2)
         self.V, self.layer, self.heights = V, layer, heights
-        self.indptr, self.indices = _csr(np.concatenate(Es), len(V))
-        self.comp = _components(self.indptr, self.indices, len(V))
-        self._trees.clear()
+        self.indptr, self.indices = _csr_add(self.indptr, self.indices, np.ascontiguousarray(added), len(V))
+        self.comp = _grown_components(self.comp, added, len(V))
+        # vertex ids are kept: the planes' k-d trees move up with their planes
+        self._trees = {q + (q >= k): t for q, t in self._trees.items()}
         self.dirty = True
         return k
 
@@ -374,6 +375,62 @@ def _csr_kernel(E, n):
                 last = v
         out[i + 1] = w
     return out, ind[:w].copy()
+
+
+@numba.njit(cache=True)
+def _csr_add(indptr, indices, E, n):
+    """The CSR of :func:`_csr` for an old one (rows up to its size) plus the edges (e, 2), up to ``n``."""
+    n_old = len(indptr) - 1
+    deg = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n_old):
+        deg[i + 1] = indptr[i + 1] - indptr[i]
+    for e in range(E.shape[0]):
+        deg[E[e, 0] + 1] += 1
+        deg[E[e, 1] + 1] += 1
+    for i in range(n):
+        deg[i + 1] += deg[i]
+    pos = deg[:-1].copy()
+    ind = np.empty(deg[-1], dtype=np.int32)
+    for i in range(n_old):
+        for q in range(indptr[i], indptr[i + 1]):
+            ind[pos[i]] = indices[q]
+            pos[i] += 1
+    for e in range(E.shape[0]):
+        a, b = E[e, 0], E[e, 1]
+        ind[pos[a]] = b
+        pos[a] += 1
+        ind[pos[b]] = a
+        pos[b] += 1
+    out = np.zeros(n + 1, dtype=np.int64)
+    w = 0
+    for i in range(n):
+        row = np.sort(ind[deg[i]:deg[i + 1]])
+        last = -1
+        for v in row:
+            if v != last:
+                ind[w] = v
+                w += 1
+                last = v
+        out[i + 1] = w
+    return out, ind[:w].copy()
+
+
+def _grown_components(comp: np.ndarray, added: np.ndarray, n: int) -> np.ndarray:
+    """Component labels after appending vertices (up to ``n``) and edges ``added`` to a graph labelled
+    ``comp``: the components of the small graph of old components and new vertices."""
+    n0 = len(comp)
+    c = int(comp.max()) + 1 if n0 else 0
+    node = np.concatenate([comp.astype(np.int64), c + np.arange(n - n0)])
+    return _components_of_pairs(node[added], c + n - n0)[node].astype(np.int32)
+
+
+def _components_of_pairs(E: np.ndarray, n: int) -> np.ndarray:
+    from scipy.sparse import csr_matrix
+
+    E = np.asarray(E, dtype=np.int64).reshape(-1, 2)
+    m = csr_matrix((np.ones(len(E), dtype=np.int8), (E[:, 0], E[:, 1])), shape=(n, n))
+    _, labels = connected_components(m, directed=False)
+    return labels
 
 
 def _edges_of(indptr: np.ndarray, indices: np.ndarray) -> np.ndarray:
