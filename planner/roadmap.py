@@ -122,20 +122,24 @@ class Roadmap:
         threads = BUILD_THREADS if len(table) <= THREADED_MAX_CORNERS else 1
         done = dict(zip(order, _map(lambda k: _plane(checker, table, float(heights[k]), settings), order, threads),
                         strict=True))
+        trees: dict[int, cKDTree | None] = {}
         for k in range(len(heights)):
-            V, E = done[k]
+            V, E, trees[k] = done[k]
             Vs.append(V)
             Ls.append(np.full(len(V), k, dtype=np.int32))
             Es.append(E + base)
             base += len(V)
         V = np.concatenate(Vs) if Vs else np.zeros((0, 3))
         layer = np.concatenate(Ls) if Ls else np.zeros(0, dtype=np.int32)
-        Es.extend(_map(lambda k: _between(checker, V, layer, k, k + 1, settings.up_links), range(len(heights) - 1),
-                       threads))
+        ids = {k: np.nonzero(layer == k)[0] for k in range(len(heights))}
+        Es.extend(_map(lambda k: _between(checker, V, layer, k, k + 1, settings.up_links, trees, ids),
+                       range(len(heights) - 1), threads))
         E = np.concatenate(Es) if Es else np.zeros((0, 2), dtype=np.int64)
         indptr, indices = _csr(E, len(V))
         r = cls(checker, settings, V, layer, heights, indptr, indices, time.perf_counter() - t0)
         r._table_cache = table
+        # the planes' k-d trees (over their vertices in id order) are the queries' too
+        r._trees.update({k: (t, ids[k]) for k, t in trees.items() if t is not None})
         return r
 
     def add_layer(self, h: float) -> int:
@@ -144,7 +148,7 @@ class Roadmap:
             k = int(np.argmin(np.abs(self.heights - h)))
             if abs(float(self.heights[k]) - h) <= LAYER_SNAP_M:
                 return k
-        V_new, E_new = _plane(self.checker, self._table, float(h), self.settings)
+        V_new, E_new, _ = _plane(self.checker, self._table, float(h), self.settings)
         heights = np.sort(np.append(self.heights, h))
         k = int(np.searchsorted(heights, h))
         # renumber the planes above the new one
@@ -243,8 +247,9 @@ def _corner_rows(prisms, first_index: int) -> np.ndarray:
 
 
 def _plane(checker: CollisionChecker, table: np.ndarray, h: float, settings: RoadmapSettings,
-           ) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices (m, 3) and free edges (e, 2), local indices, of the plane at height ``h``."""
+           ) -> tuple[np.ndarray, np.ndarray, cKDTree | None]:
+    """Vertices (m, 3) and free edges (e, 2), local indices, of the plane at height ``h``, and the k-d
+    tree over the vertices' x, y (None when fewer than two)."""
     blocking = (checker._zlo <= h) & (h <= checker._zhi)
     zmax = np.array([p.zmax for p in checker.prisms])
     roof = np.abs(zmax - h) <= 1e-6
@@ -260,11 +265,12 @@ def _plane(checker: CollisionChecker, table: np.ndarray, h: float, settings: Roa
         free = checker.points_free(P)
         P, t = P[free], t[free]
     if len(P) < 2:
-        return P, np.zeros((0, 2), dtype=np.int64)
+        return P, np.zeros((0, 2), dtype=np.int64), None
     xy = P[:, :2]
     radius = _radius(xy, settings.neighbours) if settings.neighbours > 0 and len(xy) > 2 else 0.0
-    E = plane_edges(checker, xy, h, t[:, 3:5], t[:, 5:7], radius, _extra_pairs(xy, settings.knn, cKDTree(xy)))
-    return P, E
+    tree = cKDTree(xy)
+    E = plane_edges(checker, xy, h, t[:, 3:5], t[:, 5:7], radius, _extra_pairs(xy, settings.knn, tree))
+    return P, E, tree
 
 
 def _candidates(xy: np.ndarray, prev: np.ndarray, nxt: np.ndarray, knn: int, neighbours: int) -> np.ndarray:
@@ -324,16 +330,18 @@ def _first_of_each(xy: np.ndarray) -> np.ndarray:
 
 
 def _between(checker: CollisionChecker, V: np.ndarray, layer: np.ndarray, a: int, b: int,
-             m: int) -> np.ndarray:
-    """Free 3D edges between planes ``a`` and ``b``: each vertex to its ``m`` nearest on the other."""
-    ia = np.nonzero(layer == a)[0]
-    ib = np.nonzero(layer == b)[0]
+             m: int, trees: dict | None = None, ids: dict | None = None) -> np.ndarray:
+    """Free 3D edges between planes ``a`` and ``b``: each vertex to its ``m`` nearest on the other
+    (``trees``/``ids``: the planes' k-d trees and vertex ids, when known)."""
+    ia = ids[a] if ids is not None else np.nonzero(layer == a)[0]
+    ib = ids[b] if ids is not None else np.nonzero(layer == b)[0]
     if not len(ia) or not len(ib):
         return np.zeros((0, 2), dtype=np.int64)
     pairs = []
-    for src, dst in ((ia, ib), (ib, ia)):
+    for src, dst, q in ((ia, ib, b), (ib, ia, a)):
         k = min(m, len(dst))
-        _, nb = cKDTree(V[dst, :2]).query(V[src, :2], k=k)
+        tree = trees.get(q) if trees is not None else None
+        _, nb = (tree if tree is not None else cKDTree(V[dst, :2])).query(V[src, :2], k=k)
         nb = np.asarray(nb).reshape(len(src), -1)
         pairs.append(np.column_stack([np.repeat(src, nb.shape[1]), dst[nb.reshape(-1)]]))
     E = _unique_pairs(np.concatenate(pairs), len(V))

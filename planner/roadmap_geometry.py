@@ -15,7 +15,7 @@ import shapely
 from scipy.spatial import Delaunay, QhullError
 
 from planner.collision import CollisionChecker
-from planner.collision_kernels import segment_status
+from planner.collision_kernels import Grid, segment_status
 
 __all__ = ["level_free", "free3", "bitangent", "bitangent_pairs", "delaunay_edges", "plane_edges"]
 
@@ -225,10 +225,16 @@ def plane_edges(checker: CollisionChecker, xy: np.ndarray, h: float, prev: np.nd
     order = np.argsort(cid, kind="stable")
     start = np.searchsorted(cid[order], np.arange(shape[0] * shape[1] + 1)).astype(np.int64)
     stamp = np.full(max(len(checker.prisms), 1), -1, dtype=np.int64)
+    args = checker._kernel_args
+    blocking = np.nonzero((checker._zlo <= h) & (h <= checker._zhi))[0]
+    if len(blocking) < len(checker.prisms):
+        # a grid of only the prisms that block this height (the others cannot meet a level edge here)
+        g = Grid(checker._env_lo[blocking], checker._env_hi[blocking])
+        args = args[:8] + (g.origin, g.cell, int(g.shape[0]), int(g.shape[1]), g.start, blocking[g.members])
     free, unsure = _plane_edges(np.ascontiguousarray(xy, dtype=float), float(h), np.ascontiguousarray(prev),
                                 np.ascontiguousarray(nxt), float(radius) ** 2 if radius > 0 else -1.0, ij,
                                 int(shape[0]), int(shape[1]), start, order.astype(np.int64), xptr, xidx, stamp,
-                                checker._kernel_args)
+                                args)
     checker.stats.segment_queries += len(free) + len(unsure)
     if len(unsure):
         P = np.column_stack([xy, np.full(n, h)])
