@@ -41,9 +41,9 @@ def derive(old: Roadmap, checker: CollisionChecker, n_old: int) -> Roadmap:
     E = E[keep & alive[E[:, 0]] & alive[E[:, 1]]]
     Vs, Ls, Es = [V], [layer], [E]
     n = len(V)
-    nlo, nhi = _boxes_of(checker, new)
+    table = _corner_rows([checker.prisms[i] for i in new.tolist()], n_old)
     for k, h in enumerate(old.heights.tolist()):
-        P, E_new = _new_corners(checker, old, new, k, h, n, nlo, nhi)
+        P, E_new = _new_corners(checker, old, table, k, h, n)
         if len(P):
             Vs.append(P)
             Ls.append(np.full(len(P), k, dtype=np.int32))
@@ -63,8 +63,7 @@ def derive(old: Roadmap, checker: CollisionChecker, n_old: int) -> Roadmap:
     r._trees.update({k: t for k, t in old._trees.items() if k not in grown})
     if old._table_cache is not None:
         # the corner table of the old prisms is the old one; the new prisms' rows follow
-        extra = _corner_rows([checker.prisms[i] for i in new.tolist()], n_old)
-        r._table_cache = np.concatenate([old._table_cache, extra])
+        r._table_cache = np.concatenate([old._table_cache, table])
     return r
 
 
@@ -84,19 +83,14 @@ def _boxes_of(checker: CollisionChecker, idx: np.ndarray) -> tuple[np.ndarray, n
     return lo, hi
 
 
-def _new_corners(checker: CollisionChecker, old: Roadmap, new: np.ndarray, k: int, h: float, base: int,
-                 nlo: np.ndarray, nhi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The new prisms' free corners on plane ``k`` (height ``h``) and their level edges (global ids)."""
+def _new_corners(checker: CollisionChecker, old: Roadmap, table: np.ndarray, k: int, h: float, base: int,
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """The new prisms' free corners on plane ``k`` (height ``h``) and their level edges (global ids);
+    ``table``: the new prisms' rows of the corner table."""
     blocking = (checker._zlo <= h) & (h <= checker._zhi)
-    rows = []
-    for i in new[blocking[new]].tolist():
-        p = checker.prisms[i]
-        c = p.footprint if p.is_box else np.asarray(shapely.convex_hull(shapely.multipoints(p.footprint))
-                                                    .exterior.coords)[:-1]
-        rows.append(np.column_stack([c, np.roll(c, 1, axis=0), np.roll(c, -1, axis=0)]))
-    if not rows:
+    t = table[blocking[table[:, 2].astype(np.int64)]][:, [0, 1, 3, 4, 5, 6]]
+    if not len(t):
         return np.zeros((0, 3)), np.zeros((0, 2), dtype=np.int64)
-    t = np.concatenate(rows)
     b = checker.bounds
     t = t[(t[:, 0] >= b.xmin) & (t[:, 0] <= b.xmax) & (t[:, 1] >= b.ymin) & (t[:, 1] <= b.ymax)]
     P = np.column_stack([t[:, :2], np.full(len(t), h)])
