@@ -116,3 +116,32 @@ def test_inflated_world_keeps_clearance():
     assert not c.segment_free((0, 61.5, 10), (100, 61.5, 10))
     assert c.segment_free((0, 62.0, 10), (100, 62.0, 10))
     assert Point(50, 62).distance(Polygon(BOX.footprint)) == pytest.approx(2.0)
+
+
+def _geos_segments_free(c, A, B):
+    """The checker's GEOS path alone (STRtree broad phase, GEOS intersects), as before the compiled one."""
+    free = c._in_bounds(A) & c._in_bounds(B)
+    qi, oj = c._candidates(A, B, np.nonzero(free)[0])
+    if len(qi):
+        free[qi[c._narrow(A[qi], B[qi], oj)]] = False
+    return free
+
+
+def test_compiled_test_agrees_with_geos_on_grazing_segments():
+    # touching walls (closed contacts), an L, a circle, a box at the bound; zero clearance puts the
+    # corner-to-corner segments exactly on faces and through vertices
+    prisms = [BOX, L_SHAPE, Prism.circular(75, 25, 8, 5, 25), Prism.box(60, 40, 0, 70, 60, 20),
+              Prism.box(90, 0, 0, 100, 20, 50)]
+    c = CollisionChecker(make_world(prisms))
+    corners = np.concatenate([np.column_stack([p.footprint, np.full(len(p.footprint), z)])
+                              for p in prisms for z in (5.0, 20.0, 30.0)])
+    rng = np.random.default_rng(3)
+    i, j = rng.integers(0, len(corners), (2, 3000))
+    A = np.vstack([corners[i], rng.uniform((0, 0, 0), (100, 100, 50), size=(3000, 3))])
+    B = np.vstack([corners[j], rng.uniform((0, 0, 0), (100, 100, 50), size=(3000, 3))])
+    got = c.segments_free(A, B)
+    assert np.array_equal(got, _geos_segments_free(c, A, B))
+    assert 0 < got.sum() < len(got)
+    ext = CollisionChecker(make_world(prisms[:3])).extended(c.world)
+    assert np.array_equal(ext.segments_free(A, B), got)
+    assert np.array_equal(ext.points_free(A), c.points_free(A))
