@@ -33,7 +33,7 @@ from fleet.errors import InstanceError, LegError
 from fleet.legs import LegSource
 
 __all__ = ["Job", "OperationOption", "Operation", "OperationTable", "StationGraph", "build_operations",
-           "route_for", "retime"]
+           "extend_operations", "route_for", "retime"]
 
 
 @dataclass(frozen=True)
@@ -214,19 +214,37 @@ def _depot(model: CellModel, job: Job):
 
 
 def build_operations(model: CellModel, jobs: Sequence[Job], legs: LegSource, capacity_s: float,
-                     charge_rate: float) -> OperationTable:
-    """Routes and operations of every job, with the decoder's arrays (see :class:`OperationTable`)."""
+                     charge_rate: float, graph: StationGraph | None = None) -> OperationTable:
+    """Routes and operations of every job, with the decoder's arrays (see :class:`OperationTable`);
+    ``graph``: the model's :class:`StationGraph` if one was built already (same legs and capacity)."""
     if not capacity_s > 0 or not charge_rate > 0:
         raise InstanceError(f"capacity and charge rate must be > 0, got {capacity_s} and {charge_rate}")
     for s in model.stations:
         if s.drones < 1:
             raise InstanceError(f"station {s.id} has no drones")
-    graph = StationGraph(model, legs, capacity_s)
-    seen: set[str] = set()
-    ops: list[Operation] = []
-    routes = []
-    first, count = [], []
-    for j, job in enumerate(jobs):
+    graph = graph or StationGraph(model, legs, capacity_s)
+    ops, routes, first, count = _job_operations(model, graph, jobs, 0, set(), [])
+    return _table(model, tuple(jobs), tuple(routes), tuple(ops), capacity_s, charge_rate, first, count)
+
+
+def extend_operations(table: OperationTable, jobs: Sequence[Job], graph: StationGraph) -> OperationTable:
+    """``table`` with ``jobs`` appended (orders arriving during a run): only the new jobs' routes and
+    operations are built; the same table :func:`build_operations` gives for all the jobs. ``graph``: the
+    table's station graph (same model, legs and capacity)."""
+    ops, routes, first, count = _job_operations(table.model, graph, jobs, len(table.jobs),
+                                                {j.id for j in table.jobs}, list(table.operations))
+    return _table(table.model, table.jobs + tuple(jobs), table.routes + tuple(routes), tuple(ops),
+                  table.capacity_s, table.charge_rate, table.first.tolist() + first, table.count.tolist() + count)
+
+
+def _job_operations(model: CellModel, graph: StationGraph, jobs: Sequence[Job], j0: int, seen: set[str],
+                    ops: list[Operation]) -> tuple[list[Operation], list[tuple[int, ...]], list[int], list[int]]:
+    """(operations after ``ops``, routes, first, count) of ``jobs``, numbered from job ``j0``."""
+    legs, capacity_s = graph.legs, graph.capacity_s
+    routes: list[tuple[int, ...]] = []
+    first: list[int] = []
+    count: list[int] = []
+    for j, job in enumerate(jobs, start=j0):
         if job.id in seen:
             raise InstanceError(f"job {job.id}: the id is used twice")
         seen.add(job.id)
@@ -250,7 +268,7 @@ def build_operations(model: CellModel, jobs: Sequence[Job], legs: LegSource, cap
             if not options:
                 raise InstanceError(f"job {job.id}: leg {a} is longer than a full charge for every drone")
             ops.append(Operation(j, a, points[a], points[a + 1], names[a], names[a + 1], options))
-    return _table(model, tuple(jobs), tuple(routes), tuple(ops), capacity_s, charge_rate, first, count)
+    return ops, routes, first, count
 
 
 def _table(model, jobs, routes, ops, capacity_s, charge_rate, first, count) -> OperationTable:

@@ -20,14 +20,18 @@ from fleet.dispatch.parcels import where_it_fell
 from fleet.dispatch.store import ENDED, DispatchStore, StoreError
 from fleet.errors import FleetError
 from fleet.instance import Instance
-from fleet.jobs import Job
+from fleet.jobs import Job, StationGraph, extend_operations
 from fleet.schedule import Schedule
 from fleet.telemetry import VehicleSpec
 from missions.builder import GRIPPER_GRAB, GRIPPER_RELEASE
 from missions.items import items_match
 from planner import PlanningError, Prism, World
 
-__all__ = ["Recovery"]
+__all__ = ["Recovery", "ORDER_SEARCH_TRIALS"]
+
+#: moves the local search tries after a batch of new orders is inserted (each one re-simulates the whole
+#: plan: a bound keeps a batch's cost from growing with the orders already waiting)
+ORDER_SEARCH_TRIALS = 60
 
 
 class Recovery:
@@ -149,9 +153,10 @@ class Recovery:
         return [self._note_at("parcel-lost", None, job, now_s, reason=reason)]
 
 
-    def reschedule(self, now_s: float, reason: str) -> list[Action]:
+    def reschedule(self, now_s: float, reason: str, search_all: bool = True) -> list[Action]:
         """Give every pending operation without a live drone one (insertion, then local search over the
-        pending operations; flights under way frozen). Operations no drone left can fly lose their parcel."""
+        pending operations, or only over those just placed unless ``search_all``; flights under way
+        frozen). Operations no drone left can fly lose their parcel."""
         t = self.table
         rows = self.store.operations()
         jobs = self.store.jobs()
@@ -183,7 +188,9 @@ class Recovery:
         if all(d is not None for d in assign.values()):
             return []
         ready = {j: ready.get(j, now_s) for j in set(ready) | set(nxt) | {int(t.op_job[o]) for o in assign}}
-        plan, unplaceable = replan_queues(t, assign, rank, station_of, live, free, ready, nxt, movable=assign)
+        plan, unplaceable = replan_queues(t, assign, rank, station_of, live, free, ready, nxt,
+                                          movable=assign if search_all else (),
+                                          max_trials=None if search_all else ORDER_SEARCH_TRIALS)
         moves = [(t.jobs[int(t.op_job[o])].id, int(t.op_index[o]), self.vehicles[d].id, s)
                  for o, (d, s) in plan.items()]
         self.store.assign(moves, now_s, reason)
@@ -220,8 +227,12 @@ class Recovery:
         for jid in ids:
             if jid in self.job_index or ids.count(jid) > 1:
                 raise DispatchError(f"order {jid}: a parcel with that id is already in the run")
-        instance = replace(self.instance, jobs=self.instance.jobs + tuple(jobs), _table=None)
-        table = instance.table()
+        graph = getattr(self, "_station_graph", None)
+        if graph is None:  # built once: only the new orders' routes and operations are added to the table
+            i = self.instance
+            graph = self._station_graph = StationGraph(i.model, i.legs, i.capacity_s)
+        table = extend_operations(self.table, jobs, graph)
+        instance = replace(self.instance, jobs=self.instance.jobs + tuple(jobs), _table=table)
         n0 = len(self.instance.jobs)
         out: list[Action] = []
         for k, job in enumerate(jobs):  # one transaction each, with the inputs as they are once it is in
@@ -230,7 +241,10 @@ class Recovery:
             self.store.add_job(job.id, ops, now_s, {"instance": upto.to_dict()}, destination=list(job.destination))
             out.append(self._note_at("order-added", None, job.id, now_s, legs=len(ops)))
         self._set_instance(instance)
-        return out + self.reschedule(now_s, f"order {jobs[0].id}" if len(jobs) == 1 else f"{len(jobs)} orders")
+        # only the new operations are placed and moved: the plan the others have stays (a service taking
+        # orders all day would otherwise re-search every pending operation for each batch)
+        return out + self.reschedule(now_s, f"order {jobs[0].id}" if len(jobs) == 1 else f"{len(jobs)} orders",
+                                     search_all=False)
 
 
     def cancel_order(self, job: str, now_s: float) -> list[Action]:
