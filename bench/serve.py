@@ -101,6 +101,7 @@ def main() -> int:
     ap.add_argument("--speedup", type=float, default=20.0)
     ap.add_argument("--wait", type=float, default=600.0, help="wall seconds to wait for the deliveries")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--keep", metavar="DIR", help="keep the run's SQLite file in DIR (default: a temporary folder)")
     args = ap.parse_args()
     world = World.load(HELSINKI)
     instance = demo_instance(world, str(HELSINKI), args.orders, args.k, args.seed, 200.0)
@@ -109,7 +110,8 @@ def main() -> int:
     homes, specs = fleet_homes(world, base)
     stations = [tuple(world.to_geodetic([s.position])[0][:2]) for s in base.model.stations]
     work = tempfile.TemporaryDirectory(prefix="bench-serve-")
-    db = Path(work.name) / "run.sqlite"
+    db = Path(args.keep or work.name) / "run.sqlite"
+    db.parent.mkdir(parents=True, exist_ok=True)
     print(f"serve bench: {len(destinations)} orders at {args.rate:g}/s, {len(specs)} drones, speed-up {args.speedup:g}",
           flush=True)
     with SimProcess.start(homes, speedup=args.speedup, world_path=str(HELSINKI), stations=stations,

@@ -33,7 +33,7 @@ from fleet.errors import InstanceError, LegError
 from fleet.legs import LegSource
 
 __all__ = ["Job", "OperationOption", "Operation", "OperationTable", "StationGraph", "build_operations",
-           "extend_operations", "route_for", "retime"]
+           "extend_operations", "operations_for", "route_for", "retime"]
 
 
 @dataclass(frozen=True)
@@ -235,6 +235,12 @@ def extend_operations(table: OperationTable, jobs: Sequence[Job], graph: Station
                                                 {j.id for j in table.jobs}, list(table.operations))
     return _table(table.model, table.jobs + tuple(jobs), table.routes + tuple(routes), tuple(ops),
                   table.capacity_s, table.charge_rate, table.first.tolist() + first, table.count.tolist() + count)
+
+
+def operations_for(graph: StationGraph, job: Job) -> tuple[Operation, ...]:
+    """The operations of one job (numbered as the only job of a table) without building a table: what
+    a new order would be; :class:`InstanceError` as :func:`build_operations` for it."""
+    return tuple(_job_operations(graph.model, graph, [job], 0, set(), [])[0])
 
 
 def _job_operations(model: CellModel, graph: StationGraph, jobs: Sequence[Job], j0: int, seen: set[str],

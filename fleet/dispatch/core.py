@@ -164,7 +164,7 @@ class DispatchCore(Recovery):
         if isinstance(event, NewOrders):
             return self.add_orders(event.jobs, now_s)
         if isinstance(event, NoFly):
-            return self.add_no_fly(event.zone, now_s)
+            return self.lift_no_fly(event.zone.id, now_s) if event.lifted else self.add_no_fly(event.zone, now_s)
         if isinstance(event, CancelOrder):
             return self.cancel_order(event.job, now_s)
         if isinstance(event, Tick):
@@ -255,7 +255,7 @@ class DispatchCore(Recovery):
                 if f.mission_start_s is not None:
                     self.slots.progress(v, now_s, now_s - f.mission_start_s)
         vehicles = self.store.vehicles()
-        rows = self.store.operations()
+        rows = self.store.operations(legs=False)
         jobs = self.store.jobs()
         planned = 0  # legs planned (and reserved) this tick: at most one, so the loop keeps turning
         for v, d in sorted(self.drone_of.items(), key=lambda kv: kv[1]):
@@ -267,7 +267,7 @@ class DispatchCore(Recovery):
             if s.silent_s > self.options.link_timeout_s:
                 out += self.vehicle_failed(v, "link-lost", f"nothing heard for {s.silent_s:.1f} s",
                                                s.position, now_s)
-                rows, jobs = self.store.operations(), self.store.jobs()
+                rows, jobs = self.store.operations(legs=False), self.store.jobs()
                 continue
             if not (s.on_ground and not s.armed):
                 continue

@@ -160,9 +160,24 @@ class Dispatcher:
         Raises the core's error (duplicate id, destination outside the cells)."""
         return self._ask("order", job, timeout_s)
 
+    def submit_all(self, jobs: Sequence[Job]) -> list[Future]:
+        """Add orders to the running plan together, without waiting (from any thread): one future per
+        job, its id once it is scheduled or the core's error. Orders waiting together in the inbox are
+        added in one go (one table extension and one re-schedule)."""
+        futures = []
+        for job in jobs:
+            f: Future = Future()
+            self._inbox.put(("order", job, f))
+            futures.append(f)
+        return futures
+
     def add_no_fly(self, zone: Prism, timeout_s: float = 30.0) -> list[str]:
         """A new no-fly zone, now; returns the vehicles asked to re-plan their flight under way."""
         return self._ask("no-fly", zone, timeout_s)
+
+    def lift_no_fly(self, zone: Prism, timeout_s: float = 30.0) -> str:
+        """The no-fly zone of ``zone.id`` applies no more (from now on legs are planned without it)."""
+        return self._ask("no-fly-lifted", zone, timeout_s)
 
     def cancel(self, job_id: str, timeout_s: float = 30.0) -> str:
         """Withdraw an order still at its pickup (from any thread); raises
@@ -288,11 +303,12 @@ class Dispatcher:
             if kind == "intents":
                 fut.set_result(self.core.slots.geojson(self._epoch_unix_s))
                 return
-            event = {"order": NewOrder, "cancel": CancelOrder, "no-fly": NoFly}[kind](payload)
+            event = {"order": NewOrder, "cancel": CancelOrder, "no-fly": NoFly,
+                     "no-fly-lifted": lambda z: NoFly(z, lifted=True)}[kind](payload)
             actions = self.core.handle(event, now)
             self._execute(actions)
-            if kind in ("order", "cancel"):
-                fut.set_result(payload.id if kind == "order" else payload)
+            if kind in ("order", "cancel", "no-fly-lifted"):
+                fut.set_result(payload.id if kind != "cancel" else payload)
             else:
                 fut.set_result(next(a.data["replanning"] for a in actions
                                     if isinstance(a, Notify) and a.kind == "no-fly-added"))
@@ -301,18 +317,17 @@ class Dispatcher:
 
     def _feed_snapshots(self) -> None:
         now = self.links.clock_s()
-        for spec in self.specs:
-            self._execute(self.core.handle(self._snapshot(spec), now))
+        states = [self.links.state(spec.id) for spec in self.specs]
+        fixed = [s for s in states if s.lat is not None]  # one conversion for the fleet, not one each
+        enu = iter(self.core.world.from_geodetic([[s.lat, s.lon, s.alt_m] for s in fixed]).tolist() if fixed else [])
+        for spec, s in zip(self.specs, states, strict=True):
+            pos = tuple(next(enu)) if s.lat is not None else None
+            self._execute(self.core.handle(self._snapshot(spec, s, pos), now))
 
-    def _snapshot(self, spec: VehicleSpec) -> Snapshot:
-        s = self.links.state(spec.id)
+    def _snapshot(self, spec: VehicleSpec, s, pos: tuple[float, float, float] | None) -> Snapshot:
         texts = self.links.texts_since(spec.id, self._texts_seen.get(spec.id, 0))
         self._texts_seen[spec.id] = self._texts_seen.get(spec.id, 0) + len(texts)
         p = self.links.client(spec.id).mission_progress(spec.sysid)
-        pos = None
-        if s.lat is not None:
-            e = self.core.world.from_geodetic([[s.lat, s.lon, s.alt_m]])[0]
-            pos = (float(e[0]), float(e[1]), float(e[2]))
         silent = math.inf if s.heard_wall_s == 0 else time.monotonic() - s.heard_wall_s
         return Snapshot(spec.id, silent, pos, s.climb_mps, s.armed, s.mode, s.landed_state, s.system_status,
                         s.battery_pct, s.energy_j, p.current, p.total, p.state, tuple(t for _, t in texts))

@@ -92,9 +92,11 @@ class NewOrders:
 
 @dataclass(frozen=True)
 class NoFly:
-    """A no-fly zone that applies from now on."""
+    """A no-fly zone that applies from now on; ``lifted``: the zone of that id applies no more (the end
+    of its time window)."""
 
     zone: Prism
+    lifted: bool = False
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from shapely.geometry import Point
+import shapely
 
 from fleet.errors import FleetError
 from fleet.instance import Instance
@@ -68,22 +68,33 @@ def parcel_spot(base: Sequence[float], slot: int, spacing_m: float, world: World
     """Where parcel ``slot`` (its job's index) waits at a station or depot, ENU metres: the ``slot``-th
     free point of a square spiral around ``base``, ``spacing_m`` apart, skipping points inside a building
     footprint or a no-fly zone grown by half a spacing. Deterministic, so a resumed run finds the same
-    spots without storing them."""
+    spots without storing them. The free points found are kept per world and base (a run with hundreds
+    of parcels asks for each slot, and each ring is tested at once)."""
     x0, y0 = float(base[0]), float(base[1])
     z0 = float(base[2]) if len(base) > 2 else 0.0
-    shapes = [p.shape.buffer(spacing_m / 2) for p in world.prisms] if world is not None else []
-    n = 0
-    for ring in range(0, 50):
+    key = (id(world), x0, y0, float(spacing_m))
+    hit = _SPIRALS.get(key)
+    if hit is None or hit[0] is not world:
+        if len(_SPIRALS) > 512:
+            _SPIRALS.clear()
+        shapes = [p.shape.buffer(spacing_m / 2) for p in world.prisms] if world is not None else []
+        hit = _SPIRALS[key] = [world, shapely.STRtree(shapes) if shapes else None, [], 0]
+    _, tree, free, _ = hit
+    while len(free) <= slot and hit[3] < 50:
+        ring = hit[3]
         cells = [(0, 0)] if ring == 0 else [(i, j) for i in range(-ring, ring + 1) for j in range(-ring, ring + 1)
                                             if max(abs(i), abs(j)) == ring]
-        for i, j in cells:
-            p = (round(x0 + i * spacing_m, 3), round(y0 + j * spacing_m, 3))
-            if any(s.contains(Point(p)) for s in shapes):
-                continue
-            if n == slot:
-                return (p[0], p[1], z0)
-            n += 1
+        points = [(round(x0 + i * spacing_m, 3), round(y0 + j * spacing_m, 3)) for i, j in cells]
+        inside = set() if tree is None else set(tree.query(shapely.points(points), predicate="within")[0].tolist())
+        free.extend(p for k, p in enumerate(points) if k not in inside)
+        hit[3] = ring + 1
+    if slot < len(free):
+        return (free[slot][0], free[slot][1], z0)
     raise DispatchError(f"no free spot for parcel slot {slot} near ({x0:.0f}, {y0:.0f})")
+
+
+#: (world id, base x, base y, spacing) -> [world, tree of the grown prisms, free points so far, rings done]
+_SPIRALS: dict[tuple[int, float, float, float], list] = {}
 
 
 def assign_vehicles(instance: Instance, vehicles: Sequence[VehicleSpec]) -> dict[int, VehicleSpec]:

@@ -79,7 +79,7 @@ class Recovery:
             c = self.store.custody(f.job)
             carried = c is not None and c.kind == "drone" and c.holder == v
             status = self.store.jobs()[f.job]["status"]
-            row = next(r for r in self.store.operations() if r["job"] == f.job and r["index"] == f.index)
+            row = next(r for r in self.store.operations(legs=False) if r["job"] == f.job and r["index"] == f.index)
             if status not in ("delivered", "lost") and row["status"] == "active":
                 self.store.fail_operation(f.job, f.index, v, now_s, f"{kind}: {detail}")
             where = position or f.watch.last_position
@@ -158,7 +158,7 @@ class Recovery:
         pending operations, or only over those just placed unless ``search_all``; flights under way
         frozen). Operations no drone left can fly lose their parcel."""
         t = self.table
-        rows = self.store.operations()
+        rows = self.store.operations(legs=False)
         jobs = self.store.jobs()
         out_vehicles = {v for v, r in self.store.vehicles().items() if r["status"] == "out"}
         live = [d for v, d in self.drone_of.items() if v not in out_vehicles]
@@ -309,3 +309,17 @@ class Recovery:
                     Upload(v, leg.items, restart=True)]
         self.store.log("no-fly-added", now_s, zone=zone.to_dict(), replanned=hit)
         return [self._note_at("no-fly-added", None, None, now_s, zone=zone.id, replanning=hit), *out]
+
+
+    def lift_no_fly(self, zone_id: str, now_s: float) -> list[Action]:
+        """The no-fly zone ``zone_id`` applies no more: later legs are planned without it (and upload the
+        fence without it); flights under way keep their legs (planned around it, still clear)."""
+        if not any(z.id == zone_id for z in self.world.no_fly):
+            return []
+        self.world = replace(self.world, no_fly=tuple(z for z in self.world.no_fly if z.id != zone_id))
+        self.spots.world = self.world
+        self.paths.clear()
+        self.fence_sent.clear()
+        self.store.set_meta("world", self.world.to_dict())
+        self.store.log("no-fly-lifted", now_s, zone=zone_id)
+        return [self._note_at("no-fly-lifted", None, None, now_s, zone=zone_id)]

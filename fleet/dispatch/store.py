@@ -196,14 +196,20 @@ class DispatchStore:
         return {r[0]: {"status": r[1], "handoffs": r[2], "delivered_at_s": r[3],
                        "lost_at": None if r[4] is None else [r[4], r[5], r[6]]} for r in rows}
 
-    def operations(self) -> list[dict[str, Any]]:
-        """Every operation, in queue order (rank), ``leg`` parsed (None until it is flown)."""
-        rows = self._conn.execute("SELECT job, idx, drone, status, attempt, started_at_s, ended_at_s, rank, leg "
-                                  "FROM operations ORDER BY rank, job, idx")
+    def operations(self, legs: bool = True, status: str | None = None) -> list[dict[str, Any]]:
+        """Every operation (of ``status`` only, if given), in queue order (rank), ``leg`` parsed (None
+        until it is flown); without ``legs``, ``leg`` is only ``{"duration_s"}`` (a leg holds its mission
+        and track: parsing every one is what a frequent reader cannot afford)."""
+        leg = "leg" if legs else "json_extract(leg, '$.duration_s')"
+        where = "" if status is None else " WHERE status = ?"
+        rows = self._conn.execute(f"SELECT job, idx, drone, status, attempt, started_at_s, ended_at_s, rank, {leg} "
+                                  f"FROM operations{where} ORDER BY rank, job, idx",
+                                  () if status is None else (status,))
         keys = ("job", "index", "drone", "status", "attempt", "started_at_s", "ended_at_s", "rank", "leg")
         out = [dict(zip(keys, r, strict=True)) for r in rows]
         for o in out:
-            o["leg"] = None if o["leg"] is None else json.loads(o["leg"])
+            if o["leg"] is not None:
+                o["leg"] = json.loads(o["leg"]) if legs else {"duration_s": o["leg"]}
         return out
 
     def finished(self) -> bool:

@@ -102,15 +102,14 @@ def create_app(ops: Operations, token: str, ws_period_s: float = 0.5) -> FastAPI
 
     # ---- the API ------------------------------------------------------------------------------------
     @app.post("/orders", status_code=201, dependencies=deps, summary="Place an order")
-    def post_order(order: OrderIn) -> dict[str, Any]:
-        """In SQLite and scheduled before the 201: ``{id, status, eta_s, chain, ...}``."""
+    async def post_order(order: OrderIn) -> dict[str, Any]:
+        """In SQLite before the 201, scheduled after it: ``{id, status: "pending", eta_s, chain, ...}``
+        (``eta_s`` estimated: see ``skyrelay.service.eta``; ``GET /orders/{id}`` follows the plan)."""
+        # on the event loop itself: the receipt is a few milliseconds (a route check and one SQLite
+        # transaction), less than the two thread hand-offs of a worker thread cost under load
         d = order.destination
         xy = (d.x, d.y) if d.x is not None else ops.to_enu(d.lat, d.lon)
-        out = ops.submit(xy, order.pickup, order.priority)
-        if order.deadline_s is not None:
-            out["deadline_s"] = order.deadline_s
-            out["late"] = out["eta_s"] is not None and out["eta_s"] > order.deadline_s
-        return out
+        return ops.submit(xy, order.pickup, order.priority, order.deadline_s)
 
     @app.get("/orders", dependencies=deps, summary="Every order")
     def get_orders() -> dict[str, Any]:
@@ -132,14 +131,14 @@ def create_app(ops: Operations, token: str, ws_period_s: float = 0.5) -> FastAPI
     def get_intents() -> dict[str, Any]:
         return ops.intents()
 
-    @app.post("/no-fly", status_code=201, dependencies=deps, summary="Add a no-fly zone now")
+    @app.post("/no-fly", status_code=201, dependencies=deps, summary="Add a no-fly zone, now or for a time window")
     def post_no_fly(zone: NoFlyIn) -> dict[str, Any]:
         if zone.footprint is not None:
             ring = [[float(p[0]), float(p[1])] for p in zone.footprint]
         else:
             ring = [list(ops.to_enu(p[1], p[0])) for p in zone.polygon.coordinates[0]]
-        replanning = ops.add_no_fly(ring, zone.floor_m, zone.ceiling_m, zone.id)
-        return {"replanning": replanning, "no_fly": ops.world()["no_fly"]}
+        window = ops.add_no_fly(ring, zone.floor_m, zone.ceiling_m, zone.id, zone.start_s, zone.end_s)
+        return {**window, "no_fly": ops.world()["no_fly"]}
 
     @app.get("/report", dependencies=deps, summary="report.json so far")
     def get_report() -> dict[str, Any]:

@@ -54,8 +54,9 @@ class GeoPolygon(BaseModel):
 
 
 class NoFlyIn(BaseModel):
-    """A no-fly zone from now on: a GeoJSON ``polygon`` (lon/lat) or a ``footprint`` of ENU [x, y]
-    metres, between ``floor_m`` and ``ceiling_m`` (metres above the world's origin)."""
+    """A no-fly zone: a GeoJSON ``polygon`` (lon/lat) or a ``footprint`` of ENU [x, y] metres, between
+    ``floor_m`` and ``ceiling_m`` (metres above the world's origin); in force from ``start_s`` (default
+    now) until ``end_s`` (default for good), seconds on the vehicles' clock."""
 
     model_config = ConfigDict(extra="forbid")
     polygon: GeoPolygon | None = None
@@ -63,6 +64,8 @@ class NoFlyIn(BaseModel):
     floor_m: float = Field(0.0, ge=0.0)
     ceiling_m: float = Field(1000.0, gt=0.0)
     id: str | None = Field(None, max_length=64)
+    start_s: float | None = Field(None, ge=0.0)
+    end_s: float | None = Field(None, gt=0.0)
 
     @model_validator(mode="after")
     def _one_shape(self) -> NoFlyIn:
@@ -73,4 +76,6 @@ class NoFlyIn(BaseModel):
             raise ValueError("the outline needs at least 3 points of 2 coordinates")
         if self.ceiling_m <= self.floor_m:
             raise ValueError("ceiling_m must be above floor_m")
+        if self.start_s is not None and self.end_s is not None and self.end_s <= self.start_s:
+            raise ValueError("end_s must be after start_s")
         return self

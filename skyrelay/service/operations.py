@@ -3,13 +3,15 @@
 :class:`Operations` sits between the HTTP layer and :class:`fleet.dispatch.Dispatcher`. Reads come from
 the run's SQLite file (the one source of truth) through a connection of the service's own (WAL lets it
 read while the dispatcher's loop writes), serialised by a lock since HTTP requests run in a thread
-pool; vehicle telemetry comes from the dispatcher's links (thread-safe copies). Changes (a new order,
-a cancel, a no-fly zone) go through the dispatcher's inbox and are applied by its loop.
+pool; vehicle telemetry comes from the dispatcher's links (thread-safe copies). A new order goes to the
+intake (:mod:`skyrelay.service.intake`: in SQLite before the answer, scheduled after, in batches); a
+cancel and a no-fly zone go through the dispatcher's inbox and are applied by its loop.
 
 Times ``*_s`` are seconds on the vehicles' clock (the simulated time against the simulator; ``now_s``
 in each answer says where that clock is); positions are ENU metres of the world, or degrees.
 
-API statuses of an order, from the store's job status: ``pending`` (not every leg has a drone yet),
+API statuses of an order, from the store's job status: ``pending`` (received and not scheduled yet, or
+not every leg has a drone yet),
 ``scheduled`` (every leg has one, the parcel still at its pickup), ``in_flight`` (the parcel has left
 its pickup: on a drone or waiting at a station between legs), ``delivered``, ``lost``, ``cancelled``.
 """
@@ -18,27 +20,20 @@ from __future__ import annotations
 
 import math
 import threading
-from collections.abc import Callable
+import time
 from typing import Any
 
-from fleet.dispatch import Dispatcher, DispatchError, DispatchStore, parcel_spot
+from fleet.dispatch import Dispatcher, DispatchError, DispatchStore
 from fleet.dispatch.report import build_report
-from fleet.jobs import Job
 from planner import Prism
+from skyrelay.service.intake import Intake, Overloaded
+from skyrelay.service.nofly import NoFlyWindows
 
 __all__ = ["Operations", "Overloaded", "NotFound", "Conflict", "ALERT_KINDS"]
 
 #: store events the live page lists as alerts
 ALERT_KINDS = frozenset({"failure", "parcel-lost", "hold", "airspace-full", "replan-failed", "operation-failed",
                          "separation-loss"})
-
-
-class Overloaded(Exception):
-    """Too much at once (HTTP 429) or the dispatcher not answering (HTTP 503); ``str`` is the reason."""
-
-    def __init__(self, reason: str, status: int = 429) -> None:
-        super().__init__(reason)
-        self.status = status
 
 
 class NotFound(Exception):
@@ -50,24 +45,19 @@ class Conflict(Exception):
 
 
 class Operations:
-    """See the module docstring. ``place_parcel(order_id, enu)`` puts the parcel at its pickup spot (the
-    simulator's control channel; a real operation has a person do it); ``max_waiting`` orders may wait
-    for the dispatcher's loop at once, more get :class:`Overloaded`."""
+    """See the module docstring. New orders go through ``intake`` (:class:`~skyrelay.service.intake.Intake`:
+    in SQLite at once, scheduled after)."""
 
-    def __init__(self, dispatcher: Dispatcher, place_parcel: Callable[[str, list[float]], None] | None = None,
-                 max_waiting: int = 32, submit_timeout_s: float = 20.0) -> None:
-        self.d = dispatcher
-        self.place_parcel = place_parcel
+    def __init__(self, dispatcher: Dispatcher, intake: Intake, nofly: NoFlyWindows,
+                 submit_timeout_s: float = 20.0) -> None:
+        self.d, self.intake, self.nofly = dispatcher, intake, nofly
         self.store = DispatchStore.open(dispatcher.db_path)
         self._db = threading.Lock()
-        self._ids = threading.Lock()
-        with self._db:
-            self._taken = set(self.store.jobs())  # order ids o1, o2, ... skipping those of the run
-        self._next = 0
-        self._waiting = 0
-        self._waiting_lock = threading.Lock()
-        self.max_waiting, self.submit_timeout_s = max_waiting, submit_timeout_s
+        self.submit_timeout_s = submit_timeout_s
         self._last_xy: dict[str, tuple[float, float, float]] = {}  # vehicle -> (x, y, heading deg)
+        self._vlock = threading.Lock()
+        self._vehicles: tuple[float, list[dict[str, Any]]] | None = None  # (monotonic s, the last read)
+        self.vehicles_s = 0.2
 
     def close(self) -> None:
         with self._db:
@@ -77,48 +67,21 @@ class Operations:
         return float(self.d.links.clock_s())
 
     # ---- orders -----------------------------------------------------------------------------------
-    def submit(self, destination: tuple[float, float], pickup: int, priority: int) -> dict[str, Any]:
-        """A new order (destination ENU metres, ``pickup`` a depot index): in SQLite and scheduled when
-        this returns its :meth:`order`."""
-        core = self.d.core
-        depots = core.instance.model.depots
-        if not 0 <= pickup < len(depots):
-            raise ValueError(f"pickup: no depot {pickup} (the run has {len(depots)})")
-        with self._waiting_lock:
-            if self._waiting >= self.max_waiting:
-                raise Overloaded(f"{self._waiting} orders are waiting to be scheduled; retry in a second")
-            self._waiting += 1
-        try:
-            return self._submit_one(destination, depots[pickup], priority)
-        finally:
-            with self._waiting_lock:
-                self._waiting -= 1
-
-    def _submit_one(self, destination, depot, priority: int) -> dict[str, Any]:
-        with self._ids:  # ids in order of arrival; the dispatcher adds orders waiting together in one go
-            self._next += 1
-            while f"o{self._next}" in self._taken:
-                self._next += 1
-            oid = f"o{self._next}"
-        try:
-            self.d.submit(Job(oid, (float(destination[0]), float(destination[1]), 0.0), depot.id, int(priority)),
-                          timeout_s=self.submit_timeout_s)
-        except TimeoutError:
-            raise Overloaded("the dispatcher did not schedule the order in time", 503) from None
-        except DispatchError as exc:
-            raise ValueError(f"destination: {exc}") from None
-        except Exception as exc:  # noqa: BLE001 - the instance's own errors: a destination no cell covers
-            if getattr(exc, "exit_code", None) is None:
-                raise
-            raise ValueError(f"destination: {exc}") from None
-        if self.place_parcel is not None:  # at its spot: a drone is minutes away, the parcel there before the 201
-            index = self.d.core.job_index[oid]
-            self.place_parcel(oid, list(parcel_spot((depot.x, depot.y, depot.z), index,
-                                                    self.d.options.pad_spacing_m, self.d.core.world)))
-        return self.order(oid)
+    def submit(self, destination: tuple[float, float], pickup: int, priority: int,
+               deadline_s: float | None = None) -> dict[str, Any]:
+        """A new order (destination ENU metres, ``pickup`` a depot index, ``deadline_s`` on the vehicles'
+        clock): in SQLite when this returns its :meth:`order`, status ``pending`` and an estimated ETA
+        (:mod:`skyrelay.service.eta`); the dispatcher schedules it soon after. Raises ``ValueError``
+        naming the field, or :class:`~skyrelay.service.intake.Overloaded`."""
+        return self.order(self.intake.receive(destination, pickup, priority, deadline_s))
 
     def cancel(self, oid: str) -> dict[str, Any]:
         self.order(oid)  # 404 first
+        if self.intake.cancel(oid):  # not yet handed to the dispatcher: withdrawn here
+            return self.order(oid)
+        if self.intake.state(oid) == "closed":
+            raise Conflict(f"order {oid}: no longer at its pickup (cancelled)")
+        self.intake.wait_scheduled(oid, self.submit_timeout_s)
         try:
             self.d.cancel(oid, timeout_s=self.submit_timeout_s)
         except TimeoutError:
@@ -129,38 +92,70 @@ class Operations:
 
     def orders(self) -> list[dict[str, Any]]:
         with self._db:
-            jobs, ops = self.store.jobs(), self.store.operations()
-        return [self._order(jid, j, ops, None) for jid, j in jobs.items()]
+            jobs, ops = self.store.jobs(), self.store.operations(legs=False)
+        by_job: dict[str, list[dict[str, Any]]] = {}
+        for o in ops:
+            by_job.setdefault(o["job"], []).append(o)
+        out = [self._order(jid, j, by_job.get(jid, []), None) for jid, j in jobs.items()]
+        return out + [self._received(oid) for oid in list(self.intake.received) if oid not in jobs]
 
     def order(self, oid: str) -> dict[str, Any]:
+        if self.intake.state(oid) in ("waiting", "handing", "closed"):
+            return self._received(oid)
         with self._db:
             jobs = self.store.jobs()
             if oid not in jobs:
+                if oid in self.intake.received:  # scheduled meanwhile, or refused
+                    return self._received(oid)
                 raise NotFound(f"no order {oid}")
-            ops = self.store.operations()
+            ops = self.store.operations(legs=False)
             chain = self.store.custody_chain(oid)
-        return self._order(oid, jobs[oid], ops, chain)
+        return self._order(oid, jobs[oid], [o for o in ops if o["job"] == oid], chain)
 
-    def _order(self, oid: str, j: dict[str, Any], ops: list[dict[str, Any]], chain) -> dict[str, Any]:
-        mine = sorted((o for o in ops if o["job"] == oid), key=lambda o: o["index"])
+    def _received(self, oid: str) -> dict[str, Any]:
+        """An order received and not scheduled yet (``pending``, the ETA estimated at its receipt), or
+        withdrawn before it was (``cancelled``, with the reason)."""
+        r = self.intake.received[oid]
+        closed = self.intake.closed.get(oid)
+        out = {"id": oid, "status": "cancelled" if closed else "pending", "eta_s": None if closed else r["eta_s"],
+               "handoffs": 0, "delivered_at_s": None, "destination": list(r["destination"][:2]),
+               "priority": r["priority"], "legs": [], "chain": [], "received_at_s": r["received_at_s"]}
+        if closed:
+            out["reason"] = closed
+        return self._deadline(out)
+
+    def _deadline(self, out: dict[str, Any]) -> dict[str, Any]:
+        r = self.intake.received.get(out["id"])
+        if r is not None and r.get("deadline_s") is not None:
+            out["deadline_s"] = r["deadline_s"]
+            out["late"] = out["eta_s"] is not None and out["eta_s"] > r["deadline_s"]
+        return out
+
+    def _order(self, oid: str, j: dict[str, Any], mine: list[dict[str, Any]], chain) -> dict[str, Any]:
+        mine = sorted(mine, key=lambda o: o["index"])
         status = {"in_transit": "in_flight"}.get(j["status"], j["status"])
         if status == "pending" and mine and all(o["drone"] and math.isfinite(o["rank"]) for o in mine):
             status = "scheduled"
         table, index = self.d.core.table, self.d.core.job_index.get(oid)
+        if index is not None and index >= len(table.jobs):
+            index = None  # the loop is adding it right now: its table is not read yet
         job = table.jobs[index] if index is not None else None
-        out = {"id": oid, "status": status, "eta_s": self._eta(j, mine, index), "handoffs": j["handoffs"],
+        out = {"id": oid, "status": status, "eta_s": self._eta(j, mine, index, table), "handoffs": j["handoffs"],
                "delivered_at_s": j["delivered_at_s"], "destination": list(job.destination[:2]) if job else None,
                "priority": job.priority if job else 0, "legs": [
                    {"index": o["index"], "drone": o["drone"], "status": o["status"], "started_at_s": o["started_at_s"],
                     "ended_at_s": o["ended_at_s"],
                     "planned_s": o["leg"]["duration_s"] if o["leg"] else None} for o in mine]}
+        r = self.intake.received.get(oid)
+        if out["eta_s"] is None and status == "pending" and r is not None:  # a leg without a drone yet
+            out["eta_s"] = r["eta_s"]
         if chain is not None:
             out["chain"] = [{"kind": c.kind, "holder": c.holder, "t_s": c.t_s,
                              "position": None if c.position is None else [round(v, 2) for v in c.position]}
                             for c in chain]
-        return out
+        return self._deadline(out)
 
-    def _eta(self, j: dict[str, Any], mine: list[dict[str, Any]], index: int | None) -> float | None:
+    def _eta(self, j: dict[str, Any], mine: list[dict[str, Any]], index: int | None, table) -> float | None:
         """When the parcel is (or was) put down at its destination, seconds: the delivery time; else the
         legs in order from now: a flown leg's end, the flight under way's start plus the schedule's time
         from take-off to the drop (the leg's own duration includes the flight home), then each pending
@@ -169,7 +164,7 @@ class Operations:
             return j["delivered_at_s"]
         if j["status"] in ("lost", "cancelled") or not mine or index is None:
             return None
-        t, table = self.now_s(), self.d.core.table
+        t = self.now_s()
         for o in mine:
             op = int(table.first[index]) + int(o["index"])
             drop = float(table.opt_drop[int(table.opt_ptr[op]):int(table.opt_ptr[op + 1])].min())
@@ -186,17 +181,27 @@ class Operations:
     # ---- vehicles, airspace, world ------------------------------------------------------------------
     def vehicles(self) -> list[dict[str, Any]]:
         """Each vehicle: position (degrees and ENU m), heading (degrees from north, from its last move),
-        mode, battery, the parcel it holds and its current leg."""
+        mode, battery, the parcel it holds and its current leg. Read at most every ``vehicles_s``
+        (0.2 s): the page's feed and every client share one read."""
+        with self._vlock:
+            if self._vehicles is not None and time.monotonic() - self._vehicles[0] < self.vehicles_s:
+                return self._vehicles[1]
+            out = self._read_vehicles()
+            self._vehicles = (time.monotonic(), out)
+            return out
+
+    def _read_vehicles(self) -> list[dict[str, Any]]:
         with self._db:
             rows = self.store.vehicles()
-            active = {o["drone"]: o for o in self.store.operations() if o["status"] == "active"}
+            active = {o["drone"]: o for o in self.store.operations(legs=False, status="active")}
             holding = {o["drone"]: self.store.custody(o["job"]) for o in active.values()}
-        world, out = self.d.core.world, []
-        for spec in self.d.specs:
-            s = self.d.links.state(spec.id)
-            x = y = z = None
-            if s.lat is not None:
-                x, y, z = (round(float(v), 2) for v in world.from_geodetic([[s.lat, s.lon, s.alt_m]])[0])
+        states = [self.d.links.state(spec.id) for spec in self.d.specs]
+        fixed = [s for s in states if s.lat is not None]
+        enu = iter(self.d.core.world.from_geodetic([[s.lat, s.lon, s.alt_m] for s in fixed]).round(2).tolist()
+                   if fixed else [])  # one conversion for the fleet
+        out = []
+        for spec, s in zip(self.d.specs, states, strict=True):
+            x, y, z = next(enu) if s.lat is not None else (None, None, None)
             heading = self._heading(spec.id, x, y)
             op, c = active.get(spec.id), holding.get(spec.id)
             out.append({"id": spec.id, "station": spec.station, "status": rows.get(spec.id, {}).get("status"),
@@ -227,12 +232,15 @@ class Operations:
             raise Overloaded("the dispatcher did not answer in time", 503) from None
 
     def add_no_fly(self, footprint_enu: list[list[float]], floor_m: float, ceiling_m: float,
-                   name: str | None) -> list[str]:
-        """A no-fly prism (footprint ENU metres, altitudes metres above the world's origin) from now on;
-        returns the vehicles re-planning their flight around it."""
-        zone = Prism.polygon(footprint_enu, floor_m, ceiling_m, id=name or f"nfz{len(self.d.core.world.no_fly) + 1}")
+                   name: str | None, start_s: float | None = None, end_s: float | None = None) -> dict[str, Any]:
+        """A no-fly prism (footprint ENU metres, altitudes metres above the world's origin) from
+        ``start_s`` (None: now) to ``end_s`` (None: for good), seconds on the vehicles' clock
+        (:mod:`skyrelay.service.nofly`); {"replanning": vehicles re-planning their flight around it now,
+        "active", "start_s", "end_s"}."""
+        n = len(self.nofly.windows) + len(self.d.core.world.no_fly)
+        zone = Prism.polygon(footprint_enu, floor_m, ceiling_m, id=name or f"nfz{n + 1}")
         try:
-            return self.d.add_no_fly(zone, timeout_s=self.submit_timeout_s)
+            return self.nofly.add(zone, start_s, end_s, timeout_s=self.submit_timeout_s)
         except TimeoutError:
             raise Overloaded("the dispatcher did not answer in time", 503) from None
 

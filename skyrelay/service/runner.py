@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import secrets
 import socket
+import sys
 import threading
 import time
 from collections.abc import Callable
@@ -19,6 +20,8 @@ import uvicorn
 
 from fleet.dispatch import Dispatcher
 from skyrelay.service.api import create_app
+from skyrelay.service.intake import Intake
+from skyrelay.service.nofly import NoFlyWindows
 from skyrelay.service.operations import Operations
 
 __all__ = ["Service", "load_token", "TokenError"]
@@ -54,6 +57,8 @@ class Service:
         self.d, self.token, self.host, self.port = dispatcher, token, host, port
         self.place_parcel, self.ws_period_s = place_parcel, ws_period_s
         self.ops: Operations | None = None
+        self.intake: Intake | None = None
+        self.nofly: NoFlyWindows | None = None
         self.report: dict | None = None
         self.error: BaseException | None = None
         self._run_thread: threading.Thread | None = None
@@ -65,7 +70,12 @@ class Service:
         return f"http://{self.host}:{self.port}"
 
     def start(self, timeout_s: float = 60.0) -> Service:
-        """Start the loop, wait for its run record, then the HTTP server; raises if either fails."""
+        """Start the loop, wait for its run record, then the HTTP server; raises if either fails.
+
+        The interpreter's thread switch interval goes down to 1 ms (from 5): the dispatcher's loop and
+        the links' readers are busy threads, and each time the HTTP thread waits for the GIL it would
+        otherwise wait up to 5 ms, a request doing so a dozen times."""
+        sys.setswitchinterval(min(sys.getswitchinterval(), 0.001))
         self._run_thread = threading.Thread(target=self._run, name="dispatcher", daemon=True)
         self._run_thread.start()
         deadline = time.monotonic() + timeout_s
@@ -75,7 +85,13 @@ class Service:
             raise self.error
         if self.d.core is None:
             raise TimeoutError("the dispatcher did not start in time")
-        self.ops = Operations(self.d, self.place_parcel)
+        self.intake = Intake(self.d, self.d.links.clock_s)
+        if self.place_parcel is not None:
+            self._hook_parcels()
+        self.intake.start()
+        self.nofly = NoFlyWindows(self.d, self.d.links.clock_s)
+        self.nofly.start()
+        self.ops = Operations(self.d, self.intake, self.nofly)
         sock = socket.socket(socket.AF_INET6 if ":" in self.host else socket.AF_INET, socket.SOCK_STREAM)
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         sock.bind((self.host, self.port))
@@ -93,6 +109,22 @@ class Service:
             raise TimeoutError("the HTTP server did not start")
         return self
 
+    def _hook_parcels(self) -> None:
+        """Each API order's parcel is put at its pickup spot when the dispatcher adds the order, in the
+        dispatcher's loop before its next turn, so before any drone can fly to it."""
+        seen, place = self.d.on_event, self.place_parcel
+
+        def on_event(kind: str, data: dict) -> None:
+            seen(kind, data)
+            oid = data.get("job")
+            if kind == "order-added" and oid in self.intake.received:
+                try:
+                    place(oid, list(self.d.depot_spot(self.d.core.job_index[oid])))
+                except Exception as exc:  # noqa: BLE001 - a drone will miss the grab: the run says so, goes on
+                    print(f"skyrelay serve: order {oid}: its parcel was not placed ({exc})", file=sys.stderr)
+
+        self.d.on_event = on_event
+
     def _run(self) -> None:
         try:
             self.report = self.d.run()
@@ -109,6 +141,10 @@ class Service:
             self._server.should_exit = True
             if self._http_thread is not None:
                 self._http_thread.join(10.0)
+        if self.intake is not None:
+            self.intake.stop()
+        if self.nofly is not None:
+            self.nofly.stop()
         self.d.stop()
         if self._run_thread is not None:
             self._run_thread.join(30.0)

@@ -53,6 +53,8 @@ def test_every_endpoint_wants_the_token(http, method, path):
     ("/no-fly", {"footprint": [[0, 0], [10, 0]]}, "body"),
     ("/no-fly", {"footprint": [[0, 0], [10, 0], [10, 10]], "floor_m": -5}, "floor_m"),
     ("/no-fly", {"polygon": {"type": "Point", "coordinates": [[[24.9, 60.1]]]}}, "polygon.type"),
+    ("/no-fly", {"footprint": [[0, 0], [10, 0], [10, 10]], "start_s": 50, "end_s": 10}, "body"),
+    ("/no-fly", {"footprint": [[0, 0], [10, 0], [10, 10]], "end_s": -3}, "end_s"),
 ])
 def test_bad_bodies_get_422_naming_the_field(http, path, body, field):
     r = http.post(path, headers=AUTH, json=body)
@@ -75,11 +77,12 @@ def test_an_order_is_in_sqlite_at_the_201_and_is_delivered(service, http):
     assert r.status_code == 201, r.text
     order = r.json()
     con = sqlite3.connect(svc.d.db_path)
-    try:
-        assert con.execute("SELECT status FROM jobs WHERE id = ?", (order["id"],)).fetchone() is not None
+    try:  # received: in the file before the answer (the dispatcher adds it to the plan after)
+        row = con.execute("SELECT data FROM events WHERE kind = 'order-received' AND job = ?", (order["id"],)).fetchone()
     finally:
         con.close()
-    assert order["status"] in ("pending", "scheduled") and order["eta_s"] > 0 and order["late"] is False
+    assert row is not None and json.loads(row[0])["deadline_s"] == 9e5
+    assert order["status"] == "pending" and order["eta_s"] > 0 and order["late"] is False
     assert order["chain"] == [] and order["destination"] == list(NEAR[0])
     lat, lon = svc.d.world.to_geodetic([[NEAR[1][0], NEAR[1][1], 0.0]])[0][:2]
     second = http.post("/orders", headers=AUTH, json={"destination": {"lat": lat, "lon": lon}}).json()
@@ -110,7 +113,7 @@ def test_an_order_cancelled_at_its_pickup_is_not_flown(service, http):
     posted = [http.post("/orders", headers=AUTH, json={"destination": {"x": x, "y": y}}).json()
               for x, y in NEAR + NEAR[:3]]
     waiting = [o for o in http.get("/orders", headers=AUTH).json()["orders"]
-               if o["id"] in {p["id"] for p in posted} and o["status"] == "scheduled"]
+               if o["id"] in {p["id"] for p in posted} and o["status"] in ("pending", "scheduled")]
     assert waiting, "every order already left its pickup"
     last = max(waiting, key=lambda o: o["eta_s"])
     r = http.delete(f"/orders/{last['id']}", headers=AUTH)
@@ -156,3 +159,30 @@ def test_the_websocket_wants_the_token_and_streams_vehicles(service):
     assert len(ticks) >= 3 and len(ticks[-1]["vehicles"]) == 18  # >= 1 Hz over 3 s
     with connect(url, additional_headers=AUTH, open_timeout=5) as ws:
         assert json.loads(ws.recv(timeout=3.0))["type"] in ("vehicles", "event", "alert")
+
+
+def test_a_no_fly_zone_with_a_time_window_applies_only_within_it(service, http):
+    svc, _ = service
+    now = http.get("/vehicles", headers=AUTH).json()["now_s"]
+    box = [[200, 200], [230, 200], [230, 230], [200, 230]]
+    later = http.post("/no-fly", headers=AUTH, json={"footprint": box, "id": "fair", "start_s": now + 1e6})
+    assert later.status_code == 201 and later.json()["active"] is False and later.json()["replanning"] == []
+    assert "fair" not in [z["id"] for z in later.json()["no_fly"]]
+    short = http.post("/no-fly", headers=AUTH, json={"footprint": [[p[0] + 40, p[1]] for p in box], "id": "parade",
+                                                     "end_s": now + 20.0})
+    assert short.status_code == 201 and short.json()["active"] is True, short.text
+    assert "parade" in [z["id"] for z in short.json()["no_fly"]]
+    assert http.post("/no-fly", headers=AUTH, json={"footprint": box, "id": "parade"}).status_code == 422
+    end, ids = time.monotonic() + 60, ["parade"]
+    while time.monotonic() < end and "parade" in ids:
+        time.sleep(0.5)
+        ids = [z["id"] for z in http.get("/world", headers=AUTH).json()["no_fly"]]
+    assert "parade" not in ids and "fair" not in ids
+    con = sqlite3.connect(svc.d.db_path)
+    try:
+        rows = [(r[0], json.loads(r[1]).get("zone")) for r in con.execute(
+            "SELECT kind, data FROM events WHERE kind IN ('no-fly-window', 'no-fly-lifted') ORDER BY seq")]
+    finally:
+        con.close()
+    assert [z for k, z in rows if k == "no-fly-window"][-2:] == ["fair", "parade"]  # kept for a resume
+    assert [z for k, z in rows if k == "no-fly-lifted"] == ["parade"]
