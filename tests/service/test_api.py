@@ -78,7 +78,8 @@ def test_an_order_is_in_sqlite_at_the_201_and_is_delivered(service, http):
     order = r.json()
     con = sqlite3.connect(svc.d.db_path)
     try:  # received: in the file before the answer (the dispatcher adds it to the plan after)
-        row = con.execute("SELECT data FROM events WHERE kind = 'order-received' AND job = ?", (order["id"],)).fetchone()
+        row = con.execute("SELECT data FROM events WHERE kind = 'order-received' AND job = ?",
+                          (order["id"],)).fetchone()
     finally:
         con.close()
     assert row is not None and json.loads(row[0])["deadline_s"] == 9e5
