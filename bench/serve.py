@@ -1,10 +1,11 @@
 """Benchmark of ``skyrelay serve`` under load: orders posted at a fixed rate while the WebSocket is read.
 
 Starts the simulator on the demo's city (Helsinki buildings, ``--k`` drones per station: 84 drones with
-the default 2) and the service (:class:`skyrelay.service.Service`, real HTTP on 127.0.0.1), subscribes
-one WebSocket client, then posts ``--orders`` orders (default 200) at ``--rate`` per second (default 20),
-open loop: each request leaves at its time whether or not the ones before have been answered. The
-destinations are the demo's (seeded, clear of buildings; relayed across stations). It prints
+the default 2) and the service (:class:`skyrelay.service.Service`, real HTTP on 127.0.0.1), then, from a
+client process of its own, subscribes one WebSocket client and posts ``--orders`` orders (default 200)
+at ``--rate`` per second (default 20), open loop: each request leaves at its time whether or not the
+ones before have been answered. The destinations are the demo's (seeded, clear of buildings; relayed
+across stations). It prints
 
 * every answer's status (201, or 429/503 with a reason: counted by reason), and none lost: the ids of
   the 201s against the jobs in the SQLite file;
@@ -22,6 +23,7 @@ from __future__ import annotations
 import argparse
 import asyncio
 import json
+import multiprocessing
 import sqlite3
 import sys
 import tempfile
@@ -93,6 +95,12 @@ async def _load(url: str, destinations: list[tuple[float, float]], rate: float) 
     return {"answers": answers, "gets": gets, "load_s": load_s, "ws_hz": len(in_load) / load_s if load_s else 0.0}
 
 
+def _client(url: str, destinations: list[tuple[float, float]], rate: float, out) -> None:
+    """The load in a process of its own, as a real client is: in the service's process its requests
+    and the service's threads would share one interpreter lock, and each latency would count both."""
+    out.put(asyncio.run(_load(url, destinations, rate)))
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--orders", type=int, default=200)
@@ -122,7 +130,12 @@ def main() -> int:
         with Service(d, TOKEN, port=0, place_parcel=lambda oid, enu: sim.request("add_parcel", parcel=oid, enu=enu)
                      ) as svc:
             time.sleep(3.0)  # the vehicles heard and their telemetry rates set
-            res = asyncio.run(_load(svc.url, destinations, args.rate))
+            ctx = multiprocessing.get_context("spawn")
+            results = ctx.Queue()
+            client = ctx.Process(target=_client, args=(svc.url, destinations, args.rate, results), daemon=True)
+            client.start()
+            res = results.get(timeout=600)
+            client.join(30)
             accepted = [a[2]["id"] for a in res["answers"] if a[0] == 201]
             t_end, delivered = time.monotonic() + args.wait, 0
             with httpx.Client(base_url=svc.url, headers={"Authorization": f"Bearer {TOKEN}"}, timeout=30) as c:
