@@ -76,7 +76,7 @@ class Dispatcher:
         assign_vehicles(instance, vehicles)  # refuse a mismatch before anything is opened
         self.db_path, self.force_new, self.poll_s = str(db_path), force_new, poll_s
         self.on_event = on_event or (lambda kind, data: None)
-        self.links = links or VehicleLinks(vehicles)
+        self._links = links  # opened when first used (run): see links
         self._own_links = links is None
         self.core: DispatchCore | None = None
         self.schedule: Schedule | None = None
@@ -108,6 +108,15 @@ class Dispatcher:
         return d
 
     # ---- the API ----------------------------------------------------------------------------------
+    @property
+    def links(self) -> VehicleLinks:
+        """The vehicle links, opened at first use (:meth:`run`), not at construction: their reader
+        threads parse every vehicle's telemetry, and while :meth:`plan_schedule` plans the legs (minutes
+        for 40 parcels over 126 drones) they took half of the process's time from it."""
+        if self._links is None:
+            self._links = VehicleLinks(self.specs)
+        return self._links
+
     @property
     def store(self) -> DispatchStore | None:
         return self.core.store if self.core else None
@@ -189,8 +198,8 @@ class Dispatcher:
         return f.result(timeout=timeout_s)
 
     def close(self) -> None:
-        if self._own_links:
-            self.links.close()
+        if self._own_links and self._links is not None:
+            self._links.close()
         if self.core is not None:
             self.core.store.close()
 

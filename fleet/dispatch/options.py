@@ -7,10 +7,12 @@ drone -> vehicle mapping (:func:`assign_vehicles`) and where a parcel waits at a
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from shapely.geometry import Point
+import numpy as np
+import shapely
 
 from fleet.errors import FleetError
 from fleet.instance import Instance
@@ -68,22 +70,46 @@ def parcel_spot(base: Sequence[float], slot: int, spacing_m: float, world: World
     """Where parcel ``slot`` (its job's index) waits at a station or depot, ENU metres: the ``slot``-th
     free point of a square spiral around ``base``, ``spacing_m`` apart, skipping points inside a building
     footprint or a no-fly zone grown by half a spacing. Deterministic, so a resumed run finds the same
-    spots without storing them."""
+    spots without storing them. The grown footprints of a world are built once (an STRtree, kept for
+    the last few worlds) and each spiral's points tested in one bulk query, rings added until enough
+    are free: 40 parcels at 40 stations took minutes with a shape-by-shape test."""
     x0, y0 = float(base[0]), float(base[1])
     z0 = float(base[2]) if len(base) > 2 else 0.0
-    shapes = [p.shape.buffer(spacing_m / 2) for p in world.prisms] if world is not None else []
-    n = 0
-    for ring in range(0, 50):
-        cells = [(0, 0)] if ring == 0 else [(i, j) for i in range(-ring, ring + 1) for j in range(-ring, ring + 1)
-                                            if max(abs(i), abs(j)) == ring]
-        for i, j in cells:
-            p = (round(x0 + i * spacing_m, 3), round(y0 + j * spacing_m, 3))
-            if any(s.contains(Point(p)) for s in shapes):
-                continue
-            if n == slot:
-                return (p[0], p[1], z0)
-            n += 1
-    raise DispatchError(f"no free spot for parcel slot {slot} near ({x0:.0f}, {y0:.0f})")
+    tree = _blockers(world, spacing_m) if world is not None else None
+    ring = max(1, math.isqrt(slot + 1))
+    while True:
+        cells = _SPIRAL[:(2 * ring + 1) ** 2]
+        pts = [(round(x0 + i * spacing_m, 3), round(y0 + j * spacing_m, 3)) for i, j in cells]
+        blocked = np.zeros(len(pts), dtype=bool)
+        if tree is not None:
+            hit = tree.query(shapely.points(pts), predicate="within")[0]
+            blocked[hit] = True
+        free = np.nonzero(~blocked)[0]
+        if len(free) > slot:
+            p = pts[int(free[slot])]
+            return (p[0], p[1], z0)
+        if ring >= _SPIRAL_RINGS - 1:
+            raise DispatchError(f"no free spot for parcel slot {slot} near ({x0:.0f}, {y0:.0f})")
+        ring = min(2 * ring, _SPIRAL_RINGS - 1)
+
+
+_SPIRAL_RINGS = 50
+# the spiral's cells (i, j), ring by ring: ring r holds the cells with max(|i|, |j|) == r
+_SPIRAL = [(0, 0)] + [(i, j) for r in range(1, _SPIRAL_RINGS) for i in range(-r, r + 1) for j in range(-r, r + 1)
+                      if max(abs(i), abs(j)) == r]
+_BLOCKERS: dict[tuple[int, float], tuple[World, shapely.STRtree]] = {}
+
+
+def _blockers(world: World, spacing_m: float) -> shapely.STRtree:
+    """The world's buildings and no-fly zones grown by half a spacing, as an STRtree (cached per world)."""
+    key = (id(world), float(spacing_m))
+    hit = _BLOCKERS.get(key)
+    if hit is None or hit[0] is not world:
+        if len(_BLOCKERS) >= 8:
+            _BLOCKERS.pop(next(iter(_BLOCKERS)))
+        hit = (world, shapely.STRtree([p.shape.buffer(spacing_m / 2) for p in world.prisms]))
+        _BLOCKERS[key] = hit
+    return hit[1]
 
 
 def assign_vehicles(instance: Instance, vehicles: Sequence[VehicleSpec]) -> dict[int, VehicleSpec]:
