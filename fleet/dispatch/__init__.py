@@ -26,6 +26,7 @@ from fleet.dispatch.events import (
     Notify,
     ReadBack,
     Snapshot,
+    Start,
     Tick,
     Upload,
 )
@@ -36,5 +37,6 @@ from fleet.dispatch.store import Custody, DispatchStore, StoreError
 __all__ = [
     "Dispatcher", "DispatchCore", "DispatchOptions", "DispatchError", "RunFinished", "parcel_spot", "assign_vehicles",
     "DispatchStore", "StoreError", "Custody", "Leg", "LegWatch", "build_leg",
-    "Snapshot", "IoDone", "NewOrder", "NewOrders", "CancelOrder", "NoFly", "Tick", "Upload", "ReadBack", "Notify",
+    "Snapshot", "Start", "IoDone", "NewOrder", "NewOrders", "CancelOrder", "NoFly", "Tick", "Upload", "ReadBack",
+    "Notify",
 ]

@@ -37,6 +37,7 @@ from dataclasses import asdict
 from typing import Any
 
 from fleet.dispatch.airspace import AirspaceError, FlightSlots
+from fleet.dispatch.departures import Departures
 from fleet.dispatch.events import (
     Action,
     CancelOrder,
@@ -67,7 +68,7 @@ from planner.cost import EnergyCost
 __all__ = ["DispatchCore", "Flight"]
 
 
-class DispatchCore(Recovery):
+class DispatchCore(Recovery, Departures):
     """See the module docstring. Build with :meth:`create` (a new run) or :meth:`open` (resume)."""
 
     def __init__(self, store: DispatchStore, world: World, instance: Instance, vehicles: Sequence[VehicleSpec],
@@ -87,6 +88,7 @@ class DispatchCore(Recovery):
         self.paths: dict = {}
         self.reserved: dict[str, tuple[tuple[str, int], Leg, float]] = {}  # vehicle -> (op, leg, take-off s)
         self.done = False
+        self.init_departures("new" if options.timetable else "off")
         self._set_instance(instance)
         o = options
         self.slots = FlightSlots(world, [(f"s{st.id}", st.position) for st in instance.model.stations],
@@ -125,6 +127,7 @@ class DispatchCore(Recovery):
     def open(cls, store: DispatchStore) -> DispatchCore:
         """The run recorded in ``store``, to resume it: flights under way are read back first."""
         core = cls.from_store(store)
+        core.tt_phase = "running" if core.tt_phase != "off" else "off"  # flights under way: no warm-up
         for row in store.operations():
             if row["status"] == "active" and row["leg"] is not None and row["drone"] in core.drone_of:
                 op = core.op_id(row["job"], row["index"])
@@ -186,6 +189,9 @@ class DispatchCore(Recovery):
         events = f.watch.observe(s, now_s)
         if f.watch.attached and not attached and f.mission_start_s is None:
             f.mission_start_s = now_s
+            if f.planned_takeoff_s is not None:  # started by a Start: the arm-and-start, measured
+                self.link.starts_s.append(now_s - f.watch.started_s)
+            self.store.log("took-off", now_s, s.vehicle, f.job, index=f.index, planned_s=f.planned_takeoff_s)
             if self.slots is not None:
                 self.slots.started(s.vehicle, f.watch.leg, now_s)
         for ev in events:
@@ -211,6 +217,7 @@ class DispatchCore(Recovery):
 
     def _operation_done(self, v: str, f: Flight, now_s: float) -> list[Action]:
         del self.flights[v]
+        self.tt_dirty = True  # its parcel is down, its drone home: what waited on them can be planned
         if self.slots is not None:
             self.slots.end(v, now_s)
         s = self.snaps.get(v)
@@ -234,6 +241,8 @@ class DispatchCore(Recovery):
         return self.vehicle_failed(v, ev.kind, ev.detail, ev.position, now_s)
 
     def _io_done(self, e: IoDone, now_s: float) -> list[Action]:
+        if e.kind == "upload" and e.vehicle in self.uploading:
+            return self.upload_answered(e.vehicle, e.error, now_s)
         f = self.flights.get(e.vehicle)
         if f is None:
             return []
@@ -257,6 +266,9 @@ class DispatchCore(Recovery):
         vehicles = self.store.vehicles()
         rows = self.store.operations()
         jobs = self.store.jobs()
+        if self.tt_phase != "off":
+            out += self.departures_tick(now_s, vehicles, rows, jobs)
+            rows, jobs = self.store.operations(), self.store.jobs()
         planned = 0  # legs planned (and reserved) this tick: at most one, so the loop keeps turning
         for v, d in sorted(self.drone_of.items(), key=lambda kv: kv[1]):
             if vehicles[v]["status"] == "out" or v in self.flights or v in self.settling:
@@ -273,6 +285,8 @@ class DispatchCore(Recovery):
                 continue
             head = next((r for r in rows if r["drone"] == v and r["status"] == "pending"
                          and jobs[r["job"]]["status"] not in ENDED), None)
+            if self.tt_phase != "off" and (head is None or (head["job"], head["index"]) not in self.unplannable):
+                continue  # the timetable flies it (departures_tick)
             if head is not None and self._ready(head, rows) and (planned < 1 or v in self.reserved):
                 planned += v not in self.reserved
                 out += self._launch(v, d, head, now_s)

@@ -37,6 +37,7 @@ from fleet.dispatch.events import (
     Notify,
     ReadBack,
     Snapshot,
+    Start,
     Tick,
     Upload,
 )
@@ -138,10 +139,22 @@ class Dispatcher:
 
     @property
     def planned_schedule(self) -> Schedule | None:
-        """The plan to read beside the flight: the schedule at its predicted times
-        (:func:`~fleet.dispatch.preflight.predicted_schedule`) once :meth:`plan_schedule` has flown it on
-        paper, else the schedule as made (a resumed run keeps no per-leg prediction)."""
-        if self.schedule is None or not self.prediction:
+        """The plan to read beside the flight: the schedule at the times of the timetable the run was
+        flown by (:mod:`fleet.dispatch.departures`, made once the first uploads were measured), else at
+        its predicted times (:func:`~fleet.dispatch.preflight.predicted_schedule`) once
+        :meth:`plan_schedule` has flown it on paper, else the schedule as made."""
+        if self.schedule is None:
+            return None
+        epoch = next((e for e in self.core.store.events("timetable") if e["reason"] == "epoch"),
+                     None) if self.core is not None else None
+        if epoch is not None and epoch.get("ops"):  # the timetable flown by (the measured uploads in it)
+            ops = {}
+            for key, times in epoch["ops"].items():
+                job, idx = key.rsplit(".", 1)
+                if job in self.core.job_index:
+                    ops[self.core.op_id(job, int(idx))] = tuple(times)
+            return predicted_schedule(self.schedule, {"ops": ops, "makespan_s": epoch["end_s"] - epoch["epoch_s"]})
+        if not self.prediction:
             return self.schedule
         return predicted_schedule(self.schedule, self.prediction)
 
@@ -323,6 +336,9 @@ class Dispatcher:
                 self._notify(a)
             elif isinstance(a, Upload):
                 self._io[a.vehicle] = IoChain("upload", self._upload_steps(a))
+            elif isinstance(a, Start):
+                client, sysid = self.links.client(a.vehicle), self._spec(a.vehicle).sysid
+                self._io[a.vehicle] = IoChain("start", start_steps(client, sysid, arm=True))
             elif isinstance(a, ReadBack):
                 client, sysid = self.links.client(a.vehicle), self._spec(a.vehicle).sysid
                 self._io[a.vehicle] = IoChain("readback", [lambda c=client, s=sysid: c.download_async(system=s)])
@@ -339,7 +355,7 @@ class Dispatcher:
             if items is not None:
                 steps.append(lambda items=items: client.upload_async(items, system=sysid))
         steps.append(lambda: client.upload_async(a.items, system=sysid, verify=True))
-        return steps + start_steps(client, sysid, arm=not a.restart)
+        return steps + (start_steps(client, sysid, arm=not a.restart) if a.start or a.restart else [])
 
     def _poll_io(self) -> None:
         for v, chain in list(self._io.items()):

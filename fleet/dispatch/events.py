@@ -4,7 +4,8 @@ Events in (:meth:`fleet.dispatch.core.DispatchCore.handle`): :class:`Snapshot` (
 and mission progress), :class:`IoDone` (an upload / arm / start sequence or a read-back the driver ran
 finished), :class:`NewOrder`, :class:`NoFly`, :class:`Tick` (the clock moved; the core checks its
 waits). Actions out: :class:`Upload` (fence and rally if asked, the mission, then arm and start, or only
-restart a flight under way), :class:`ReadBack` (download a vehicle's mission, on resume), :class:`Notify`
+restart a flight under way, or only upload), :class:`Start` (arm and start the mission on board),
+:class:`ReadBack` (download a vehicle's mission, on resume), :class:`Notify`
 (a line for the display, the demo's fault injector). Holds and re-schedules are store writes plus a
 ``Notify``: the driver has nothing to do for them.
 
@@ -67,7 +68,7 @@ class Snapshot:
 
 @dataclass(frozen=True)
 class IoDone:
-    """The driver finished an action for ``vehicle``: ``kind`` "upload" or "readback"; ``error`` the
+    """The driver finished an action for ``vehicle``: ``kind`` "upload", "start" or "readback"; ``error`` the
     failure's text (None: it worked); ``items`` what a read-back found on board."""
 
     vehicle: str
@@ -115,13 +116,24 @@ Event = Snapshot | IoDone | NewOrder | NewOrders | NoFly | CancelOrder | Tick
 @dataclass(frozen=True)
 class Upload:
     """Upload ``items`` to ``vehicle`` (verified by read-back), after ``fence``/``rally`` if given; then arm
-    and start the mission, or only start it if ``restart`` (a re-planned flight already in the air)."""
+    and start the mission, or only start it if ``restart`` (a re-planned flight already in the air), or
+    nothing more if not ``start``: the leg waits on board, the vehicle on the ground, for its planned
+    take-off (a :class:`Start` then)."""
 
     vehicle: str
     items: tuple[MissionItem, ...]
     fence: tuple[MissionItem, ...] | None = None
     rally: tuple[MissionItem, ...] | None = None
     restart: bool = False
+    start: bool = True
+
+
+@dataclass(frozen=True)
+class Start:
+    """Arm ``vehicle`` and start the mission already on board (uploaded by an ``Upload(start=False)``);
+    the driver answers with ``IoDone(vehicle, "start")``."""
+
+    vehicle: str
 
 
 @dataclass(frozen=True)
@@ -139,4 +151,4 @@ class Notify:
     data: dict[str, Any] = field(default_factory=dict)
 
 
-Action = Upload | ReadBack | Notify
+Action = Upload | Start | ReadBack | Notify

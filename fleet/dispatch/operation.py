@@ -272,3 +272,4 @@ class Flight:
     uploading: bool = True
     energy0_j: float | None = None
     mission_start_s: float | None = None  # when the vehicle was first seen flying this mission
+    planned_takeoff_s: float | None = None  # its slot in the timetable (started by a Start: upload done ahead)

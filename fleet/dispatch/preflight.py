@@ -7,10 +7,16 @@ rather than discovered in flight. It follows the dispatcher's own rules on a scr
 operation in the schedule's order, on its drone, leaves as soon as the drone is back and its parcel is
 down at the pickup (the previous leg's release), is built with the very function the core uses
 (:func:`~fleet.dispatch.operation.build_leg`, same spots, same path cache, so the flights' planning is
-done here once), reserved (layer or ground hold), and lasts its timeline. The result is the predicted
-makespan (first take-off to the last drone home, the figure the report's flown makespan is measured
-the same way), the holds, and each operation's predicted start. Upload time before each take-off is
-not in it (the report's ``legs`` give it per leg).
+done here once), reserved (layer or ground hold), and lasts its timeline. The rules are
+:func:`fleet.dispatch.timetable.fly_on_paper`, the ones the core flies the run by: each drone's first
+leg reserved first (those are uploaded at once, before the first take-off), then the rest in queue
+order. The result is the predicted makespan (first take-off to the last drone home, the figure the
+report's flown makespan is measured the same way), the holds, and each operation's predicted start.
+
+Before the run no upload has been timed, so this prediction has no turn-round (upload and start
+between two legs of a drone; :class:`~fleet.dispatch.timetable.LinkTimes`). The core makes the
+timetable it flies by the same rules once the first legs' uploads are measured (the report's
+``makespan_planned_s``); this one is the report's ``makespan_predicted_s``.
 """
 
 from __future__ import annotations
@@ -19,80 +25,71 @@ from collections.abc import Mapping
 from dataclasses import replace
 from typing import Any
 
-from fleet.dispatch.airspace import AirspaceError, FlightSlots
+from fleet.dispatch.airspace import FlightSlots
 from fleet.dispatch.operation import Leg, build_leg
 from fleet.dispatch.options import DispatchOptions
 from fleet.dispatch.parcels import Spots
+from fleet.dispatch.timetable import LinkTimes, fly_on_paper
 from fleet.instance import Instance
 from fleet.schedule import Schedule
 from fleet.telemetry import VehicleSpec
 from missions.builder import GRIPPER_GRAB, GRIPPER_RELEASE
-from planner import PlanningError, World
+from planner import World
 from planner.cost import EnergyCost
 
 __all__ = ["predict", "predicted_schedule"]
 
 
-def _release_s(leg: Leg) -> float:
-    """Seconds from take-off until the parcel is down (the end of the last hover: the release)."""
-    tl = leg.timeline
-    if tl is None or not tl.holds:
-        return leg.duration_s
-    i, hold = tl.holds[-1]
-    return float(tl.times_s[i]) + hold
-
-
 def predict(world: World, instance: Instance, schedule: Schedule, vehicles: Mapping[int, VehicleSpec],
-            options: DispatchOptions, paths: dict) -> dict[str, Any]:
+            options: DispatchOptions, paths: dict, link: LinkTimes | None = None) -> dict[str, Any]:
     """``{makespan_s, holds_s, starts: {op: s}, ops: {op: (start, release, end)}, legs, unplanned}``
     (module docstring; times in seconds from the first predicted take-off); ``paths`` is the planner
-    cache the core will use."""
+    cache the core will use; ``link``: measured upload and start times (none before the run: 0)."""
     table = schedule.table
     spots = Spots(world, instance, instance.table(), options.pad_spacing_m)
     o = options
+    link = link or LinkTimes()
     slots = FlightSlots(world, [(f"s{st.id}", st.position) for st in instance.model.stations],
                         horizontal_m=o.separation_h_m, vertical_m=o.separation_v_m, slack_s=o.intent_slack_s,
                         max_hold_s=o.max_hold_s) if o.airspace else None
     cost = EnergyCost()
-    free: dict[int, float] = {}
-    ready: dict[int, float] = {}
-    starts: dict[int, float] = {}
-    spans: dict[int, tuple[float, float, float]] = {}
-    ends: list[float] = []
-    holds = 0.0
-    unplanned = 0
-    for so in sorted(schedule.operations, key=lambda s: (s.start_s, s.op)):
-        spec = vehicles[so.drone]
-        home = spots.home(spec.station)
-        stops = [(spots.pickup(so.op), GRIPPER_GRAB), (spots.dropoff(so.op), GRIPPER_RELEASE)]
+    by_key = {(table.jobs[so.job].id, so.index): so for so in schedule.operations}
+    station_of = {spec.id: spec.station for spec in vehicles.values()}
 
-        def build(alt: float, home=home, stops=stops) -> Leg:
+    def plan_leg(job: str, index: int, vehicle: str, earliest: float):
+        op = by_key[(job, index)].op
+        home = spots.home(station_of[vehicle])
+        stops = [(spots.pickup(op), GRIPPER_GRAB), (spots.dropoff(op), GRIPPER_RELEASE)]
+
+        def build(alt: float) -> Leg:
             return build_leg(world, home, home, stops, airborne=False, cruise_alt_m=alt, speed_mps=o.speed_mps,
                              clearance_m=o.clearance_m, cost=cost, path_cache=paths)
 
-        earliest = max(free.get(so.drone, 0.0), ready.get(so.job, 0.0))
-        try:
-            if slots is None:
-                leg, start = build(o.cruise_alt_m), earliest
-            else:
-                station = f"s{instance.model.stations[spec.station].id}"
-                leg, r = slots.reserve(spec.id, station, build, o.cruise_alt_m, earliest)
-                slots.started(spec.id, leg, r.start_s)
-                start = r.start_s
-                holds += r.hold_s
-        except (PlanningError, AirspaceError):
-            unplanned += 1  # the run will meet the same refusal; the prediction leaves the leg out
-            continue
-        starts[so.op] = start
-        spans[so.op] = (start, start + _release_s(leg), start + leg.duration_s)
-        free[so.drone] = start + leg.duration_s
-        ready[so.job] = start + _release_s(leg)
-        ends.append(free[so.drone])
-    first = min(starts.values()) if starts else 0.0
-    return {"makespan_s": (max(ends) - first) if ends else 0.0, "holds_s": holds,
-            "starts": {int(k): v - first for k, v in starts.items()},
-            "ops": {int(k): tuple(t - first for t in v) for k, v in spans.items()},
-            "legs": len(starts), "unplanned": unplanned,
+        if slots is None:
+            return build(o.cruise_alt_m), earliest, None, "none"
+        station = f"s{instance.model.stations[station_of[vehicle]].id}"
+        leg, r = slots.reserve(vehicle, station, build, o.cruise_alt_m, earliest)
+        return leg, r.start_s, r.intent_id, r.resolution
+
+    order = [(table.jobs[so.job].id, so.index, vehicles[so.drone].id)
+             for so in sorted(schedule.operations, key=lambda s: (s.start_s, s.op))]
+    first = link.upload_s() + link.start_s()  # every first leg is uploaded at once before the first take-off
+    free = {v.id: first for v in vehicles.values()}
+    ready = {j.id: 0.0 for j in table.jobs}
+    # the legs that can be uploaded at once (each drone's first) are reserved first, then the rest
+    heads, failed = fly_on_paper(order, plan_leg, free_s=free, ready_s=ready, turnaround_s=link.turnaround_s(),
+                                 first_only=True)
+    done = {p.key for p in heads} | {k for k, _ in failed}
+    rest, failed2 = fly_on_paper([x for x in order if x[:2] not in done], plan_leg, free_s=free, ready_s=ready,
+                                 turnaround_s=link.turnaround_s(), blocked=[k[0] for k, _ in failed])
+    planned = heads + rest
+    ops = {by_key[p.key].op: (p.start_s, p.release_s, p.end_s) for p in planned}
+    first_s = min((v[0] for v in ops.values()), default=0.0)
+    return {"makespan_s": (max(v[2] for v in ops.values()) - first_s) if ops else 0.0,
+            "holds_s": sum(p.hold_s for p in planned),
+            "starts": {int(k): v[0] - first_s for k, v in ops.items()},
+            "ops": {int(k): tuple(t - first_s for t in v) for k, v in ops.items()},
+            "legs": len(planned), "unplanned": len(failed) + len(failed2),
             "table_ops": table.n_ops}
 
 

@@ -66,6 +66,8 @@ class Recovery:
         f = self.flights.pop(v, None)
         self.held.pop(v, None)
         self.reserved.pop(v, None)
+        self.uploading.pop(v, None)
+        self.onboard.pop(v, None)
         if self.slots is not None:
             self.slots.end(v, now_s)
         self.awaiting_readback.discard(v)
@@ -89,7 +91,9 @@ class Recovery:
             position = f.watch.last_position if f is not None else self._position(v)
         self.store.vehicle_out(v, now_s, kind, handled, detail, position)
         out.append(self._note_at("failure", v, None, now_s, failure=kind, detail=detail, handled_by=handled))
-        return out + self.reschedule(now_s, f"{v} out")
+        out += self.reschedule(now_s, f"{v} out")
+        self.queues_changed(now_s)
+        return out
 
 
     def settle(self, s: Snapshot, now_s: float) -> list[Action]:
@@ -126,6 +130,7 @@ class Recovery:
                 handled = f"parcel lost in {inside}"
             else:
                 self.store.record_custody(f.job, "point", None, ground, now_s, "dropped")
+                self.tt_dirty = True  # its next leg can be planned: the parcel lies still
                 out = []
                 handled = "rescheduled; parcel recovered from where it came down"
         self.store.log("failure-handled", now_s, v, f.job, failure=kind, handled_by=handled,
@@ -146,6 +151,7 @@ class Recovery:
                 self.held.pop(v, None)
                 if self.slots is not None:
                     self.slots.end(v, now_s)
+        self.queues_changed(now_s)
         return [self._note_at("parcel-lost", None, job, now_s, reason=reason)]
 
 
@@ -181,6 +187,7 @@ class Recovery:
                 assign[op] = d if r["drone"] not in out_vehicles else None
                 rank[op] = r["rank"]
         if all(d is not None for d in assign.values()):
+            self.queues_changed(now_s)
             return []
         ready = {j: ready.get(j, now_s) for j in set(ready) | set(nxt) | {int(t.op_job[o]) for o in assign}}
         plan, unplaceable = replan_queues(t, assign, rank, station_of, live, free, ready, nxt, movable=assign)
@@ -190,6 +197,7 @@ class Recovery:
         out: list[Action] = []
         for o in unplaceable:
             out += self.lose(t.jobs[int(t.op_job[o])].id, "no drone left can fly its next leg", now_s)
+        self.queues_changed(now_s)
         return out + [self._note_at("rescheduled", None, None, now_s, reason=reason, operations=len(moves))]
 
 
@@ -246,6 +254,7 @@ class Recovery:
                 self.held.pop(v, None)
                 if self.slots is not None:
                     self.slots.end(v, now_s)
+        self.queues_changed(now_s)
         return [self._note_at("order-cancelled", None, job, now_s)]
 
 
@@ -256,6 +265,8 @@ class Recovery:
         self.spots.world = self.world
         self.paths.clear()
         self.fence_sent.clear()
+        if self.tt_phase != "off":  # the timetable's legs were planned before the zone: plan them again
+            self.drop_entries(list(self.timetable), now_s)
         for v in list(self.reserved):  # planned before the zone: plan again (and reserve again)
             del self.reserved[v]
             self.held.pop(v, None)

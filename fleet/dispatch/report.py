@@ -67,6 +67,7 @@ def build_report(store: DispatchStore, world, table, vehicles: dict, options) ->
                  "position": handled.get(e["vehicle"], {}).get("position") or e.get("position")}
                 for e in events if e["kind"] == "failure"]
     started = {}
+    took_off: dict[tuple, float] = {}
     flights: dict[str, list[tuple[float, float, str]]] = {}
     planned_j = used_pct = used_j = 0.0
     pct_only = False
@@ -75,15 +76,23 @@ def build_report(store: DispatchStore, world, table, vehicles: dict, options) ->
         key = (e["job"], e.get("index"), e["vehicle"])
         if e["kind"] == "operation-started":
             started[key] = e
+            took_off.pop(key, None)
+        elif e["kind"] == "took-off":
+            took_off[key] = e["t_s"]
         elif e["kind"] in ("operation-done", "failure") and e["vehicle"] is not None:
             s = started.pop(key, None) if e["kind"] == "operation-done" else _pop_vehicle(started, e["vehicle"])
             if s is None:
                 continue
-            flights.setdefault(e["vehicle"], []).append((s["t_s"], e["t_s"], f"{s['job']}.{s.get('index')}"))
+            up = took_off.get((s["job"], s.get("index"), s["vehicle"]), s["t_s"])  # the take-off, else the start
+            flights.setdefault(e["vehicle"], []).append((up, e["t_s"], f"{s['job']}.{s.get('index')}"))
             if e["kind"] == "operation-done":
+                ahead = s.get("planned_takeoff_s") is not None  # uploaded ahead, started by the timetable
                 legs.append({"job": e["job"], "index": e.get("index"), "vehicle": e["vehicle"],
                              "planned_s": s.get("planned_s"), "flown_s": e.get("flown_s", e["t_s"] - s["t_s"]),
-                             "upload_s": (e.get("mission_start_s") or s["t_s"]) - s["t_s"]})
+                             "upload_s": s.get("upload_s") if ahead else up - s["t_s"],
+                             "start_s": up - s["t_s"],
+                             "takeoff_planned_s": s.get("planned_takeoff_s"), "takeoff_s": up,
+                             "late_s": (up - s["planned_takeoff_s"]) if ahead else None})
             b0, b1 = s.get("battery_pct"), e.get("battery_pct")
             if e["kind"] == "operation-done":  # planned and used over the same legs: those flown to the end
                 planned_j += e.get("planned_j") or s.get("planned_j") or 0.0
@@ -102,6 +111,10 @@ def build_report(store: DispatchStore, world, table, vehicles: dict, options) ->
                        "idle_s": (flown - flight_s) if flown is not None else None,
                        "flights": [[a, b, label] for a, b, label in fs]})
     schedule = meta.get("schedule", {})
+    prediction = (meta.get("prediction") or {}).get("makespan_s", schedule.get("makespan"))
+    tables = [e for e in events if e["kind"] == "timetable"]
+    epoch = next((e for e in tables if e["reason"] == "epoch"), None)
+    last = tables[-1] if tables and tables[-1] is not epoch else None
     return {
         "parcels": parcels,
         "delivered": sum(p["status"] == "delivered" for p in parcels),
@@ -109,9 +122,14 @@ def build_report(store: DispatchStore, world, table, vehicles: dict, options) ->
         "handoffs": sum(p["handoffs"] for p in parcels),
         "operations_flown": len(all_flights),
         "failures": failures,
-        "makespan_planned_s": (meta.get("prediction") or {}).get("makespan_s", schedule.get("makespan")),
+        "makespan_planned_s": (epoch["end_s"] - epoch["epoch_s"]) if epoch else prediction,
+        "makespan_predicted_s": prediction,
+        "makespan_replanned_s": (last["end_s"] - epoch["epoch_s"]) if last and epoch else None,
+        "replanned_at_s": last["t_s"] if last and epoch else None,
         "makespan_schedule_s": schedule.get("makespan"),
-        "holds_planned_s": (meta.get("prediction") or {}).get("holds_s"),
+        "holds_planned_s": epoch["holds_s"] if epoch else (meta.get("prediction") or {}).get("holds_s"),
+        "holds_predicted_s": (meta.get("prediction") or {}).get("holds_s"),
+        "link_s": {"upload": epoch["upload_s"], "start": epoch["start_s"]} if epoch else None,
         "makespan_flown_s": flown,
         "energy_planned_j": planned_j,
         "energy_used_j": used_j + used_pct / 100.0 * options.battery_j,

@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass, field, replace
 
 from fleet import CellModel, Instance, Job
-from fleet.dispatch import DispatchCore, DispatchOptions, IoDone, Notify, ReadBack, Snapshot, Tick, Upload
+from fleet.dispatch import DispatchCore, DispatchOptions, IoDone, Notify, ReadBack, Snapshot, Start, Tick, Upload
 from fleet.telemetry import VehicleSpec
 from missions.items import MAV_CMD_DO_GRIPPER, MAV_CMD_NAV_LAND
 from planner import World
@@ -58,9 +58,13 @@ class ToyVehicle:
     def __post_init__(self) -> None:
         self.position = self.home
 
-    def upload(self, items, restart: bool, now_s: float) -> None:
-        self.items, self.current, self.state = tuple(items), 0, 3
-        self.armed, self.landed, self.next_item_s = True, 2, now_s + self.item_s
+    def upload(self, items, restart: bool, now_s: float, start: bool = True) -> None:
+        self.items, self.current, self.state = tuple(items), 0, 1  # MISSION_STATE_NOT_STARTED
+        if start or restart:
+            self.start(now_s)
+
+    def start(self, now_s: float) -> None:
+        self.state, self.armed, self.landed, self.next_item_s = 3, True, 2, now_s + self.item_s
 
     def step(self, now_s: float) -> None:
         if not self.silent:
@@ -81,7 +85,7 @@ class ToyVehicle:
             e = self.world.from_geodetic([[it.x / 1e7, it.y / 1e7, self.world.origin.alt + it.z]])[0]
             self.position = (float(e[0]), float(e[1]), float(e[2]))
         self.current += 1
-        self.next_item_s = now_s + self.item_s
+        self.next_item_s += self.item_s  # not from now: a paced mission lasts its planned time
         if self.current == len(self.items):
             self.state, self.armed, self.landed = 5, False, 1
             if self.items[-1].command == MAV_CMD_NAV_LAND:
@@ -98,11 +102,19 @@ class ToyVehicle:
 
 
 class ToyFleet:
-    def __init__(self, core: DispatchCore) -> None:
+    """The toys of a core. ``paced``: each mission is flown in its leg's planned duration (items evenly
+    spaced) rather than one item a second; ``upload_s``: fake-clock seconds an upload takes to be
+    answered, per vehicle (default 0: answered at the next step)."""
+
+    def __init__(self, core: DispatchCore, paced: bool = False, upload_s: dict[str, float] | None = None) -> None:
         self.core = core
+        self.paced = paced
+        self.upload_s = upload_s or {}
+        self.later: list[tuple[float, IoDone]] = []
         self.vehicles = {s.id: ToyVehicle(s.id, core.spots.home(s.station), core.world) for s in core.specs}
         self.notes: list[Notify] = []
         self.uploads: list[Upload] = []
+        self.starts: list[Start] = []
 
     def apply(self, actions, now_s: float) -> list:
         follow = []
@@ -111,24 +123,44 @@ class ToyFleet:
                 self.notes.append(a)
             elif isinstance(a, Upload):
                 self.uploads.append(a)
-                self.vehicles[a.vehicle].upload(a.items, a.restart, now_s)
-                follow.append(IoDone(a.vehicle, "upload"))
+                toy = self.vehicles[a.vehicle]
+                if self.paced:
+                    toy.item_s = self._planned_s(a) / len(a.items)
+                toy.upload(a.items, a.restart, now_s, a.start)
+                if self.upload_s.get(a.vehicle):
+                    self.later.append((now_s + self.upload_s[a.vehicle], IoDone(a.vehicle, "upload")))
+                else:
+                    follow.append(IoDone(a.vehicle, "upload"))
+            elif isinstance(a, Start):
+                self.starts.append(a)
+                self.vehicles[a.vehicle].start(now_s)
+                follow.append(IoDone(a.vehicle, "start"))
             elif isinstance(a, ReadBack):
                 follow.append(IoDone(a.vehicle, "readback", items=self.vehicles[a.vehicle].items))
         return follow
+
+    def _planned_s(self, a: Upload) -> float:
+        legs = [e.leg for e in self.core.timetable.values()] + [f.watch.leg for f in self.core.flights.values()]
+        return next((leg.duration_s for leg in legs if leg.items == a.items), len(a.items))
+
+    def due(self, now_s: float) -> list[IoDone]:
+        ready = [e for t, e in self.later if t <= now_s]
+        self.later = [(t, e) for t, e in self.later if t > now_s]
+        return ready
 
     def kinds(self) -> list[str]:
         return [n.kind for n in self.notes]
 
 
-def new_core(tmp_path, **options) -> tuple[DispatchCore, ToyFleet]:
+def new_core(tmp_path, paced: bool = False, upload_s: dict[str, float] | None = None,
+             **options) -> tuple[DispatchCore, ToyFleet]:
     from fleet.schedulers import solve
 
     world, instance, specs = city()
     schedule = solve(instance, "fjf", seed=0)
     core = DispatchCore.create(tmp_path / "run.sqlite", world, instance, specs,
                                DispatchOptions(upload_fence=False, **options), schedule)
-    return core, ToyFleet(core)
+    return core, ToyFleet(core, paced, upload_s)
 
 
 def run(core: DispatchCore, fleet: ToyFleet, t0: float = 0.0, until_s: float = 3000.0, step_s: float = 0.5,
@@ -139,7 +171,7 @@ def run(core: DispatchCore, fleet: ToyFleet, t0: float = 0.0, until_s: float = 3
     for _ in range(int(math.ceil((until_s - t0) / step_s))):
         if core.done:
             break
-        queued, pending = pending, []
+        queued, pending = pending + fleet.due(now), []
         for v in fleet.vehicles.values():
             v.step(now)
             pending += fleet.apply(core.handle(v.snapshot(now), now), now)

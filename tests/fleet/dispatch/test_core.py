@@ -182,9 +182,12 @@ def test_a_leg_waits_for_its_parcel_and_for_its_take_off_slot(tmp_path):
     run(core, fleet)
     _assert_precedence(core)  # hand-off legs waited for the parcel
     holds = _events(core, "hold")
-    assert holds and holds[0]["vehicle"] == held and holds[0]["until_s"] == slot
+    # the slot was given in the timetable made at t = 0, which then moved by the first uploads' time
+    shift = next(e["epoch_s"] for e in _events(core, "timetable") if e["reason"] == "epoch")
+    assert holds and holds[0]["vehicle"] == held and holds[0]["until_s"] == slot + shift
     start = next(e for e in _events(core, "operation-started") if e["vehicle"] == held)
-    assert start["t_s"] >= slot and start["hold_s"] == start["t_s"] - holds[0]["t_s"]
+    took = next(e for e in _events(core, "took-off") if e["vehicle"] == held)
+    assert took["t_s"] >= slot and start["hold_s"] == start["t_s"] - holds[0]["t_s"]
     report = build_report(core.store, core.world, core.table, core.vehicles, core.options)
     assert report["holds_s"] >= slot - holds[0]["t_s"] and report["delivered"] == 2
 
@@ -214,10 +217,10 @@ def test_two_legs_whose_intents_conflict_are_kept_apart_by_the_airspace(tmp_path
     assert len(reserved) == len(core.store.operations())  # one intent per leg flown
     first = sorted(reserved, key=lambda e: e["seq"])[:2]
     assert first[0]["resolution"] == "none" and first[1]["resolution"] in ("altitude", "hold")
-    for e in reserved:  # each took off at or after its reserved time, at its reserved altitude
-        start = next(s for s in _events(core, "operation-started") if s["vehicle"] == e["vehicle"]
+    for e in reserved:  # each took off at its reserved time (within a step of the toys' clock), at its altitude
+        start = next(s for s in _events(core, "took-off") if s["vehicle"] == e["vehicle"]
                      and s["job"] == e["job"] and s["index"] == e["index"])
-        assert start["t_s"] >= e["start_s"] - 1e-6
+        assert start["t_s"] >= e["start_s"] - 0.5
         row = next(r for r in core.store.operations() if r["job"] == e["job"] and r["index"] == e["index"])
         assert row["leg"]["cruise_alt_m"] == e["cruise_alt_m"]
     ends = [i for i in core.slots.air.intents() if i.state.value == "Ended"]

@@ -1,0 +1,334 @@
+"""The core's take-offs by the timetable (:mod:`fleet.dispatch.timetable`): plan ahead, upload ahead,
+take off on time. Methods of :class:`Departures`, a base of :class:`~fleet.dispatch.core.DispatchCore`.
+
+* **Warm-up.** At the first tick with every vehicle heard, each drone's first leg is planned and
+  reserved in queue order (as the prediction does) with the run's clock at ``t0``, and uploaded at
+  once, none started. Once every one of those uploads is answered (or ``warmup_s`` has passed) the
+  timetable is shifted by the time they took (every intent re-issued: the same flights, later), the
+  first legs are started, and once one is seen flying the rest of the run is planned with the upload
+  and start times just measured. That timetable is the
+  plan the report's flown makespan is compared with (``timetable`` event, reason ``epoch``).
+* **Upload ahead.** A drone on the ground whose next leg is in the timetable uploads it at once (its
+  parcel need not be there yet), then waits for the leg's planned take-off less the measured start
+  time, and its parcel; then it is started (:class:`~fleet.dispatch.events.Start`).
+* **Late.** A leg that cannot take off within half of ``intent_slack_s`` of its slot (its drone or
+  parcel came back late; every intent is reserved with that early/late margin, so a smaller delay
+  stays inside its own volumes) gives its slot up and is reserved again from now, same leg (no new
+  upload): at once if the airspace is free, else the first free take-off. Legs on time keep theirs,
+  so holds are granted in the timetable's order, not first come, first served.
+* **Re-planned.** When the queues change (a failure, an order, a lost or cancelled parcel, a no-fly
+  zone), the entries that no longer match a drone's queue are dropped (their intents ended) and the
+  operations without one are planned from now: the timetable in force (``timetable`` event, reason
+  ``replanned``; the report's ``makespan_replanned_s``).
+
+An operation that cannot be planned (no path, no slot) is left to the first-come path of the core,
+which loses its parcel or holds it as before. Without ``options.timetable`` none of this runs.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fleet.dispatch.airspace import AirspaceError
+from fleet.dispatch.events import Action, Start, Upload
+from fleet.dispatch.operation import Flight, Leg, build_leg
+from fleet.dispatch.store import ENDED
+from fleet.dispatch.timetable import Key, LinkTimes, Planned, fly_on_paper, release_s
+from missions import fence_from_world, rally_items
+from missions.builder import GRIPPER_GRAB, GRIPPER_RELEASE
+
+__all__ = ["Departures"]
+
+LATE_S = 1.0  # a hold shorter than this is not logged as one
+
+
+class Departures:
+    """See the module docstring; the state lives on the core (set up by :meth:`init_departures`)."""
+
+    def init_departures(self, phase: str) -> None:
+        self.timetable: dict[Key, Planned] = {}
+        self.link = LinkTimes()
+        self.onboard: dict[str, Key] = {}               # vehicle -> the timetabled leg on board, not flown
+        self.uploading: dict[str, tuple[Key, float]] = {}  # vehicle -> (leg, upload issued s)
+        self.unplannable: set[Key] = set()
+        self.tt_phase = phase  # "off", "new" (before the warm-up), "warmup", "running"
+        self.tt_dirty = True
+        self.tt_t0 = 0.0
+        self.last_upload_s: dict[str, float] = {}
+
+    # ---- planning -------------------------------------------------------------------------------
+    def _plan_leg(self, job: str, index: int, v: str, earliest: float) -> tuple[Leg, float, str | None, str]:
+        d = self.drone_of[v]
+        op = self.op_id(job, index)
+        station = self.vehicles[d].station
+        home = self.spots.home(station)
+        nxt = self._next_index(job)
+        stops = [(self.spots.pickup(op, self.store.custody(job) if index == nxt else None), GRIPPER_GRAB),
+                 (self.spots.dropoff(op), GRIPPER_RELEASE)]
+
+        def build(alt: float) -> Leg:
+            return build_leg(self.world, home, home, stops, airborne=False, cruise_alt_m=alt,
+                             speed_mps=self.options.speed_mps, clearance_m=self.options.clearance_m, cost=self.cost,
+                             path_cache=self.paths)
+
+        if self.slots is None:
+            leg = build(self.options.cruise_alt_m)
+            return leg, self.reserve(v, leg, earliest), None, "none"
+        return self._reserve(v, build, self.options.cruise_alt_m, earliest)
+
+    def _reserve(self, v: str, build, alt: float, earliest: float) -> tuple[Leg, float, str | None, str]:
+        flying = self.slots.intent_of.get(v)  # reserving ahead must not lose the intent being flown
+        station = f"s{self.instance.model.stations[self.vehicles[self.drone_of[v]].station].id}"
+        try:
+            leg, r = self.slots.reserve(v, station, build, alt, earliest)
+        finally:
+            if flying is None:
+                self.slots.intent_of.pop(v, None)
+            else:
+                self.slots.intent_of[v] = flying
+        return leg, r.start_s, r.intent_id, r.resolution
+
+    def _next_index(self, job: str) -> int:
+        return sum(1 for r in self.store.operations() if r["job"] == job and r["status"] == "done")
+
+    def plan_ahead(self, now_s: float, *, first_only: bool = False) -> list[Planned]:
+        """Plan every pending operation not in the timetable, in queue order (module docstring)."""
+        self._validate(now_s)
+        rows = self.store.operations()
+        jobs = self.store.jobs()
+        out_v = {v for v, r in self.store.vehicles().items() if r["status"] == "out"}
+        link = self.link
+        free: dict[str, float] = {}
+        for v in self.drone_of:
+            if v in out_v or v in self.settling:
+                continue
+            f = self.flights.get(v)
+            if f is not None:
+                began = f.mission_start_s if f.mission_start_s is not None else now_s + link.start_s()
+                free[v] = max(now_s, began + f.watch.leg.duration_s) + link.turnaround_s()
+            else:
+                free[v] = now_s + (0.0 if first_only else link.turnaround_s())
+        ready: dict[str, float] = {}
+        order: list[tuple[str, int, str]] = []
+        for r in rows:
+            job, idx, v = r["job"], int(r["index"]), r["drone"]
+            if jobs[job]["status"] in ENDED:
+                continue
+            if r["status"] == "active":
+                f = self.flights.get(v)
+                if f is None or f.watch.released:
+                    ready[job] = now_s
+                else:
+                    began = f.mission_start_s if f.mission_start_s is not None else now_s + link.start_s()
+                    ready[job] = max(now_s, began + release_s(f.watch.leg))
+                continue
+            if r["status"] != "pending" or v is None:
+                continue
+            e = self.timetable.get((job, idx))
+            if e is not None:
+                free[v] = max(free.get(v, now_s), e.end_s + link.turnaround_s())
+                ready[job] = e.release_s
+                continue
+            if (job, idx) in self.unplannable:
+                free.pop(v, None)
+                continue
+            c = self.store.custody(job)
+            if job not in ready and idx == self._next_index(job) and (c is None or c.kind != "drone"):
+                ready[job] = now_s
+            order.append((job, idx, v))
+        planned, failed = fly_on_paper(order, self._plan_leg, free_s=free, ready_s=ready,
+                                       turnaround_s=link.turnaround_s(), first_only=first_only)
+        for p in planned:
+            self.timetable[p.key] = p
+        self.unplannable.update(k for k, _ in failed)
+        self.tt_dirty = False
+        return planned
+
+    def timetable_end_s(self, now_s: float) -> float:
+        """When the timetable in force has every drone home: its last planned end, flights included."""
+        ends = [e.end_s for e in self.timetable.values()]
+        ends += [(f.mission_start_s or now_s) + f.watch.leg.duration_s for f in self.flights.values()]
+        return max(ends, default=now_s)
+
+    def _log_timetable(self, reason: str, now_s: float, planned: list[Planned]) -> None:
+        ops = None
+        if reason == "epoch":  # per leg, from the first take-off: the legs already started included
+            t0 = self.tt_t0
+            ops = {f"{f.job}.{f.index}": [f.planned_takeoff_s - t0, f.planned_takeoff_s + release_s(f.watch.leg) - t0,
+                                          f.planned_takeoff_s + f.watch.leg.duration_s - t0]
+                   for f in self.flights.values() if f.planned_takeoff_s is not None}
+            ops.update({f"{e.job}.{e.index}": [e.start_s - t0, e.release_s - t0, e.end_s - t0]
+                        for e in self.timetable.values()})
+        self.store.log("timetable", now_s, reason=reason, epoch_s=self.tt_t0, end_s=self.timetable_end_s(now_s),
+                       ops=ops, planned=len(planned), entries=len(self.timetable),
+                       holds_s=sum(p.hold_s for p in self.timetable.values()),
+                       upload_s=self.link.upload_s(), start_s=self.link.start_s())
+
+    def drop_entries(self, keys, now_s: float) -> None:
+        for k in list(keys):
+            e = self.timetable.pop(k, None)
+            if e is None:
+                continue
+            if e.intent is not None and self.slots is not None and self.slots.intent_of.get(e.vehicle) != e.intent:
+                self.slots.air.end(e.intent, now_s)
+            if self.onboard.get(e.vehicle) == k:
+                del self.onboard[e.vehicle]
+        self.tt_dirty = True
+
+    def queues_changed(self, now_s: float) -> None:
+        """The drones' queues changed (a re-schedule, a lost or cancelled parcel): re-plan what no longer
+        fits (module docstring: re-planned); operations that could not be planned are tried again."""
+        if self.tt_phase == "off":
+            return
+        self._validate(now_s)
+        self.unplannable.clear()
+        self.tt_dirty = True
+
+    def _validate(self, now_s: float) -> None:
+        """Drop the entries that no longer lead their drone's queue in order (an operation without one
+        comes first: a re-flown leg, a re-schedule), and those whose parcel's previous leg lost its."""
+        rows = self.store.operations()
+        jobs = self.store.jobs()
+        status = {(r["job"], int(r["index"])): r["status"] for r in rows}
+        keep: set[Key] = set()
+        queues: dict[str, list[Key]] = {}
+        for r in rows:
+            if r["status"] == "pending" and r["drone"] is not None and jobs[r["job"]]["status"] not in ENDED:
+                queues.setdefault(r["drone"], []).append((r["job"], int(r["index"])))
+        for v, q in queues.items():
+            for k in q:
+                e = self.timetable.get(k)
+                if e is None or e.vehicle != v:
+                    break
+                keep.add(k)
+        changed = True
+        while changed:
+            changed = False
+            for k in list(keep):
+                prev = (k[0], k[1] - 1)
+                if k[1] > 0 and status.get(prev) == "pending" and prev not in keep:
+                    keep.discard(k)
+                    changed = True
+        self.drop_entries([k for k in self.timetable if k not in keep], now_s)
+
+    # ---- the warm-up and the take-offs ----------------------------------------------------------
+    def departures_tick(self, now_s: float, vehicles: dict, rows: list[dict[str, Any]], jobs: dict) -> list[Action]:
+        """The timetable's part of a tick (before the first-come path, which takes what is left)."""
+        out: list[Action] = []
+        if self.tt_phase == "new":
+            live = [v for v in self.drone_of if vehicles[v]["status"] != "out"]
+            if not all(v in self.snaps for v in live):
+                return out
+            self.tt_t0 = now_s
+            self.plan_ahead(now_s, first_only=True)
+            self.tt_phase = "warmup"
+        elif self.tt_phase == "warmup":
+            waiting = [e for e in self.timetable.values() if self.onboard.get(e.vehicle) != e.key
+                       and vehicles[e.vehicle]["status"] != "out"]
+            if not waiting or now_s - self.tt_t0 > self.options.warmup_s:
+                self._shift(now_s - self.tt_t0, now_s)
+                self.tt_t0 = now_s
+                self.tt_phase = "epoch"
+        elif self.tt_phase == "epoch":
+            # the first legs are started; the rest is planned once one of them is seen flying, so that
+            # every later turn-round counts a measured start too (none of them can leave before that)
+            if self.link.starts_s or not self.flights or now_s - self.tt_t0 > self.options.warmup_s:
+                self.tt_phase = "running"
+                self._log_timetable("epoch", now_s, self.plan_ahead(now_s))
+        elif self.tt_dirty:
+            planned = self.plan_ahead(now_s)
+            if planned:
+                self._log_timetable("replanned", now_s, planned)
+        for v in sorted(self.drone_of, key=lambda x: self.drone_of[x]):
+            if vehicles[v]["status"] == "out" or v in self.flights or v in self.settling:
+                continue
+            s = self.snaps.get(v)
+            if s is None or not (s.on_ground and not s.armed):
+                continue
+            head = next((r for r in rows if r["drone"] == v and r["status"] == "pending"
+                         and jobs[r["job"]]["status"] not in ENDED), None)
+            e = None if head is None else self.timetable.get((head["job"], int(head["index"])))
+            if e is None or e.vehicle != v:
+                continue
+            out += self._depart(v, e, head, rows, now_s)
+        return out
+
+    def _shift(self, dt_s: float, now_s: float) -> None:
+        for e in self.timetable.values():
+            e.earliest_s += dt_s
+            e.start_s += dt_s
+            if e.intent is not None and self.slots is not None and e.leg.timeline is not None:
+                self.slots.air.reissue(e.intent, e.leg.timeline, e.start_s)
+
+    def _depart(self, v: str, e: Planned, head: dict[str, Any], rows, now_s: float) -> list[Action]:
+        if self.onboard.get(v) != e.key:
+            if v in self.uploading:
+                return []
+            self.uploading[v] = (e.key, now_s)
+            fence = rally = None
+            if self.options.upload_fence and v not in self.fence_sent:
+                fence = fence_from_world(self.world)
+                rally = rally_items([st.position for st in self.instance.model.stations], self.world.origin)
+                self.fence_sent.add(v)
+            return [Upload(v, e.leg.items, fence, rally, start=False)]
+        if self.tt_phase not in ("epoch", "running") or not self._ready(head, rows):
+            return []
+        lead = self.link.start_s()
+        if now_s + lead < e.start_s:
+            if v not in self.held and e.start_s - (now_s + lead) > LATE_S:
+                self.held[v] = (now_s, e.start_s)
+                self.store.log("hold", now_s, v, e.job, index=e.index, until_s=e.start_s)
+                return [self._note("hold", v, e.job, index=e.index, until_s=e.start_s)]
+            return []
+        if now_s + lead > e.start_s + self.options.intent_slack_s / 2:
+            late = now_s + lead - e.start_s
+            if e.intent is not None and self.slots is not None:
+                self.slots.air.end(e.intent, now_s)
+                try:
+                    _, start, intent, resolution = self._reserve(v, lambda alt, leg=e.leg: leg, e.leg.cruise_alt_m,
+                                                                 now_s + lead)
+                except AirspaceError:  # nothing free within the longest hold: the first-come path retries
+                    e.intent = None
+                    self.drop_entries([e.key], now_s)
+                    self.unplannable.add(e.key)
+                    return []
+                e.intent, e.resolution = intent, resolution
+            else:
+                start = self.reserve(v, e.leg, now_s + lead)
+            e.earliest_s, e.start_s = now_s + lead, start
+            self.store.log("late", now_s, v, e.job, index=e.index, late_s=late, new_start_s=start)
+            if start > now_s + lead + LATE_S:
+                return []
+        return self._take_off(v, e, now_s)
+
+    def _take_off(self, v: str, e: Planned, now_s: float) -> list[Action]:
+        del self.timetable[e.key]
+        self.onboard.pop(v, None)
+        hold = self.held.pop(v, None)
+        s = self.snaps[v]
+        d = self.drone_of[v]
+        home = self.spots.home(self.vehicles[d].station)
+        leg = e.leg
+        if self.slots is not None and e.intent is not None:
+            self.slots.intent_of[v] = e.intent
+            self.store.log("intent-reserved", now_s, v, e.job, index=e.index, intent=e.intent, start_s=e.start_s,
+                           cruise_alt_m=leg.cruise_alt_m, resolution=e.resolution, hold_s=e.hold_s)
+        self.store.start_operation(e.job, e.index, v, now_s, leg.to_json(), battery_pct=s.battery_pct,
+                                   energy_j=s.energy_j, planned_j=leg.energy_j, planned_s=leg.duration_s,
+                                   length_m=leg.length_m, hold_s=0.0 if hold is None else now_s - hold[0],
+                                   planned_takeoff_s=e.start_s, upload_s=self.last_upload_s.get(v))
+        self.flights[v] = Flight(self.op_id(e.job, e.index), e.job, e.index, self._watch(leg, home, now_s),
+                                 energy0_j=s.energy_j, planned_takeoff_s=e.start_s)
+        return [self._note("operation-started", v, e.job, index=e.index, planned_duration_s=leg.duration_s),
+                Start(v)]
+
+    def upload_answered(self, v: str, error: str | None, now_s: float) -> list[Action]:
+        """An ``Upload(start=False)`` finished: the leg is on board (measured), or the vehicle failed."""
+        key, began = self.uploading.pop(v)
+        if error is not None:
+            return self.vehicle_failed(v, "upload-failed", error, self._position(v), now_s)
+        self.link.uploads_s.append(now_s - began)
+        self.last_upload_s[v] = now_s - began
+        if key in self.timetable and self.timetable[key].vehicle == v:
+            self.onboard[v] = key
+        return []

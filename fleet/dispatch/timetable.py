@@ -1,0 +1,138 @@
+"""The run's timetable: every operation's planned take-off, reserved in the airspace in the plan's order,
+by the same rules before the run (:mod:`fleet.dispatch.preflight`) and during it (the core).
+
+Why: a dispatcher that reserves a leg when its drone happens to be ready grants the airspace first come,
+first served, so the flight meets the ground holds in another order than any prediction made before it
+(the demo's 598 s and 1,664 s of holds flown against 388 s predicted). Here the timetable is the
+reference: each operation is reserved once, in queue order, at its planned take-off, and its drone
+takes off then, not when it happens to be ready.
+
+:func:`fly_on_paper` is the one rule set: operations in queue order (rank: the schedule's start); one
+can leave once its drone is back from its previous leg and turned round, and its parcel is down at
+the pickup (the previous leg's release); its leg is built and reserved from that earliest moment
+(another altitude layer, or a ground hold: the planned take-off is the reservation's start); its
+drone is then busy until the leg's timeline ends (the disarm) plus the turn-round.
+
+The turn-round is the time a drone needs on the ground between two legs, and it is physical: the next
+mission can only be uploaded once the previous one is flown (a vehicle flies the mission on board),
+and uploading it (verified by read-back) then arming and starting it take link round trips.
+:class:`LinkTimes` measures both on this run's links (upload issued to answered; start issued to the
+mission seen active); before anything is measured they count 0 (the pre-run prediction has none).
+A drone that waits on the ground for its planned take-off uploads its next leg at once, so upload time
+delays a take-off only where the timetable left no slack, and the timetable counts it there.
+
+Times are seconds: on the dispatcher's clock in the core, from 0 in the prediction.
+"""
+
+from __future__ import annotations
+
+import statistics
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+
+from fleet.airspace import AirspaceError
+from fleet.dispatch.operation import Leg
+from planner import PlanningError
+
+__all__ = ["Planned", "LinkTimes", "fly_on_paper", "release_s", "Key"]
+
+Key = tuple[str, int]  # (job id, operation index within the job)
+
+
+def release_s(leg: Leg) -> float:
+    """Seconds from take-off until the parcel is down (the end of the last hover: the release)."""
+    tl = leg.timeline
+    if tl is None or not tl.holds:
+        return leg.duration_s
+    i, hold = tl.holds[-1]
+    return float(tl.times_s[i]) + hold
+
+
+@dataclass
+class Planned:
+    """One operation in the timetable: flown by ``vehicle`` with ``leg``; it could leave at
+    ``earliest_s`` and is reserved to take off at ``start_s`` (the difference is its planned ground
+    hold); ``intent``: its operational intent (None without an airspace)."""
+
+    job: str
+    index: int
+    vehicle: str
+    leg: Leg
+    earliest_s: float
+    start_s: float
+    intent: str | None = None
+    resolution: str = "none"
+
+    @property
+    def key(self) -> Key:
+        return (self.job, self.index)
+
+    @property
+    def hold_s(self) -> float:
+        return max(0.0, self.start_s - self.earliest_s)
+
+    @property
+    def release_s(self) -> float:
+        return self.start_s + release_s(self.leg)
+
+    @property
+    def end_s(self) -> float:
+        return self.start_s + self.leg.duration_s
+
+
+@dataclass
+class LinkTimes:
+    """Measured seconds (vehicle clock) of the two link exchanges before a take-off: the mission upload
+    and the arm-and-start; the estimate is the median of what this run has seen (0 before any)."""
+
+    uploads_s: list[float] = field(default_factory=list)
+    starts_s: list[float] = field(default_factory=list)
+
+    def upload_s(self) -> float:
+        return statistics.median(self.uploads_s) if self.uploads_s else 0.0
+
+    def start_s(self) -> float:
+        return statistics.median(self.starts_s) if self.starts_s else 0.0
+
+    def turnaround_s(self) -> float:
+        """Disarm to the next mission flying, when nothing could be done ahead: upload, then start."""
+        return self.upload_s() + self.start_s()
+
+
+#: (job, index, vehicle, earliest take-off s) -> (leg, take-off s, intent id, resolution); raises
+#: PlanningError (no path) or AirspaceError (no slot)
+PlanLeg = Callable[[str, int, str, float], tuple[Leg, float, str | None, str]]
+
+
+def fly_on_paper(order: Iterable[tuple[str, int, str]], plan_leg: PlanLeg, *, free_s: dict[str, float],
+                 ready_s: dict[str, float], turnaround_s: float, blocked: Iterable[str] = (),
+                 first_only: bool = False) -> tuple[list[Planned], list[tuple[Key, str]]]:
+    """Plan ``order`` ((job, index, vehicle) in queue order) by the module's rules.
+
+    ``free_s``: when each vehicle can next take off (its turn-round included); ``ready_s``: when each
+    job's parcel is down at the pickup of its next operation in ``order``; both are updated as
+    operations are planned. A vehicle or job in ``blocked``, or missing from those maps, plans nothing
+    (nor does any later operation of it). ``first_only``: at most one operation per vehicle (the legs
+    that can be uploaded now). Returns (planned, [(key, why) for those that could not be planned]); an
+    operation that cannot be planned blocks its vehicle and job for the rest."""
+    stop = set(blocked)
+    planned: list[Planned] = []
+    failed: list[tuple[Key, str]] = []
+    for job, index, vehicle in order:
+        if vehicle in stop or job in stop or vehicle not in free_s or job not in ready_s:
+            stop.update((vehicle, job))
+            continue
+        earliest = max(free_s[vehicle], ready_s[job])
+        try:
+            leg, start, intent, resolution = plan_leg(job, index, vehicle, earliest)
+        except (PlanningError, AirspaceError) as exc:
+            failed.append(((job, index), str(exc)))
+            stop.update((vehicle, job))
+            continue
+        p = Planned(job, index, vehicle, leg, earliest, start, intent, resolution)
+        planned.append(p)
+        free_s[vehicle] = p.end_s + turnaround_s
+        ready_s[job] = p.release_s
+        if first_only:
+            stop.add(vehicle)
+    return planned, failed

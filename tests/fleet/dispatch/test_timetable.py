@@ -1,0 +1,100 @@
+"""The timetable on a fake clock (:mod:`fleet.dispatch.departures`): legs reserved ahead in queue order,
+uploaded while the drone waits on the ground, started at their planned take-off; the upload time
+measured and in the plan; a late leg re-reserved without taking anyone's slot; a failure re-planned.
+Toys fly each mission in its planned duration (``paced``), so the flight can follow the plan."""
+
+from __future__ import annotations
+
+from core_harness import new_core, run
+
+from fleet.dispatch.departures import LATE_S
+from fleet.dispatch.report import build_report
+from fleet.dispatch.timetable import LinkTimes, fly_on_paper
+
+STEP_S = 0.5
+
+
+def _report(core):
+    return build_report(core.store, core.world, core.table, core.vehicles, core.options)
+
+
+def _takeoffs(core):
+    return [e for e in core.store.events("took-off") if e["planned_s"] is not None]
+
+
+def test_the_flight_takes_off_when_the_timetable_says_and_lands_when_it_predicted(tmp_path):
+    core, fleet = new_core(tmp_path, paced=True)
+    fleet.upload_s = {v: 4.0 for v in core.drone_of}
+    run(core, fleet, step_s=STEP_S)
+    assert {j: v["status"] for j, v in core.store.jobs().items()} == {"p1": "delivered", "p2": "delivered"}
+    epoch = [e for e in core.store.events("timetable") if e["reason"] == "epoch"]
+    assert len(epoch) == 1 and epoch[0]["upload_s"] == 4.0  # measured on the first legs' uploads
+    ups = _takeoffs(core)
+    assert len(ups) == len(core.store.operations())
+    for e in ups:  # every leg left at its planned take-off (within a step of the toy's clock)
+        assert abs(e["t_s"] - e["planned_s"]) <= LATE_S + STEP_S, e
+    # each mission was on board before it was started, and uploaded only while its drone was down
+    assert len(fleet.uploads) == len(fleet.starts) == len(ups)
+    assert all(not a.start for a in fleet.uploads)
+    r = _report(core)
+    assert r["makespan_planned_s"] and r["makespan_flown_s"]
+    assert abs(r["makespan_flown_s"] / r["makespan_planned_s"] - 1) < 0.02
+    # a drone flying two legs turned round on the ground for at least the measured upload
+    for d in r["drones"]:
+        for (_, end, _), (start, _, _) in zip(d["flights"], d["flights"][1:], strict=False):
+            assert start - end >= 4.0 - 1e-6
+
+
+def test_holds_are_granted_in_the_timetable_order_not_to_the_first_drone_ready(tmp_path):
+    # drone of the first leg in queue order answers its upload 30 s late (past the warm-up): under
+    # first come, first served the other drone would take the shared depot's slot; here it keeps its
+    # planned hold and the late one is reserved again behind it
+    core, fleet = new_core(tmp_path, paced=True, warmup_s=5.0)
+    first = core.store.operations()[0]
+    fleet.upload_s = {first["drone"]: 30.0}
+    run(core, fleet, step_s=STEP_S)
+    assert {j: v["status"] for j, v in core.store.jobs().items()} == {"p1": "delivered", "p2": "delivered"}
+    late = core.store.events("late")
+    assert late and late[0]["vehicle"] == first["drone"] and late[0]["job"] == first["job"]
+    assert late[0]["new_start_s"] >= late[0]["t_s"]
+    others = [e for e in _takeoffs(core) if e["job"] != first["job"]]
+    assert others and abs(others[0]["t_s"] - others[0]["planned_s"]) <= LATE_S + STEP_S
+    reserved = {(e["job"], e["index"]): e for e in core.store.events("intent-reserved")}
+    assert reserved[(first["job"], first["index"])]["start_s"] == late[0]["new_start_s"]
+
+
+def test_a_motor_failure_replans_the_timetable_and_the_report_keeps_both_predictions(tmp_path):
+    core, fleet = new_core(tmp_path, paced=True)
+    hit: dict = {}
+
+    def fail(now):
+        ops = {(r["job"], r["index"]): r for r in core.store.operations()}
+        if not hit and len(core.store.events("grabbed")) >= 3 and ops[("p1", 1)]["status"] == "active":
+            hit["v"] = ops[("p1", 1)]["drone"]
+            fleet.vehicles[hit["v"]].motor_failed_s = now
+
+    run(core, fleet, step_s=STEP_S, hook=fail)
+    assert hit and core.store.jobs()["p1"]["status"] == "delivered"
+    replans = [e for e in core.store.events("timetable") if e["reason"] == "replanned"]
+    assert replans and replans[-1]["t_s"] >= core.store.events("failure")[0]["t_s"]
+    r = _report(core)
+    assert r["makespan_replanned_s"] > r["makespan_planned_s"]  # the recovery leg was not in the plan
+    assert abs(r["makespan_flown_s"] / r["makespan_replanned_s"] - 1) < 0.05
+
+
+def test_fly_on_paper_waits_for_drone_and_parcel_and_counts_the_turnaround():
+    from types import SimpleNamespace
+
+    def plan_leg(job, index, vehicle, earliest):  # 100 s legs, parcel down at 60 s; a slot at 500 s for p2
+        leg = SimpleNamespace(duration_s=100.0, timeline=None)
+        return leg, max(earliest, 500.0) if job == "p2" else earliest, None, "none"
+
+    link = LinkTimes([8.0, 10.0, 30.0], [2.0])
+    assert link.upload_s() == 10.0 and link.turnaround_s() == 12.0
+    order = [("p1", 0, "a"), ("p1", 1, "b"), ("p2", 0, "a"), ("p3", 0, "c")]
+    planned, failed = fly_on_paper(order, plan_leg, free_s={"a": 0.0, "b": 0.0}, ready_s={"p1": 0.0, "p2": 0.0},
+                                   turnaround_s=link.turnaround_s())
+    got = {(p.job, p.index): (p.earliest_s, p.start_s) for p in planned}
+    # no timeline: the parcel is down at the leg's end; p3's drone is unknown: not planned
+    assert got == {("p1", 0): (0.0, 0.0), ("p1", 1): (100.0, 100.0), ("p2", 0): (112.0, 500.0)}
+    assert not failed and planned[2].hold_s == 388.0
