@@ -323,18 +323,21 @@ class Dispatcher:
 
     def _feed_snapshots(self) -> None:
         now = self.links.clock_s()
-        for spec in self.specs:
-            self._execute(self.core.handle(self._snapshot(spec), now))
+        states = [self.links.state(spec.id) for spec in self.specs]
+        # every position converted in one call (one scalar conversion per vehicle per turn was a tenth
+        # of the loop's time with 126 vehicles)
+        heard = [i for i, s in enumerate(states) if s.lat is not None]
+        enu = self.core.world.from_geodetic([[states[i].lat, states[i].lon, states[i].alt_m] for i in heard]
+                                            ) if heard else []
+        pos: dict[int, tuple[float, float, float]] = {
+            i: (float(e[0]), float(e[1]), float(e[2])) for i, e in zip(heard, enu, strict=True)}
+        for i, spec in enumerate(self.specs):
+            self._execute(self.core.handle(self._snapshot(spec, states[i], pos.get(i)), now))
 
-    def _snapshot(self, spec: VehicleSpec) -> Snapshot:
-        s = self.links.state(spec.id)
+    def _snapshot(self, spec: VehicleSpec, s, pos: tuple[float, float, float] | None) -> Snapshot:
         texts = self.links.texts_since(spec.id, self._texts_seen.get(spec.id, 0))
         self._texts_seen[spec.id] = self._texts_seen.get(spec.id, 0) + len(texts)
         p = self.links.client(spec.id).mission_progress(spec.sysid)
-        pos = None
-        if s.lat is not None:
-            e = self.core.world.from_geodetic([[s.lat, s.lon, s.alt_m]])[0]
-            pos = (float(e[0]), float(e[1]), float(e[2]))
         silent = math.inf if s.heard_wall_s == 0 else time.monotonic() - s.heard_wall_s
         return Snapshot(spec.id, silent, pos, s.climb_mps, s.armed, s.mode, s.landed_state, s.system_status,
                         s.battery_pct, s.energy_j, p.current, p.total, p.state, tuple(t for _, t in texts))
