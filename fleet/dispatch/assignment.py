@@ -25,10 +25,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping
+from typing import Any
 
+from fleet.dispatch.store import ENDED
 from fleet.jobs import OperationTable
 
-__all__ = ["replan_queues", "simulate", "op_duration"]
+__all__ = ["replan_queues", "simulate", "op_duration", "queue_heads"]
 
 
 def op_duration(table: OperationTable, op: int, station: int) -> float | None:
@@ -132,3 +134,13 @@ def replan_queues(table: OperationTable, assign: Mapping[int, int | None], rank:
             break
     starts = simulate(table, plan, ranks, station_of, free_s, job_ready_s, next_index)[1]
     return {op: (d, starts.get(op, ranks.get(op, math.inf))) for op, d in plan.items()}, unplaceable
+
+
+def queue_heads(rows: list[dict[str, Any]], jobs: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
+    """Each drone's first pending operation (``rows`` in queue order, the store's) whose job is not
+    ended, in one pass (a scan per drone per tick was 15,000 row checks a tick with 126 drones)."""
+    heads: dict[str, dict[str, Any]] = {}
+    for r in rows:
+        if r["status"] == "pending" and r["drone"] not in heads and jobs[r["job"]]["status"] not in ENDED:
+            heads[r["drone"]] = r
+    return heads

@@ -37,6 +37,7 @@ from dataclasses import asdict
 from typing import Any
 
 from fleet.dispatch.airspace import AirspaceError, FlightSlots
+from fleet.dispatch.assignment import queue_heads
 from fleet.dispatch.departures import Departures
 from fleet.dispatch.events import (
     Action,
@@ -269,6 +270,7 @@ class DispatchCore(Recovery, Departures):
         if self.tt_phase != "off":
             out += self.departures_tick(now_s, vehicles, rows, jobs)
             rows, jobs = self.store.operations(), self.store.jobs()
+        heads = queue_heads(rows, jobs)
         planned = 0  # legs planned (and reserved) this tick: at most one, so the loop keeps turning
         for v, d in sorted(self.drone_of.items(), key=lambda kv: kv[1]):
             if vehicles[v]["status"] == "out" or v in self.flights or v in self.settling:
@@ -280,11 +282,11 @@ class DispatchCore(Recovery, Departures):
                 out += self.vehicle_failed(v, "link-lost", f"nothing heard for {s.silent_s:.1f} s",
                                                s.position, now_s)
                 rows, jobs = self.store.operations(), self.store.jobs()
+                heads = queue_heads(rows, jobs)
                 continue
             if not (s.on_ground and not s.armed):
                 continue
-            head = next((r for r in rows if r["drone"] == v and r["status"] == "pending"
-                         and jobs[r["job"]]["status"] not in ENDED), None)
+            head = heads.get(v)
             if self.tt_phase != "off" and (head is None or (head["job"], head["index"]) not in self.unplannable):
                 continue  # the timetable flies it (departures_tick)
             if head is not None and self._ready(head, rows) and (planned < 1 or v in self.reserved):

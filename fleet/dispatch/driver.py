@@ -111,9 +111,8 @@ class Dispatcher:
     # ---- the API ----------------------------------------------------------------------------------
     @property
     def links(self) -> VehicleLinks:
-        """The vehicle links, opened at first use (:meth:`run`), not at construction: their reader
-        threads parse every vehicle's telemetry, and while :meth:`plan_schedule` plans the legs (minutes
-        for 40 parcels over 126 drones) they took half of the process's time from it."""
+        """The vehicle links, opened at first use (:meth:`run`): their readers took half the process's
+        time from :meth:`plan_schedule` (minutes for 40 parcels, 126 drones) when opened before it."""
         if self._links is None:
             self._links = VehicleLinks(self.specs)
         return self._links
@@ -323,9 +322,7 @@ class Dispatcher:
 
     def _feed_snapshots(self) -> None:
         now = self.links.clock_s()
-        states = [self.links.state(spec.id) for spec in self.specs]
-        # every position converted in one call (one scalar conversion per vehicle per turn was a tenth
-        # of the loop's time with 126 vehicles)
+        states = [self.links.state(spec.id) for spec in self.specs]  # positions converted in one call:
         heard = [i for i, s in enumerate(states) if s.lat is not None]
         enu = self.core.world.from_geodetic([[states[i].lat, states[i].lon, states[i].alt_m] for i in heard]
                                             ) if heard else []

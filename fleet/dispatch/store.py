@@ -89,6 +89,7 @@ class DispatchStore:
     def __init__(self, conn: sqlite3.Connection, path: str) -> None:
         self._conn = conn
         self.path = path
+        self._legs_parsed: dict[str, Any] = {}  # leg JSON text -> parsed (see operations)
 
     # ---- opening ----------------------------------------------------------------------------------
     @classmethod
@@ -202,8 +203,17 @@ class DispatchStore:
                                   "FROM operations ORDER BY rank, job, idx")
         keys = ("job", "index", "drone", "status", "attempt", "started_at_s", "ended_at_s", "rank", "leg")
         out = [dict(zip(keys, r, strict=True)) for r in rows]
+        # the core reads every operation a few times per loop turn: a leg's JSON (its mission and timeline,
+        # tens of kB) is parsed once per text, not each time (read-only: callers never change it)
+        cache = self._legs_parsed
+        if len(cache) > 4 * len(out) + 64:
+            cache.clear()
         for o in out:
-            o["leg"] = None if o["leg"] is None else json.loads(o["leg"])
+            raw = o["leg"]
+            if raw is not None:
+                if raw not in cache:
+                    cache[raw] = json.loads(raw)
+                o["leg"] = cache[raw]
         return out
 
     def finished(self) -> bool:
