@@ -4,10 +4,10 @@
 table) into the world's ENU frame, resamples all of them on one time grid (``step_s``, linear
 interpolation, only inside each track's own time span and where two samples are at most ``max_gap_s``
 apart), keeps the airborne samples (more than ``airborne_m`` above the track's first point, the pad it
-took off from), and compares every pair at every instant, vectorised over the pairs (an (n, n) array
-per instant, in chunks of instants). A loss of separation is an instant where a pair is closer than
-``horizontal_m`` horizontally **and** ``vertical_m`` vertically; consecutive instants of one pair are
-one loss.
+took off from), and compares every pair at every instant, vectorised over the pairs (an array of pairs
+per instant, in chunks of instants, among the vehicles airborne in the chunk). A loss of separation is
+an instant where a pair is closer than ``horizontal_m`` horizontally **and** ``vertical_m``
+vertically; consecutive instants of one pair are one loss.
 """
 
 from __future__ import annotations
@@ -54,30 +54,37 @@ def separation(world: World, tracks: Mapping[str, Sequence[tuple]], horizontal_m
     t1 = max(tracks[v][-1][0] for v in names)
     grid = np.arange(t0, t1 + step_s, step_s)
     pos = np.stack([_resample(world, tracks[v], grid, max_gap_s, airborne_m) for v in names], axis=1)  # (T, n, 3)
-    n = len(names)
-    iu, ju = np.triu_indices(n, k=1)
-    best = (np.inf, None, None)
-    prev = np.zeros(len(iu), dtype=bool)
+    best = (np.inf, None, None, None)
+    losing: set[tuple[int, int]] = set()   # pairs losing separation at the end of the previous chunk
+    pairs_hit: set[tuple[int, int]] = set()
     losses = 0
-    pairs_hit = np.zeros(len(iu), dtype=bool)
     for a in range(0, len(grid), 256):
         p = pos[a:a + 256]
-        d = p[:, iu, :] - p[:, ju, :]  # (chunk, pairs, 3)
+        # only the vehicles airborne at some instant of the chunk (a fleet is mostly on the ground: with
+        # 126 vehicles every pair at every instant took minutes)
+        up = np.nonzero(np.isfinite(p[..., 2]).any(axis=0))[0]
+        if len(up) < 2:
+            losing = set()
+            continue
+        iu, ju = np.triu_indices(len(up), k=1)
+        d = p[:, up[iu], :] - p[:, up[ju], :]  # (chunk, pairs, 3)
         h = np.hypot(d[..., 0], d[..., 1])
         v = np.abs(d[..., 2])
         d3 = np.sqrt(h * h + v * v)
         lost = (h < horizontal_m) & (v < vertical_m)  # NaN compares False: not airborne, no loss
+        keys = [(int(up[i]), int(up[j])) for i, j in zip(iu, ju, strict=True)]
+        prev = np.array([k in losing for k in keys], dtype=bool)
         starts = lost & ~np.vstack([prev[None, :], lost[:-1]])
         losses += int(starts.sum())
-        pairs_hit |= lost.any(axis=0)
-        prev = lost[-1]
+        pairs_hit.update(keys[k] for k in np.nonzero(lost.any(axis=0))[0])
+        losing = {keys[k] for k in np.nonzero(lost[-1])[0]}
         if np.isfinite(d3).any():
             k = np.nanargmin(d3)
             ti, pi = np.unravel_index(k, d3.shape)
             if d3[ti, pi] < best[0]:
-                best = (float(d3[ti, pi]), int(pi), float(grid[a + ti]))
+                best = (float(d3[ti, pi]), keys[pi], float(grid[a + ti]), None)
     if best[1] is not None:
         result["min_3d_m"] = round(best[0], 2)
-        result["closest"] = {"vehicles": [names[iu[best[1]]], names[ju[best[1]]]], "t_s": best[2]}
-    result["losses"], result["pairs"] = losses, int(pairs_hit.sum())
+        result["closest"] = {"vehicles": [names[best[1][0]], names[best[1][1]]], "t_s": best[2]}
+    result["losses"], result["pairs"] = losses, len(pairs_hit)
     return result

@@ -15,8 +15,12 @@ from missions.modes import ARDUPILOT, Meaning
 __all__ = ["IoChain", "TELEMETRY_RATES_HZ", "start_steps", "mode_step"]
 
 #: message id -> Hz (0: off) asked of every vehicle with SET_MESSAGE_INTERVAL; in the vehicle's time.
-#: Positions, battery, landed state and mission progress are what the core reads; the rest is turned off.
+#: Positions, battery, landed state and mission progress are what the core reads; the rest is turned off
+#: (SYS_STATUS and HOME_POSITION too: BATTERY_STATUS carries the battery; 126 vehicles at speed-up 16
+#: were 14,000 datagrams a wall second, the simulator's largest cost).
 TELEMETRY_RATES_HZ = {
+    mavlink.MAVLINK_MSG_ID_SYS_STATUS: 0.0,
+    mavlink.MAVLINK_MSG_ID_HOME_POSITION: 0.0,
     mavlink.MAVLINK_MSG_ID_GLOBAL_POSITION_INT: 2.0,
     mavlink.MAVLINK_MSG_ID_ATTITUDE: 0.0,
     mavlink.MAVLINK_MSG_ID_VFR_HUD: 0.0,
