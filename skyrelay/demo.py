@@ -155,7 +155,16 @@ def _print_summary(report: dict[str, Any], files, print_fn) -> None:
     print_fn(f"hand-offs           {report['handoffs']}")
     mp, mf = report["makespan_planned_s"], report["makespan_flown_s"]
     ratio_m = f" ({mf / mp:.2f} x planned)" if mp and mf else ""
-    print_fn(f"makespan            planned {mp or 0:.0f} s (predicted before the run), flown {mf or 0:.0f} s{ratio_m}")
+    print_fn(f"makespan            planned {mp or 0:.0f} s (the timetable at the first take-off), flown "
+             f"{mf or 0:.0f} s{ratio_m}")
+    mr, pre = report.get("makespan_replanned_s"), report.get("makespan_predicted_s")
+    if mr and mf:
+        print_fn(f"                    re-planned {mr:.0f} s (the timetable in force from "
+                 f"t={report['replanned_at_s']:.0f}s), flown {mf / mr:.2f} x that")
+    link = report.get("link_s") or {}
+    if pre:
+        print_fn(f"                    predicted {pre:.0f} s before the run (no upload timed yet); uploads measured "
+                 f"{link.get('upload', 0):.1f} s, start {link.get('start', 0):.1f} s")
     ep, eu = report["energy_planned_j"], report["energy_used_j"]
     ratio = f" ({eu / ep:.2f} x planned)" if ep else ""
     print_fn(f"energy              planned {ep / 1000:.0f} kJ, used {eu / 1000:.0f} kJ{ratio}")

@@ -2,11 +2,12 @@
 take off on time. Methods of :class:`Departures`, a base of :class:`~fleet.dispatch.core.DispatchCore`.
 
 * **Warm-up.** At the first tick with every vehicle heard, each drone's first leg is planned and
-  reserved in queue order (as the prediction does) with the run's clock at ``t0``, and uploaded at
-  once, none started. Once every one of those uploads is answered (or ``warmup_s`` has passed) the
+  reserved in queue order (as the prediction does) with the run's clock at ``t0``, and uploaded, one
+  vehicle at a time (uploads at once share the link and the loop: timed together they would say
+  nothing of the one upload of a turn-round; 19 together took 65 s of the demo's clock), none started. Once every one of those uploads is answered (or ``warmup_s`` has passed) the
   timetable is shifted by the time they took (every intent re-issued: the same flights, later), the
   first legs are started, and once one is seen flying the rest of the run is planned with the upload
-  and start times just measured. That timetable is the
+  and start times just measured, a few legs a loop turn (``PLAN_PER_TICK``). That timetable is the
   plan the report's flown makespan is compared with (``timetable`` event, reason ``epoch``).
 * **Upload ahead.** A drone on the ground whose next leg is in the timetable uploads it at once (its
   parcel need not be there yet), then waits for the leg's planned take-off less the measured start
@@ -40,6 +41,7 @@ from missions.builder import GRIPPER_GRAB, GRIPPER_RELEASE
 __all__ = ["Departures"]
 
 LATE_S = 1.0  # a hold shorter than this is not logged as one
+PLAN_PER_TICK = 2  # legs planned (and reserved) in one loop turn
 
 
 class Departures:
@@ -55,6 +57,8 @@ class Departures:
         self.tt_dirty = True
         self.tt_t0 = 0.0
         self.last_upload_s: dict[str, float] = {}
+        self.tt_round: list[Planned] = []  # planned in the round under way (spread over loop turns)
+        self.tt_reason = "replanned"
 
     # ---- planning -------------------------------------------------------------------------------
     def _plan_leg(self, job: str, index: int, v: str, earliest: float) -> tuple[Leg, float, str | None, str]:
@@ -91,7 +95,7 @@ class Departures:
     def _next_index(self, job: str) -> int:
         return sum(1 for r in self.store.operations() if r["job"] == job and r["status"] == "done")
 
-    def plan_ahead(self, now_s: float, *, first_only: bool = False) -> list[Planned]:
+    def plan_ahead(self, now_s: float, *, first_only: bool = False, limit: int | None = None) -> list[Planned]:
         """Plan every pending operation not in the timetable, in queue order (module docstring)."""
         self._validate(now_s)
         rows = self.store.operations()
@@ -137,7 +141,7 @@ class Departures:
                 ready[job] = now_s
             order.append((job, idx, v))
         planned, failed = fly_on_paper(order, self._plan_leg, free_s=free, ready_s=ready,
-                                       turnaround_s=link.turnaround_s(), first_only=first_only)
+                                       turnaround_s=link.turnaround_s(), first_only=first_only, limit=limit)
         for p in planned:
             self.timetable[p.key] = p
         self.unplannable.update(k for k, _ in failed)
@@ -234,11 +238,7 @@ class Departures:
             # every later turn-round counts a measured start too (none of them can leave before that)
             if self.link.starts_s or not self.flights or now_s - self.tt_t0 > self.options.warmup_s:
                 self.tt_phase = "running"
-                self._log_timetable("epoch", now_s, self.plan_ahead(now_s))
-        elif self.tt_dirty:
-            planned = self.plan_ahead(now_s)
-            if planned:
-                self._log_timetable("replanned", now_s, planned)
+                self.tt_dirty, self.tt_reason = True, "epoch"
         for v in sorted(self.drone_of, key=lambda x: self.drone_of[x]):
             if vehicles[v]["status"] == "out" or v in self.flights or v in self.settling:
                 continue
@@ -251,6 +251,16 @@ class Departures:
             if e is None or e.vehicle != v:
                 continue
             out += self._depart(v, e, head, rows, now_s)
+        if self.tt_phase == "running" and self.tt_dirty:
+            # a few legs a turn, after the take-offs due: planning a whole round at once would hold the
+            # loop (and every take-off due meanwhile) for seconds
+            planned = self.plan_ahead(now_s, limit=PLAN_PER_TICK)
+            self.tt_round += planned
+            if len(planned) >= PLAN_PER_TICK:
+                self.tt_dirty = True
+            elif self.tt_round or self.tt_reason == "epoch":
+                self._log_timetable(self.tt_reason, now_s, self.tt_round)
+                self.tt_round, self.tt_reason = [], "replanned"
         return out
 
     def _shift(self, dt_s: float, now_s: float) -> None:
@@ -262,8 +272,8 @@ class Departures:
 
     def _depart(self, v: str, e: Planned, head: dict[str, Any], rows, now_s: float) -> list[Action]:
         if self.onboard.get(v) != e.key:
-            if v in self.uploading:
-                return []
+            if v in self.uploading or (self.tt_phase == "warmup" and self.uploading):
+                return []  # the first legs one at a time: each upload timed alone, as a turn-round's is
             self.uploading[v] = (e.key, now_s)
             fence = rally = None
             if self.options.upload_fence and v not in self.fence_sent:

@@ -54,7 +54,7 @@ class DispatchOptions:
     # fly by the timetable (fleet.dispatch.departures): every leg reserved ahead in queue order, uploaded
     # while its drone waits on the ground, started at its planned take-off; off: first come, first served
     timetable: bool = True
-    warmup_s: float = 120.0  # longest wait for the first legs' uploads before the timetable starts anyway
+    warmup_s: float = 600.0  # longest wait for the first legs' uploads before the timetable starts anyway
     # re-time the schedule itself with planned, timed legs (fleet.schedulers.retime); off by default: the
     # prediction (fleet.dispatch.preflight) already times the schedule's legs as built for the flight,
     # and planning every leg twice (station centres, then parcel spots) doubles the set-up time

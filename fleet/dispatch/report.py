@@ -6,10 +6,17 @@
   [x, y, z], where it was lost, else null)}]``;
 * ``failures``: ``[{vehicle, kind, t_s, detail, handled_by, position}]``, ``position`` ENU metres where
   the vehicle last reported itself (at rest, for a carrier that came down);
-* ``makespan_planned_s``: the predicted makespan (:mod:`fleet.dispatch.preflight`: the re-timed schedule
-  flown on paper through the airspace, holds included), else the schedule's; ``makespan_schedule_s``
-  the schedule's own and ``holds_planned_s`` the predicted holds; ``makespan_flown_s``: first take-off
-  to the last drone home, on the vehicles' clock;
+* ``makespan_planned_s``: the timetable the run was flown by (:mod:`fleet.dispatch.departures`: the
+  schedule flown on paper through the live airspace once the first legs' uploads were measured, holds
+  and turn-rounds included; ``timetable`` event ``epoch``), first planned take-off to the last drone
+  home; ``holds_planned_s`` its holds; ``link_s`` ``{upload, start}`` the measured turn-round it counts;
+  ``makespan_replanned_s``: the timetable in force after the last re-plan (a failure, an order), from the
+  same first take-off, and ``replanned_at_s`` when it was made (null when nothing was re-planned): a
+  failure is not in any plan, so the flight is compared with the plan in force, and the first stays
+  beside it; ``makespan_predicted_s`` / ``holds_predicted_s``: the prediction before the run
+  (:mod:`fleet.dispatch.preflight`, no upload timed yet); ``makespan_schedule_s`` the schedule's own;
+  ``makespan_flown_s``: first take-off (the mission seen flying) to the last drone home, on the
+  vehicles' clock;
 * ``energy_planned_j``: for every operation flown to its end, the energy of its timeline
   (:func:`fleet.timing.flight_energy_j`, the simulator's battery model with its default parameters);
   ``energy_used_j``: what each vehicle's own BATTERY_STATUS ``energy_consumed`` (hJ) rose by over each
@@ -19,9 +26,11 @@
   own tracks, time-aligned and interpolated, airborne only (:mod:`fleet.dispatch.separation`);
 * ``holds_s``: the ground holds (take-off delayed for the airspace), seconds in all; ``intents``: the
   operational intents reserved (0 without an airspace model);
-* ``legs``: ``[{job, index, vehicle, planned_s, flown_s, upload_s}]`` for every operation flown to its
-  end: planned (the timeline, take-off to disarm) against flown (the mission seen active to the
-  disarm), and the upload, arm and start before it (all on the vehicles' clock);
+* ``legs``: ``[{job, index, vehicle, planned_s, flown_s, upload_s, start_s, takeoff_planned_s, takeoff_s,
+  late_s}]`` for every operation flown to its end: planned (the timeline, take-off to disarm) against
+  flown (the mission seen active to the disarm); the upload (done ahead, while the drone waited on the
+  ground, for a leg of the timetable) and the arm-and-start before the take-off; the planned and the
+  flown take-off and how late it was (all on the vehicles' clock);
 * ``drones``: ``[{id, station, operations, flight_s, idle_s, flights}]``, idle being the run's flown
   makespan less the drone's flight time, ``flights`` ``[[start_s, end_s, "job.index"]]``; ``handoffs``:
   total; ``operations_flown``.

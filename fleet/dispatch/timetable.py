@@ -106,19 +106,22 @@ PlanLeg = Callable[[str, int, str, float], tuple[Leg, float, str | None, str]]
 
 def fly_on_paper(order: Iterable[tuple[str, int, str]], plan_leg: PlanLeg, *, free_s: dict[str, float],
                  ready_s: dict[str, float], turnaround_s: float, blocked: Iterable[str] = (),
-                 first_only: bool = False) -> tuple[list[Planned], list[tuple[Key, str]]]:
+                 first_only: bool = False, limit: int | None = None) -> tuple[list[Planned], list[tuple[Key, str]]]:
     """Plan ``order`` ((job, index, vehicle) in queue order) by the module's rules.
 
     ``free_s``: when each vehicle can next take off (its turn-round included); ``ready_s``: when each
     job's parcel is down at the pickup of its next operation in ``order``; both are updated as
     operations are planned. A vehicle or job in ``blocked``, or missing from those maps, plans nothing
     (nor does any later operation of it). ``first_only``: at most one operation per vehicle (the legs
-    that can be uploaded now). Returns (planned, [(key, why) for those that could not be planned]); an
+    that can be uploaded now); ``limit``: stop after that many are planned (the rest another time, in
+    the same order: the core spreads planning over its loop turns). Returns (planned, [(key, why) for those that could not be planned]); an
     operation that cannot be planned blocks its vehicle and job for the rest."""
     stop = set(blocked)
     planned: list[Planned] = []
     failed: list[tuple[Key, str]] = []
     for job, index, vehicle in order:
+        if limit is not None and len(planned) >= limit:
+            break
         if vehicle in stop or job in stop or vehicle not in free_s or job not in ready_s:
             stop.update((vehicle, job))
             continue
