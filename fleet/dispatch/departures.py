@@ -4,8 +4,9 @@ take off on time. Methods of :class:`Departures`, a base of :class:`~fleet.dispa
 * **Warm-up.** At the first tick with every vehicle heard, each drone's first leg is planned and
   reserved in queue order (as the prediction does) with the run's clock at ``t0``, and uploaded, one
   vehicle at a time (uploads at once share the link and the loop: timed together they would say
-  nothing of the one upload of a turn-round; 19 together took 65 s of the demo's clock), none started. Once every one of those uploads is answered (or ``warmup_s`` has passed) the
-  timetable is shifted by the time they took (every intent re-issued: the same flights, later), the
+  nothing of the one upload of a turn-round; 19 together took 65 s of the demo's clock), none
+  started. Once every one of those uploads is answered (or ``warmup_s`` has passed) the timetable
+  is shifted by the time they took (every intent re-issued: the same flights, later), the
   first legs are started, and once one is seen flying the rest of the run is planned with the upload
   and start times just measured, a few legs a loop turn (``PLAN_PER_TICK``). That timetable is the
   plan the report's flown makespan is compared with (``timetable`` event, reason ``epoch``).

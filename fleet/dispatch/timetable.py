@@ -114,8 +114,9 @@ def fly_on_paper(order: Iterable[tuple[str, int, str]], plan_leg: PlanLeg, *, fr
     operations are planned. A vehicle or job in ``blocked``, or missing from those maps, plans nothing
     (nor does any later operation of it). ``first_only``: at most one operation per vehicle (the legs
     that can be uploaded now); ``limit``: stop after that many are planned (the rest another time, in
-    the same order: the core spreads planning over its loop turns). Returns (planned, [(key, why) for those that could not be planned]); an
-    operation that cannot be planned blocks its vehicle and job for the rest."""
+    the same order: the core spreads planning over its loop turns). Returns (planned, [(key, why) for
+    those that could not be planned]); an operation that cannot be planned blocks its vehicle and job
+    for the rest."""
     stop = set(blocked)
     planned: list[Planned] = []
     failed: list[tuple[Key, str]] = []
