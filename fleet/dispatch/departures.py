@@ -35,7 +35,7 @@ from fleet.dispatch.airspace import AirspaceError
 from fleet.dispatch.events import Action, Start, Upload
 from fleet.dispatch.operation import Flight, Leg, build_leg
 from fleet.dispatch.store import ENDED
-from fleet.dispatch.timetable import Key, LinkTimes, Planned, fly_on_paper, release_s
+from fleet.dispatch.timetable import Key, LinkTimes, Planned, fly_on_paper, release_s, round_trips
 from missions import fence_from_world, rally_items
 from missions.builder import GRIPPER_GRAB, GRIPPER_RELEASE
 
@@ -52,7 +52,8 @@ class Departures:
         self.timetable: dict[Key, Planned] = {}
         self.link = LinkTimes()
         self.onboard: dict[str, Key] = {}               # vehicle -> the timetabled leg on board, not flown
-        self.uploading: dict[str, tuple[Key, float]] = {}  # vehicle -> (leg, upload issued s)
+        self.uploading: dict[str, tuple[Key, float, int, int]] = {}  # vehicle -> (leg, issued s, round trips:
+        # this upload's, its mission's alone)
         self.unplannable: set[Key] = set()
         self.tt_phase = phase  # "off", "new" (before the warm-up), "warmup", "running"
         self.tt_dirty = True
@@ -275,12 +276,13 @@ class Departures:
         if self.onboard.get(v) != e.key:
             if v in self.uploading or (self.tt_phase == "warmup" and self.uploading):
                 return []  # the first legs one at a time: each upload timed alone, as a turn-round's is
-            self.uploading[v] = (e.key, now_s)
             fence = rally = None
             if self.options.upload_fence and v not in self.fence_sent:
                 fence = fence_from_world(self.world)
                 rally = rally_items([st.position for st in self.instance.model.stations], self.world.origin)
                 self.fence_sent.add(v)
+            self.uploading[v] = (e.key, now_s, round_trips(fence, rally, verified=e.leg.items),
+                                 round_trips(verified=e.leg.items))
             return [Upload(v, e.leg.items, fence, rally, start=False)]
         if self.tt_phase not in ("epoch", "running") or not self._ready(head, rows):
             return []
@@ -335,10 +337,10 @@ class Departures:
 
     def upload_answered(self, v: str, error: str | None, now_s: float) -> list[Action]:
         """An ``Upload(start=False)`` finished: the leg is on board (measured), or the vehicle failed."""
-        key, began = self.uploading.pop(v)
+        key, began, trips, mission_trips = self.uploading.pop(v)
         if error is not None:
             return self.vehicle_failed(v, "upload-failed", error, self._position(v), now_s)
-        self.link.uploads_s.append(now_s - began)
+        self.link.add_upload(now_s - began, trips, mission_trips)
         self.last_upload_s[v] = now_s - began
         if key in self.timetable and self.timetable[key].vehicle == v:
             self.onboard[v] = key

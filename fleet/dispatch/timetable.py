@@ -27,14 +27,14 @@ Times are seconds: on the dispatcher's clock in the core, from 0 in the predicti
 from __future__ import annotations
 
 import statistics
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 
 from fleet.airspace import AirspaceError
 from fleet.dispatch.operation import Leg
 from planner import PlanningError
 
-__all__ = ["Planned", "LinkTimes", "fly_on_paper", "release_s", "Key"]
+__all__ = ["Planned", "LinkTimes", "fly_on_paper", "release_s", "round_trips", "Key"]
 
 Key = tuple[str, int]  # (job id, operation index within the job)
 
@@ -80,16 +80,35 @@ class Planned:
         return self.start_s + self.leg.duration_s
 
 
+def round_trips(*transfers: Sequence | None, verified: Sequence | None = None) -> int:
+    """Link round trips of an upload: each transfer of n items is a count and n item requests (n + 1);
+    the ``verified`` one is read back as well (as many again)."""
+    n = sum(len(t) + 1 for t in transfers if t is not None)
+    return n + (2 * (len(verified) + 1) if verified is not None else 0)
+
+
 @dataclass
 class LinkTimes:
     """Measured seconds (vehicle clock) of the two link exchanges before a take-off: the mission upload
-    and the arm-and-start; the estimate is the median of what this run has seen (0 before any)."""
+    and the arm-and-start, medians of what this run has seen (0 before any).
 
-    uploads_s: list[float] = field(default_factory=list)
+    An upload is timed over its round trips (:func:`round_trips`): a drone's first also carries the
+    fence and the rally points (the demo's 42 stations: as many round trips as its mission), so its
+    time alone would overstate a turn-round's; the estimate of a turn-round's upload is the median
+    round trip times the median mission's round trips."""
+
+    round_trip_s: list[float] = field(default_factory=list)
+    mission_round_trips: list[int] = field(default_factory=list)
     starts_s: list[float] = field(default_factory=list)
 
+    def add_upload(self, seconds: float, trips: int, mission_trips: int) -> None:
+        self.round_trip_s.append(seconds / max(1, trips))
+        self.mission_round_trips.append(mission_trips)
+
     def upload_s(self) -> float:
-        return statistics.median(self.uploads_s) if self.uploads_s else 0.0
+        if not self.round_trip_s:
+            return 0.0
+        return statistics.median(self.round_trip_s) * statistics.median(self.mission_round_trips)
 
     def start_s(self) -> float:
         return statistics.median(self.starts_s) if self.starts_s else 0.0

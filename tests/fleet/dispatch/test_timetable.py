@@ -9,7 +9,7 @@ from core_harness import new_core, run
 
 from fleet.dispatch.departures import LATE_S
 from fleet.dispatch.report import build_report
-from fleet.dispatch.timetable import LinkTimes, fly_on_paper
+from fleet.dispatch.timetable import LinkTimes, fly_on_paper, round_trips
 
 STEP_S = 0.5
 
@@ -28,7 +28,8 @@ def test_the_flight_takes_off_when_the_timetable_says_and_lands_when_it_predicte
     run(core, fleet, step_s=STEP_S)
     assert {j: v["status"] for j, v in core.store.jobs().items()} == {"p1": "delivered", "p2": "delivered"}
     epoch = [e for e in core.store.events("timetable") if e["reason"] == "epoch"]
-    assert len(epoch) == 1 and epoch[0]["upload_s"] == 4.0  # measured on the first legs' uploads
+    # measured on the first legs' uploads (the toys answer in 4 s whatever the size: about 4 s a mission)
+    assert len(epoch) == 1 and abs(epoch[0]["upload_s"] - 4.0) < 0.5
     ups = _takeoffs(core)
     assert len(ups) == len(core.store.operations())
     for e in ups:  # every leg left at its planned take-off (within a step of the toy's clock)
@@ -89,8 +90,11 @@ def test_fly_on_paper_waits_for_drone_and_parcel_and_counts_the_turnaround():
         leg = SimpleNamespace(duration_s=100.0, timeline=None)
         return leg, max(earliest, 500.0) if job == "p2" else earliest, None, "none"
 
-    link = LinkTimes([8.0, 10.0, 30.0], [2.0])
-    assert link.upload_s() == 10.0 and link.turnaround_s() == 12.0
+    link = LinkTimes(starts_s=[2.0])
+    for seconds, trips in ((8.0, 80), (10.0, 100), (30.0, 100)):  # 0.1 s a round trip, one slow
+        link.add_upload(seconds, trips, 100)
+    assert round_trips([1] * 4, [2] * 41, verified=[3] * 29) == 5 + 42 + 60
+    assert abs(link.upload_s() - 10.0) < 1e-9 and abs(link.turnaround_s() - 12.0) < 1e-9
     order = [("p1", 0, "a"), ("p1", 1, "b"), ("p2", 0, "a"), ("p3", 0, "c")]
     planned, failed = fly_on_paper(order, plan_leg, free_s={"a": 0.0, "b": 0.0}, ready_s={"p1": 0.0, "p2": 0.0},
                                    turnaround_s=link.turnaround_s())
