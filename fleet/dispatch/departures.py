@@ -179,6 +179,8 @@ class Departures:
                 self.slots.air.end(e.intent, now_s)
             if self.onboard.get(e.vehicle) == k:
                 del self.onboard[e.vehicle]
+            if e.vehicle not in self.reserved:
+                self.held.pop(e.vehicle, None)  # it was held for this slot
         self.tt_dirty = True
 
     def queues_changed(self, now_s: float) -> None:
