@@ -27,14 +27,14 @@ Times are seconds: on the dispatcher's clock in the core, from 0 in the predicti
 from __future__ import annotations
 
 import statistics
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 
 from fleet.airspace import AirspaceError
 from fleet.dispatch.operation import Leg
 from planner import PlanningError
 
-__all__ = ["Planned", "LinkTimes", "fly_on_paper", "release_s", "Key"]
+__all__ = ["Planned", "LinkTimes", "fly_on_paper", "release_s", "round_trips", "Key"]
 
 Key = tuple[str, int]  # (job id, operation index within the job)
 
@@ -80,16 +80,35 @@ class Planned:
         return self.start_s + self.leg.duration_s
 
 
+def round_trips(*transfers: Sequence | None, verified: Sequence | None = None) -> int:
+    """Link round trips of an upload: each transfer of n items is a count and n item requests (n + 1);
+    the ``verified`` one is read back as well (as many again)."""
+    n = sum(len(t) + 1 for t in transfers if t is not None)
+    return n + (2 * (len(verified) + 1) if verified is not None else 0)
+
+
 @dataclass
 class LinkTimes:
     """Measured seconds (vehicle clock) of the two link exchanges before a take-off: the mission upload
-    and the arm-and-start; the estimate is the median of what this run has seen (0 before any)."""
+    and the arm-and-start, medians of what this run has seen (0 before any).
 
-    uploads_s: list[float] = field(default_factory=list)
+    An upload is timed over its round trips (:func:`round_trips`): a drone's first also carries the
+    fence and the rally points (the demo's 42 stations: as many round trips as its mission), so its
+    time alone would overstate a turn-round's; the estimate of a turn-round's upload is the median
+    round trip times the median mission's round trips."""
+
+    round_trip_s: list[float] = field(default_factory=list)
+    mission_round_trips: list[int] = field(default_factory=list)
     starts_s: list[float] = field(default_factory=list)
 
+    def add_upload(self, seconds: float, trips: int, mission_trips: int) -> None:
+        self.round_trip_s.append(seconds / max(1, trips))
+        self.mission_round_trips.append(mission_trips)
+
     def upload_s(self) -> float:
-        return statistics.median(self.uploads_s) if self.uploads_s else 0.0
+        if not self.round_trip_s:
+            return 0.0
+        return statistics.median(self.round_trip_s) * statistics.median(self.mission_round_trips)
 
     def start_s(self) -> float:
         return statistics.median(self.starts_s) if self.starts_s else 0.0
@@ -106,19 +125,23 @@ PlanLeg = Callable[[str, int, str, float], tuple[Leg, float, str | None, str]]
 
 def fly_on_paper(order: Iterable[tuple[str, int, str]], plan_leg: PlanLeg, *, free_s: dict[str, float],
                  ready_s: dict[str, float], turnaround_s: float, blocked: Iterable[str] = (),
-                 first_only: bool = False) -> tuple[list[Planned], list[tuple[Key, str]]]:
+                 first_only: bool = False, limit: int | None = None) -> tuple[list[Planned], list[tuple[Key, str]]]:
     """Plan ``order`` ((job, index, vehicle) in queue order) by the module's rules.
 
     ``free_s``: when each vehicle can next take off (its turn-round included); ``ready_s``: when each
     job's parcel is down at the pickup of its next operation in ``order``; both are updated as
     operations are planned. A vehicle or job in ``blocked``, or missing from those maps, plans nothing
     (nor does any later operation of it). ``first_only``: at most one operation per vehicle (the legs
-    that can be uploaded now). Returns (planned, [(key, why) for those that could not be planned]); an
-    operation that cannot be planned blocks its vehicle and job for the rest."""
+    that can be uploaded now); ``limit``: stop after that many are planned (the rest another time, in
+    the same order: the core spreads planning over its loop turns). Returns (planned, [(key, why) for
+    those that could not be planned]); an operation that cannot be planned blocks its vehicle and job
+    for the rest."""
     stop = set(blocked)
     planned: list[Planned] = []
     failed: list[tuple[Key, str]] = []
     for job, index, vehicle in order:
+        if limit is not None and len(planned) >= limit:
+            break
         if vehicle in stop or job in stop or vehicle not in free_s or job not in ready_s:
             stop.update((vehicle, job))
             continue
