@@ -111,10 +111,8 @@ class Dispatcher:
     # ---- the API ----------------------------------------------------------------------------------
     @property
     def links(self) -> VehicleLinks:
-        """The vehicle links, opened at first use (:meth:`run`): their readers took half the process's
-        time from :meth:`plan_schedule` (minutes for 40 parcels, 126 drones) when opened before it."""
-        if self._links is None:
-            self._links = VehicleLinks(self.specs)
+        """Opened at first use (:meth:`run`): readers opened before :meth:`plan_schedule` took half its time."""
+        self._links = self._links or VehicleLinks(self.specs)
         return self._links
 
     @property
@@ -322,12 +320,11 @@ class Dispatcher:
 
     def _feed_snapshots(self) -> None:
         now = self.links.clock_s()
-        states = [self.links.state(spec.id) for spec in self.specs]  # positions converted in one call:
+        states = [self.links.state(spec.id) for spec in self.specs]  # positions converted in one call
         heard = [i for i, s in enumerate(states) if s.lat is not None]
         enu = self.core.world.from_geodetic([[states[i].lat, states[i].lon, states[i].alt_m] for i in heard]
                                             ) if heard else []
-        pos: dict[int, tuple[float, float, float]] = {
-            i: (float(e[0]), float(e[1]), float(e[2])) for i, e in zip(heard, enu, strict=True)}
+        pos = {i: (float(e[0]), float(e[1]), float(e[2])) for i, e in zip(heard, enu, strict=True)}
         for i, spec in enumerate(self.specs):
             self._execute(self.core.handle(self._snapshot(spec, states[i], pos.get(i)), now))
 
