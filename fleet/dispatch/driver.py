@@ -37,6 +37,7 @@ from fleet.dispatch.events import (
     Notify,
     ReadBack,
     Snapshot,
+    Start,
     Tick,
     Upload,
 )
@@ -76,7 +77,7 @@ class Dispatcher:
         assign_vehicles(instance, vehicles)  # refuse a mismatch before anything is opened
         self.db_path, self.force_new, self.poll_s = str(db_path), force_new, poll_s
         self.on_event = on_event or (lambda kind, data: None)
-        self.links = links or VehicleLinks(vehicles)
+        self._links = links  # opened when first used (run): see links
         self._own_links = links is None
         self.core: DispatchCore | None = None
         self.schedule: Schedule | None = None
@@ -109,6 +110,12 @@ class Dispatcher:
 
     # ---- the API ----------------------------------------------------------------------------------
     @property
+    def links(self) -> VehicleLinks:
+        """Opened at first use (:meth:`run`): readers opened before :meth:`plan_schedule` took half its time."""
+        self._links = self._links or VehicleLinks(self.specs)
+        return self._links
+
+    @property
     def store(self) -> DispatchStore | None:
         return self.core.store if self.core else None
 
@@ -138,10 +145,22 @@ class Dispatcher:
 
     @property
     def planned_schedule(self) -> Schedule | None:
-        """The plan to read beside the flight: the schedule at its predicted times
-        (:func:`~fleet.dispatch.preflight.predicted_schedule`) once :meth:`plan_schedule` has flown it on
-        paper, else the schedule as made (a resumed run keeps no per-leg prediction)."""
-        if self.schedule is None or not self.prediction:
+        """The plan to read beside the flight: the schedule at the times of the timetable the run was
+        flown by (:mod:`fleet.dispatch.departures`, made once the first uploads were measured), else at
+        its predicted times (:func:`~fleet.dispatch.preflight.predicted_schedule`) once
+        :meth:`plan_schedule` has flown it on paper, else the schedule as made."""
+        if self.schedule is None:
+            return None
+        epoch = next((e for e in self.core.store.events("timetable") if e["reason"] == "epoch"),
+                     None) if self.core is not None else None
+        if epoch is not None and epoch.get("ops"):  # the timetable flown by (the measured uploads in it)
+            ops = {}
+            for key, times in epoch["ops"].items():
+                job, idx = key.rsplit(".", 1)
+                if job in self.core.job_index:
+                    ops[self.core.op_id(job, int(idx))] = tuple(times)
+            return predicted_schedule(self.schedule, {"ops": ops, "makespan_s": epoch["end_s"] - epoch["epoch_s"]})
+        if not self.prediction:
             return self.schedule
         return predicted_schedule(self.schedule, self.prediction)
 
@@ -204,8 +223,8 @@ class Dispatcher:
         return f.result(timeout=timeout_s)
 
     def close(self) -> None:
-        if self._own_links:
-            self.links.close()
+        if self._own_links and self._links is not None:
+            self._links.close()
         if self.core is not None:
             self.core.store.close()
 
@@ -317,12 +336,13 @@ class Dispatcher:
 
     def _feed_snapshots(self) -> None:
         now = self.links.clock_s()
-        states = [self.links.state(spec.id) for spec in self.specs]
-        fixed = [s for s in states if s.lat is not None]  # one conversion for the fleet, not one each
-        enu = iter(self.core.world.from_geodetic([[s.lat, s.lon, s.alt_m] for s in fixed]).tolist() if fixed else [])
-        for spec, s in zip(self.specs, states, strict=True):
-            pos = tuple(next(enu)) if s.lat is not None else None
-            self._execute(self.core.handle(self._snapshot(spec, s, pos), now))
+        states = [self.links.state(spec.id) for spec in self.specs]  # positions converted in one call
+        heard = [i for i, s in enumerate(states) if s.lat is not None]
+        enu = self.core.world.from_geodetic([[states[i].lat, states[i].lon, states[i].alt_m] for i in heard]
+                                            ) if heard else []
+        pos = {i: (float(e[0]), float(e[1]), float(e[2])) for i, e in zip(heard, enu, strict=True)}
+        for i, spec in enumerate(self.specs):
+            self._execute(self.core.handle(self._snapshot(spec, states[i], pos.get(i)), now))
 
     def _snapshot(self, spec: VehicleSpec, s, pos: tuple[float, float, float] | None) -> Snapshot:
         texts = self.links.texts_since(spec.id, self._texts_seen.get(spec.id, 0))
@@ -338,6 +358,9 @@ class Dispatcher:
                 self._notify(a)
             elif isinstance(a, Upload):
                 self._io[a.vehicle] = IoChain("upload", self._upload_steps(a))
+            elif isinstance(a, Start):
+                client, sysid = self.links.client(a.vehicle), self._spec(a.vehicle).sysid
+                self._io[a.vehicle] = IoChain("start", start_steps(client, sysid, arm=True))
             elif isinstance(a, ReadBack):
                 client, sysid = self.links.client(a.vehicle), self._spec(a.vehicle).sysid
                 self._io[a.vehicle] = IoChain("readback", [lambda c=client, s=sysid: c.download_async(system=s)])
@@ -354,7 +377,7 @@ class Dispatcher:
             if items is not None:
                 steps.append(lambda items=items: client.upload_async(items, system=sysid))
         steps.append(lambda: client.upload_async(a.items, system=sysid, verify=True))
-        return steps + start_steps(client, sysid, arm=not a.restart)
+        return steps + (start_steps(client, sysid, arm=not a.restart) if a.start or a.restart else [])
 
     def _poll_io(self) -> None:
         for v, chain in list(self._io.items()):

@@ -6,10 +6,17 @@
   [x, y, z], where it was lost, else null)}]``;
 * ``failures``: ``[{vehicle, kind, t_s, detail, handled_by, position}]``, ``position`` ENU metres where
   the vehicle last reported itself (at rest, for a carrier that came down);
-* ``makespan_planned_s``: the predicted makespan (:mod:`fleet.dispatch.preflight`: the re-timed schedule
-  flown on paper through the airspace, holds included), else the schedule's; ``makespan_schedule_s``
-  the schedule's own and ``holds_planned_s`` the predicted holds; ``makespan_flown_s``: first take-off
-  to the last drone home, on the vehicles' clock;
+* ``makespan_planned_s``: the timetable the run was flown by (:mod:`fleet.dispatch.departures`: the
+  schedule flown on paper through the live airspace once the first legs' uploads were measured, holds
+  and turn-rounds included; ``timetable`` event ``epoch``), first planned take-off to the last drone
+  home; ``holds_planned_s`` its holds; ``link_s`` ``{upload, start}`` the measured turn-round it counts;
+  ``makespan_replanned_s``: the timetable in force after the last re-plan (a failure, an order), from the
+  same first take-off, and ``replanned_at_s`` when it was made (null when nothing was re-planned): a
+  failure is not in any plan, so the flight is compared with the plan in force, and the first stays
+  beside it; ``makespan_predicted_s`` / ``holds_predicted_s``: the prediction before the run
+  (:mod:`fleet.dispatch.preflight`, no upload timed yet); ``makespan_schedule_s`` the schedule's own;
+  ``makespan_flown_s``: first take-off (the mission seen flying) to the last drone home, on the
+  vehicles' clock;
 * ``energy_planned_j``: for every operation flown to its end, the energy of its timeline
   (:func:`fleet.timing.flight_energy_j`, the simulator's battery model with its default parameters);
   ``energy_used_j``: what each vehicle's own BATTERY_STATUS ``energy_consumed`` (hJ) rose by over each
@@ -19,9 +26,11 @@
   own tracks, time-aligned and interpolated, airborne only (:mod:`fleet.dispatch.separation`);
 * ``holds_s``: the ground holds (take-off delayed for the airspace), seconds in all; ``intents``: the
   operational intents reserved (0 without an airspace model);
-* ``legs``: ``[{job, index, vehicle, planned_s, flown_s, upload_s}]`` for every operation flown to its
-  end: planned (the timeline, take-off to disarm) against flown (the mission seen active to the
-  disarm), and the upload, arm and start before it (all on the vehicles' clock);
+* ``legs``: ``[{job, index, vehicle, planned_s, flown_s, upload_s, start_s, takeoff_planned_s, takeoff_s,
+  late_s}]`` for every operation flown to its end: planned (the timeline, take-off to disarm) against
+  flown (the mission seen active to the disarm); the upload (done ahead, while the drone waited on the
+  ground, for a leg of the timetable) and the arm-and-start before the take-off; the planned and the
+  flown take-off and how late it was (all on the vehicles' clock);
 * ``drones``: ``[{id, station, operations, flight_s, idle_s, flights}]``, idle being the run's flown
   makespan less the drone's flight time, ``flights`` ``[[start_s, end_s, "job.index"]]``; ``handoffs``:
   total; ``operations_flown``.
@@ -67,6 +76,7 @@ def build_report(store: DispatchStore, world, table, vehicles: dict, options) ->
                  "position": handled.get(e["vehicle"], {}).get("position") or e.get("position")}
                 for e in events if e["kind"] == "failure"]
     started = {}
+    took_off: dict[tuple, float] = {}
     flights: dict[str, list[tuple[float, float, str]]] = {}
     planned_j = used_pct = used_j = 0.0
     pct_only = False
@@ -75,15 +85,23 @@ def build_report(store: DispatchStore, world, table, vehicles: dict, options) ->
         key = (e["job"], e.get("index"), e["vehicle"])
         if e["kind"] == "operation-started":
             started[key] = e
+            took_off.pop(key, None)
+        elif e["kind"] == "took-off":
+            took_off[key] = e["t_s"]
         elif e["kind"] in ("operation-done", "failure") and e["vehicle"] is not None:
             s = started.pop(key, None) if e["kind"] == "operation-done" else _pop_vehicle(started, e["vehicle"])
             if s is None:
                 continue
-            flights.setdefault(e["vehicle"], []).append((s["t_s"], e["t_s"], f"{s['job']}.{s.get('index')}"))
+            up = took_off.get((s["job"], s.get("index"), s["vehicle"]), s["t_s"])  # the take-off, else the start
+            flights.setdefault(e["vehicle"], []).append((up, e["t_s"], f"{s['job']}.{s.get('index')}"))
             if e["kind"] == "operation-done":
+                ahead = s.get("planned_takeoff_s") is not None  # uploaded ahead, started by the timetable
                 legs.append({"job": e["job"], "index": e.get("index"), "vehicle": e["vehicle"],
                              "planned_s": s.get("planned_s"), "flown_s": e.get("flown_s", e["t_s"] - s["t_s"]),
-                             "upload_s": (e.get("mission_start_s") or s["t_s"]) - s["t_s"]})
+                             "upload_s": s.get("upload_s") if ahead else up - s["t_s"],
+                             "start_s": up - s["t_s"],
+                             "takeoff_planned_s": s.get("planned_takeoff_s"), "takeoff_s": up,
+                             "late_s": (up - s["planned_takeoff_s"]) if ahead else None})
             b0, b1 = s.get("battery_pct"), e.get("battery_pct")
             if e["kind"] == "operation-done":  # planned and used over the same legs: those flown to the end
                 planned_j += e.get("planned_j") or s.get("planned_j") or 0.0
@@ -102,6 +120,10 @@ def build_report(store: DispatchStore, world, table, vehicles: dict, options) ->
                        "idle_s": (flown - flight_s) if flown is not None else None,
                        "flights": [[a, b, label] for a, b, label in fs]})
     schedule = meta.get("schedule", {})
+    prediction = (meta.get("prediction") or {}).get("makespan_s", schedule.get("makespan"))
+    tables = [e for e in events if e["kind"] == "timetable"]
+    epoch = next((e for e in tables if e["reason"] == "epoch"), None)
+    last = tables[-1] if tables and tables[-1] is not epoch else None
     return {
         "parcels": parcels,
         "delivered": sum(p["status"] == "delivered" for p in parcels),
@@ -109,9 +131,14 @@ def build_report(store: DispatchStore, world, table, vehicles: dict, options) ->
         "handoffs": sum(p["handoffs"] for p in parcels),
         "operations_flown": len(all_flights),
         "failures": failures,
-        "makespan_planned_s": (meta.get("prediction") or {}).get("makespan_s", schedule.get("makespan")),
+        "makespan_planned_s": (epoch["end_s"] - epoch["epoch_s"]) if epoch else prediction,
+        "makespan_predicted_s": prediction,
+        "makespan_replanned_s": (last["end_s"] - epoch["epoch_s"]) if last and epoch else None,
+        "replanned_at_s": last["t_s"] if last and epoch else None,
         "makespan_schedule_s": schedule.get("makespan"),
-        "holds_planned_s": (meta.get("prediction") or {}).get("holds_s"),
+        "holds_planned_s": epoch["holds_s"] if epoch else (meta.get("prediction") or {}).get("holds_s"),
+        "holds_predicted_s": (meta.get("prediction") or {}).get("holds_s"),
+        "link_s": {"upload": epoch["upload_s"], "start": epoch["start_s"]} if epoch else None,
         "makespan_flown_s": flown,
         "energy_planned_j": planned_j,
         "energy_used_j": used_j + used_pct / 100.0 * options.battery_j,
