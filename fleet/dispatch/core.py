@@ -12,11 +12,10 @@ flies. What the core holds in memory is derived: the world and operation table (
 latest snapshot of each vehicle, and a :class:`~fleet.dispatch.operation.LegWatch` per flight under way
 (rebuilt from the stored leg on resume). How it decides:
 
-* **In queue order.** A drone on the ground at home, disarmed, takes the first pending operation of its
-  queue (lowest rank) once that operation's parcel is at its pickup (the job's previous operation
-  done, the parcel not in a gripper); it plans the leg (:func:`~fleet.dispatch.operation.build_leg`),
-  asks the airspace for a start (:meth:`DispatchCore.reserve`; a later start is a ground hold), stores
-  the leg and asks the driver to upload and start it.
+* **By the timetable** (:mod:`fleet.dispatch.departures`, :mod:`fleet.dispatch.timetable`): each drone
+  flies its queue in order, each leg reserved ahead at its planned take-off (a later start is a ground
+  hold), uploaded while the drone waits on the ground and started at that time; with
+  ``timetable=False`` a drone takes its next leg when it is ready (first come, first served).
 * **Hand-offs at stations**, hovering low; each parcel has its own spot (:mod:`fleet.dispatch.parcels`).
 * **Failures** (:mod:`fleet.dispatch.operation` says how each is recognised) mark the vehicle out at
   once; a parcel on board is placed where the vehicle last reported itself once it has come to rest
@@ -101,7 +100,7 @@ class DispatchCore(Recovery, Departures):
         self.table = instance.table()
         self.job_index = {j.id: i for i, j in enumerate(self.table.jobs)}
         self.spots = Spots(self.world, instance, self.table, self.options.pad_spacing_m) if not hasattr(
-            self, "spots") else _respot(self.spots, self.world, instance, self.table)
+            self, "spots") else self.spots.grown(self.world, instance, self.table)
 
     # ---- construction --------------------------------------------------------------------------------
     @classmethod
@@ -392,11 +391,3 @@ class DispatchCore(Recovery, Departures):
                 "lost": sum(j["status"] == "lost" for j in jobs.values()), "carried": carried,
                 "waiting": len(active) - carried, "parcels": len(jobs), "flying": len(self.flights),
                 "held": len(self.held), "out": sum(v["status"] == "out" for v in self.store.vehicles().values())}
-
-
-def _respot(old: Spots, world: World, instance: Instance, table) -> Spots:
-    """New spots for a grown instance, keeping the ones already handed out (parcels lie on them)."""
-    new = Spots(world, instance, table, old.spacing_m)
-    new._cache = dict(old._cache)
-    return new
-

@@ -29,11 +29,7 @@ from pymavlink.dialects.v20 import common as mavlink
 from fleet.dispatch.core import DispatchCore
 from fleet.dispatch.events import (
     Action,
-    CancelOrder,
     IoDone,
-    NewOrder,
-    NewOrders,
-    NoFly,
     Notify,
     ReadBack,
     Snapshot,
@@ -41,13 +37,13 @@ from fleet.dispatch.events import (
     Tick,
     Upload,
 )
+from fleet.dispatch.inbox import Inbox
 from fleet.dispatch.options import DispatchOptions, RunFinished, assign_vehicles
 from fleet.dispatch.parcels import Spots
 from fleet.dispatch.preflight import predict, predicted_schedule
 from fleet.dispatch.store import DispatchStore
 from fleet.dispatch.vehicle_io import TELEMETRY_RATES_HZ, IoChain, mode_step, start_steps
 from fleet.instance import Instance
-from fleet.jobs import Job
 from fleet.legs import PlannedLegs
 from fleet.schedule import Schedule
 from fleet.schedulers import solve
@@ -55,12 +51,12 @@ from fleet.schedulers.retime import retime_schedule
 from fleet.telemetry import VehicleLinks, VehicleSpec
 from missions.errors import MissionError
 from missions.modes import ARDUPILOT, Meaning
-from planner import Prism, World
+from planner import World
 from planner.kinematics import DEFAULT_KINEMATICS
 
 __all__ = ["Dispatcher"]
 
-class Dispatcher:
+class Dispatcher(Inbox):
     """See the module docstring. ``on_event(kind, data)`` sees every notification (progress display, the
     demo's fault injection); it runs in the loop's thread: keep it short.
 
@@ -174,53 +170,9 @@ class Dispatcher:
     def dropoff(self, op: int) -> tuple[float, float, float]:
         return (self.core.spots if self.core else self._spots).dropoff(op)
 
-    def submit(self, job: Job, timeout_s: float = 30.0) -> str:
-        """Add an order to the running plan (from any thread); returns its id once it is scheduled.
-        Raises the core's error (duplicate id, destination outside the cells)."""
-        return self._ask("order", job, timeout_s)
-
-    def submit_all(self, jobs: Sequence[Job]) -> list[Future]:
-        """Add orders to the running plan together, without waiting (from any thread): one future per
-        job, its id once it is scheduled or the core's error. Orders waiting together in the inbox are
-        added in one go (one table extension and one re-schedule)."""
-        futures = []
-        for job in jobs:
-            f: Future = Future()
-            self._inbox.put(("order", job, f))
-            futures.append(f)
-        return futures
-
-    def add_no_fly(self, zone: Prism, timeout_s: float = 30.0) -> list[str]:
-        """A new no-fly zone, now; returns the vehicles asked to re-plan their flight under way."""
-        return self._ask("no-fly", zone, timeout_s)
-
-    def lift_no_fly(self, zone: Prism, timeout_s: float = 30.0) -> str:
-        """The no-fly zone of ``zone.id`` applies no more (from now on legs are planned without it)."""
-        return self._ask("no-fly-lifted", zone, timeout_s)
-
-    def cancel(self, job_id: str, timeout_s: float = 30.0) -> str:
-        """Withdraw an order still at its pickup (from any thread); raises
-        :class:`~fleet.dispatch.options.DispatchError` for an unknown id or a parcel that has left."""
-        return self._ask("cancel", job_id, timeout_s)
-
     def stop(self) -> None:
         """End :meth:`run` at the next loop turn; the store keeps the run for a resume."""
         self._stop.set()
-
-    def status(self) -> dict[str, int]:
-        """Counts for a live display (:meth:`DispatchCore.status`); all zero before the run."""
-        if self.core is None:
-            return {}
-        if threading.get_ident() == self._loop_thread:
-            return self.core.status()
-        f: Future = Future()
-        self._inbox.put(("status", None, f))
-        return f.result(timeout=10.0)
-
-    def _ask(self, kind: str, payload, timeout_s: float):
-        f: Future = Future()
-        self._inbox.put((kind, payload, f))
-        return f.result(timeout=timeout_s)
 
     def close(self) -> None:
         if self._own_links and self._links is not None:
@@ -285,54 +237,6 @@ class Dispatcher:
         self._drain_inbox()
         self._save_tracks()
         return self.summary()
-
-    def _drain_inbox(self) -> None:
-        items = []
-        while True:
-            try:
-                items.append(self._inbox.get_nowait())
-            except queue.Empty:
-                break
-        while items:
-            # orders waiting together are added together: one operation table and one re-schedule for
-            # them all (a service taking 20 orders a second would otherwise rebuild both for each)
-            n = next((i for i, it in enumerate(items) if it[0] != "order"), len(items))
-            if n > 1 and self._orders(items[:n]):
-                items = items[n:]
-                continue
-            self._one(*items.pop(0))
-
-    def _orders(self, batch: list) -> bool:
-        """Add the orders of ``batch`` in one go; False (nothing added) if any is refused: then each is
-        tried on its own, so that only the bad one gets its error."""
-        try:
-            self._execute(self.core.handle(NewOrders(tuple(job for _, job, _ in batch)), self.links.clock_s()))
-        except Exception:  # noqa: BLE001 - refused as a whole (nothing written): one by one instead
-            return False
-        for _, job, fut in batch:
-            fut.set_result(job.id)
-        return True
-
-    def _one(self, kind: str, payload, fut: Future) -> None:
-        now = self.links.clock_s()
-        try:
-            if kind == "status":
-                fut.set_result(self.core.status())
-                return
-            if kind == "intents":
-                fut.set_result(self.core.slots.geojson(self._epoch_unix_s))
-                return
-            event = {"order": NewOrder, "cancel": CancelOrder, "no-fly": NoFly,
-                     "no-fly-lifted": lambda z: NoFly(z, lifted=True)}[kind](payload)
-            actions = self.core.handle(event, now)
-            self._execute(actions)
-            if kind in ("order", "cancel", "no-fly-lifted"):
-                fut.set_result(payload.id if kind != "cancel" else payload)
-            else:
-                fut.set_result(next(a.data["replanning"] for a in actions
-                                    if isinstance(a, Notify) and a.kind == "no-fly-added"))
-        except Exception as exc:  # noqa: BLE001 - the caller gets the error, the loop goes on
-            fut.set_exception(exc)
 
     def _feed_snapshots(self) -> None:
         now = self.links.clock_s()

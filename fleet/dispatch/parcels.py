@@ -32,6 +32,13 @@ class Spots:
             self._cache[(key, job)] = parcel_spot(base, job, self.spacing_m, self.world)
         return self._cache[(key, job)]
 
+    def grown(self, world: World, instance: Instance, table: OperationTable) -> Spots:
+        """Spots for a grown instance (new orders), keeping the ones already handed out (parcels lie
+        on them)."""
+        new = Spots(world, instance, table, self.spacing_m)
+        new._cache = dict(self._cache)
+        return new
+
     def depot_spot(self, job: int) -> tuple[float, float, float]:
         """Where job ``job``'s parcel waits at its depot: place it there."""
         jb = self.table.jobs[job]
