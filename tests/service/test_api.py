@@ -120,9 +120,16 @@ def test_an_order_cancelled_at_its_pickup_is_not_flown(service, http):
     r = http.delete(f"/orders/{last['id']}", headers=AUTH)
     assert r.status_code == 200, r.text
     assert r.json()["status"] == "cancelled" and r.json()["eta_s"] is None
-    time.sleep(3.0)  # the other orders take off meanwhile (60 simulated seconds)
-    st = {o["id"]: o["status"] for o in http.get("/orders", headers=AUTH).json()["orders"]}
-    assert st[last["id"]] == "cancelled" and sum(st[p["id"]] in ("in_flight", "delivered") for p in posted) >= 3
+    # the other orders take off meanwhile, one at a time through the depot's approach volume (about
+    # 25 simulated seconds apart): wait, bounded, until three of them have left
+    deadline = time.monotonic() + 30.0
+    while True:
+        st = {o["id"]: o["status"] for o in http.get("/orders", headers=AUTH).json()["orders"]}
+        flown = sum(st[p["id"]] in ("in_flight", "delivered") for p in posted)
+        if flown >= 3 or time.monotonic() > deadline:
+            break
+        time.sleep(0.25)
+    assert st[last["id"]] == "cancelled" and flown >= 3
     assert not [c for c in sim.request("custody") if c["parcel"] == last["id"] and c["action"] == "grabbed"]
 
 
