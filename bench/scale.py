@@ -1,24 +1,27 @@
 """The leg matrix of a big generated city: serial against Ray with 1 and 2 workers, and on a local
-two-node Ray cluster (``ray.cluster_utils.Cluster``).
+two-node Ray cluster (``ray.cluster_utils.Cluster``), over one roadmap built once for the whole world.
 
-    .venv/bin/python bench/scale.py                          # defaults below, ~5 min on 2 idle cores
-    .venv/bin/python bench/scale.py --region 0 --legs 20     # the whole 50,000-building world
-    .venv/bin/python bench/scale.py --buildings 5000 --region 0 --legs 200 --no-cluster
+    .venv/bin/python bench/scale.py                          # the issue's size: 50,000 buildings, 5,000 legs
+    .venv/bin/python bench/scale.py --world /tmp/city50k.json   # the same city from a file (keeps its roadmap)
+    .venv/bin/python bench/scale.py --buildings 5000 --legs 400 --cell-side 250   # a quick check
 
-A city of ``--buildings`` (planner.citygen) is generated; ``--region S`` crops it to the central S x S
-metres (0: the whole city); cells of ``--cell-side`` are laid over it (fleet.world_instance, 20 jobs)
-and the first ``--legs`` legs of its matrix (fleet.needed_legs: station pairs first) are planned with
-today's planner (``planner.plan`` through fleet.PlannedLegs, altitude 30 m) four times, each into a
-fresh cache: serially in this process, on a local Ray with 1 CPU and with 2 CPUs, and on a local
-cluster of two 1-CPU nodes. Times are of the planning only (Ray start-up and a warm-up task excluded,
-sharing the world through the object store included). Every run must give the same matrix. Each run
-also sums the CPU seconds its tasks used: CPU over wall time ("cores busy") says how much of the
-machine the workers really got, which on a shared machine is what bounds the speed-up.
+A city of ``--buildings`` (planner.citygen, ``--seed``) is generated, or ``--world`` loaded (a world
+file keeps its roadmap beside it, so a second run does not build it again); ``--region S`` crops it to
+the central S x S metres (default 0: the whole city). Cells of ``--cell-side`` are laid over it
+(fleet.world_instance, 20 jobs) and the first ``--legs`` legs of its matrix (fleet.needed_legs: station
+pairs first) are planned with ``planner.plan`` (through fleet.PlannedLegs, altitude 30 m) four times,
+each into a fresh cache: serially in this process, on a local Ray with 1 CPU and with 2 CPUs, and on a
+local cluster of two 1-CPU nodes.
 
-Why the defaults are a district and not the whole city: today's planner inflates the world and builds
-its collision checker for every leg, about 7 s a leg on 50,000 buildings against ~0.1-0.3 s on the
-~1,000 buildings of a 2 km district, so 5,000 legs over the whole city would take hours per run.
-The figures depend on what else the machine runs. The last line is one JSON object.
+The world's planning context (collision checker and the roadmap of the whole world, with the 30 m
+plane the legs fly on) is built once before the runs and timed on its own (``roadmap_build_s``, and
+the process's peak memory ``peak_rss_mb``). A run's time is the planning only: Ray's start-up and
+warm-up tasks (which import the planner) are excluded; sharing the context (pickling it into the
+object store, each worker deserialising it once) is included and also given on its own
+(``*_share_s``). Every run must give the same matrix (``identical``; exit 1 otherwise). Each run
+sums the CPU seconds its tasks used: CPU over wall time ("cores busy") says how much of the machine
+the workers really got, which on a shared machine is what bounds the speed-up. The last line is one
+JSON object.
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import sys
 import time
 import warnings
@@ -36,13 +40,21 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 os.environ.setdefault("PYTHONPATH", str(Path(__file__).resolve().parents[1]))  # for the Ray workers
 
 from fleet import PlannedLegs, needed_legs, plan_legs, world_instance  # noqa: E402
+from fleet.leg_matrix_context import prepare  # noqa: E402
 from planner import World  # noqa: E402
 from planner.citygen import generate_city  # noqa: E402
 from planner.citygen_files import city_world_dict  # noqa: E402
 from skyrelay.study import crop  # noqa: E402
 
+SPEED_MPS, ALTITUDE_M = 10.0, 30.0
+
 
 def _warm(x: int) -> int:
+    """Start a worker and import what a leg needs (numba kernels load from their cache on first use)."""
+    import planner.roadmap_query  # noqa: F401
+    import planner.sampling  # noqa: F401
+    from fleet import leg_matrix  # noqa: F401
+
     return x
 
 
@@ -77,9 +89,10 @@ class CpuCounting:
         return outer
 
 
-def run(pairs, world, executor=None) -> tuple[float, float, dict]:
-    """(wall s, CPU s of the tasks, every leg's answer) of planning ``pairs`` into a fresh cache."""
-    source = PlannedLegs(world, 10.0, 30.0)
+def run(pairs, world, executor=None) -> tuple[float, float, float, dict]:
+    """(wall s, CPU s of the tasks, s spent sharing the context, every leg's answer) of planning
+    ``pairs`` into a fresh cache."""
+    source = PlannedLegs(world, SPEED_MPS, ALTITUDE_M)
     counting = CpuCounting(executor) if executor is not None else None
     t0, c0 = time.perf_counter(), time.process_time()
     report = plan_legs(source, pairs, counting)
@@ -92,10 +105,10 @@ def run(pairs, world, executor=None) -> tuple[float, float, dict]:
         except ValueError as exc:
             answers[(a, b)] = str(exc)
     print(f"  {report.summary()}; {cpu:.1f} CPU-s in the tasks, {cpu / dt:.2f} cores busy", flush=True)
-    return dt, cpu, answers
+    return dt, cpu, report.share_s, answers
 
 
-def on_ray(pairs, world, cpus: int | None = None, cluster_nodes: int = 0) -> tuple[float, float, dict]:
+def on_ray(pairs, world, cpus: int | None = None, cluster_nodes: int = 0, store_mb: int = 1024):
     import ray
 
     from skyrelay.study.ray_executor import RayExecutor
@@ -104,7 +117,7 @@ def on_ray(pairs, world, cpus: int | None = None, cluster_nodes: int = 0) -> tup
     if cluster_nodes:
         from ray.cluster_utils import Cluster
 
-        store = 200 * 1024 * 1024
+        store = store_mb * 1024 * 1024
         cluster = Cluster(initialize_head=True, head_node_args={"num_cpus": 1, "include_dashboard": False,
                                                                 "object_store_memory": store})
         for _ in range(cluster_nodes - 1):
@@ -112,7 +125,7 @@ def on_ray(pairs, world, cpus: int | None = None, cluster_nodes: int = 0) -> tup
         ray.init(address=cluster.address, logging_level="ERROR", log_to_driver=False)
     try:
         with RayExecutor(num_cpus=cpus) as ex:
-            ex.map(_warm, range(ex.workers * 2))  # start the worker processes before the clock
+            ex.map(_warm, range(ex.workers * 4))  # start the workers and their imports before the clock
             print(f"  ray: {ex.workers} CPUs on {len([n for n in ray.nodes() if n['Alive']])} node(s)", flush=True)
             return run(pairs, world, ex)
     finally:
@@ -121,52 +134,75 @@ def on_ray(pairs, world, cpus: int | None = None, cluster_nodes: int = 0) -> tup
             cluster.shutdown()
 
 
+def _rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--buildings", type=int, default=50000)
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--region", type=float, default=2000.0, metavar="M",
-                    help="crop to the central M x M metres (0: the whole city; default 2000)")
-    ap.add_argument("--cell-side", type=float, default=200.0, metavar="M")
-    ap.add_argument("--legs", type=int, default=300, help="legs to plan (the first of the matrix)")
+    ap.add_argument("--world", metavar="FILE", help="a world file instead of generating the city")
+    ap.add_argument("--region", type=float, default=0.0, metavar="M",
+                    help="crop to the central M x M metres (default 0: the whole city)")
+    ap.add_argument("--cell-side", type=float, default=400.0, metavar="M")
+    ap.add_argument("--legs", type=int, default=5000, help="legs to plan (the first of the matrix)")
     ap.add_argument("--no-cluster", action="store_true", help="skip the two-node cluster run")
+    ap.add_argument("--store-mb", type=int, default=1024, help="object store per cluster node, MB")
     args = ap.parse_args()
 
     t0 = time.perf_counter()
-    world = World.from_dict(city_world_dict(generate_city(args.buildings, args.seed)))
+    if args.world:
+        world = World.load(args.world)
+    else:
+        world = World.from_dict(city_world_dict(generate_city(args.buildings, args.seed)))
     if args.region > 0:
         h = args.region / 2
         world = crop(world, [-h, -h, h, h])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        inst = world_instance(world, None, args.cell_side, 20, 1, args.seed, 10.0, altitude_m=30.0)
+        inst = world_instance(world, None, args.cell_side, 20, 1, args.seed, SPEED_MPS, altitude_m=ALTITUDE_M)
     matrix = needed_legs(inst)
     pairs = matrix[:args.legs]
-    print(f"city {args.buildings} buildings, world {len(world.obstacles)} buildings / {len(world.no_fly)} zones, "
-          f"{len(inst.model.stations)} stations, matrix {len(matrix)} legs, planning {len(pairs)} "
-          f"({time.perf_counter() - t0:.1f} s to set up)", flush=True)
-    figures: dict = {"buildings": args.buildings, "world_buildings": len(world.obstacles),
-                     "region_m": args.region, "cell_side_m": args.cell_side, "stations": len(inst.model.stations),
-                     "matrix_legs": len(matrix), "legs": len(pairs), "cpus": os.cpu_count()}
+    print(f"world {len(world.obstacles)} buildings / {len(world.no_fly)} zones, {len(inst.model.stations)} "
+          f"stations, matrix {len(matrix)} legs, planning {len(pairs)} ({time.perf_counter() - t0:.1f} s to "
+          f"set up)", flush=True)
+    t1, c1 = time.perf_counter(), time.process_time()
+    ctx = prepare(PlannedLegs(world, SPEED_MPS, ALTITUDE_M), pairs)
+    build_s, build_cpu = time.perf_counter() - t1, time.process_time() - c1
+    rm = ctx.roadmap.summary()
+    print(f"planning context: {build_s:.1f} s ({build_cpu:.1f} CPU-s, {ctx.loaded_from or 'built'}), roadmap "
+          f"{rm['vertices']} vertices, {rm['edges']} edges, {rm['megabytes']:.0f} MB; peak RSS {_rss_mb():.0f} MB",
+          flush=True)
+    figures: dict = {"buildings": len(world.obstacles), "region_m": args.region, "cell_side_m": args.cell_side,
+                     "stations": len(inst.model.stations), "matrix_legs": len(matrix), "legs": len(pairs),
+                     "cpus": os.cpu_count(), "roadmap_build_s": build_s, "roadmap_build_cpu_s": build_cpu,
+                     "roadmap_loaded": ctx.loaded_from is not None, "roadmap_vertices": rm["vertices"],
+                     "roadmap_edges": rm["edges"], "roadmap_mb": rm["megabytes"]}
     print("serial", flush=True)
-    figures["serial_s"], cpu, ref = run(pairs, world)
+    figures["serial_s"], cpu, _, ref = run(pairs, world)
     figures["serial_cores_busy"] = cpu / figures["serial_s"]
+    figures["peak_rss_mb"] = _rss_mb()
     same = True
     for name, kw in (("ray_1_s", {"cpus": 1}), ("ray_2_s", {"cpus": 2}),
-                     ("cluster_2_nodes_s", {"cluster_nodes": 2})):
+                     ("cluster_2_nodes_s", {"cluster_nodes": 2, "store_mb": args.store_mb})):
         if name.startswith("cluster") and args.no_cluster:
             continue
         print(name[:-2], flush=True)
-        figures[name], cpu, got = on_ray(pairs, world, **kw)
+        figures[name], cpu, share_s, got = on_ray(pairs, world, **kw)
         figures[name[:-2] + "_cores_busy"] = cpu / figures[name]
+        figures[name[:-2] + "_share_s"] = share_s
         same &= got == ref
     figures["ray_speedup_2_workers"] = figures["ray_1_s"] / figures["ray_2_s"]
     figures["serial_legs_per_s"] = len(pairs) / figures["serial_s"]
     figures["identical"] = bool(same)
+    figures["total_s"] = time.perf_counter() - t0
     for k in ("serial_s", "ray_1_s", "ray_2_s", "cluster_2_nodes_s"):
         if k in figures:
             print(f"{k:18s} {figures[k]:8.1f} s   ({len(pairs) / figures[k]:.2f} legs/s)")
-    print(f"ray speed-up, 2 workers over 1: {figures['ray_speedup_2_workers']:.2f}x; identical matrices: {same}")
+    print(f"ray speed-up, 2 workers over 1: {figures['ray_speedup_2_workers']:.2f}x; identical matrices: {same}; "
+          f"load average {os.getloadavg()[0]:.2f}")
+    figures["load_average_1min"] = os.getloadavg()[0]
     print(json.dumps({k: round(v, 3) if isinstance(v, float) else v for k, v in figures.items()}))
     return 0 if same else 1
 

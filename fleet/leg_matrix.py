@@ -6,7 +6,9 @@ lists them all (:func:`needed_legs`) and plans them as tasks on an **executor**:
 ``submit(fn, *args)`` returning a future (``concurrent.futures`` executors, or the Ray executor of
 :mod:`skyrelay.study`; this package never imports Ray). An executor may also offer ``share(obj)``,
 which returns a handle its tasks receive as ``obj`` (Ray: the object store); the leg source (with its
-world) is shared once, not sent with every task.
+world) is shared once, not sent with every task. For planned legs the world's planning context (the
+roadmap, built once per world, and the collision checker) is built here first and shared with the
+source (:mod:`fleet.leg_matrix_context`), so a worker deserialises it once and builds nothing.
 
 Which legs an instance needs (the legs :func:`fleet.jobs.build_operations` asks for, so that building
 the table afterwards plans nothing):
@@ -23,7 +25,8 @@ second call plans nothing. A leg the planner cannot fly (:class:`~fleet.errors.L
 a failure, as :class:`~fleet.legs.CachedLegSource` does, and reported; any other error of a leg (or a
 task that dies) is reported but not cached, so a re-run tries that leg again. Nothing is fatal.
 Tasks are chunks of legs in a fixed order, and a leg's answer depends only on the world and its two
-points, so the matrix is the same serially and on any number of workers.
+points (the roadmap's planes for the legs' heights are added before any leg is planned), so the matrix
+is the same serially and on any number of workers.
 """
 
 from __future__ import annotations
@@ -37,6 +40,7 @@ from typing import Any
 
 from fleet.errors import InstanceError, LegError
 from fleet.instance import Instance
+from fleet.leg_matrix_context import SharedLegs, prepare
 from fleet.legs import CachedLegSource, Leg
 
 __all__ = ["LegFailure", "LegMatrixReport", "MatrixLegs", "needed_legs", "plan_legs", "plan_leg_matrix", "plan_chunk"]
@@ -58,7 +62,9 @@ class LegFailure:
 
 @dataclass
 class LegMatrixReport:
-    """Figures of one :func:`plan_legs` call: legs asked for, already cached, planned now, failed."""
+    """Figures of one :func:`plan_legs` call: legs asked for, already cached, planned now, failed;
+    ``prepare_s`` of ``time_s`` went to building the planning context here and ``share_s`` to sharing
+    it with the executor (seconds)."""
 
     needed: int
     cached: int
@@ -66,10 +72,14 @@ class LegMatrixReport:
     tasks: int
     time_s: float
     failures: list[LegFailure] = field(default_factory=list)
+    prepare_s: float = 0.0
+    share_s: float = 0.0
 
     def summary(self) -> str:
         return (f"{self.needed} legs: {self.cached} cached, {self.planned} planned in {self.tasks} tasks, "
-                f"{len(self.failures)} failed, {self.time_s:.1f} s")
+                f"{len(self.failures)} failed, {self.time_s:.1f} s"
+                + (f" (context {self.prepare_s:.1f} s, sharing it {self.share_s:.1f} s)"
+                   if self.prepare_s + self.share_s >= 0.05 else ""))
 
 
 def _p3(p: Sequence[float]) -> Point3:
@@ -101,16 +111,22 @@ def needed_legs(instance: Instance) -> list[Pair]:
     return list(dict.fromkeys(pairs))
 
 
-def plan_chunk(source: CachedLegSource, pairs: Sequence[Pair]) -> list[tuple[float, float] | tuple[str, str]]:
-    """Plan ``pairs`` with ``source.compute`` (no cache): per leg ``(time_s, energy_s)``, or
-    ``("leg", message)`` for a :class:`LegError`, or ``("error", message)`` for any other error.
+def plan_chunk(source: CachedLegSource | SharedLegs, pairs: Sequence[Pair],
+               ) -> list[tuple[float, float] | tuple[str, str]]:
+    """Plan ``pairs`` with ``source`` (a leg source, or one shared with its planning context): per leg
+    ``(time_s, energy_s)``, or ``("leg", message)`` for a :class:`LegError`, or ``("error", message)``
+    for any other error. Untimed legs bypass the source's cache (``compute``); timed ones go through
+    ``leg`` (the timing is computed there).
 
     This is the task body; it runs in a worker, so it returns plain tuples.
     """
+    if isinstance(source, SharedLegs):
+        source = source.source
+    timed = getattr(source, "kinematics", None) is not None
     out: list[tuple[float, float] | tuple[str, str]] = []
     for a, b in pairs:
         try:
-            leg = source.compute(a, b)
+            leg = source.leg(a, b) if timed else source.compute(a, b)
             out.append((float(leg.time_s), float(leg.energy_s)))
         except LegError as exc:
             out.append(("leg", str(exc)))
@@ -125,8 +141,13 @@ def plan_legs(source: CachedLegSource, pairs: Iterable[Pair], executor: Any = No
     cache the answers in ``source``. ``progress(done, total)`` is called as chunks finish (legs).
 
     ``chunk_size`` defaults to an even split into about 64 tasks (at most 32 legs each): enough tasks
-    to balance the workers and drive a progress bar, few enough that sending the shared world to each
-    task costs little against the planning.
+    to balance the workers and drive a progress bar, few enough that a task's overhead (milliseconds
+    on Ray) is small against its legs (tens of milliseconds each on the roadmap).
+
+    Planned legs: the planning context is built here first (``prepare_s``; a no-op when this process
+    has it already) and, with an executor, shared with the source once (``share_s``; Ray: pickled into
+    the object store). An executor without ``share`` gets the source and context with every task,
+    which only suits thread pools.
     """
     if not isinstance(source, CachedLegSource):
         raise InstanceError(f"the leg matrix needs a caching leg source, got {type(source).__name__}")
@@ -140,6 +161,11 @@ def plan_legs(source: CachedLegSource, pairs: Iterable[Pair], executor: Any = No
     done = 0
     if progress:
         progress(0, len(todo))
+    ctx = None
+    if todo:
+        t1 = time.perf_counter()
+        ctx = prepare(source, todo)
+        report.prepare_s = time.perf_counter() - t1
 
     def take(chunk: Sequence[Pair], answers: Sequence[Any] | None, error: str | None) -> None:
         nonlocal done
@@ -161,7 +187,10 @@ def plan_legs(source: CachedLegSource, pairs: Iterable[Pair], executor: Any = No
         for chunk in chunks:
             take(chunk, plan_chunk(source, chunk), None)
     else:
-        shared = executor.share(source) if hasattr(executor, "share") else source
+        t1 = time.perf_counter()
+        payload = SharedLegs(source, ctx) if ctx is not None else source
+        shared = executor.share(payload) if hasattr(executor, "share") else payload
+        report.share_s = time.perf_counter() - t1
         futures = {executor.submit(plan_chunk, shared, chunk): i for i, chunk in enumerate(chunks)}
         pending = list(futures)
         ordered = as_completed(pending) if all(isinstance(f, Future) for f in pending) else pending
