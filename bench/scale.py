@@ -38,6 +38,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 os.environ.setdefault("PYTHONPATH", str(Path(__file__).resolve().parents[1]))  # for the Ray workers
+# Ray starts its workers at niceness 15; on a shared machine they would then lose the CPU to everything
+# else while the serial run (in this process) does not: run them at this process's priority
+os.environ.setdefault("RAY_worker_niceness", "0")
 
 from fleet import PlannedLegs, needed_legs, plan_legs, world_instance  # noqa: E402
 from fleet.leg_matrix_context import prepare  # noqa: E402

@@ -3,7 +3,10 @@
 #   skyrelay study examples/study.yaml --out study-out --serial # no Ray: the same table
 # The city is generated in-process (the same as `skyrelay world generate-city --buildings 50000
 # --seed 1 -o city.json`; use `file: city.json` instead of `city:` to read that file). The region
-# keeps the study to a 1 km district: today's planner takes seconds a leg on the whole city.
+# keeps the study to a 1 km district, so it runs in minutes: the whole city plans too (tens of ms a
+# leg on one roadmap shared by the workers), but its roadmap takes ~3 CPU-minutes and 1.6 GB to build
+# (once; kept beside a world given as `file:`). Add `fly: {points: 1, speedup: 20, wall_s: 600}` to
+# fly the first scheduled point in the simulator (ground holds, flown makespan).
 name: district fleet sizing
 world:
   city: {buildings: 50000, seed: 1}

@@ -3,7 +3,8 @@
 Plans the legs and schedules every grid point on Ray: ``ray.init()`` on this machine with all cores by
 default, a cluster with ``--address`` (or ``RAY_ADDRESS``); ``--serial`` runs everything in this process
 instead (same table). Writes ``DIR/results.csv`` and ``DIR/makespan.png``, ``DIR/on_time.png``,
-``DIR/pareto.png``; progress bars on stderr. Exit codes: 0 written, 2 bad study file.
+``DIR/pareto.png``; progress bars on stderr. A study with a ``fly`` block also flies its first points in
+the simulator (records under ``DIR/flights/``). Exit codes: 0 written, 2 bad study file.
 """
 
 from __future__ import annotations
@@ -33,13 +34,13 @@ def _study(args: argparse.Namespace) -> int:
     spec = load_spec(args.spec)
     args.out.mkdir(parents=True, exist_ok=True)
     if args.serial:
-        rows = run_study(spec, None, show_progress=not args.quiet)
+        rows = run_study(spec, None, show_progress=not args.quiet, fly_dir=args.out / "flights")
     else:
         from skyrelay.study.ray_executor import RayExecutor
 
         with RayExecutor(args.address, args.cpus) as ex:
             print(f"ray: {ex.workers} CPUs", file=sys.stderr)
-            rows = run_study(spec, ex, show_progress=not args.quiet)
+            rows = run_study(spec, ex, show_progress=not args.quiet, fly_dir=args.out / "flights")
     write_csv(rows, args.out / "results.csv")
     plots = write_plots(rows, args.out)
     ok = sum(r["status"] == "ok" for r in rows)

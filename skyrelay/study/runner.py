@@ -16,8 +16,11 @@ the Ray executor of :mod:`skyrelay.study.ray_executor`):
    flight drained, summed over operations), drones in the network and drones that fly, and ground
    holds; ``legs`` is how many legs the point's instance needs and ``legs_failed`` how many of them
    the planner could not fly (their drone homes were dropped, as :mod:`fleet.legs` does). The
-   schedule is **not flown** in the simulator here, so ``ground_holds`` is 0 and ``flown`` is false:
-   the figures are the schedule's.
+   figures are the schedule's; ``ground_holds`` is 0 and ``flown`` false unless the point is flown.
+5. Optionally (the study's ``fly`` block), the first scheduled points flown in the simulator
+   (:mod:`skyrelay.study.fly`), one after the other here: ``ground_holds`` (seconds of take-off holds
+   for the airspace), ``flown_makespan_s``, ``delivered``, ``flown`` true. Flown figures depend on the
+   simulator's timing, so only the schedule's columns are the same on every executor.
 
 Every random choice is seeded by the point, and a leg depends only on the world and its end points, so
 the rows are the same serially and on any number of Ray workers or nodes. (One caveat: the planner's
@@ -28,10 +31,12 @@ in one run and not in another. Today's legs take well under 5 s.)
 from __future__ import annotations
 
 import sys
+import tempfile
 import time
 import warnings
 from collections.abc import Callable
 from dataclasses import replace
+from pathlib import Path
 from typing import Any
 
 from fleet import FleetError, Instance, MatrixLegs, PlannedLegs, needed_legs, plan_legs, solve, world_instance
@@ -44,7 +49,7 @@ from skyrelay.study.world import study_world
 __all__ = ["run_study", "schedule_point", "COLUMNS"]
 
 COLUMNS = (*AXES, "stations", "drones", "jobs", "legs", "legs_failed", "makespan_s", "on_time", "energy_s",
-           "drones_used", "ground_holds", "flown", "status")
+           "drones_used", "ground_holds", "flown", "flown_makespan_s", "delivered", "fly_note", "status")
 
 Log = Callable[[str], None]
 
@@ -56,8 +61,9 @@ def _bar(total: int, desc: str, show: bool, unit: str = "task"):
 
 
 def run_study(spec: StudySpec, executor: Any = None, show_progress: bool = True,
-              log: Log | None = None) -> list[dict[str, Any]]:
-    """The table of a study: one row (a dict of :data:`COLUMNS`) per grid point, in grid order."""
+              log: Log | None = None, fly_dir: Path | None = None) -> list[dict[str, Any]]:
+    """The table of a study: one row (a dict of :data:`COLUMNS`) per grid point, in grid order.
+    ``fly_dir``: where the flights of the ``fly`` block keep their records (default: a temporary one)."""
     say = log or (lambda m: print(m, file=sys.stderr))
     t0 = time.perf_counter()
     world, label = study_world(spec.world, spec.base)
@@ -118,8 +124,33 @@ def run_study(spec: StudySpec, executor: Any = None, show_progress: bool = True,
     bar.close()
     for i, row in enumerate(rows):
         row["legs_failed"] = failed.get(i, 0)
+    if spec.fly and spec.fly["points"] > 0:
+        _fly(spec, world, jobs, rows, fly_dir, say)
     say(f"{len(rows)} points in {time.perf_counter() - t0:.1f} s")
     return [r for r in rows if r is not None]
+
+
+def _fly(spec: StudySpec, world: World, jobs: list, rows: list, fly_dir: Path | None, say: Log) -> None:
+    """Step 5: fly the first ``spec.fly["points"]`` scheduled points (module docstring)."""
+    from skyrelay.study.fly import fly_point, world_file
+
+    chosen = [i for i, r in enumerate(rows) if r is not None and r["status"] == "ok"][:spec.fly["points"]]
+    with tempfile.TemporaryDirectory(prefix="skyrelay-study-") as tmp:
+        base = Path(fly_dir) if fly_dir is not None else Path(tmp)
+        wpath = world_file(world, base)
+        for n, i in enumerate(chosen):
+            p, inst = jobs[i]
+            s = solve(inst, p.scheduler, seed=p.seed, **({} if p.scheduler in ("fcfs", "fjf")
+                                                         else dict(spec.scheduler_params)))
+            say(f"flying point {i} ({n + 1}/{len(chosen)}): {inst.model.drone_count} drones, "
+                f"{len(inst.jobs)} parcels, speed-up {spec.fly['speedup']:g}")
+            try:
+                rows[i].update(fly_point(world, wpath, inst, s, base / f"point-{i}", spec.fly["speedup"],
+                                         spec.fly["wall_s"], p.seed))
+            except Exception as exc:  # noqa: BLE001 - a flight that breaks is one note, not a lost study
+                rows[i]["fly_note"] = f"flight failed: {type(exc).__name__}: {exc}"
+            say(f"  flown: {rows[i].get('delivered')} delivered, holds {rows[i].get('ground_holds')} s, "
+                f"makespan {rows[i].get('flown_makespan_s')} s {rows[i].get('fly_note') or ''}")
 
 
 def _fails(legs: MatrixLegs, a, b) -> bool:
@@ -157,7 +188,7 @@ def schedule_point(instance: Instance, point: Point, params: dict[str, Any]) -> 
 
 def _row(point: Point, instance: Instance | None, s: Any, status: str) -> dict[str, Any]:
     row: dict[str, Any] = {**point.as_dict(), **dict.fromkeys(COLUMNS[len(AXES):])}
-    row.update(status=status, ground_holds=0, flown=False, legs_failed=0)
+    row.update(status=status, ground_holds=0, flown=False, legs_failed=0, fly_note="")
     if instance is not None:
         row.update(stations=len(instance.model.stations), drones=instance.model.drone_count,
                    jobs=len(instance.jobs), legs=len(needed_legs(instance)))

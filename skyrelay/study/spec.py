@@ -18,6 +18,8 @@
       scheduler: [fjf, ga]   # fcfs, fjf, pso, ga, ga-ls
       seed: [0, 1]           # job destinations and the scheduler's search
       deadline: [900]        # s after a parcel's release for it to count as on time
+    fly: {points: 2, speedup: 20, wall_s: 600}   # optional: fly the first 2 scheduled points in the
+                             # simulator at 20x, each bounded by 600 s of wall clock (skyrelay.study.fly)
 
 An axis may be a single value instead of a list. Paths are relative to the study file. Every problem
 is a :class:`StudyError` naming the file and the field (exit 2).
@@ -39,7 +41,8 @@ __all__ = ["StudyError", "StudySpec", "Point", "load_spec", "parse_spec", "AXES"
 AXES = ("k", "cell_side", "charge_rate", "parcels", "scheduler", "seed", "deadline")
 _DEFAULTS: dict[str, list[Any]] = {"k": [1], "cell_side": [300.0], "charge_rate": [1.0], "parcels": [20],
                                    "scheduler": ["fjf"], "seed": [0], "deadline": [900.0]}
-_TOP = {"world", "grid", "legs", "speed", "altitude", "capacity", "scheduler_params", "name"}
+_TOP = {"world", "grid", "legs", "speed", "altitude", "capacity", "scheduler_params", "name", "fly"}
+_FLY = {"points": 1, "speedup": 20.0, "wall_s": 600.0}
 
 
 class StudyError(ValueError):
@@ -77,6 +80,8 @@ class StudySpec:
     capacity: float | None = None
     scheduler_params: dict[str, Any] = field(default_factory=dict)
     name: str = "study"
+    #: None, or {"points": N, "speedup": X, "wall_s": S}: fly the first N scheduled points
+    fly: dict[str, Any] | None = None
 
     def points(self) -> list[Point]:
         return [Point(*combo) for combo in itertools.product(*(self.grid[a] for a in AXES))]
@@ -126,7 +131,20 @@ def parse_spec(data: Any, source: str = "<study>", base: Path | None = None) -> 
     return StudySpec(world, base or Path("."), grid, legs, _positive(data.get("speed", 10.0), "speed", source),
                      None if altitude is None else _positive(altitude, "altitude", source),
                      None if capacity is None else _positive(capacity, "capacity", source), dict(params),
-                     str(data.get("name", "study")))
+                     str(data.get("name", "study")), _fly(data.get("fly"), source))
+
+
+def _fly(f: Any, source: str) -> dict[str, Any] | None:
+    if f is None or f is False:
+        return None
+    if not isinstance(f, dict) or set(f) - set(_FLY):
+        raise StudyError(f"{source}: fly must be an object with points, speedup, wall_s")
+    out = {**_FLY, **f}
+    if not isinstance(out["points"], int) or isinstance(out["points"], bool) or out["points"] < 0:
+        raise StudyError(f"{source}: fly.points must be a whole number >= 0, got {out['points']!r}")
+    out["speedup"] = _positive(out["speedup"], "fly.speedup", source)
+    out["wall_s"] = _positive(out["wall_s"], "fly.wall_s", source)
+    return out
 
 
 def _world(w: Any, source: str) -> dict[str, Any]:

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import warnings
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import replace
 
 import pytest
 
@@ -137,3 +138,20 @@ def test_pareto_front_is_over_configurations_averaged_over_seeds():
     front = pareto_front(rows)
     assert [(c["k"], c["cell_side"], c["on_time"]) for c in front] == [(1, 300.0, 0.75), (2, 300.0, 0.9),
                                                                         (4, 300.0, 1.0)]
+
+
+def test_a_flown_point_reports_its_ground_holds_and_flown_makespan(tmp_path):
+    """The ``fly`` block: the first scheduled point flown by the dispatcher on the real simulator."""
+    spec = parse_spec({**TINY, "grid": {"k": [1], "cell_side": [250], "parcels": [2], "scheduler": ["fjf"],
+                                        "seed": [3], "deadline": [200]},
+                       "fly": {"points": 1, "speedup": 25, "wall_s": 240}})
+    rows = run_study(spec, None, show_progress=False, log=lambda m: None, fly_dir=tmp_path)
+    (row,) = rows
+    assert row["status"] == "ok" and row["flown"] is True, row.get("fly_note")
+    assert row["delivered"] == 2 and row["ground_holds"] >= 0.0
+    assert row["flown_makespan_s"] > 0 and (tmp_path / "point-0" / "run.sqlite").exists()
+    # the schedule's own columns are those of the same point not flown
+    (plain,) = run_study(replace(spec, fly=None), None, show_progress=False, log=lambda m: None)
+    assert {k: row[k] for k in ("makespan_s", "on_time", "energy_s")} == {
+        k: plain[k] for k in ("makespan_s", "on_time", "energy_s")}
+    assert plain["flown"] is False and plain["ground_holds"] == 0
