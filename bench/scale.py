@@ -151,6 +151,8 @@ def main() -> int:
     ap.add_argument("--cell-side", type=float, default=400.0, metavar="M")
     ap.add_argument("--legs", type=int, default=5000, help="legs to plan (the first of the matrix)")
     ap.add_argument("--no-cluster", action="store_true", help="skip the two-node cluster run")
+    ap.add_argument("--runs", default="ray_1,ray_2,cluster_2_nodes",
+                    help="Ray runs after the serial one (comma-separated; default all three)")
     ap.add_argument("--store-mb", type=int, default=1024, help="object store per cluster node, MB")
     args = ap.parse_args()
 
@@ -189,22 +191,23 @@ def main() -> int:
     same = True
     for name, kw in (("ray_1_s", {"cpus": 1}), ("ray_2_s", {"cpus": 2}),
                      ("cluster_2_nodes_s", {"cluster_nodes": 2, "store_mb": args.store_mb})):
-        if name.startswith("cluster") and args.no_cluster:
+        if (name.startswith("cluster") and args.no_cluster) or name[:-2] not in args.runs.split(","):
             continue
         print(name[:-2], flush=True)
         figures[name], cpu, share_s, got = on_ray(pairs, world, **kw)
         figures[name[:-2] + "_cores_busy"] = cpu / figures[name]
         figures[name[:-2] + "_share_s"] = share_s
         same &= got == ref
-    figures["ray_speedup_2_workers"] = figures["ray_1_s"] / figures["ray_2_s"]
+    if "ray_1_s" in figures and "ray_2_s" in figures:
+        figures["ray_speedup_2_workers"] = figures["ray_1_s"] / figures["ray_2_s"]
     figures["serial_legs_per_s"] = len(pairs) / figures["serial_s"]
     figures["identical"] = bool(same)
     figures["total_s"] = time.perf_counter() - t0
     for k in ("serial_s", "ray_1_s", "ray_2_s", "cluster_2_nodes_s"):
         if k in figures:
             print(f"{k:18s} {figures[k]:8.1f} s   ({len(pairs) / figures[k]:.2f} legs/s)")
-    print(f"ray speed-up, 2 workers over 1: {figures['ray_speedup_2_workers']:.2f}x; identical matrices: {same}; "
-          f"load average {os.getloadavg()[0]:.2f}")
+    print(f"ray speed-up, 2 workers over 1: {figures.get('ray_speedup_2_workers', float('nan')):.2f}x; "
+          f"identical matrices: {same}; load average {os.getloadavg()[0]:.2f}")
     figures["load_average_1min"] = os.getloadavg()[0]
     print(json.dumps({k: round(v, 3) if isinstance(v, float) else v for k, v in figures.items()}))
     return 0 if same else 1
