@@ -6,11 +6,13 @@ top is at it), and the edges join corners that see each other on the plane; cons
 by straight 3D edges. :mod:`planner.roadmap_query` answers a query on it; :mod:`planner.roadmap_cache`
 keeps it on disk and in the process.
 
-Frame and units: ENU metres. Every edge is checked exactly (no sampling): an edge on a plane against the
-collision checker's own (tolerance-shrunk, contact-closed) footprints of the prisms that block that
-height, the same test as :class:`~planner.collision.CollisionChecker` makes for a level segment (its
-slab test for boxes, compiled with numba over a uniform grid; GEOS's vectorised ``intersects`` for the
-other prisms); an edge between planes with :meth:`CollisionChecker.segments_free`.
+Frame and units: ENU metres. Every edge is checked exactly (no sampling) by the collision checker's
+own compiled test (:mod:`planner.collision_kernels`; GEOS where it is not certain): on a plane, one
+compiled pass (:func:`planner.roadmap_geometry.plane_edges`) walks each vertex's candidates and tests
+each once; an edge between planes with :meth:`CollisionChecker.segments_free`. The planes are
+independent and built on ``BUILD_THREADS`` (2) threads (the compiled passes, GEOS and the k-d trees
+release the GIL), one at a time above ``THREADED_MAX_CORNERS`` corners (peak memory). The CSR
+adjacency is assembled by a compiled counting pass.
 
 Choices (and why):
 
@@ -22,7 +24,8 @@ Choices (and why):
 * Candidate edges on a plane: the pairs of vertices within the radius that holds about ``neighbours``
   (default 128) of them whose line leaves both corners' polygons on one side (bitangents: a shortest
   path bends round a corner only along such a line), the Delaunay triangulation (long edges over open
-  areas; it keeps the graph connected) and each vertex's ``knn`` (default 8) nearest; not the complete
+  areas; it keeps the graph connected; GEOS's, three times faster than Qhull's on the many cocircular
+  corners of boxes) and each vertex's ``knn`` (default 8) nearest; not the complete
   visibility graph (quadratic): the query shortcuts the graph path with the exact checker. Measured on
   thesis-1000: 64 neighbours 0.29 % gap, 128 neighbours 0.14 % (build 0.8 s to 0.9 s). Between planes:
   each vertex's ``up_links`` (default 4) nearest vertices of the plane above and of the plane below.
@@ -33,23 +36,38 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
-from scipy.spatial import Delaunay, QhullError, cKDTree
+from scipy.spatial import cKDTree
 
 from planner.collision import CollisionChecker
 from planner.layered_graph import TOP_FACTOR, _hull, _planes
-from planner.roadmap_geometry import bitangent, free3, level_free
+from planner.roadmap_geometry import bitangent_pairs, delaunay_edges, free3, plane_edges
+from planner.roadmap_graph import (
+    _components,
+    _csr,
+    _csr_add,
+    _edges_of,  # noqa: F401 - kept importable from here (tests, callers of the old module)
+    _first_of_each,
+    _grown_components,
+    _unique_pairs,
+    unique_sorted,
+)
 
-__all__ = ["Roadmap", "RoadmapSettings", "FORMAT"]
+__all__ = ["Roadmap", "RoadmapSettings", "FORMAT", "unique_sorted"]
 
 FORMAT = 1
 #: a query height this close to a plane (metres) uses that plane instead of adding one
 LAYER_SNAP_M = 0.5
+#: threads building the planes (``SKYRELAY_BUILD_THREADS``; default: 2, at most the CPU count)
+BUILD_THREADS = max(1, int(os.environ.get("SKYRELAY_BUILD_THREADS", min(2, os.cpu_count() or 1))))
+#: worlds with more corners than this build one plane at a time: two planes at once hold twice the
+#: temporary arrays (10,000 boxes: a peak of about 340 MB resident against 260 MB)
+THREADED_MAX_CORNERS = 20_000
 
 
 @dataclass(frozen=True)
@@ -84,9 +102,15 @@ class Roadmap:
         self.indices = indices
         self.build_s = build_s
         self.dirty = False
-        self._table = _corner_table(checker)
+        self._table_cache: np.ndarray | None = None
         self._trees: dict[int, tuple[cKDTree, np.ndarray]] = {}
         self.comp = _components(indptr, indices, len(V))
+
+    @property
+    def _table(self) -> np.ndarray:
+        if self._table_cache is None:
+            self._table_cache = _corner_table(self.checker)
+        return self._table_cache
 
     # ---- construction ------------------------------------------------------------------------------
     @classmethod
@@ -99,19 +123,32 @@ class Roadmap:
         table = _corner_table(checker)
         Vs, Ls, Es = [], [], []
         base = 0
-        for k, h in enumerate(heights.tolist()):
-            V, E = _plane(checker, table, h, settings)
+        # the planes are independent: two threads (the compiled tests, GEOS and the k-d trees release
+        # the GIL), largest first
+        order = sorted(range(len(heights)), key=lambda k: -int(((checker._zlo <= heights[k])
+                                                                & (heights[k] <= checker._zhi)).sum()))
+        threads = BUILD_THREADS if len(table) <= THREADED_MAX_CORNERS else 1
+        done = dict(zip(order, _map(lambda k: _plane(checker, table, float(heights[k]), settings), order, threads),
+                        strict=True))
+        trees: dict[int, cKDTree | None] = {}
+        for k in range(len(heights)):
+            V, E, trees[k] = done[k]
             Vs.append(V)
             Ls.append(np.full(len(V), k, dtype=np.int32))
             Es.append(E + base)
             base += len(V)
         V = np.concatenate(Vs) if Vs else np.zeros((0, 3))
         layer = np.concatenate(Ls) if Ls else np.zeros(0, dtype=np.int32)
-        for k in range(len(heights) - 1):
-            Es.append(_between(checker, V, layer, k, k + 1, settings.up_links))
+        ids = {k: np.nonzero(layer == k)[0] for k in range(len(heights))}
+        Es.extend(_map(lambda k: _between(checker, V, layer, k, k + 1, settings.up_links, trees, ids),
+                       range(len(heights) - 1), threads))
         E = np.concatenate(Es) if Es else np.zeros((0, 2), dtype=np.int64)
         indptr, indices = _csr(E, len(V))
-        return cls(checker, settings, V, layer, heights, indptr, indices, time.perf_counter() - t0)
+        r = cls(checker, settings, V, layer, heights, indptr, indices, time.perf_counter() - t0)
+        r._table_cache = table
+        # the planes' k-d trees (over their vertices in id order) are the queries' too
+        r._trees.update({k: (t, ids[k]) for k, t in trees.items() if t is not None})
+        return r
 
     def add_layer(self, h: float) -> int:
         """Index of the plane at height ``h`` (metres), built and joined to its neighbours when missing."""
@@ -119,7 +156,7 @@ class Roadmap:
             k = int(np.argmin(np.abs(self.heights - h)))
             if abs(float(self.heights[k]) - h) <= LAYER_SNAP_M:
                 return k
-        V_new, E_new = _plane(self.checker, self._table, float(h), self.settings)
+        V_new, E_new, _ = _plane(self.checker, self._table, float(h), self.settings)
         heights = np.sort(np.append(self.heights, h))
         k = int(np.searchsorted(heights, h))
         # renumber the planes above the new one
@@ -127,17 +164,18 @@ class Roadmap:
         n0 = len(self.V)
         V = np.concatenate([self.V, V_new])
         layer = np.concatenate([layer, np.full(len(V_new), k, dtype=np.int32)])
-        old = _edges_of(self.indptr, self.indices)
         # the planes now on either side of the new one were joined directly: keep those edges (they are
         # free) and add the new plane's links
-        Es = [old, E_new + n0]
+        Es = [E_new + n0]
         for a, b in ((k - 1, k), (k, k + 1)):
             if 0 <= a and b < len(heights):
                 Es.append(_between(self.checker, V, layer, a, b, self.settings.up_links))
+        added = np.concatenate(Es).astype(np.int64).reshape(-1, 2)
         self.V, self.layer, self.heights = V, layer, heights
-        self.indptr, self.indices = _csr(np.concatenate(Es), len(V))
-        self.comp = _components(self.indptr, self.indices, len(V))
-        self._trees.clear()
+        self.indptr, self.indices = _csr_add(self.indptr, self.indices, np.ascontiguousarray(added), len(V))
+        self.comp = _grown_components(self.comp, added, len(V))
+        # vertex ids are kept: the planes' k-d trees move up with their planes
+        self._trees = {q + (q >= k): t for q, t in self._trees.items()}
         self.dirty = True
         return k
 
@@ -170,6 +208,15 @@ class Roadmap:
                 "megabytes": self.nbytes / 1e6, "build_s": self.build_s}
 
 
+def _map(f, items, threads: int) -> list:
+    """``[f(x) for x in items]``, on ``threads`` threads when more than one."""
+    items = list(items)
+    if threads <= 1 or len(items) <= 1:
+        return [f(x) for x in items]
+    with ThreadPoolExecutor(max_workers=threads) as pool:
+        return list(pool.map(f, items))
+
+
 def default_heights(checker: CollisionChecker, max_layers: int) -> np.ndarray:
     """The planes of the module docstring: bottoms, tops and a top plane, at most ``max_layers``."""
     b = checker.bounds
@@ -188,16 +235,29 @@ def default_heights(checker: CollisionChecker, max_layers: int) -> np.ndarray:
 def _corner_table(checker: CollisionChecker) -> np.ndarray:
     """Every prism's candidate corners: rows (x, y, prism index, x, y of the previous and of the next
     corner on its ring), (m, 7)."""
-    rows = []
-    for i, p in enumerate(checker.prisms):
-        c = p.footprint if p.is_box else _hull(p.footprint)
-        rows.append(np.column_stack([c, np.full(len(c), i), np.roll(c, 1, axis=0), np.roll(c, -1, axis=0)]))
-    return np.concatenate(rows) if rows else np.zeros((0, 7))
+    return _corner_rows(checker.prisms, 0)
+
+
+def _corner_rows(prisms, first_index: int) -> np.ndarray:
+    """The rows of :func:`_corner_table` for ``prisms``, numbered from ``first_index``."""
+    rings = [p.footprint if p.is_box else _hull(p.footprint) for p in prisms]
+    if not rings:
+        return np.zeros((0, 7))
+    counts = np.array([len(c) for c in rings], dtype=np.int64)
+    c = np.concatenate(rings).reshape(-1, 2)
+    first = np.repeat(np.cumsum(counts) - counts, counts)
+    k = np.arange(len(c)) - first
+    cnt = np.repeat(counts, counts)
+    prev = first + (k - 1) % cnt
+    nxt = first + (k + 1) % cnt
+    owner = np.repeat(np.arange(len(rings)) + first_index, counts)
+    return np.column_stack([c, owner, c[prev], c[nxt]])
 
 
 def _plane(checker: CollisionChecker, table: np.ndarray, h: float, settings: RoadmapSettings,
-           ) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices (m, 3) and free edges (e, 2), local indices, of the plane at height ``h``."""
+           ) -> tuple[np.ndarray, np.ndarray, cKDTree | None]:
+    """Vertices (m, 3) and free edges (e, 2), local indices, of the plane at height ``h``, and the k-d
+    tree over the vertices' x, y (None when fewer than two)."""
     blocking = (checker._zlo <= h) & (h <= checker._zhi)
     zmax = np.array([p.zmax for p in checker.prisms])
     roof = np.abs(zmax - h) <= 1e-6
@@ -207,17 +267,18 @@ def _plane(checker: CollisionChecker, table: np.ndarray, h: float, settings: Roa
     b = checker.bounds
     t = t[(t[:, 0] >= b.xmin) & (t[:, 0] <= b.xmax) & (t[:, 1] >= b.ymin) & (t[:, 1] <= b.ymax)]
     if len(t):
-        _, first = np.unique(np.round(t[:, :2], 6), axis=0, return_index=True)
-        t = t[np.sort(first)]
+        t = t[_first_of_each(np.round(t[:, :2], 6))]
     P = np.column_stack([t[:, :2], np.full(len(t), h)])
     if len(P):
         free = checker.points_free(P)
         P, t = P[free], t[free]
     if len(P) < 2:
-        return P, np.zeros((0, 2), dtype=np.int64)
-    E = _candidates(P[:, :2], t[:, 3:5], t[:, 5:7], settings.knn, settings.neighbours)
-    E = E[level_free(checker, blocking, P, E)]
-    return P, E
+        return P, np.zeros((0, 2), dtype=np.int64), None
+    xy = P[:, :2]
+    radius = _radius(xy, settings.neighbours) if settings.neighbours > 0 and len(xy) > 2 else 0.0
+    tree = cKDTree(xy)
+    E = plane_edges(checker, xy, h, t[:, 3:5], t[:, 5:7], radius, _extra_pairs(xy, settings.knn, tree))
+    return P, E, tree
 
 
 def _candidates(xy: np.ndarray, prev: np.ndarray, nxt: np.ndarray, knn: int, neighbours: int) -> np.ndarray:
@@ -225,72 +286,42 @@ def _candidates(xy: np.ndarray, prev: np.ndarray, nxt: np.ndarray, knn: int, nei
     radius that holds about ``neighbours`` vertices around each."""
     pairs = []
     if neighbours > 0 and len(xy) > 2:
-        lo, hi = xy.min(axis=0), xy.max(axis=0)
-        area = max(float(np.prod(hi - lo)), 1.0)
-        radius = float(np.sqrt(neighbours * area / (np.pi * len(xy))))
-        cand = cKDTree(xy).query_pairs(radius, output_type="ndarray")
-        if len(cand):
-            pairs.append(cand[bitangent(xy, prev, nxt, cand)])
-    if len(xy) >= 3:
-        try:
-            tri = Delaunay(xy)
-            s = tri.simplices
-            pairs.append(np.concatenate([s[:, [0, 1]], s[:, [1, 2]], s[:, [0, 2]]]))
-        except QhullError:  # collinear or degenerate points: the neighbours alone
-            pass
-    k = min(knn + 1, len(xy))
-    _, nb = cKDTree(xy).query(xy, k=k)
-    nb = np.asarray(nb).reshape(len(xy), -1)
-    src = np.repeat(np.arange(len(xy)), nb.shape[1])
-    pairs.append(np.column_stack([src, nb.reshape(-1)]))
+        pairs.append(bitangent_pairs(xy, prev, nxt, _radius(xy, neighbours)))
+    pairs.append(_extra_pairs(xy, knn, cKDTree(xy)))
     return _unique_pairs(np.concatenate(pairs), len(xy))
 
 
-def _unique_pairs(E: np.ndarray, n: int) -> np.ndarray:
-    """Distinct unordered pairs (i < j) of (e, 2) indices below ``n``, self-pairs dropped."""
-    E = np.sort(np.asarray(E, dtype=np.int64), axis=1)
-    E = E[E[:, 0] != E[:, 1]]
-    key = np.unique(E[:, 0] * n + E[:, 1])
-    return np.column_stack([key // n, key % n])
+def _radius(xy: np.ndarray, neighbours: int) -> float:
+    """The radius (metres) holding about ``neighbours`` of the points ``xy`` around each."""
+    lo, hi = xy.min(axis=0), xy.max(axis=0)
+    area = max(float(np.prod(hi - lo)), 1.0)
+    return float(np.sqrt(neighbours * area / (np.pi * len(xy))))
+
+
+def _extra_pairs(xy: np.ndarray, knn: int, tree: cKDTree) -> np.ndarray:
+    """The Delaunay edges and each point's ``knn`` nearest (pairs, any order, repeats)."""
+    pairs = [delaunay_edges(xy)] if len(xy) >= 3 else []
+    k = min(knn + 1, len(xy))
+    _, nb = tree.query(xy, k=k)
+    nb = np.asarray(nb).reshape(len(xy), -1)
+    pairs.append(np.column_stack([np.repeat(np.arange(len(xy)), nb.shape[1]), nb.reshape(-1)]))
+    return np.concatenate(pairs)
 
 
 def _between(checker: CollisionChecker, V: np.ndarray, layer: np.ndarray, a: int, b: int,
-             m: int) -> np.ndarray:
-    """Free 3D edges between planes ``a`` and ``b``: each vertex to its ``m`` nearest on the other."""
-    ia = np.nonzero(layer == a)[0]
-    ib = np.nonzero(layer == b)[0]
+             m: int, trees: dict | None = None, ids: dict | None = None) -> np.ndarray:
+    """Free 3D edges between planes ``a`` and ``b``: each vertex to its ``m`` nearest on the other
+    (``trees``/``ids``: the planes' k-d trees and vertex ids, when known)."""
+    ia = ids[a] if ids is not None else np.nonzero(layer == a)[0]
+    ib = ids[b] if ids is not None else np.nonzero(layer == b)[0]
     if not len(ia) or not len(ib):
         return np.zeros((0, 2), dtype=np.int64)
     pairs = []
-    for src, dst in ((ia, ib), (ib, ia)):
+    for src, dst, q in ((ia, ib, b), (ib, ia, a)):
         k = min(m, len(dst))
-        _, nb = cKDTree(V[dst, :2]).query(V[src, :2], k=k)
+        tree = trees.get(q) if trees is not None else None
+        _, nb = (tree if tree is not None else cKDTree(V[dst, :2])).query(V[src, :2], k=k)
         nb = np.asarray(nb).reshape(len(src), -1)
         pairs.append(np.column_stack([np.repeat(src, nb.shape[1]), dst[nb.reshape(-1)]]))
     E = _unique_pairs(np.concatenate(pairs), len(V))
     return E[free3(checker, V[E[:, 0]], V[E[:, 1]])]
-
-
-def _csr(E: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    E = np.asarray(E, dtype=np.int64).reshape(-1, 2)
-    r = np.concatenate([E[:, 0], E[:, 1]])
-    c = np.concatenate([E[:, 1], E[:, 0]])
-    m = coo_matrix((np.ones(len(r), dtype=np.int8), (r, c)), shape=(n, n)).tocsr()
-    m.sum_duplicates()
-    return m.indptr.astype(np.int64), m.indices.astype(np.int32)
-
-
-def _edges_of(indptr: np.ndarray, indices: np.ndarray) -> np.ndarray:
-    rows = np.repeat(np.arange(len(indptr) - 1), np.diff(indptr))
-    keep = rows < indices
-    return np.column_stack([rows[keep], indices[keep]]).astype(np.int64)
-
-
-def _components(indptr: np.ndarray, indices: np.ndarray, n: int) -> np.ndarray:
-    if n == 0:
-        return np.zeros(0, dtype=np.int32)
-    from scipy.sparse import csr_matrix
-
-    m = csr_matrix((np.ones(len(indices), dtype=np.int8), indices, indptr), shape=(n, n))
-    _, labels = connected_components(m, directed=False)
-    return labels.astype(np.int32)
