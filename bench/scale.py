@@ -16,12 +16,12 @@ local cluster of two 1-CPU nodes.
 The world's planning context (collision checker and the roadmap of the whole world, with the 30 m
 plane the legs fly on) is built once before the runs and timed on its own (``roadmap_build_s``, and
 the process's peak memory ``peak_rss_mb``). A run's time is the planning only: Ray's start-up and
-warm-up tasks (which import the planner) are excluded; sharing the context (pickling it into the
-object store, each worker deserialising it once) is included and also given on its own
-(``*_share_s``). Every run must give the same matrix (``identical``; exit 1 otherwise). Each run
-sums the CPU seconds its tasks used: CPU over wall time ("cores busy") says how much of the machine
-the workers really got, which on a shared machine is what bounds the speed-up. The last line is one
-JSON object.
+warm-up tasks (which plan a few legs of a small city, compiling the planner's kernels) are excluded;
+sharing the context (pickling it into the object store, each worker deserialising it once) is
+included and also given on its own (``*_share_s``). Every run must give the same matrix
+(``identical``; exit 1 otherwise). Each run sums the CPU seconds its tasks used: CPU over wall time
+("cores busy") says how much of the machine the workers really got, which on a shared machine is
+what bounds the speed-up. The last line is one JSON object.
 """
 
 from __future__ import annotations
@@ -53,11 +53,17 @@ SPEED_MPS, ALTITUDE_M = 10.0, 30.0
 
 
 def _warm(x: int) -> int:
-    """Start a worker and import what a leg needs (numba kernels load from their cache on first use)."""
-    import planner.roadmap_query  # noqa: F401
-    import planner.sampling  # noqa: F401
-    from fleet import leg_matrix  # noqa: F401
+    """Start a worker, import what a leg needs and plan a few legs of a small city, so that the
+    planner's numba kernels are compiled (or loaded from their cache) before the clock starts."""
+    from fleet import PlannedLegs as Legs
 
+    w = crop(World.from_dict(city_world_dict(generate_city(60, x))), [-300, -300, 300, 300])
+    src = Legs(w, SPEED_MPS, ALTITUDE_M)
+    for a, b in (((-250.0, -250.0, 0.0), (250.0, 250.0, 0.0)), ((250.0, -250.0, 0.0), (-250.0, 250.0, 0.0))):
+        try:
+            src.compute(a, b)
+        except Exception:  # noqa: BLE001 - a point in a building: the kernels ran all the same
+            pass
     return x
 
 
