@@ -52,7 +52,7 @@ from fleet.dispatch.events import (
     Tick,
     Upload,
 )
-from fleet.dispatch.operation import Flight, Leg, LegEvent, LegWatch, build_leg
+from fleet.dispatch.operation import Flight, Leg, LegEvent, LegWatch
 from fleet.dispatch.options import DispatchOptions, assign_vehicles
 from fleet.dispatch.parcels import Spots
 from fleet.dispatch.recovery import Recovery
@@ -352,11 +352,7 @@ class DispatchCore(Recovery, Departures):
         stops = [(self.spots.pickup(op, self.store.custody(row["job"])), GRIPPER_GRAB),
                  (self.spots.dropoff(op), GRIPPER_RELEASE)]
 
-        def build(alt: float) -> Leg:
-            return build_leg(self.world, home, home, stops, airborne=False, cruise_alt_m=alt,
-                             speed_mps=self.options.speed_mps, clearance_m=self.options.clearance_m, cost=self.cost,
-                             path_cache=self.paths)
-
+        build = self.leg_builder(home, stops)
         if self.slots is None:
             leg = build(self.options.cruise_alt_m)
             return leg, self.reserve(v, leg, now_s), None

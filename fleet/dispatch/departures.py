@@ -29,6 +29,7 @@ which loses its parcel or holds it as before. Without ``options.timetable`` none
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 from fleet.dispatch.airspace import AirspaceError
@@ -72,11 +73,7 @@ class Departures:
         stops = [(self.spots.pickup(op, self.store.custody(job) if index == nxt else None), GRIPPER_GRAB),
                  (self.spots.dropoff(op), GRIPPER_RELEASE)]
 
-        def build(alt: float) -> Leg:
-            return build_leg(self.world, home, home, stops, airborne=False, cruise_alt_m=alt,
-                             speed_mps=self.options.speed_mps, clearance_m=self.options.clearance_m, cost=self.cost,
-                             path_cache=self.paths)
-
+        build = self.leg_builder(home, stops)
         if self.slots is None:
             leg = build(self.options.cruise_alt_m)
             return leg, self.reserve(v, leg, earliest), None, "none"
@@ -220,6 +217,16 @@ class Departures:
         self.drop_entries([k for k in self.timetable if k not in keep], now_s)
 
     # ---- the warm-up and the take-offs ----------------------------------------------------------
+    def leg_builder(self, home, stops) -> Callable[[float], Leg]:
+        """The leg from ``home`` through ``stops`` and back, as a function of its cruise altitude (ENU
+        metres): what the airspace tries layer by layer."""
+
+        def build(alt: float) -> Leg:
+            return build_leg(self.world, home, home, stops, airborne=False, cruise_alt_m=alt,
+                             speed_mps=self.options.speed_mps, clearance_m=self.options.clearance_m, cost=self.cost,
+                             path_cache=self.paths)
+        return build
+
     def departures_tick(self, now_s: float, vehicles: dict, rows: list[dict[str, Any]], jobs: dict) -> list[Action]:
         """The timetable's part of a tick (before the first-come path, which takes what is left)."""
         out: list[Action] = []
