@@ -46,34 +46,9 @@ def _csr(E: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     return _csr_kernel(E, int(n))
 
 
-@numba.njit(cache=True)
 def _csr_kernel(E, n):
-    indptr = np.zeros(n + 1, dtype=np.int64)
-    for e in range(E.shape[0]):
-        indptr[E[e, 0] + 1] += 1
-        indptr[E[e, 1] + 1] += 1
-    for i in range(n):
-        indptr[i + 1] += indptr[i]
-    pos = indptr[:-1].copy()
-    ind = np.empty(indptr[-1], dtype=np.int32)
-    for e in range(E.shape[0]):
-        a, b = E[e, 0], E[e, 1]
-        ind[pos[a]] = b
-        pos[a] += 1
-        ind[pos[b]] = a
-        pos[b] += 1
-    out = np.zeros(n + 1, dtype=np.int64)
-    w = 0
-    for i in range(n):
-        row = np.sort(ind[indptr[i]:indptr[i + 1]])
-        last = -1
-        for v in row:
-            if v != last:
-                ind[w] = v
-                w += 1
-                last = v
-        out[i + 1] = w
-    return out, ind[:w].copy()
+    """The CSR of the edges ``E`` (e, 2) over ``n`` vertices: :func:`_csr_add` onto an empty graph."""
+    return _csr_add(np.zeros(1, dtype=np.int64), np.empty(0, dtype=np.int32), E, n)
 
 
 @numba.njit(cache=True)
