@@ -75,6 +75,7 @@ class Dispatcher(Inbox):
         self.on_event = on_event or (lambda kind, data: None)
         self._links = links  # opened when first used (run): see links
         self._own_links = links is None
+        self._links_lock = threading.Lock()
         self.core: DispatchCore | None = None
         self.schedule: Schedule | None = None
         self._inbox: queue.Queue = queue.Queue()
@@ -107,9 +108,15 @@ class Dispatcher(Inbox):
     # ---- the API ----------------------------------------------------------------------------------
     @property
     def links(self) -> VehicleLinks:
-        """Opened at first use (:meth:`run`): readers opened before :meth:`plan_schedule` took half its time."""
-        self._links = self._links or VehicleLinks(self.specs)
-        return self._links
+        """Opened at first use (:meth:`run`): readers opened before :meth:`plan_schedule` took half its time.
+
+        Under a lock: the service asks for the clock from its own thread while :meth:`run` opens the
+        links in the loop's; two openings bound two readers to one ``udpin`` port, the vehicles'
+        heartbeats went to the one nobody waited on and a resumed run stood still."""
+        with self._links_lock:
+            if self._links is None:
+                self._links = VehicleLinks(self.specs)
+            return self._links
 
     @property
     def store(self) -> DispatchStore | None:

@@ -25,9 +25,6 @@ pytestmark = pytest.mark.timeout(300)
 AUTH = {"Authorization": f"Bearer {TOKEN}"}
 
 
-@pytest.mark.skip(reason="known intermittent bug, not fixed yet: in one of two full-suite runs after the "
-                         "timetable and the intake were merged, the received order stayed pending for 150 s "
-                         "after the resume (the resumed dispatcher did not schedule it); see README, the service")
 def test_an_order_received_and_never_scheduled_is_flown_after_a_resume(tmp_path):
     world, path, instance, homes, specs = small_city(tmp_path)
     instance = replace(instance, jobs=(), _table=None)

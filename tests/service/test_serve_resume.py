@@ -26,22 +26,23 @@ from skyrelay.sim_process import SimProcess
 pytestmark = pytest.mark.timeout(300)
 
 
-def _start_serve(args: list[str]) -> tuple[subprocess.Popen, str]:
+def _start_serve(args: list[str]) -> tuple[subprocess.Popen, str, list[str]]:
+    """The process, its URL, and the list its output lines go on being appended to (for a failure's message)."""
     proc = subprocess.Popen([sys.executable, "-m", "skyrelay.cli", "serve", "--port", "0", *args],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                             env={**os.environ, "PYTHONUNBUFFERED": "1"})
     lines: queue.Queue = queue.Queue()
-    threading.Thread(target=lambda: [lines.put(x) for x in proc.stdout], daemon=True).start()
-    seen, end = [], time.monotonic() + 60
+    seen: list[str] = []
+    threading.Thread(target=lambda: [(lines.put(x), seen.append(x)) for x in proc.stdout], daemon=True).start()
+    end = time.monotonic() + 60
     while time.monotonic() < end:
         try:
             line = lines.get(timeout=max(0.1, end - time.monotonic()))
         except queue.Empty:
             break
-        seen.append(line)
         m = re.search(r"serving on (http://127\.0\.0\.1:\d+)/", line)
         if m:
-            return proc, m.group(1)
+            return proc, m.group(1), seen
     proc.kill()
     proc.wait(10)
     raise AssertionError("serve did not start: " + "".join(seen))
@@ -57,7 +58,7 @@ def test_orders_accepted_before_a_kill_9_are_delivered_once_after_resume(tmp_pat
         veh.write_text(json.dumps([{"id": s.id, "connect": f"udpin:127.0.0.1:{sim.gcs_remote_port}",
                                     "sysid": s.sysid, "station": s.station} for s in specs]))
         common = ["--db", str(db), "--token-file", str(tok), "--sim-control", str(sim.control_port)]
-        first, url = _start_serve(["--world", str(path), "--stations", str(inst), "--vehicles", str(veh), *common])
+        first, url, _ = _start_serve(["--world", str(path), "--stations", str(inst), "--vehicles", str(veh), *common])
         try:
             assert stat.S_IMODE(os.stat(tok).st_mode) == 0o600
             auth = {"Authorization": f"Bearer {tok.read_text().strip()}"}
@@ -69,7 +70,7 @@ def test_orders_accepted_before_a_kill_9_are_delivered_once_after_resume(tmp_pat
             first.wait(10)
         assert [r.status_code for r in accepted] == [201] * 3, [r.text for r in accepted]
         ids = [r.json()["id"] for r in accepted]
-        second, url = _start_serve(["--resume", *common])
+        second, url, log = _start_serve(["--resume", *common])
         try:
             with httpx.Client(base_url=url, headers=auth, timeout=30) as c:
                 end, status = time.monotonic() + 150, {}
@@ -87,7 +88,7 @@ def test_orders_accepted_before_a_kill_9_are_delivered_once_after_resume(tmp_pat
                 second.kill()
                 second.wait(10)
         custody = sim.request("custody")
-    assert status == {i: "delivered" for i in ids}
+    assert status == {i: "delivered" for i in ids}, "".join(log[-80:])
     for i, (x, y) in zip(ids, NEAR[:3], strict=True):
         finals = [r for r in custody if r["parcel"] == i and r["action"] == "released"
                   and math.dist((r["x"], r["y"]), (x, y)) < 3.0]

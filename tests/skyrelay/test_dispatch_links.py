@@ -1,0 +1,44 @@
+"""The dispatcher's vehicle links are opened once, whichever threads ask for them first: the service
+reads the clock from its own thread while the loop opens the links in its own, and two openings bound
+two readers to one ``udpin`` port (the vehicles' heartbeats went to the reader nobody waited on, and a
+resumed run stood still). Real sockets on 127.0.0.1; no vehicle is needed to open a link."""
+
+from __future__ import annotations
+
+import socket
+import threading
+
+from dispatch_fixtures import small_city
+
+from fleet.dispatch import Dispatcher, DispatchOptions
+from fleet.telemetry import VehicleSpec
+
+
+def _free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_links_asked_for_by_many_threads_at_once_are_opened_once(tmp_path):
+    world, _, instance, _, specs = small_city(tmp_path)
+    port = _free_udp_port()
+    specs = [VehicleSpec(s.id, f"udpin:127.0.0.1:{port}", s.sysid, s.station) for s in specs]
+    d = Dispatcher(world, instance, specs, tmp_path / "run.sqlite", DispatchOptions(algorithm="fjf"))
+    start, got = threading.Barrier(8), []
+
+    def ask() -> None:
+        start.wait(5.0)
+        got.append(d.links)
+
+    threads = [threading.Thread(target=ask) for _ in range(8)]
+    try:
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join(10.0)
+        assert len(got) == 8 and all(x is got[0] for x in got)
+        readers = [t for t in threading.enumerate() if t.name == f"mavlink udpin:127.0.0.1:{port}"]
+        assert len(readers) == 1, [t.name for t in readers]
+    finally:
+        d.close()
