@@ -102,13 +102,21 @@ class FlightCommands:
         """Resolves to the final :class:`MissionProgress` when the mission is complete (MISSION_CURRENT
         state COMPLETE after the vehicle was seen flying it, or the last item reached); fails with
         :class:`~missions.errors.MissionFlightError` when the vehicle reports a failsafe, a fence breach,
-        a failure or a landing before the end (:mod:`missions.flight_watch`), or disarms."""
+        a failure or a landing before the end (:mod:`missions.flight_watch`), or disarms.
+
+        A new watch starts from the vehicle's last HEARTBEAT: a failsafe that strikes before the next
+        one (1 Hz) is then a mode switch it sees, not a first mode with nothing before it."""
         v = self._vehicle(self._system(system))
         with self.conn.lock:
-            if v.watch is None:
+            fresh = v.watch is None
+            if fresh:
                 v.watch = FlightWatch(v.system, v.commands)
                 v.watch.on_current(v.tracker.current)
-            return v.tracker.follow(progress)
+            fut = v.tracker.follow(progress)
+            seen = self.conn.systems.get(v.system)
+            if fresh and seen is not None and seen.heartbeat is not None:
+                self._feed_watch(v, seen.heartbeat)
+            return fut
 
     def follow(self, *, system: int | None = None, progress=None, timeout_s: float = 3600.0) -> MissionProgress:
         fut = self.follow_async(system=system, progress=progress)

@@ -9,10 +9,11 @@ in the order checked:
   sensor (MAV_SYS_STATUS_GEOFENCE, 0x100000) enabled and not healthy (both families, our simulator), or
   a STATUSTEXT that says "fence" and "breach" / "violat" (PX4 and ArduPilot word it so). Choice: the
   text rule is a heuristic, kept because the text usually arrives before the next SYS_STATUS.
-* **A failsafe mode**: after the vehicle was seen flying the mission (mission mode, armed), a switch
-  by itself to RTL or LAND while the current item is not an RTL / LAND item of the plan (an RTL item
-  makes PX4 switch to RTL, which is no failure); a switch to any other mode than the mission's (HOLD
-  after a PX4 fence breach, a pilot's manual mode) is reported too.
+* **A failsafe mode**: a switch by itself to RTL or LAND while the vehicle was armed (in any mode: an
+  ArduCopter's battery failsafe may strike during the GUIDED take-off that starts its mission) and the
+  current item is not an RTL / LAND item of the plan (an RTL item makes PX4 switch to RTL, which is
+  no failure); after the vehicle was seen flying the mission (mission mode, armed), a switch to any
+  other mode than the mission's (HOLD after a PX4 fence breach, a pilot's manual mode) is reported too.
 * **A failure the vehicle reports**: HEARTBEAT ``system_status`` CRITICAL, EMERGENCY or
   FLIGHT_TERMINATION (:data:`missions.modes.SYSTEM_STATUS_FAILED`).
 * **Landed away**: EXTENDED_SYS_STATE ``landed_state`` ON_GROUND (1) after IN_AIR (2), or HEARTBEAT
@@ -56,6 +57,7 @@ class FlightWatch:
         self.last_text = ""
         self._expected: set[Meaning] = {Meaning.MISSION}
         self._in_air = False
+        self._armed = False  # in the last HEARTBEAT
         self._active = False
         self._reported = False
 
@@ -105,6 +107,7 @@ class FlightWatch:
     def _heartbeat(self, msg) -> str | None:
         mode, status = decode_mode(msg), int(msg.system_status)
         previous, self.mode = self.mode, mode
+        was_armed, self._armed = self._armed, is_armed(msg)
         if status in SYSTEM_STATUS_FAILED:
             return f"reports {_STATE_NAMES[status]} in {mode.name}"
         if mode.is_mission and is_armed(msg):
@@ -117,14 +120,15 @@ class FlightWatch:
             problem = self._landed()
             if problem is not None:
                 return problem
-        if not self.flying_mission or previous is None or mode.meaning is previous.meaning:
+        if previous is None or mode.meaning is previous.meaning or mode.meaning in self._expected:
             return None
-        if mode.meaning in self._expected:
+        if mode.is_return_or_land:
+            if not (self.flying_mission or was_armed) or self._current_command() in _LANDING_COMMANDS:
+                return None  # not flying yet, or the plan's own RTL / LAND item
+            return f"switched to {mode.name} by itself (a failsafe, at mission item {self.current})"
+        if not self.flying_mission:
             return None
-        if mode.is_return_or_land and self._current_command() in _LANDING_COMMANDS:
-            return None  # the plan's own RTL / LAND item
-        what = "a failsafe" if mode.is_return_or_land else "the mission"
-        return f"switched to {mode.name} by itself ({what}, at mission item {self.current})"
+        return f"switched to {mode.name} by itself (the mission, at mission item {self.current})"
 
     def _landed(self) -> str | None:
         if not self.flying_mission or self._current_command() in _LANDING_COMMANDS:

@@ -62,3 +62,14 @@ def test_our_own_mode_switch_and_an_untouched_geofence_are_no_failure():
     breach = encode(mavlink.MAVLink_sys_status_message(0x100000, 0x100000, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0),
                     VEHICLE)
     assert "breached its geofence (SYS_STATUS" in w.on_message(breach)
+
+
+def test_a_failsafe_land_during_the_guided_take_off_is_reported_but_not_one_before_arming():
+    """ArduCopter starts a mission in GUIDED (arm, then AUTO): a battery failsafe that strikes while it
+    is still armed in GUIDED is a failsafe all the same; a switch to LAND of a vehicle on the ground,
+    disarmed, is none."""
+    w = FlightWatch(1, commands=(22, 16, 16))
+    assert feed(w, hb(ARDUPILOT, "GUIDED"))[0] is None
+    assert w.on_message(hb(ARDUPILOT, "LAND")) == "system 1 switched to LAND by itself (a failsafe, at mission item 0)"
+    idle = FlightWatch(2, commands=(22, 16, 16))
+    assert feed(idle, hb(ARDUPILOT, "GUIDED", armed=False), hb(ARDUPILOT, "LAND", armed=False)) == [None, None]
