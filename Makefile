@@ -18,8 +18,11 @@ demo: $(STAMP)
 	$(VENV)/bin/skyrelay world info data/helsinki.json
 	$(VENV)/bin/skyrelay demo
 
+# Two workers (pytest-xdist), as many as CI's cores: most of the suite waits on simulators flying
+# faster than real time, each wanting a core; the slowest tests are listed at the end.
+TEST_WORKERS ?= 2
 test: $(STAMP)
-	$(PY) -m pytest
+	$(PY) -m pytest -n $(TEST_WORKERS) --dist worksteal --durations=15
 
 bench: $(STAMP)
 	$(PY) -m pip install --quiet -e '.[bench]' || echo "OMPL not installable here: OMPL columns will be empty"

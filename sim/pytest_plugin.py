@@ -97,8 +97,8 @@ def _start(n: int, autopilot: str, speedup: float) -> tuple[object, object, list
     if autopilot not in ("px4", "ardupilot"):
         raise ValueError(f"autopilot must be 'px4' or 'ardupilot', got {autopilot!r}")
     last: Exception | None = None
-    for attempt in range(20):  # a port found free can be taken before we bind it: try another range
-        base = free_udp_base(4 * n, start=20000 + 397 * attempt)
+    for _ in range(20):  # a port found free can be taken before we bind it: try another range
+        base = free_udp_base(4 * n)  # a random start each time
         cfg = SwarmConfig(vehicles=n, speedup=speedup, autopilot=autopilot, gcs_port_base=base,
                           gcs_remote_port=base + n, gcs_remote_span=n, api_port_base=base + 2 * n,
                           api_remote_base=base + 3 * n, api_remote_span=n)

@@ -14,7 +14,7 @@ from fleet.dispatch import Dispatcher, DispatchOptions
 from fleet.telemetry import VehicleSpec
 from skyrelay.sim_process import SimProcess
 
-SPEEDUP = 50.0
+SPEEDUP = 80.0
 pytestmark = pytest.mark.timeout(300)
 
 

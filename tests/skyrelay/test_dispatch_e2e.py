@@ -21,7 +21,7 @@ from fleet.dispatch.store import DispatchStore
 from fleet.telemetry import VehicleSpec
 from skyrelay.sim_process import SimProcess
 
-SPEEDUP = 30.0
+SPEEDUP = 60.0
 pytestmark = pytest.mark.timeout(420)
 
 

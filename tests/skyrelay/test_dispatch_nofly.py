@@ -16,7 +16,7 @@ from fleet.telemetry import VehicleSpec
 from planner import Prism
 from skyrelay.sim_process import SimProcess
 
-SPEEDUP = 30.0
+SPEEDUP = 60.0
 pytestmark = pytest.mark.timeout(300)
 
 
