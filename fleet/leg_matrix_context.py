@@ -15,16 +15,14 @@ source's world on the other side); unpickling it registers the context for that 
 (:func:`adopt`), so the worker's ``plan()`` finds it and builds nothing. Shared through the Ray object
 store once, each worker deserialises it once (about 120 MB pickled for the 50,000-building city).
 
-:func:`adopt` uses ``planner.roadmap_cache``'s in-process table (a private name: that module has no
-public call to register a context built elsewhere). When that table is not what it expects it warns
-and the workers build their own context, which gives the same answers, only slower.
+:func:`adopt` registers it with ``planner.roadmap_cache.adopt``; should ``plan()`` still not find it,
+the worker warns and builds its own context, which gives the same answers, only slower.
 """
 
 from __future__ import annotations
 
 import math
 import warnings
-import weakref
 from collections.abc import Sequence
 from typing import Any
 
@@ -93,17 +91,10 @@ def prepare(source: CachedLegSource, pairs: Sequence[tuple[Point3, Point3]]) -> 
 
 
 def adopt(ctx: Any) -> bool:
-    """Register ``ctx`` as the planning context of ``ctx.world`` in this process; whether ``plan()``
-    now finds it."""
+    """Register ``ctx`` as the planning context of ``ctx.world`` in this process
+    (``planner.roadmap_cache.adopt``); whether ``plan()`` now finds it."""
     from planner import roadmap_cache
 
+    roadmap_cache.adopt(ctx)
     s = ctx.settings
-    table = getattr(roadmap_cache, "_contexts", None)
-    if isinstance(table, dict):
-        key = (id(ctx.world), s, ctx.disk)
-        table[key] = (weakref.ref(ctx.world), ctx)
-        if hasattr(table, "move_to_end"):
-            table.move_to_end(key)
-        while len(table) > getattr(roadmap_cache, "MAX_CONTEXTS", 8):
-            table.pop(next(iter(table)))
     return roadmap_cache.context(ctx.world, s.clearance_m, s.drone_radius_m, s.layers, ctx.disk) is ctx

@@ -34,7 +34,7 @@ from planner.reachability import Enclosures
 from planner.roadmap import FORMAT, Roadmap, RoadmapSettings
 from planner.world import World
 
-__all__ = ["Context", "context", "RoadmapCacheWarning", "cache_path", "load_or_build", "world_digest",
+__all__ = ["Context", "context", "adopt", "RoadmapCacheWarning", "cache_path", "load_or_build", "world_digest",
            "MAX_CONTEXTS", "clear"]
 
 MAX_CONTEXTS = 8
@@ -114,10 +114,22 @@ def context(world: World, clearance_m: float, drone_radius_m: float, layers: tup
                       parent_prisms=len(parent.checker.prisms))
     else:
         ctx = Context(world, settings, CollisionChecker(world.inflated(drone_radius_m + clearance_m)), disk)
+    _remember(key, world, ctx)
+    return ctx
+
+
+def adopt(ctx: Context) -> None:
+    """Register ``ctx``, built in another process and unpickled here (a Ray worker's copy of the
+    driver's), as the context of ``ctx.world`` with its settings: :func:`context` (so ``plan()``)
+    then finds it and builds nothing."""
+    _remember((id(ctx.world), ctx.settings, ctx.disk), ctx.world, ctx)
+
+
+def _remember(key: tuple, world: World, ctx: Context) -> None:
     _contexts[key] = (weakref.ref(world), ctx)
+    _contexts.move_to_end(key)
     while len(_contexts) > MAX_CONTEXTS:
         _contexts.popitem(last=False)
-    return ctx
 
 
 def _grown_from(world: World, settings: RoadmapSettings, disk: bool) -> Context | None:

@@ -10,6 +10,15 @@ returns a :class:`concurrent.futures.Future`, so the libraries that take an exec
 :func:`fleet.plan_legs`) wait on it without knowing Ray. Workers must import our packages: locally
 they inherit ``PYTHONPATH`` and the installed package; on a remote cluster install skyrelay on the nodes.
 
+Each worker fixes glibc's mmap threshold at 64 MB on its first task (:func:`_tune_malloc`). A search
+of the 50,000-building city's roadmap allocates arrays of a few MB (one float per vertex); glibc serves
+those with fresh ``mmap`` pages, one page fault each, until a large block freed raises its (dynamic)
+threshold, and on this machine's VM those faults are costly. Measured on 542 searches of that city in
+a fresh worker: 4.8 s in the A* kernel, 0.49 s once the same worker was warm, 0.51 s in a fresh one with
+the threshold fixed; the driver, warm from building the context, never paid it (so Ray with 1 CPU was
+2.3x the serial CPU time per leg). The same numbers with ``MALLOC_MMAP_THRESHOLD_`` in the
+environment; ``mallopt`` is used because it also reaches the workers of a cluster started elsewhere.
+
 Choices: the local object store is capped at 512 MB (plenty for a 50,000-building world, about 10 MB
 pickled) instead of Ray's 30 % of memory, since the machine is shared; the dashboard is off.
 :meth:`shutdown` (also on leaving a ``with`` block) disconnects, and stops Ray when this executor
@@ -18,6 +27,8 @@ started it.
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import logging
 import os
 from collections.abc import Callable, Iterable
@@ -52,9 +63,28 @@ def _resolve(arg: Any) -> Any:
     return _worker_cache[key]
 
 
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3  # glibc's mallopt parameters (malloc.h)
+_tuned = False
+
+
+def _tune_malloc() -> None:
+    """Fix glibc's mmap and trim thresholds in this worker (module docstring); nothing elsewhere."""
+    global _tuned
+    if _tuned:
+        return
+    _tuned = True
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        libc.mallopt(_M_MMAP_THRESHOLD, 64 << 20)
+        libc.mallopt(_M_TRIM_THRESHOLD, 256 << 20)
+    except (OSError, AttributeError):
+        pass  # not glibc: its allocator has no such threshold to fix
+
+
 @ray.remote
 def _call(fn: Callable, *args: Any) -> Any:
     """The one Ray task: ``fn(*args)`` with shared handles replaced by their objects."""
+    _tune_malloc()
     return fn(*(_resolve(a) for a in args))
 
 
