@@ -106,13 +106,16 @@ class VehicleLinks:
         self._states: dict[tuple[str, int], VehicleState] = {}  # by (network, sysid)
         self._lock = threading.Lock()
         self._t0 = time.monotonic()
+        #: monotonic seconds when the links were opened: the silence of a vehicle never heard counts from here
+        self.opened_s = self._t0
+        for spec in self.specs.values():  # every state first: a network's reader starts with its client
+            self._states[(spec.network, spec.sysid)] = VehicleState(spec.sysid)
         try:
             for spec in self.specs.values():
                 if spec.network not in self.clients:
                     client = MissionClient(spec.connect, source_system=source_system)
                     client.conn.subscribe(self._on_message_for(spec.network))
                     self.clients[spec.network] = client
-                self._states[(spec.network, spec.sysid)] = VehicleState(spec.sysid)
         except BaseException:
             self.close()
             raise
@@ -151,9 +154,15 @@ class VehicleLinks:
         return max(times) if times else time.monotonic() - self._t0
 
     def silent_s(self, vehicle: str) -> float:
-        """Wall seconds since anything was heard from the vehicle (infinite if never)."""
-        s = self.state(vehicle)
-        return math.inf if s.heard_wall_s == 0 else time.monotonic() - s.heard_wall_s
+        """Wall seconds since anything was heard from the vehicle, or since the links were opened if
+        nothing has been yet: a vehicle is given the same time to speak first as to speak again (a
+        resumed run's first turn came before the vehicles' next messages had been read, and every one
+        of them was taken out as silent for ever)."""
+        return self.silence_s(self.state(vehicle))
+
+    def silence_s(self, state: VehicleState) -> float:
+        """:meth:`silent_s` of a state read with :meth:`state`."""
+        return time.monotonic() - (state.heard_wall_s or self.opened_s)
 
     # -- reader threads -----------------------------------------------------------------------------
     def _on_message_for(self, network: str):

@@ -259,7 +259,7 @@ class Dispatcher(Inbox):
         texts = self.links.texts_since(spec.id, self._texts_seen.get(spec.id, 0))
         self._texts_seen[spec.id] = self._texts_seen.get(spec.id, 0) + len(texts)
         p = self.links.client(spec.id).mission_progress(spec.sysid)
-        silent = math.inf if s.heard_wall_s == 0 else time.monotonic() - s.heard_wall_s
+        silent = self.links.silence_s(s)
         return Snapshot(spec.id, silent, pos, s.climb_mps, s.armed, s.mode, s.landed_state, s.system_status,
                         s.battery_pct, s.energy_j, p.current, p.total, p.state, tuple(t for _, t in texts))
 

@@ -42,3 +42,19 @@ def test_links_asked_for_by_many_threads_at_once_are_opened_once(tmp_path):
         assert len(readers) == 1, [t.name for t in readers]
     finally:
         d.close()
+
+
+def test_a_vehicle_not_heard_yet_is_silent_since_the_links_opened_not_for_ever(tmp_path):
+    """A resumed run's first turn can come before the vehicles' next messages are read: a vehicle never
+    heard is silent for as long as the links have been open (the core takes it out after its link
+    timeout), not for an infinite time (it was taken out at once, with every other)."""
+    from fleet.telemetry import VehicleLinks
+
+    port = _free_udp_port()
+    links = VehicleLinks([VehicleSpec("a", f"udpin:127.0.0.1:{port}", 1, 0)])
+    try:
+        first = links.silent_s("a")
+        assert 0.0 <= first < 5.0
+        assert links.state("a").heard_wall_s == 0  # nothing was heard: the silence is the links' age
+    finally:
+        links.close()
