@@ -172,6 +172,25 @@ def _side_ok(xy, prev, nxt, i, j):
     return not (ca * cb < -1e-9 * (abs(ca) + abs(cb) + 1.0))
 
 
+@numba.njit(cache=True, inline="always")
+def _bitangent(xy, prev, nxt, r2, i, j):
+    """Whether corners i and j are within the radius (r2: its square) and tangent to both their polygons."""
+    dx, dy = xy[j, 0] - xy[i, 0], xy[j, 1] - xy[i, 1]
+    return dx * dx + dy * dy <= r2 and _side_ok(xy, prev, nxt, i, j) and _side_ok(xy, prev, nxt, j, i)
+
+
+@numba.njit(cache=True, inline="always")
+def _push_pair(out, m, i, j):
+    """Row m of the (k, 2) pair array ``out`` set to (i, j), ``out`` doubled first when full; the array."""
+    if m == out.shape[0]:
+        grown = np.empty((2 * m, 2), dtype=np.int64)
+        grown[:m] = out
+        out = grown
+    out[m, 0] = i
+    out[m, 1] = j
+    return out
+
+
 @numba.njit(cache=True, nogil=True)
 def _bitangent_pairs(xy, prev, nxt, r2, ij, nx, ny, start, members):
     n = xy.shape[0]
@@ -184,20 +203,9 @@ def _bitangent_pairs(xy, prev, nxt, r2, ij, nx, ny, start, members):
                 c = ax * ny + ay
                 for q in range(start[c], start[c + 1]):
                     j = members[q]
-                    if j <= i:
-                        continue
-                    dx, dy = xy[j, 0] - xy[i, 0], xy[j, 1] - xy[i, 1]
-                    if dx * dx + dy * dy > r2:
-                        continue
-                    if not (_side_ok(xy, prev, nxt, i, j) and _side_ok(xy, prev, nxt, j, i)):
-                        continue
-                    if m == out.shape[0]:
-                        grown = np.empty((2 * m, 2), dtype=np.int64)
-                        grown[:m] = out
-                        out = grown
-                    out[m, 0] = i
-                    out[m, 1] = j
-                    m += 1
+                    if j > i and _bitangent(xy, prev, nxt, r2, i, j):
+                        out = _push_pair(out, m, i, j)
+                        m += 1
     return out[:m]
 
 
@@ -279,12 +287,7 @@ def _plane_edges(xy, h, prev, nxt, r2, ij, nx, ny, start, members, xptr, xidx, s
                     c = ax * ny + ay
                     for q in range(start[c], start[c + 1]):
                         j = members[q]
-                        if j <= i or seen[j] == i:
-                            continue
-                        dx, dy = xy[j, 0] - xy[i, 0], xy[j, 1] - xy[i, 1]
-                        if dx * dx + dy * dy > r2:
-                            continue
-                        if not (_side_ok(xy, prev, nxt, i, j) and _side_ok(xy, prev, nxt, j, i)):
+                        if j <= i or seen[j] == i or not _bitangent(xy, prev, nxt, r2, i, j):
                             continue
                         seen[j] = i
                         rad[cnt] = j
@@ -299,19 +302,9 @@ def _plane_edges(xy, h, prev, nxt, r2, ij, nx, ny, start, members, xptr, xidx, s
                 if st == 1:
                     continue
                 if st == 0:
-                    if nf == free.shape[0]:
-                        grown = np.empty((2 * nf, 2), dtype=np.int64)
-                        grown[:nf] = free
-                        free = grown
-                    free[nf, 0] = i
-                    free[nf, 1] = j
+                    free = _push_pair(free, nf, i, j)
                     nf += 1
                 else:
-                    if nu == unsure.shape[0]:
-                        grown = np.empty((2 * nu, 2), dtype=np.int64)
-                        grown[:nu] = unsure
-                        unsure = grown
-                    unsure[nu, 0] = i
-                    unsure[nu, 1] = j
+                    unsure = _push_pair(unsure, nu, i, j)
                     nu += 1
     return free[:nf], unsure[:nu]
