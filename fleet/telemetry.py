@@ -105,9 +105,9 @@ class VehicleLinks:
         self.clients: dict[str, MissionClient] = {}  # by network
         self._states: dict[tuple[str, int], VehicleState] = {}  # by (network, sysid)
         self._lock = threading.Lock()
-        self._t0 = time.monotonic()
-        #: monotonic seconds when the links were opened: the silence of a vehicle never heard counts from here
-        self.opened_s = self._t0
+        #: monotonic seconds when the links were opened: the silence of a vehicle never heard counts from
+        #: here, and the clock before any vehicle's time is known
+        self.opened_s = time.monotonic()
         for spec in self.specs.values():  # every state first: a network's reader starts with its client
             self._states[(spec.network, spec.sysid)] = VehicleState(spec.sysid)
         try:
@@ -151,7 +151,7 @@ class VehicleLinks:
         """The vehicles' clock (see the module docstring), seconds."""
         with self._lock:
             times = [s.time_s for s in self._states.values() if s.time_s is not None]
-        return max(times) if times else time.monotonic() - self._t0
+        return max(times) if times else time.monotonic() - self.opened_s
 
     def silent_s(self, vehicle: str) -> float:
         """Wall seconds since anything was heard from the vehicle, or since the links were opened if

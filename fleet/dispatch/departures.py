@@ -33,6 +33,7 @@ from collections.abc import Callable
 from typing import Any
 
 from fleet.dispatch.airspace import AirspaceError
+from fleet.dispatch.assignment import queue_heads
 from fleet.dispatch.events import Action, Start, Upload
 from fleet.dispatch.operation import Flight, Leg, build_leg
 from fleet.dispatch.store import ENDED
@@ -250,14 +251,14 @@ class Departures:
             if self.link.starts_s or not self.flights or now_s - self.tt_t0 > self.options.warmup_s:
                 self.tt_phase = "running"
                 self.tt_dirty, self.tt_reason = True, "epoch"
+        heads = queue_heads(rows, jobs)
         for v in sorted(self.drone_of, key=lambda x: self.drone_of[x]):
             if vehicles[v]["status"] == "out" or v in self.flights or v in self.settling:
                 continue
             s = self.snaps.get(v)
             if s is None or not (s.on_ground and not s.armed):
                 continue
-            head = next((r for r in rows if r["drone"] == v and r["status"] == "pending"
-                         and jobs[r["job"]]["status"] not in ENDED), None)
+            head = heads.get(v)
             e = None if head is None else self.timetable.get((head["job"], int(head["index"])))
             if e is None or e.vehicle != v:
                 continue
