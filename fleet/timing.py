@@ -53,7 +53,8 @@ except ImportError:  # pragma: no cover
             return args[0]
         return lambda f: f
 
-__all__ = ["FlightTimeline", "flight_timeline", "flight_energy_j", "delivery_path", "delivery_timeline"]
+__all__ = ["FlightTimeline", "flight_timeline", "flight_energy_j", "delivery_path", "delivery_timeline",
+           "vertical_pass_s"]
 
 _WAYPOINT, _TAKEOFF, _LAND = 0, 1, 2
 _TAKEOFF_DZ_M = 0.5      # the navigator's altitude tolerance for a take-off
@@ -266,6 +267,24 @@ def _fly(targets, kind, hold, ground_z, land_z, cruise, vmax, acc_h, acc_z, v_up
     if i >= m and not holding:
         return -1
     return i
+
+
+def vertical_pass_s(height_m: float, kinematics: Kinematics = DEFAULT_KINEMATICS) -> tuple[float, float]:
+    """(take-off s, landing s): how long a vertical take-off from the ground takes to pass ``height_m``
+    metres above it, and a vertical landing from passing ``height_m`` to the touchdown (the disarm's
+    ``COM_DISARM_LAND`` on the ground not counted), seconds, both from :func:`flight_timeline` itself.
+
+    Upper bounds, on the safe side: the take-off is flown to a stop 1 m above ``height_m`` (passed
+    there 0.5 m above it, later than a climb that goes on), the landing from rest 1 m above it (slower
+    than a vehicle already descending). A flight timeline's knots are only its waypoints, so a
+    take-off to a 40 m cruise is one straight piece in them; this is what a vertiport uses for the time
+    its approach volume is taken (:class:`fleet.airspace.Vertiport`), instead of the whole climb."""
+    h = float(height_m) + 1.0
+    if not (math.isfinite(h) and h > 1.0):
+        raise ValueError(f"height_m must be a finite number > 0, got {height_m!r}")
+    up = flight_timeline(np.array([[0.0, 0.0, 0.0], [0.0, 0.0, h]]), kinematics, ground_end=False)
+    down = flight_timeline(np.array([[0.0, 0.0, h], [0.0, 0.0, 0.0]]), kinematics, ground_start=False)
+    return float(up.times_s[-1]), float(down.times_s[-1])
 
 
 def flight_energy_j(timeline: FlightTimeline, kinematics: Kinematics = DEFAULT_KINEMATICS) -> float:

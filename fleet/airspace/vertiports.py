@@ -36,12 +36,19 @@ class Booking:
 
 
 class Vertiport:
-    """One station: ``name``, ``center`` (x, y, z ENU m; z its ground), ``pads`` (x, y ENU m)."""
+    """One station: ``name``, ``center`` (x, y, z ENU m; z its ground), ``pads`` (x, y ENU m).
+
+    ``vertical_s``: (take-off s, landing s) a vertical take-off needs to climb out through the approach
+    volume's top and a vertical landing from its top to the touchdown
+    (:func:`fleet.timing.vertical_pass_s` of ``approach_top_m``); without it the occupancy is read off
+    the flight's knots only (see :meth:`occupancy_s`)."""
 
     def __init__(self, name: str, center: Sequence[float], pads: Sequence[Sequence[float]], *,
-                 approach_radius_m: float = 20.0, approach_top_m: float = 15.0) -> None:
+                 approach_radius_m: float = 20.0, approach_top_m: float = 15.0,
+                 vertical_s: tuple[float, float] | None = None) -> None:
         if not pads:
             raise AirspaceError(f"vertiport {name}: needs at least one pad")
+        self.vertical_s = vertical_s
         self.name = name
         self.center = tuple(float(c) for c in center) + (0.0,) * (3 - len(center))
         self.pads: list[tuple[float, float]] = [(float(p[0]), float(p[1])) for p in pads]
@@ -78,14 +85,27 @@ class Vertiport:
     def occupancy_s(self, timeline: FlightTimelineLike, *, landing: bool = False) -> float:
         """Seconds the flight spends in the approach volume after take-off (or, ``landing=True``, before
         touching down), from the timeline's points: up to the first point outside (after the last point
-        outside), so a point sampled just outside counts the whole segment to it, on the safe side."""
+        outside), so a point sampled just outside counts the whole segment to it, on the safe side.
+
+        A flight's knots are its waypoints, so a vertical take-off to a 40 m cruise is one piece whose
+        end is outside: all of the climb would count. When the flight leaves (arrives) straight up
+        (down) from a point inside through the top and ``vertical_s`` is known, the time to pass the top
+        counts instead, if shorter (both are upper bounds)."""
         p, t = knots(timeline)
         inside = self.contains(p)
-        if landing:
-            outside = np.nonzero(~inside)[0]
-            return float(t[-1] - (t[outside[-1]] if len(outside) else t[0]))
         outside = np.nonzero(~inside)[0]
-        return float((t[outside[0]] if len(outside) else t[-1]) - t[0])
+        if landing:
+            by_knots = float(t[-1] - (t[outside[-1]] if len(outside) else t[0]))
+            a, b = (len(p) - 1, len(p) - 2) if len(p) > 1 else (0, 0)
+        else:
+            by_knots = float((t[outside[0]] if len(outside) else t[-1]) - t[0])
+            a, b = 0, min(1, len(p) - 1)
+        if self.vertical_s is None or a == b or not inside[a] or inside[b]:
+            return by_knots
+        ground, top = p[a], p[b]
+        if np.hypot(*(top[:2] - ground[:2])) > 0.01 or top[2] <= self.center[2] + self.approach_top_m:
+            return by_knots  # not a vertical pass through the top
+        return min(by_knots, float(self.vertical_s[1 if landing else 0]))
 
     def bookings(self) -> list[Booking]:
         return sorted(self._bookings, key=lambda b: b.start_s)

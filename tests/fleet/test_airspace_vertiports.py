@@ -92,3 +92,25 @@ def test_reserve_sequences_landings_at_the_arrival_vertiport():
     booked = port.bookings()
     assert len(booked) == 3 and all(a.end_s <= b.start_s for a, b in zip(booked, booked[1:], strict=False))
     assert starts[0] == 0.0 and 0.0 < starts[1] < starts[2]          # all due at once: held in turn
+
+
+def test_a_vertical_take_off_and_landing_take_the_approach_volume_only_below_its_top():
+    """A timeline's knots put the whole climb to a 40 m cruise in one piece; with the vertical times of
+    the timing model the occupancy is the time below the 15 m top: shorter, and still no shorter than
+    a vehicle at full climb (descent, land) speed could do it."""
+    from fleet.timing import flight_timeline, vertical_pass_s
+    from planner.kinematics import DEFAULT_KINEMATICS as K
+
+    pad = PADS[0]
+    path = [(*pad, 0.0), (*pad, 40.0), (400.0, 50.0, 40.0), (400.0, 50.0, 0.0), ]
+    out = flight_timeline(path)
+    back = flight_timeline(path[::-1])
+    by_knots = Vertiport("k", STATION, PADS, approach_top_m=15.0)
+    timed = Vertiport("t", STATION, PADS, approach_top_m=15.0, vertical_s=vertical_pass_s(15.0))
+    up, down = timed.occupancy_s(out), timed.occupancy_s(back, landing=True)
+    assert up < by_knots.occupancy_s(out) and down < by_knots.occupancy_s(back, landing=True)
+    assert up >= 15.0 / K.up_mps
+    assert down >= (15.0 - K.land_alt1_m) / K.down_mps + K.land_alt1_m / K.land_mps
+    # the climb's knot is still used where it is the shorter one: a cruise below the top
+    low = flight_timeline([(*pad, 0.0), (*pad, 10.0), (400.0, 50.0, 10.0), (400.0, 50.0, 0.0)])
+    assert timed.occupancy_s(low) == by_knots.occupancy_s(low)
