@@ -91,11 +91,16 @@ class Airspace:
                 arrival: Vertiport | None = None) -> Reservation:
         """Reserve a flight of ``vehicle``, cheapest resolution first.
 
-        ``candidates(alt_m)`` builds the timeline of the leg cruising at ``alt_m`` (ENU z, m). Tried in
-        order: ``cruise_alt_m`` at ``earliest_s`` (resolution ``"none"``); the other layers this leg's
-        heading may use, nearest to ``cruise_alt_m`` first (``"altitude"``); the earliest take-off within
-        ``max_hold_s`` at ``cruise_alt_m`` or one of those layers, ties to the asked altitude
-        (``"hold"``); ``replan(volumes)`` at ``earliest_s`` or held (``"replan"``). ``replan`` gets the
+        ``candidates(alt_m)`` builds the timeline of the leg cruising at ``alt_m`` (ENU z, m).
+        ``cruise_alt_m`` at ``earliest_s`` when it is free (resolution ``"none"``); else, among
+        ``cruise_alt_m`` and the other layers this leg's heading may use, the one that **lands first**:
+        the smallest ground hold (the earliest free take-off, within ``max_hold_s``) plus the flight's
+        duration, ties to the layer nearest ``cruise_alt_m`` (``"altitude"`` when it needs no hold,
+        ``"hold"`` otherwise). Landing first, not the smallest hold, because a layer is not free of
+        cost: a delivery climbs and descends three times (take-off, pickup, drop-off), so 30 m more
+        altitude is about 90 s more flight, more than most holds (the first rule, "first free layer,
+        then the shortest hold", made the demo's 40 parcels' makespan 10 % longer than this one).
+        Then ``replan(volumes)`` at ``earliest_s`` or held (``"replan"``). ``replan`` gets the
         time-bound obstacles: every other intent's volume whose time window overlaps the asked flight's,
         those that block the asked path first (a detour may run into any of them; a planner that is not
         time-aware can treat them as obstacles for the whole flight, on the safe side). The vehicle's own
@@ -112,23 +117,23 @@ class Airspace:
         layers = [a for a in layers_for_heading(layers_m, heading, self.n_directions) if a != cruise_alt_m]
         layers.sort(key=lambda a: abs(a - cruise_alt_m))
         tried: list[tuple[float, FlightTimelineLike, VolumeTable]] = []
+        best = None
         for alt in [cruise_alt_m, *layers]:
             timeline = asked if alt == cruise_alt_m else candidates(alt)
             table = VolumeTable.of(self.corridor(timeline, earliest_s))
             needs = _needs(timeline, *ports)
-            if (not self._index.pairs(table, exclude=excluded)[0].size
+            if (alt == cruise_alt_m and not self._index.pairs(table, exclude=excluded)[0].size
                     and first_free_for_all(needs, earliest_s, vehicle=vehicle) == earliest_s):
-                return self._grant(vehicle, timeline, earliest_s, alt, "none" if alt == cruise_alt_m
-                                   else "altitude", earliest_s, ports)
+                return self._grant(vehicle, timeline, earliest_s, alt, "none", earliest_s, ports)
             tried.append((alt, timeline, table))
-        best = None
-        for alt, timeline, table in tried:
-            hold = self._hold(vehicle, table, earliest_s, excluded, _needs(timeline, *ports), max_hold_s)
-            if hold <= max_hold_s and (best is None or hold < best[0]):
-                best = (hold, alt, timeline)
+            hold = self._hold(vehicle, table, earliest_s, excluded, needs, max_hold_s)
+            lands = hold + _flight_s(timeline)
+            if hold <= max_hold_s and (best is None or lands < best[0] - 1e-6):
+                best = (lands, hold, alt, timeline)
         if best is not None:
-            hold, alt, timeline = best
-            return self._grant(vehicle, timeline, earliest_s + hold, alt, "hold", earliest_s, ports)
+            _, hold, alt, timeline = best
+            return self._grant(vehicle, timeline, earliest_s + hold, alt, "hold" if hold > 0 else "altitude",
+                               earliest_s, ports)
         if replan is not None:
             timeline = replan(self._blocking(tried[0][2], excluded))
             if timeline is not None:
@@ -253,6 +258,12 @@ class Airspace:
     def _put(self, intent: OperationalIntent) -> None:
         self._intents[intent.intent_id] = intent
         self._index.put(intent.intent_id, VolumeTable.of(list(intent.remaining)))
+
+
+def _flight_s(timeline: FlightTimelineLike) -> float:
+    """Take-off to the end of the flight (its ``duration_s`` when it has one, else its last knot), s."""
+    d = getattr(timeline, "duration_s", None)
+    return float(d) if d is not None else float(knots(timeline)[1][-1])
 
 
 def _needs(timeline: FlightTimelineLike, departure: Vertiport | None, arrival: Vertiport | None) -> list[Need]:

@@ -214,3 +214,21 @@ def test_replan_with_the_planner_around_the_other_intents_as_no_fly_prisms(air):
                     replan=replan)
     assert r.resolution == "replan" and r.start_s == 0.0
     assert air.conflicts(r.timeline, r.start_s, exclude_vehicle="b") == []
+
+
+def test_the_layer_that_lands_first_wins_not_the_first_free_one():
+    """A higher layer free at once costs its extra climb and descent; a short hold at the asked
+    altitude lands earlier, so the hold is taken (the old rule took the first free layer)."""
+    air = Airspace(SeparationMinima(10.0, 5.0), n_directions=1)
+    air.reserve("a", east, earliest_s=0.0, cruise_alt_m=40.0)
+
+    def north_leg(alt):
+        return leg((0.0, -50.0), (0.0, 50.0), alt)
+
+    assert air.conflicts(north_leg(40.0), 0.0) != []
+    assert air.conflicts(north_leg(100.0), 0.0) == []          # free at once, 40 s more flight
+    r = air.reserve("b", north_leg, earliest_s=0.0, cruise_alt_m=40.0, layers_m=(40.0, 100.0))
+    assert (r.resolution, r.cruise_alt_m) == ("hold", 40.0)
+    flight = lambda tl: float(tl.times_s[-1])  # noqa: E731
+    assert r.hold_s + flight(north_leg(40.0)) < flight(north_leg(100.0))
+    assert air.conflicts(r.timeline, r.start_s, exclude_vehicle="b") == []
