@@ -40,7 +40,7 @@ from websockets.asyncio.client import connect  # noqa: E402
 from fleet.dispatch import Dispatcher, DispatchOptions  # noqa: E402
 from fleet.telemetry import VehicleSpec  # noqa: E402
 from planner import World  # noqa: E402
-from skyrelay.demo import HELSINKI, demo_instance, fleet_homes  # noqa: E402
+from skyrelay.demo import HELSINKI, charging_pads, demo_instance, fleet_homes  # noqa: E402
 from skyrelay.service import Service  # noqa: E402
 from skyrelay.sim_process import SimProcess  # noqa: E402
 
@@ -116,7 +116,7 @@ def main() -> int:
     destinations = [(j.destination[0], j.destination[1]) for j in instance.jobs]
     base = replace(instance, jobs=(), _table=None)  # every parcel comes as an order
     homes, specs = fleet_homes(world, base)
-    stations = [tuple(world.to_geodetic([s.position])[0][:2]) for s in base.model.stations]
+    stations = charging_pads(homes)
     work = tempfile.TemporaryDirectory(prefix="bench-serve-")
     db = Path(args.keep or work.name) / "run.sqlite"
     db.parent.mkdir(parents=True, exist_ok=True)

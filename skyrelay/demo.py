@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -32,14 +32,14 @@ from typing import Any
 from shapely.geometry import Point
 
 from fleet import Instance, Job, world_instance
-from fleet.dispatch import Dispatcher, DispatchOptions
+from fleet.dispatch import Dispatcher, DispatchOptions, home_pads
 from fleet.dispatch.report import write_outputs
 from fleet.telemetry import VehicleSpec
 from planner import World
 from skyrelay.progress import format_event
 from skyrelay.sim_process import SimProcess
 
-__all__ = ["run_demo", "HELSINKI", "demo_instance", "fleet_homes"]
+__all__ = ["run_demo", "HELSINKI", "demo_instance", "fleet_homes", "charging_pads"]
 
 HELSINKI = Path(__file__).resolve().parents[1] / "data" / "helsinki.json"
 
@@ -55,15 +55,25 @@ def demo_instance(world: World, world_path: str, jobs: int, k: int, seed: int, c
 
 
 def fleet_homes(world: World, instance: Instance) -> tuple[list[tuple[float, float, float]], list[VehicleSpec]]:
-    """One vehicle per drone: its home (lat, lon, alt AMSL) at its station, and its spec (sysid i + 1)."""
+    """One vehicle per drone: its home (lat, lon, alt AMSL) on its own pad at its station (the pad the
+    dispatcher flies it from and back to: :func:`fleet.dispatch.home_pads`), and its spec (sysid i + 1).
+    Each home is also a charging pad (:func:`charging_pads`)."""
     table = instance.table()
+    pads = home_pads(world, instance, DispatchOptions().pad_spacing_m)
+    geo = world.to_geodetic(pads) if pads else []
     homes, specs = [], []
     for i in range(table.n_drones):
-        station = int(table.drone_station[i])
-        lat, lon, alt = world.to_geodetic([instance.model.stations[station].position])[0]
+        lat, lon, alt = geo[i]
         homes.append((float(lat), float(lon), float(alt)))
-        specs.append(VehicleSpec(f"drone{i + 1}", "", i + 1, station))
+        specs.append(VehicleSpec(f"drone{i + 1}", "", i + 1, int(table.drone_station[i])))
     return homes, specs
+
+
+def charging_pads(homes: Sequence[Sequence[float]]) -> list[tuple[float, float]]:
+    """The simulator's charging stations (lat, lon) for vehicles at ``homes``: a charger on every home
+    pad (a vehicle charges landed within the station radius of one, 5 m, and a station's pads are
+    ``pad_spacing_m`` apart)."""
+    return [(float(h[0]), float(h[1])) for h in homes]
 
 
 def run_demo(jobs: int = 12, k: int = 1, seed: int = 1, speedup: float = 16.0, failures: bool = True,
@@ -78,7 +88,7 @@ def run_demo(jobs: int = 12, k: int = 1, seed: int = 1, speedup: float = 16.0, f
     world = World.load(world_path)
     instance = demo_instance(world, str(world_path), jobs, k, seed, cell_side_m)
     homes, specs = fleet_homes(world, instance)
-    stations = [tuple(world.to_geodetic([s.position])[0][:2]) for s in instance.model.stations]
+    stations = charging_pads(homes)
     print_fn(f"demo: {len(instance.jobs)} parcels over {world_path} ({len(world.obstacles)} buildings), "
              f"{len(instance.model.cells)} cells, {len(instance.model.stations)} stations, {len(specs)} drones, "
              f"speed-up {speedup:g}")

@@ -32,10 +32,12 @@ from fleet.dispatch.events import (
 )
 from fleet.dispatch.operation import Leg, LegWatch, build_leg
 from fleet.dispatch.options import DispatchError, DispatchOptions, RunFinished, assign_vehicles, parcel_spot
+from fleet.dispatch.parcels import home_pads
 from fleet.dispatch.store import Custody, DispatchStore, StoreError
 
 __all__ = [
     "Dispatcher", "DispatchCore", "DispatchOptions", "DispatchError", "RunFinished", "parcel_spot", "assign_vehicles",
+    "home_pads",
     "DispatchStore", "StoreError", "Custody", "Leg", "LegWatch", "build_leg",
     "Snapshot", "Start", "IoDone", "NewOrder", "NewOrders", "CancelOrder", "NoFly", "Tick", "Upload", "ReadBack",
     "Notify",

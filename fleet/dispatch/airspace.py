@@ -23,33 +23,62 @@ resumed run re-reserves the flights under way (:meth:`restore`). Times are dispa
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 from fleet.airspace import Airspace, AirspaceError, IntentState, Reservation, SeparationMinima, Vertiport
 from fleet.dispatch.operation import Leg
+from fleet.dispatch.options import DispatchOptions
+from fleet.dispatch.parcels import Spots
+from fleet.instance import Instance
+from fleet.timing import vertical_pass_s
 from planner import World
 
-__all__ = ["FlightSlots", "AirspaceError"]
+__all__ = ["FlightSlots", "AirspaceError", "flight_slots", "APPROACH_TOP_M"]
+
+#: top of a station's approach volume, m above its ground (the radius is Vertiport's default, 20 m)
+APPROACH_TOP_M = 15.0
+
+
+def flight_slots(world: World, instance: Instance, spots: Spots, options: DispatchOptions) -> FlightSlots | None:
+    """The run's airspace (None with ``options.airspace`` off): a vertiport per station with its drones'
+    home pads (``spots.home``), the options' separation minima, slack and longest hold."""
+    if not options.airspace:
+        return None
+    stations = instance.model.stations
+    pads: dict[str, list[tuple[float, float]]] = {}
+    for d, st in enumerate(instance.table().drone_station.tolist()):
+        pads.setdefault(f"s{stations[st].id}", []).append(spots.home(d)[:2])
+    o = options
+    return FlightSlots(world, [(f"s{st.id}", st.position) for st in stations], pads=pads,
+                       horizontal_m=o.separation_h_m, vertical_m=o.separation_v_m, slack_s=o.intent_slack_s,
+                       max_hold_s=o.max_hold_s)
 
 
 class FlightSlots:
-    """See the module docstring. ``stations``: (name, (x, y, z) ENU m) of every station."""
+    """See the module docstring. ``stations``: (name, (x, y, z) ENU m) of every station; ``pads``: the
+    home pads (x, y ENU m) by station name (default: its centre)."""
 
     def __init__(self, world: World, stations: Sequence[tuple[str, Sequence[float]]], *, horizontal_m: float,
                  vertical_m: float, slack_s: float, max_hold_s: float, buffer_m: float = 1.0,
-                 lowest_layer_m: float = 30.0, n_layers: int = 8) -> None:
+                 lowest_layer_m: float = 30.0, n_layers: int = 8,
+                 pads: Mapping[str, Sequence[Sequence[float]]] | None = None) -> None:
         # the minima reserved carry a buffer for the vehicles' tracking error (measured separation must
         # hold, not only the planned one), and the altitude layers are that far apart
         minima = SeparationMinima(horizontal_m + buffer_m, vertical_m + buffer_m)
         self.air = Airspace(minima, origin=world.origin, uncertainty_s0=slack_s)
         self.layers_m = tuple(lowest_layer_m + k * minima.vertical_m for k in range(n_layers))
-        self.ports = {name: Vertiport(name, pos, [tuple(pos[:2])]) for name, pos in stations}
+        vertical = vertical_pass_s(APPROACH_TOP_M)
+        pads = pads or {}
+        self.ports = {name: Vertiport(name, pos, pads.get(name) or [tuple(pos[:2])], approach_top_m=APPROACH_TOP_M,
+                                      vertical_s=vertical) for name, pos in stations}
         self.max_hold_s = max_hold_s
         self.intent_of: dict[str, str] = {}
 
     def reserve(self, vehicle: str, station: str, build: Callable[[float], Leg], cruise_alt_m: float,
-                now_s: float) -> tuple[Leg, Reservation]:
-        """The leg to fly (built by ``build(cruise_alt_m)``) and its reservation; raises AirspaceError."""
+                now_s: float, *, max_hold_s: float | None = None, layers: bool = True) -> tuple[Leg, Reservation]:
+        """The leg to fly (built by ``build(cruise_alt_m)``, or at another layer unless ``layers`` is
+        False) and its reservation, held at most ``max_hold_s`` (default the slots'); raises
+        AirspaceError."""
         built: dict[float, Leg] = {}
 
         def candidates(alt: float):
@@ -58,9 +87,10 @@ class FlightSlots:
             return built[alt].timeline
 
         port = self.ports.get(station)
-        layers = tuple(sorted({*self.layers_m, cruise_alt_m}))
-        r = self.air.reserve(vehicle, candidates, earliest_s=now_s, cruise_alt_m=cruise_alt_m, layers_m=layers,
-                             max_hold_s=self.max_hold_s, departure=port, arrival=port)
+        alts = tuple(sorted({*self.layers_m, cruise_alt_m})) if layers else (cruise_alt_m,)
+        r = self.air.reserve(vehicle, candidates, earliest_s=now_s, cruise_alt_m=cruise_alt_m, layers_m=alts,
+                             max_hold_s=self.max_hold_s if max_hold_s is None else max_hold_s, departure=port,
+                             arrival=port)
         self.intent_of[vehicle] = r.intent_id
         return built[r.cruise_alt_m], r
 

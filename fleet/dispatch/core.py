@@ -35,7 +35,7 @@ from collections.abc import Sequence
 from dataclasses import asdict
 from typing import Any
 
-from fleet.dispatch.airspace import AirspaceError, FlightSlots
+from fleet.dispatch.airspace import AirspaceError, flight_slots
 from fleet.dispatch.assignment import queue_heads
 from fleet.dispatch.departures import Departures
 from fleet.dispatch.events import (
@@ -57,6 +57,7 @@ from fleet.dispatch.options import DispatchOptions, assign_vehicles
 from fleet.dispatch.parcels import Spots
 from fleet.dispatch.recovery import Recovery
 from fleet.dispatch.store import ENDED, DispatchStore
+from fleet.dispatch.timetable import queue_ranks
 from fleet.instance import Instance
 from fleet.schedule import Schedule
 from fleet.telemetry import VehicleSpec
@@ -90,10 +91,7 @@ class DispatchCore(Recovery, Departures):
         self.done = False
         self.init_departures("new" if options.timetable else "off")
         self._set_instance(instance)
-        o = options
-        self.slots = FlightSlots(world, [(f"s{st.id}", st.position) for st in instance.model.stations],
-                                 horizontal_m=o.separation_h_m, vertical_m=o.separation_v_m, slack_s=o.intent_slack_s,
-                                 max_hold_s=o.max_hold_s) if o.airspace else None
+        self.slots = flight_slots(world, instance, self.spots, options)
 
     def _set_instance(self, instance: Instance) -> None:
         self.instance = instance
@@ -115,7 +113,8 @@ class DispatchCore(Recovery, Departures):
         meta = {"world": world.to_dict(), "instance": instance.to_dict(), "vehicles": [asdict(v) for v in vehicles],
                 "options": asdict(options), "schedule": schedule.to_dict(),
                 **({"prediction": figures} if prediction else {})}
-        ops = [(table.jobs[so.job].id, so.index, drones[so.drone].id, so.start_s) for so in schedule.operations]
+        ranks = queue_ranks(schedule)
+        ops = [(table.jobs[so.job].id, so.index, drones[so.drone].id, ranks[so.op]) for so in schedule.operations]
         store = DispatchStore.create(path, meta, [j.id for j in table.jobs], ops, [v.id for v in vehicles],
                                      force_new=force_new)
         core = cls(store, world, instance, vehicles, options, schedule)
@@ -132,7 +131,7 @@ class DispatchCore(Recovery, Departures):
             if row["status"] == "active" and row["leg"] is not None and row["drone"] in core.drone_of:
                 op = core.op_id(row["job"], row["index"])
                 leg = Leg.from_json(row["leg"])
-                home = core.spots.home(core.vehicles[core.drone_of[row["drone"]]].station)
+                home = core.spots.home(core.drone_of[row["drone"]])
                 core.flights[row["drone"]] = Flight(op, row["job"], row["index"], core._watch(leg, home,
                                                     row["started_at_s"] or 0.0), uploading=True)
                 core.awaiting_readback.add(row["drone"])
@@ -331,7 +330,7 @@ class DispatchCore(Recovery, Departures):
         hold = self.held.pop(v, None)
         s = self.snaps[v]
         op = self.op_id(row["job"], row["index"])
-        home = self.spots.home(self.vehicles[d].station)
+        home = self.spots.home(d)
         self.store.start_operation(row["job"], row["index"], v, now_s, leg.to_json(), battery_pct=s.battery_pct,
                                    energy_j=s.energy_j, planned_j=leg.energy_j, planned_s=leg.duration_s,
                                    length_m=leg.length_m, hold_s=0.0 if hold is None else now_s - hold[0])
@@ -347,8 +346,7 @@ class DispatchCore(Recovery, Departures):
     def _plan_flight(self, v: str, d: int, row: dict[str, Any], now_s: float) -> tuple[Leg, float, dict | None]:
         """(leg, take-off time, what was reserved): planned, and reserved in the airspace when there is one."""
         op = self.op_id(row["job"], row["index"])
-        station = self.vehicles[d].station
-        home = self.spots.home(station)
+        home = self.spots.home(d)
         stops = [(self.spots.pickup(op, self.store.custody(row["job"])), GRIPPER_GRAB),
                  (self.spots.dropoff(op), GRIPPER_RELEASE)]
 
@@ -356,7 +354,7 @@ class DispatchCore(Recovery, Departures):
         if self.slots is None:
             leg = build(self.options.cruise_alt_m)
             return leg, self.reserve(v, leg, now_s), None
-        leg, r = self.slots.reserve(v, f"s{self.instance.model.stations[station].id}", build,
+        leg, r = self.slots.reserve(v, f"s{self.instance.model.stations[self.vehicles[d].station].id}", build,
                                     self.options.cruise_alt_m, now_s)
         return leg, r.start_s, {"intent": r.intent_id, "start_s": r.start_s, "cruise_alt_m": r.cruise_alt_m,
                                 "resolution": r.resolution, "hold_s": r.hold_s}

@@ -68,8 +68,7 @@ class Departures:
     def _plan_leg(self, job: str, index: int, v: str, earliest: float) -> tuple[Leg, float, str | None, str]:
         d = self.drone_of[v]
         op = self.op_id(job, index)
-        station = self.vehicles[d].station
-        home = self.spots.home(station)
+        home = self.spots.home(d)
         nxt = self._next_index(job)
         stops = [(self.spots.pickup(op, self.store.custody(job) if index == nxt else None), GRIPPER_GRAB),
                  (self.spots.dropoff(op), GRIPPER_RELEASE)]
@@ -80,11 +79,18 @@ class Departures:
             return leg, self.reserve(v, leg, earliest), None, "none"
         return self._reserve(v, build, self.options.cruise_alt_m, earliest)
 
-    def _reserve(self, v: str, build, alt: float, earliest: float) -> tuple[Leg, float, str | None, str]:
+    def _reserve(self, v: str, build, alt: float, earliest: float, *, max_hold_s: float | None = None,
+                 layers: bool = True):
+        """(leg, take-off s, intent, resolution) of ``build`` reserved from ``earliest``; with a
+        ``max_hold_s`` (and ``layers`` False: ``alt`` only) None when that finds nothing."""
         flying = self.slots.intent_of.get(v)  # reserving ahead must not lose the intent being flown
         station = f"s{self.instance.model.stations[self.vehicles[self.drone_of[v]].station].id}"
         try:
-            leg, r = self.slots.reserve(v, station, build, alt, earliest)
+            leg, r = self.slots.reserve(v, station, build, alt, earliest, max_hold_s=max_hold_s, layers=layers)
+        except AirspaceError:
+            if max_hold_s is None:
+                raise
+            return None
         finally:
             if flying is None:
                 self.slots.intent_of.pop(v, None)
@@ -308,21 +314,36 @@ class Departures:
             if e.intent is not None and self.slots is not None:
                 self.slots.air.end(e.intent, now_s)
                 try:
-                    _, start, intent, resolution = self._reserve(v, lambda alt, leg=e.leg: leg, e.leg.cruise_alt_m,
-                                                                 now_s + lead)
+                    leg, start, intent, resolution = self._late_slot(v, e, now_s + lead)
                 except AirspaceError:  # nothing free within the longest hold: the first-come path retries
                     e.intent = None
                     self.drop_entries([e.key], now_s)
                     self.unplannable.add(e.key)
                     return []
                 e.intent, e.resolution = intent, resolution
+                if leg.items != e.leg.items:  # another layer: the mission on board is not this one
+                    e.leg = leg
+                    self.onboard.pop(v, None)
             else:
                 start = self.reserve(v, e.leg, now_s + lead)
             e.earliest_s, e.start_s = now_s + lead, start
-            self.store.log("late", now_s, v, e.job, index=e.index, late_s=late, new_start_s=start)
-            if start > now_s + lead + LATE_S:
+            self.store.log("late", now_s, v, e.job, index=e.index, late_s=late, new_start_s=start,
+                           cruise_alt_m=e.leg.cruise_alt_m)
+            if start > now_s + lead + LATE_S or self.onboard.get(v) != e.key:
                 return []
         return self._take_off(v, e, now_s)
+
+    def _late_slot(self, v: str, e: Planned, earliest: float) -> tuple[Leg, float, str | None, str]:
+        """A new slot for a late leg: the mission on board if the airspace is free for it at once, else
+        the leg planned again from ``earliest`` plus an upload (any altitude layer, or a hold: the one
+        that lands first). The leg on board alone could only wait for a gap in a timetable reserved
+        ahead for every other flight: the demo met holds of 500 s that way, where another layer was
+        free at once."""
+        on_board = self._reserve(v, lambda alt, leg=e.leg: leg, e.leg.cruise_alt_m, earliest, max_hold_s=0.0,
+                                 layers=False)
+        if on_board is not None:
+            return on_board
+        return self._plan_leg(e.job, e.index, v, earliest + self.link.upload_s())
 
     def _take_off(self, v: str, e: Planned, now_s: float) -> list[Action]:
         del self.timetable[e.key]
@@ -330,7 +351,7 @@ class Departures:
         hold = self.held.pop(v, None)
         s = self.snaps[v]
         d = self.drone_of[v]
-        home = self.spots.home(self.vehicles[d].station)
+        home = self.spots.home(d)
         leg = e.leg
         if self.slots is not None and e.intent is not None:
             self.slots.intent_of[v] = e.intent

@@ -49,7 +49,11 @@ class DispatchOptions:
     airspace: bool = True  # reserve each leg's 4D intent before its upload (fleet.dispatch.airspace)
     separation_h_m: float = 10.0
     separation_v_m: float = 5.0
-    intent_slack_s: float = 10.0  # how early/late a flight may be against its intent at take-off
+    # how early/late a flight may be against its intent at take-off, s; a leg later than half of it is
+    # reserved again. 4 s: at speed-up 16 the demo's take-offs were -1.8..+3.3 s of their slots (10th to
+    # 90th percentile; started at the slot less the measured start time), and every second of it widens
+    # every volume of every intent: on paper the 40-parcel run's deconfliction cost +25 % at 10 s, +10 % at 4 s
+    intent_slack_s: float = 4.0
     max_hold_s: float = 600.0
     # fly by the timetable (fleet.dispatch.departures): every leg reserved ahead in queue order, uploaded
     # while its drone waits on the ground, started at its planned take-off; off: first come, first served

@@ -25,11 +25,11 @@ from collections.abc import Mapping
 from dataclasses import replace
 from typing import Any
 
-from fleet.dispatch.airspace import FlightSlots
+from fleet.dispatch.airspace import flight_slots
 from fleet.dispatch.operation import Leg, build_leg
 from fleet.dispatch.options import DispatchOptions
 from fleet.dispatch.parcels import Spots
-from fleet.dispatch.timetable import LinkTimes, fly_on_paper
+from fleet.dispatch.timetable import LinkTimes, fly_on_paper, queue_ranks
 from fleet.instance import Instance
 from fleet.schedule import Schedule
 from fleet.telemetry import VehicleSpec
@@ -49,16 +49,15 @@ def predict(world: World, instance: Instance, schedule: Schedule, vehicles: Mapp
     spots = Spots(world, instance, instance.table(), options.pad_spacing_m)
     o = options
     link = link or LinkTimes()
-    slots = FlightSlots(world, [(f"s{st.id}", st.position) for st in instance.model.stations],
-                        horizontal_m=o.separation_h_m, vertical_m=o.separation_v_m, slack_s=o.intent_slack_s,
-                        max_hold_s=o.max_hold_s) if o.airspace else None
+    slots = flight_slots(world, instance, spots, o)
     cost = EnergyCost()
     by_key = {(table.jobs[so.job].id, so.index): so for so in schedule.operations}
     station_of = {spec.id: spec.station for spec in vehicles.values()}
+    drone_of = {spec.id: d for d, spec in vehicles.items()}
 
     def plan_leg(job: str, index: int, vehicle: str, earliest: float):
         op = by_key[(job, index)].op
-        home = spots.home(station_of[vehicle])
+        home = spots.home(drone_of[vehicle])
         stops = [(spots.pickup(op), GRIPPER_GRAB), (spots.dropoff(op), GRIPPER_RELEASE)]
 
         def build(alt: float) -> Leg:
@@ -71,8 +70,9 @@ def predict(world: World, instance: Instance, schedule: Schedule, vehicles: Mapp
         leg, r = slots.reserve(vehicle, station, build, o.cruise_alt_m, earliest)
         return leg, r.start_s, r.intent_id, r.resolution
 
+    ranks = queue_ranks(schedule)  # the store's queue order: rank, job, index
     order = [(table.jobs[so.job].id, so.index, vehicles[so.drone].id)
-             for so in sorted(schedule.operations, key=lambda s: (s.start_s, s.op))]
+             for so in sorted(schedule.operations, key=lambda s: (ranks[s.op], table.jobs[s.job].id, s.index))]
     first = link.upload_s() + link.start_s()  # every first leg is uploaded at once before the first take-off
     free = {v.id: first for v in vehicles.values()}
     ready = {j.id: 0.0 for j in table.jobs}

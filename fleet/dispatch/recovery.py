@@ -301,7 +301,7 @@ class Recovery:
             stops = ([(self.spots.pickup(f.op, self.store.custody(f.job)), GRIPPER_GRAB)]
                      if not (w.grabbed or w.missed_grab) else [])
             stops += [(self.spots.dropoff(f.op), GRIPPER_RELEASE)] if not w.released else []
-            home = self.spots.home(self.vehicles[self.drone_of[v]].station)
+            home = self.spots.home(self.drone_of[v])
             try:
                 leg = build_leg(self.world, here, home, stops, airborne=True, cruise_alt_m=w.leg.cruise_alt_m,
                                 speed_mps=self.options.speed_mps, clearance_m=self.options.clearance_m, cost=self.cost)

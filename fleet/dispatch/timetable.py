@@ -29,14 +29,41 @@ from __future__ import annotations
 import statistics
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 from fleet.airspace import AirspaceError
 from fleet.dispatch.operation import Leg
 from planner import PlanningError
 
-__all__ = ["Planned", "LinkTimes", "fly_on_paper", "release_s", "round_trips", "Key"]
+__all__ = ["Planned", "LinkTimes", "fly_on_paper", "release_s", "round_trips", "Key", "queue_ranks", "TIE_S"]
 
 Key = tuple[str, int]  # (job id, operation index within the job)
+
+
+#: the most a rank moves an operation ahead of its scheduled start, seconds: only ties are reordered
+TIE_S = 1e-3
+
+
+def queue_ranks(schedule: Any) -> dict[int, float]:
+    """Each operation's rank (its place in the queues and in the reservation order, :func:`fly_on_paper`),
+    by operation id: its scheduled start, less up to :data:`TIE_S` for the work that waits on it.
+
+    The schedule's model has no airspace, so many operations share a start (every drone's first leg at
+    0 s) and their order decides who gets the free airspace first: ties broken by job name put the
+    longest queue's first leg behind the others, and on the 40-parcel demo it was held 230 s at the
+    depot and ended the run 100 s late. Ties go to the longest **tail** first (the operation's duration
+    plus the longer of its drone's and its job's tails after it, in the schedule's times: its critical
+    path to the end, list scheduling's classic priority); operations that do not tie keep their order."""
+    ops = sorted(schedule.operations, key=lambda o: (o.start_s, o.op))
+    tail: dict[int, float] = {}
+    after_drone: dict[int, float] = {}
+    after_job: dict[int, float] = {}
+    for o in reversed(ops):
+        t = max(0.0, o.end_s - o.start_s) + max(after_drone.get(o.drone, 0.0), after_job.get(o.job, 0.0))
+        tail[o.op] = after_drone[o.drone] = t
+        after_job[o.job] = max(after_job.get(o.job, 0.0), t)
+    top = max(tail.values(), default=0.0) or 1.0
+    return {o.op: float(o.start_s) - TIE_S * tail[o.op] / top for o in ops}
 
 
 def release_s(leg: Leg) -> float:

@@ -5,6 +5,11 @@ experiment (45 x 40 region, 37 hexagonal cells of side 5, 66 stations with K dro
 centre, speed 1, capacity 30, charge rate 1) with N random jobs. ``--world W --cell-side M`` lays the
 cells over a world's bounds instead, stations moved out of buildings (one warning each), legs straight
 or, with ``--planned``, planned through the world at ``--speed``.
+
+``skyrelay fleet pads --world W --stations S -o HOMES.json`` writes where each drone stands: its home
+pad at its station (``fleet.dispatch.home_pads``: the pad ``skyrelay dispatch`` flies it from and back
+to), one ``{"lat", "lon", "alt", "station", "drone"}`` per drone in the dispatcher's drone order (station
+by station), a homes file ``skyrelay sim --homes`` reads.
 Exit codes: 0 written, 2 bad input.
 """
 
@@ -50,7 +55,35 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="share of jobs with priority 1 (express), 0..1 (default 0)")
     g.add_argument("-o", "--out", type=Path, required=True, metavar="INSTANCE.json")
     g.set_defaults(func=_generate)
+    pads = group.add_parser("pads", help="write each drone's home pad (a homes file for skyrelay sim --homes)")
+    pads.add_argument("--world", type=Path, required=True, metavar="WORLD", help="world JSON")
+    pads.add_argument("--stations", type=Path, required=True, metavar="S", help="instance file or cells JSON")
+    pads.add_argument("-o", "--out", type=Path, required=True, metavar="HOMES.json")
+    pads.set_defaults(func=_pads)
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
+
+
+def _pads(args: argparse.Namespace) -> int:
+    import json
+
+    from fleet.dispatch import DispatchOptions, home_pads
+    from planner.json_input import read_json
+    from planner.world import World
+
+    world = World.load(args.world)
+    s = read_json(args.stations, InstanceError)
+    if not isinstance(s, dict):
+        raise InstanceError(f"{args.stations}: expected an instance file or a cells object")
+    inst = Instance.from_dict(s if "cells" in s else {"cells": s}, source=str(args.stations),
+                              base=Path(args.stations).parent)
+    pads = home_pads(world, inst, DispatchOptions().pad_spacing_m)
+    geo = world.to_geodetic(pads) if pads else []
+    station = inst.table().drone_station.tolist()
+    out = [{"lat": round(float(g[0]), 8), "lon": round(float(g[1]), 8), "alt": round(float(g[2]), 3),
+            "station": int(st), "drone": d} for d, (g, st) in enumerate(zip(geo, station, strict=True))]
+    Path(args.out).write_text(json.dumps(out, indent=1) + "\n", encoding="utf-8")
+    print(f"{args.out}: {len(out)} home pads at {len(set(station))} stations")
+    return 0
 
 
 def _generate(args: argparse.Namespace) -> int:

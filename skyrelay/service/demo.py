@@ -14,7 +14,7 @@ from pathlib import Path
 from fleet.dispatch import Dispatcher, DispatchOptions
 from fleet.telemetry import VehicleSpec
 from planner import World
-from skyrelay.demo import HELSINKI, demo_instance, fleet_homes
+from skyrelay.demo import HELSINKI, charging_pads, demo_instance, fleet_homes
 from skyrelay.service.runner import Service, load_token
 from skyrelay.sim_process import SimProcess
 
@@ -33,7 +33,7 @@ def serve_demo(jobs: int = 12, k: int = 1, seed: int = 1, speedup: float = 16.0,
     world = World.load(world_path)
     instance = demo_instance(world, str(world_path), jobs, k, seed, cell_side_m)
     homes, specs = fleet_homes(world, instance)
-    stations = [tuple(world.to_geodetic([s.position])[0][:2]) for s in instance.model.stations]
+    stations = charging_pads(homes)
     print_fn(f"demo: {len(instance.jobs)} parcels, {len(specs)} drones, speed-up {speedup:g}; starting the simulator")
     with SimProcess.start(homes, speedup=speedup, world_path=str(world_path), stations=stations, seed=seed) as sim:
         specs = [VehicleSpec(s.id, f"udpin:127.0.0.1:{sim.gcs_remote_port}", s.sysid, s.station) for s in specs]

@@ -51,7 +51,7 @@ def fly_point(world: World, world_path: str, instance: Instance, schedule: Sched
     """Fly ``schedule`` of ``instance`` (module docstring); the figures for the point's row."""
     from fleet.dispatch import Dispatcher, DispatchOptions
     from fleet.telemetry import VehicleSpec
-    from skyrelay.demo import fleet_homes
+    from skyrelay.demo import charging_pads, fleet_homes
     from skyrelay.sim_process import SimProcess
 
     if instance.model.drone_count > MAX_VEHICLES:
@@ -59,7 +59,7 @@ def fly_point(world: World, world_path: str, instance: Instance, schedule: Sched
                                             f"network ({MAX_VEHICLES}) holds"}
     out.mkdir(parents=True, exist_ok=True)
     homes, specs = fleet_homes(world, instance)
-    stations = [tuple(world.to_geodetic([s.position])[0][:2]) for s in instance.model.stations]
+    stations = charging_pads(homes)
     with SimProcess.start(homes, speedup=speedup, world_path=world_path, stations=stations, seed=seed) as sim:
         specs = [VehicleSpec(s.id, f"udpin:127.0.0.1:{sim.gcs_remote_port}", s.sysid, s.station) for s in specs]
         dispatcher = Dispatcher(world, instance, specs, out / "run.sqlite",

@@ -74,3 +74,27 @@ def test_generate_express_jobs(tmp_path):
     mean = lambda ids: sum(done[j] for j in ids) / len(ids)  # noqa: E731
     normal = set(done) - express
     assert mean(express) < mean(normal)  # served first, so delivered sooner on average
+
+
+def test_pads_writes_a_homes_file_the_simulator_reads_with_the_dispatchers_pads(tmp_path, capsys):
+    from pathlib import Path
+
+    from fleet.dispatch import home_pads
+    from fleet.dispatch_inputs import read_instance
+    from planner import World
+    from sim import load_homes
+
+    world_path = Path(__file__).resolve().parents[2] / "data" / "helsinki.json"
+    inst, homes = tmp_path / "inst.json", tmp_path / "homes.json"
+    assert main(["fleet", "generate", "--world", str(world_path), "--cell-side", "200", "--jobs", "2", "--k", "2",
+                 "-o", str(inst)]) == 0
+    assert main(["fleet", "pads", "--world", str(world_path), "--stations", str(inst), "-o", str(homes)]) == 0
+    assert "home pads at" in capsys.readouterr().out
+    read = load_homes(homes)
+    world = World.load(world_path)
+    pads = home_pads(world, read_instance(inst, inst), 12.0)
+    assert len(read) == len(pads) == 2 * len(json.loads(inst.read_text())["cells"]["stations"])
+    back = world.from_geodetic(read)
+    assert max(abs(a - b) for p, q in zip(pads, back, strict=True) for a, b in zip(p[:2], q[:2], strict=True)) < 0.01
+    assert main(["fleet", "pads", "--world", str(world_path), "--stations", str(tmp_path / "no.json"),
+                 "-o", str(homes)]) == 2

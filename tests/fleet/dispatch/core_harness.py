@@ -111,9 +111,10 @@ class ToyFleet:
         self.paced = paced
         self.upload_s = upload_s or {}
         self.later: list[tuple[float, IoDone]] = []
-        self.vehicles = {s.id: ToyVehicle(s.id, core.spots.home(s.station), core.world) for s in core.specs}
+        self.vehicles = {s.id: ToyVehicle(s.id, core.spots.home(core.drone_of[s.id]), core.world) for s in core.specs}
         self.notes: list[Notify] = []
         self.uploads: list[Upload] = []
+        self.upload_times: list[float] = []  # when each of ``uploads`` was issued, s
         self.starts: list[Start] = []
 
     def apply(self, actions, now_s: float) -> list:
@@ -123,6 +124,7 @@ class ToyFleet:
                 self.notes.append(a)
             elif isinstance(a, Upload):
                 self.uploads.append(a)
+                self.upload_times.append(now_s)
                 toy = self.vehicles[a.vehicle]
                 if self.paced:
                     toy.item_s = self._planned_s(a) / len(a.items)

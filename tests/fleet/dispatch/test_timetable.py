@@ -32,8 +32,10 @@ def test_the_flight_takes_off_when_the_timetable_says_and_lands_when_it_predicte
     assert len(epoch) == 1 and abs(epoch[0]["upload_s"] - 4.0) < 0.5
     ups = _takeoffs(core)
     assert len(ups) == len(core.store.operations())
-    for e in ups:  # every leg left at its planned take-off (within a step of the toy's clock)
-        assert abs(e["t_s"] - e["planned_s"]) <= LATE_S + STEP_S, e
+    slack = core.options.intent_slack_s
+    for e in ups:  # every leg left at its planned take-off, within the half slack its intent allows it
+        # (a step of the toy's clock more), else it would have been reserved again
+        assert abs(e["t_s"] - e["planned_s"]) <= max(LATE_S, slack / 2) + STEP_S, e
     # each mission was on board before it was started, and uploaded only while its drone was down
     assert len(fleet.uploads) == len(fleet.starts) == len(ups)
     assert all(not a.start for a in fleet.uploads)
@@ -61,7 +63,17 @@ def test_holds_are_granted_in_the_timetable_order_not_to_the_first_drone_ready(t
     others = [e for e in _takeoffs(core) if e["job"] != first["job"]]
     assert others and abs(others[0]["t_s"] - others[0]["planned_s"]) <= LATE_S + STEP_S
     reserved = {(e["job"], e["index"]): e for e in core.store.events("intent-reserved")}
-    assert reserved[(first["job"], first["index"])]["start_s"] == late[0]["new_start_s"]
+    # (late again if its new slot needed a new upload: it is the last re-reservation that it flies)
+    last = [e for e in late if (e["job"], e["index"]) == (first["job"], first["index"])][-1]
+    assert reserved[(first["job"], first["index"])]["start_s"] == last["new_start_s"]
+    # the late leg flew the mission on board: the last one uploaded to its drone before its take-off
+    # (re-uploaded when its new slot is at another altitude layer)
+    flown = next(r for r in core.store.operations() if (r["job"], r["index"]) == (first["job"], first["index"]))
+    assert flown["leg"]["cruise_alt_m"] == last["cruise_alt_m"]
+    took_off = next(e for e in core.store.events("took-off") if e["job"] == first["job"] and e["index"] == first["index"])
+    before = [a for a, t in zip(fleet.uploads, fleet.upload_times) if a.vehicle == first["drone"] and t <= took_off["t_s"]]
+    assert [(it.command, it.x, it.y, it.z) for it in before[-1].items] == [
+        (row[2], row[7], row[8], row[9]) for row in flown["leg"]["items"]]
 
 
 def test_a_motor_failure_replans_the_timetable_and_the_report_keeps_both_predictions(tmp_path):
