@@ -13,11 +13,11 @@ take off on time. Methods of :class:`Departures`, a base of :class:`~fleet.dispa
 * **Upload ahead.** A drone on the ground whose next leg is in the timetable uploads it at once (its
   parcel need not be there yet), then waits for the leg's planned take-off less the measured start
   time, and its parcel; then it is started (:class:`~fleet.dispatch.events.Start`).
-* **Late.** A leg that cannot take off within half of ``intent_slack_s`` of its slot (its drone or
-  parcel came back late; every intent is reserved with that early/late margin, so a smaller delay
-  stays inside its own volumes) gives its slot up and is reserved again from now, same leg (no new
-  upload): at once if the airspace is free, else the first free take-off. Legs on time keep theirs,
-  so holds are granted in the timetable's order, not first come, first served.
+* **Late.** A leg that cannot take off within half of ``intent_slack_s`` of its slot (every intent
+  carries that early/late margin) gives its slot up and is reserved again from now
+  (:meth:`Departures._late_slot`): the mission on board at once if it can, a little late one ahead of
+  the later legs in its way, else planned again. Legs on time keep theirs, so holds are granted in
+  the timetable's order, not first come, first served.
 * **Re-planned.** When the queues change (a failure, an order, a lost or cancelled parcel, a no-fly
   zone), the entries that no longer match a drone's queue are dropped (their intents ended) and the
   operations without one are planned from now: the timetable in force (``timetable`` event, reason
@@ -32,6 +32,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+from fleet.airspace import IntentState
 from fleet.dispatch.airspace import AirspaceError
 from fleet.dispatch.assignment import queue_heads
 from fleet.dispatch.events import Action, Start, Upload
@@ -314,7 +315,7 @@ class Departures:
             if e.intent is not None and self.slots is not None:
                 self.slots.air.end(e.intent, now_s)
                 try:
-                    leg, start, intent, resolution = self._late_slot(v, e, now_s + lead)
+                    leg, start, intent, resolution = self._late_slot(v, e, now_s + lead, now_s)
                 except AirspaceError:  # nothing free within the longest hold: the first-come path retries
                     e.intent = None
                     self.drop_entries([e.key], now_s)
@@ -333,17 +334,38 @@ class Departures:
                 return []
         return self._take_off(v, e, now_s)
 
-    def _late_slot(self, v: str, e: Planned, earliest: float) -> tuple[Leg, float, str | None, str]:
-        """A new slot for a late leg: the mission on board if the airspace is free for it at once, else
-        the leg planned again from ``earliest`` plus an upload (any altitude layer, or a hold: the one
-        that lands first). The leg on board alone could only wait for a gap in a timetable reserved
-        ahead for every other flight: the demo met holds of 500 s that way, where another layer was
-        free at once."""
-        on_board = self._reserve(v, lambda alt, leg=e.leg: leg, e.leg.cruise_alt_m, earliest, max_hold_s=0.0,
-                                 layers=False)
-        if on_board is not None:
-            return on_board
-        return self._plan_leg(e.job, e.index, v, earliest + self.link.upload_s())
+    def _late_slot(self, v: str, e: Planned, earliest: float, now_s: float) -> tuple[Leg, float, str | None, str]:
+        """A new slot for a late leg (its intent ended): the mission on board at once if the airspace is
+        free; else, late by at most ``intent_slack_s``, the same once the later legs in its way gave
+        theirs up (:meth:`_bump`); else planned again from ``earliest`` plus an upload (a layer or a
+        hold, whichever lands first). Waiting for a gap in a timetable reserved ahead for every flight
+        held a leg 2.3 s late for 188 s in the 40-parcel run, and every leg after it on its drone."""
+        for attempt in range(2):
+            got = self._reserve(v, lambda alt, leg=e.leg: leg, e.leg.cruise_alt_m, earliest, max_hold_s=0.0,
+                                layers=False)
+            if got is not None or attempt or earliest - e.start_s > self.options.intent_slack_s \
+                    or not self._bump(v, e, earliest, now_s):
+                break
+        return got if got is not None else self._plan_leg(e.job, e.index, v, earliest + self.link.upload_s())
+
+    def _bump(self, v: str, e: Planned, earliest: float, now_s: float) -> bool:
+        """Make room for late leg ``e`` at ``earliest`` when every intent in its way is a timetabled leg
+        not flying yet that takes off after ``e``'s slot (``e`` was ahead of it): those entries are
+        dropped (planned again from now, in queue order); True. Else (a flight under way, an earlier
+        slot, or only an approach volume in the way) nothing is dropped; False."""
+        by_intent = {x.intent: x for x in self.timetable.values() if x.intent is not None}
+        keys = []
+        for c in self.slots.air.conflicts(e.leg.timeline, earliest, exclude_vehicle=v):
+            x = by_intent.get(c.intent_id)
+            if (x is None or x.start_s <= e.start_s or x.vehicle in self.flights
+                    or self.slots.air.intent(c.intent_id).state is not IntentState.ACCEPTED):
+                return False
+            keys.append(x.key)
+        if not keys:
+            return False
+        self.store.log("bumped", now_s, v, e.job, index=e.index, legs=[f"{j}.{i}" for j, i in keys])
+        self.drop_entries(keys, now_s)
+        return True
 
     def _take_off(self, v: str, e: Planned, now_s: float) -> list[Action]:
         del self.timetable[e.key]
