@@ -10,7 +10,7 @@ import shapely
 
 from planner.world import Bounds
 
-__all__ = ["contacts", "shrunk_shape", "closed_shape"]
+__all__ = ["contacts", "shrunk_shape", "closed_shape", "pack_geometries", "unpack_geometries"]
 
 
 def contacts(raw: np.ndarray, bb: np.ndarray, b: Bounds, eps: float, only: np.ndarray | None = None,
@@ -80,3 +80,28 @@ def closed_shape(raw, touching: list, at_bounds: bool, b: Bounds, eps: float):
         parts.append(big.difference(b.footprint))
     merged = shapely.buffer(shapely.union_all(parts), -eps, join_style="mitre")
     return shapely.intersection(merged, shapely.buffer(raw, eps, join_style="mitre"))
+
+
+def pack_geometries(geoms: np.ndarray) -> tuple[bytes, np.ndarray]:
+    """An array of shapely geometries as one WKB blob and each geometry's byte length, for pickling.
+
+    Why: shapely pickles a geometry by itself (a reduce call and a WKB string each), so the checker's
+    50,000 footprints and 50,000 shapes (and its STRtree's, pickled again) took most of a second each
+    way, more under Ray's serialiser; ``shapely.to_wkb``/``from_wkb`` on a whole array take about
+    50 ms. WKB
+    holds float64 coordinates as they are and keeps each geometry's type (a Polygon stays a Polygon,
+    unlike ``to_ragged_array``, which makes a mixed array all MultiPolygons), so the round trip is exact.
+    """
+    wkb = shapely.to_wkb(np.asarray(geoms, dtype=object).reshape(-1)).tolist() if len(geoms) else []
+    return b"".join(wkb), np.array([len(w) for w in wkb], dtype=np.int64)
+
+
+def unpack_geometries(blob: bytes, sizes: np.ndarray) -> np.ndarray:
+    """The object array of geometries :func:`pack_geometries` packed."""
+    ends = np.cumsum(sizes).tolist()
+    out = np.empty(len(ends), dtype=object)
+    if ends:
+        view = memoryview(blob)
+        out[:] = shapely.from_wkb(np.array([bytes(view[a:b]) for a, b in zip([0, *ends[:-1]], ends, strict=True)],
+                                           dtype=object))
+    return out

@@ -8,6 +8,7 @@ The choices behind them (lossless footprints, circles as circumscribed 32-gons) 
 
 from __future__ import annotations
 
+import gc
 import json
 import math
 import warnings
@@ -21,7 +22,8 @@ from shapely.geometry import box as shapely_box
 
 from planner.errors import WorldWarning
 
-__all__ = ["Prism", "Bounds", "FORMAT_VERSION", "CIRCLE_SIDES", "circle_polygon", "warn_clipped"]
+__all__ = ["Prism", "Bounds", "FORMAT_VERSION", "CIRCLE_SIDES", "circle_polygon", "warn_clipped", "pack_prisms",
+           "unpack_prisms"]
 
 FORMAT_VERSION = 1
 CIRCLE_SIDES = 32
@@ -141,6 +143,56 @@ def circle_polygon(cx: float, cy: float, r: float, sides: int = CIRCLE_SIDES) ->
     R = r / math.cos(math.pi / sides)
     a = np.arange(sides) * (2 * math.pi / sides)
     return np.column_stack([cx + R * np.cos(a), cy + R * np.sin(a)])
+
+
+def pack_prisms(prisms: Sequence[Prism]) -> dict[str, Any] | tuple[Prism, ...]:
+    """``prisms`` as a few arrays and lists, for pickling (:func:`unpack_prisms` gives them back).
+
+    Why: pickling 50,000 prisms one by one (a dataclass and a small numpy array each, every one a
+    reduce call, and under Ray's serialiser a Python-level hook per object) took 0.50 s to dump and
+    0.57 s to load for the 50,000-building city's world; one coordinates array with the ring lengths,
+    the heights as one array and the ids and kinds as flat lists take 0.10 s and 0.13 s (the load is
+    making the 50,000 Prism objects, with the collector paused: with it, twice that). Exact: the
+    coordinates are float64 either way and the heights come back as the same Python floats. Prisms
+    that do not fit that form (a footprint not float64 (k, 2), a height not a float) are returned as
+    they are, pickled one by one as before.
+    """
+    prisms = tuple(prisms)
+    fits = all(type(p.zmin) is float and type(p.zmax) is float and isinstance(p.footprint, np.ndarray)
+               and p.footprint.dtype == np.float64 and p.footprint.ndim == 2 and p.footprint.shape[1] == 2
+               for p in prisms)
+    if not fits or not prisms:
+        return prisms
+    return {"xy": np.concatenate([p.footprint for p in prisms]),
+            "sizes": np.array([len(p.footprint) for p in prisms], dtype=np.int64),
+            "z": np.array([(p.zmin, p.zmax) for p in prisms], dtype=np.float64),
+            "ids": [p.id for p in prisms], "kinds": [p.kind for p in prisms],
+            "circles": {i: p.circle for i, p in enumerate(prisms) if p.circle is not None},
+            "tags": {i: p.tags for i, p in enumerate(prisms) if p.tags}}
+
+
+def unpack_prisms(state: dict[str, Any] | tuple[Prism, ...]) -> tuple[Prism, ...]:
+    """The prisms :func:`pack_prisms` packed. Each footprint is a view into one coordinates array (one
+    buffer instead of 50,000; prisms are immutable, nothing writes to a footprint)."""
+    if isinstance(state, tuple):
+        return state
+    # the collector would walk the growing heap several times while 50,000 prisms are made (half the time)
+    paused = gc.isenabled()
+    gc.disable()
+    try:
+        return _unpack(state)
+    finally:
+        if paused:
+            gc.enable()
+
+
+def _unpack(state: dict[str, Any]) -> tuple[Prism, ...]:
+    xy, ends = state["xy"], np.cumsum(state["sizes"]).tolist()
+    fps = [xy[a:b] for a, b in zip([0, *ends[:-1]], ends, strict=True)]  # 4x faster than np.split
+    circles, tags = state["circles"], state["tags"]
+    return tuple(Prism(fp, z0, z1, pid, kind, circles.get(i), dict(tags.get(i, ())))
+                 for i, (fp, (z0, z1), pid, kind) in enumerate(zip(fps, state["z"].tolist(), state["ids"],
+                                                                   state["kinds"], strict=True)))
 
 
 def warn_clipped(message: str) -> None:

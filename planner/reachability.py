@@ -20,6 +20,7 @@ import numpy as np
 import shapely
 
 from planner.collision import CollisionChecker
+from planner.collision_shapes import pack_geometries, unpack_geometries
 
 __all__ = ["Enclosures"]
 
@@ -39,6 +40,21 @@ class Enclosures:
             free = shapely.difference(checker.bounds.footprint, shapely.union_all(shapes))
             self._faces = list(getattr(free, "geoms", [free])) if not free.is_empty else []
             self._wall_tree = shapely.STRtree(np.array(shapes, dtype=object))
+
+    def __getstate__(self) -> dict:
+        """The faces and the walls' footprints as WKB blobs (:func:`~planner.collision_shapes.pack_geometries`,
+        why there); the walls' STRtree is rebuilt on load over the same shapes in the same order."""
+        state = {"checker": self.checker, "walls": self.walls, "faces": pack_geometries(np.array(self._faces,
+                                                                                               dtype=object))}
+        if len(self.walls):
+            state["wall_shapes"] = pack_geometries(self._wall_tree.geometries)
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.checker, self.walls = state["checker"], state["walls"]
+        self._faces = list(unpack_geometries(*state["faces"]))
+        if "wall_shapes" in state:
+            self._wall_tree = shapely.STRtree(unpack_geometries(*state["wall_shapes"]))
 
     def face_of(self, p) -> int | None:
         """Index of the face holding the point's x, y (None when there are no walls or it is in one)."""

@@ -42,7 +42,16 @@ from shapely.geometry import Polygon
 from planner.errors import WorldError
 from planner.geo import Origin, enu_to_geodetic, geodetic_to_enu
 from planner.json_input import load_json, read_json
-from planner.prism import CIRCLE_SIDES, FORMAT_VERSION, Bounds, Prism, circle_polygon, warn_clipped
+from planner.prism import (
+    CIRCLE_SIDES,
+    FORMAT_VERSION,
+    Bounds,
+    Prism,
+    circle_polygon,
+    pack_prisms,
+    unpack_prisms,
+    warn_clipped,
+)
 from planner.world_io import parse_world
 
 __all__ = ["Prism", "Bounds", "World", "Origin", "FORMAT_VERSION", "CIRCLE_SIDES", "circle_polygon", "warn_clipped"]
@@ -86,6 +95,22 @@ class World:
 
     def save(self, path: str | Path) -> None:
         Path(path).write_text(self.dumps(indent=1) + "\n", encoding="utf-8")
+
+    # ---- pickling (a worker's copy) -------------------------------------------------------------------
+    def __getstate__(self) -> dict[str, Any]:
+        """The prisms packed into a few arrays (:func:`planner.prism.pack_prisms`: 50,000 prisms one by
+        one took 0.50 s to dump and 0.57 s to load, packed 0.10 s and 0.13 s). Two World objects that
+        share a tuple of prisms (the dispatcher's world grown by a no-fly zone) come back from one
+        pickle with equal, not identical, prisms; :mod:`planner.roadmap_cache` then builds the grown
+        world's roadmap instead of deriving it, which gives the same answers."""
+        return {"origin": self.origin, "bounds": self.bounds, "obstacles": pack_prisms(self.obstacles),
+                "no_fly": pack_prisms(self.no_fly), "source": self.source}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        for k in ("origin", "bounds", "source"):
+            object.__setattr__(self, k, state[k])
+        object.__setattr__(self, "obstacles", unpack_prisms(state["obstacles"]))
+        object.__setattr__(self, "no_fly", unpack_prisms(state["no_fly"]))
 
     # ---- geometry ---------------------------------------------------------------------------------
     @property
