@@ -4,11 +4,13 @@
 when given an address or when ``RAY_ADDRESS`` is set (Ray reads it). Functions are module-level
 functions of our packages, run as Ray tasks; ``share(obj)`` puts an object (a leg source with its
 world) in the object store once, and tasks given the handle receive the object. Each worker process
-deserialises a shared object once and keeps it for the following tasks (the last two objects): a
-50,000-building world takes about a second to unpickle, as long as planning a leg on a quiet core. ``submit``
-returns a :class:`concurrent.futures.Future`, so the libraries that take an executor (for instance
-:func:`fleet.plan_legs`) wait on it without knowing Ray. Workers must import our packages: locally
-they inherit ``PYTHONPATH`` and the installed package; on a remote cluster install skyrelay on the nodes.
+deserialises a shared object once and keeps it for the following tasks (the last two objects): the
+50,000-building city's leg source with its planning context (120 MB) takes 0.8 s to put and 0.8 s for a
+fresh worker to get (the driver loads it in 0.6 s; a fresh worker also pays its first ~34,000 page
+faults). ``submit`` returns a :class:`concurrent.futures.Future`, so the libraries that take an
+executor (for instance :func:`fleet.plan_legs`) wait on it without knowing Ray. Workers must import
+our packages: locally they inherit ``PYTHONPATH`` and the installed package; on a remote cluster
+install skyrelay on the nodes.
 
 Each worker fixes glibc's mmap threshold at 64 MB on its first task (:func:`_tune_malloc`). A search
 of the 50,000-building city's roadmap allocates arrays of a few MB (one float per vertex); glibc serves
@@ -19,10 +21,10 @@ the threshold fixed; the driver, warm from building the context, never paid it (
 2.3x the serial CPU time per leg). The same numbers with ``MALLOC_MMAP_THRESHOLD_`` in the
 environment; ``mallopt`` is used because it also reaches the workers of a cluster started elsewhere.
 
-Choices: the local object store is capped at 512 MB (plenty for a 50,000-building world, about 10 MB
-pickled) instead of Ray's 30 % of memory, since the machine is shared; the dashboard is off.
-:meth:`shutdown` (also on leaving a ``with`` block) disconnects, and stops Ray when this executor
-started it.
+Choices: the local object store is capped at 512 MB (plenty for a 50,000-building world and its
+planning context, about 120 MB pickled) instead of Ray's 30 % of memory, since the machine is shared;
+the dashboard is off. :meth:`shutdown` (also on leaving a ``with`` block) disconnects, and stops Ray
+when this executor started it.
 """
 
 from __future__ import annotations
