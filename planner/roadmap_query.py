@@ -11,15 +11,16 @@
    (:meth:`Roadmap.add_layer`).
 3. Reachability: when the connected components of the start's and the goal's links share none, the graph
    holds no path (:class:`RoadmapMiss`; the caller decides whether that is a proof).
-4. Search: A* compiled with numba over the CSR graph, edge costs ``EnergyCost.move_cost`` of the edge's
-   displacement computed on the fly (turns are left to pruning), the straight-move heuristic (consistent:
-   the graph's cheapest path). Choice: the search runs once per ``vertical_weights`` (default 1.0 and
-   0.3), the factor on the vertical part of an edge's *length* (climb and descent weights count whole):
-   the planes are joined by short, steep edges, so a path that climbs over a block is a staircase on the
-   graph, which pruning turns into one gentle diagonal; at full weight the search refuses every climb
-   the final path would gain by, at 0.3 it climbs where going round is better. Both paths are shortcut
-   and tightened (two sweeps): the cheaper is the first answer; then each is pruned in full while time
-   is left, and the cheapest result kept.
+4. Search: A* compiled with numba over the CSR graph (on per-thread scratch arrays whose entries are
+   valid only under the search's stamp, so no array of one value per vertex is filled per search), edge
+   costs ``EnergyCost.move_cost`` of the edge's displacement computed on the fly (turns are left to
+   pruning), the straight-move heuristic (consistent: the graph's cheapest path). Choice: the search
+   runs once per ``vertical_weights`` (default 1.0 and 0.3), the factor on the vertical part of an
+   edge's *length* (climb and descent weights count whole): the planes are joined by short, steep edges,
+   so a path that climbs over a block is a staircase on the graph, which pruning turns into one gentle
+   diagonal; at full weight the search refuses every climb the final path would gain by, at 0.3 it
+   climbs where going round is better. Both paths are shortcut and tightened (two sweeps): the cheaper
+   is the first answer; then each is pruned in full while time is left, and the cheapest result kept.
 5. Prune (anytime): a first path at once (above); then, while time is left, the full
    :func:`planner.prune.prune` (shortcut, tighten, refine, tighten), which slides the bends off the
    corners and between planes as the cost model allows.
@@ -31,6 +32,7 @@ from __future__ import annotations
 
 import heapq
 import math
+import threading
 import time
 
 import numba
@@ -90,19 +92,26 @@ def _move(dx, dy, dz, wl, wc, wd, lam):
 
 
 @numba.njit(cache=True)
-def _astar(indptr, indices, V, src, src_cost, goal_cost, goal, wl, wc, wd, lam):
-    """A* from the virtual start (links ``src`` at ``src_cost``) to the virtual goal (``goal_cost[v]``
-    finite where v sees it). Returns (cost, last vertex, parent array, expansions)."""
-    n = V.shape[0]
-    g = np.full(n, np.inf)
-    parent = np.full(n, -1, dtype=np.int64)
-    closed = np.zeros(n, dtype=np.bool_)
+def _astar(indptr, indices, V, src, src_cost, goal_ids, goal_costs, goal, wl, wc, wd, lam, g, parent, seen, closed,
+           goalc, goal_seen, gen):
+    """A* from the virtual start (links ``src`` at ``src_cost``) to the virtual goal (links ``goal_ids``
+    at ``goal_costs``). Returns (cost, last vertex, expansions); the path is in ``parent``.
+
+    ``g``, ``parent`` and ``goalc`` are a thread's scratch arrays (:func:`_scratch_arrays`), valid at a
+    vertex only where its stamp (``seen``, ``goal_seen``) is ``gen``; ``closed[v] == gen`` marks it
+    expanded. A vertex without this search's stamp reads as unreached (cost inf), so the search is the
+    one over freshly filled arrays, without filling them."""
+    for i in range(len(goal_ids)):
+        goalc[goal_ids[i]] = goal_costs[i]
+        goal_seen[goal_ids[i]] = gen
     heap = [(0.0, np.int64(0))]
     heap.pop()
     for i in range(len(src)):
         v = src[i]
-        if src_cost[i] < g[v]:
+        gv = g[v] if seen[v] == gen else np.inf
+        if src_cost[i] < gv:
             g[v] = src_cost[i]
+            seen[v] = gen
             parent[v] = -2
             h = _move(goal[0] - V[v, 0], goal[1] - V[v, 1], goal[2] - V[v, 2], wl, wc, wd, lam)
             heapq.heappush(heap, (g[v] + h, np.int64(v)))
@@ -111,27 +120,63 @@ def _astar(indptr, indices, V, src, src_cost, goal_cost, goal, wl, wc, wd, lam):
     expanded = 0
     while len(heap) > 0:
         f, u = heapq.heappop(heap)
-        if closed[u]:
+        if closed[u] == gen:
             continue
         if f >= best:
             break
-        closed[u] = True
+        closed[u] = gen
         expanded += 1
         gu = g[u]
-        if gu + goal_cost[u] < best:
-            best = gu + goal_cost[u]
+        gcu = goalc[u] if goal_seen[u] == gen else np.inf
+        if gu + gcu < best:
+            best = gu + gcu
             last = u
         for e in range(indptr[u], indptr[u + 1]):
             v = indices[e]
-            if closed[v]:
+            if closed[v] == gen:
                 continue
             c = gu + _move(V[v, 0] - V[u, 0], V[v, 1] - V[u, 1], V[v, 2] - V[u, 2], wl, wc, wd, lam)
-            if c < g[v]:
+            gv = g[v] if seen[v] == gen else np.inf
+            if c < gv:
                 g[v] = c
+                seen[v] = gen
                 parent[v] = u
                 h = _move(goal[0] - V[v, 0], goal[1] - V[v, 1], goal[2] - V[v, 2], wl, wc, wd, lam)
                 heapq.heappush(heap, (c + h, np.int64(v)))
-    return best, last, parent, expanded
+    return best, last, expanded
+
+
+class _Scratch(threading.local):
+    """One thread's search arrays over ``n`` vertices and the stamp of its last search."""
+
+    n = -1
+    gen = 0
+
+
+_scratch = _Scratch()
+_STAMP_MAX = np.iinfo(np.int32).max - 1
+
+
+def _scratch_arrays(n: int) -> _Scratch:
+    """This thread's scratch arrays for a search over ``n`` vertices, with a new stamp.
+
+    Why: a search over the 50,000-building city's roadmap (675,560 vertices) used to fill four arrays
+    of one value per vertex first (g, parent, closed, the goal costs: 17 MB, about 1.9 ms a search,
+    two searches a leg), which was most of a short leg's search and a stream of memory writes that two
+    workers on one machine share. Stamps make the fill unnecessary; the arrays are kept per thread
+    (the planner may run on several threads) and reallocated when the roadmap grows."""
+    s = _scratch
+    if s.n != n:
+        s.n, s.gen = n, 0
+        s.g, s.goalc = np.empty(n), np.empty(n)
+        s.parent = np.empty(n, dtype=np.int64)
+        s.seen, s.closed, s.goal_seen = (np.zeros(n, dtype=np.int32) for _ in range(3))
+    s.gen += 1
+    if s.gen > _STAMP_MAX:
+        for a in (s.seen, s.closed, s.goal_seen):
+            a.fill(0)
+        s.gen = 1
+    return s
 
 
 def _graph_cost(cost: EnergyCost, d: np.ndarray, lam: float) -> np.ndarray:
@@ -246,11 +291,11 @@ def _search(roadmap: Roadmap, start: np.ndarray, goal: np.ndarray, cost: EnergyC
     V = roadmap.V
     best, path, expanded = math.inf, None, 0
     if len(ls) and len(lg) and np.intersect1d(roadmap.comp[ls], roadmap.comp[lg]).size:
-        gc = np.full(len(V), np.inf)
-        gc[lg] = gcl
-        best, last, parent, expanded = _astar(roadmap.indptr, roadmap.indices, V, ls, sc, gc,
-                                              np.asarray(goal, dtype=float), cost.w_length, cost.w_climb,
-                                              cost.w_descent, lam)
+        w = _scratch_arrays(len(V))
+        best, last, expanded = _astar(roadmap.indptr, roadmap.indices, V, ls, sc, lg, gcl,
+                                      np.asarray(goal, dtype=float), cost.w_length, cost.w_climb, cost.w_descent,
+                                      lam, w.g, w.parent, w.seen, w.closed, w.goalc, w.goal_seen, w.gen)
+        parent = w.parent
         if last >= 0:
             chain = [last]
             while parent[chain[-1]] >= 0:
