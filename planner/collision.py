@@ -145,8 +145,9 @@ class CollisionChecker:
         STRtree and the kernels' argument tuple; the footprints and shapes go as one WKB blob each
         (:func:`planner.collision_shapes.pack_geometries`). The 50,000-building city's checker, its
         inflated world included, took 1.35 s to dump and 1.36 s to load with the polygons pickled one
-        by one (the shapes twice: the STRtree pickles its own), 0.20 s and 0.59 s so (0.28 s with the
-        collector paused, as the Ray executor does)."""
+        by one (the shapes twice: the STRtree pickles its own), 0.20 s and 0.59 s so (a load of 0.28 s
+        with Python's cyclic collector paused; in a fresh Ray worker pausing it gained only ~0.05 s of
+        0.8 s, so the executor does not)."""
         state = {k: v for k, v in self.__dict__.items() if k not in _REBUILT}
         state["_raw"], state["_shapes"] = pack_geometries(self._raw), pack_geometries(self._shapes)
         return state
