@@ -88,9 +88,9 @@ def pack_geometries(geoms: np.ndarray) -> tuple[bytes, np.ndarray]:
     Why: shapely pickles a geometry by itself (a reduce call and a WKB string each), so the checker's
     50,000 footprints and 50,000 shapes (and its STRtree's, pickled again) took most of a second each
     way, more under Ray's serialiser; ``shapely.to_wkb``/``from_wkb`` on a whole array take about
-    50 ms. WKB
-    holds float64 coordinates as they are and keeps each geometry's type (a Polygon stays a Polygon,
-    unlike ``to_ragged_array``, which makes a mixed array all MultiPolygons), so the round trip is exact.
+    50 ms. WKB holds float64 coordinates as they are and keeps each geometry's type (a Polygon stays a
+    Polygon, unlike ``to_ragged_array``, which makes a mixed array all MultiPolygons), so the round
+    trip is exact.
     """
     wkb = shapely.to_wkb(np.asarray(geoms, dtype=object).reshape(-1)).tolist() if len(geoms) else []
     return b"".join(wkb), np.array([len(w) for w in wkb], dtype=np.int64)
