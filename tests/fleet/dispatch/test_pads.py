@@ -42,6 +42,7 @@ def test_one_drone_per_station_flies_from_the_first_spot_of_its_spiral():
     instance = world_instance(world, str(HELSINKI), 200.0, 4, 1, 1)
     pads = home_pads(world, instance, 12.0)
     stations = instance.model.stations
-    assert pads == [parcel_spot(stations[st].position, 0, 12.0, world) for st in instance.table().drone_station.tolist()]
-    centred = sum(math.dist(p[:2], stations[st].position[:2]) < 0.01 for p, st in zip(pads, instance.table().drone_station))
+    drone_station = instance.table().drone_station.tolist()
+    assert pads == [parcel_spot(stations[st].position, 0, 12.0, world) for st in drone_station]
+    centred = sum(math.dist(p[:2], stations[st].position[:2]) < 0.01 for p, st in zip(pads, drone_station, strict=True))
     assert centred >= len(pads) // 2         # most stations stand clear of the buildings

@@ -70,8 +70,10 @@ def test_holds_are_granted_in_the_timetable_order_not_to_the_first_drone_ready(t
     # (re-uploaded when its new slot is at another altitude layer)
     flown = next(r for r in core.store.operations() if (r["job"], r["index"]) == (first["job"], first["index"]))
     assert flown["leg"]["cruise_alt_m"] == last["cruise_alt_m"]
-    took_off = next(e for e in core.store.events("took-off") if e["job"] == first["job"] and e["index"] == first["index"])
-    before = [a for a, t in zip(fleet.uploads, fleet.upload_times) if a.vehicle == first["drone"] and t <= took_off["t_s"]]
+    key = (first["job"], first["index"])
+    took_off = next(e for e in core.store.events("took-off") if (e["job"], e["index"]) == key)
+    before = [a for a, t in zip(fleet.uploads, fleet.upload_times, strict=True)
+              if a.vehicle == first["drone"] and t <= took_off["t_s"]]
     assert [(it.command, it.x, it.y, it.z) for it in before[-1].items] == [
         (row[2], row[7], row[8], row[9]) for row in flown["leg"]["items"]]
 
