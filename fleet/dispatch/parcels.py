@@ -2,15 +2,16 @@
 
 A station is a vertiport (issue 11 item 3): each of its drones has its own **home pad**, where it takes
 off, lands and waits landed, and each parcel its own spot, all on one square spiral around the station
-(:func:`fleet.dispatch.options.parcel_spot`, ``pad_spacing_m`` apart, more than the horizontal separation
-minimum plus its buffer): the station's drones take the first slots (drone rank at its station: slot 0,
-the station's centre, for its first drone), the parcels the slots after the most drones any station has
-(slot ``max drones per station + job index``), so no parcel waits on a pad and no two of a station's drones
-share a take-off and landing column. Before pads, every drone of a station took off from and landed on
-its centre: the columns of a station's drones met, and 42 % of the conflicts the airspace resolved by a
-ground hold were those. Depots have no drones: a parcel's spot there is slot ``job index``. A parcel
-that came down with a failed carrier is picked up from where it lies (custody ``point``), unless it lies
-inside a building footprint or a no-fly zone: then it is lost there.
+(:func:`fleet.dispatch.options.parcel_spot`, ``pad_spacing_m`` apart, more than the horizontal
+separation minimum plus its buffer): the station's drones take the first slots (drone rank at its
+station: slot 0, the station's centre unless a building is too close, for its first drone), the parcels
+the slots after the most drones any station has (slot ``max drones per station + job index``), so no
+parcel waits on a pad and no two of a station's drones share a take-off and landing column. Before pads,
+every drone of a station took off from and landed on its centre: the columns of a station's drones met,
+and 42 % of the conflicts the airspace resolved by a ground hold were those. Depots have no drones: a
+parcel's spot there is slot ``job index``. A parcel that came down with a failed carrier is picked up
+from where it lies (custody ``point``), unless it lies inside a building footprint or a no-fly zone:
+then it is lost there.
 """
 
 from __future__ import annotations
