@@ -21,16 +21,20 @@ from fleet.instance import Instance
 from fleet.telemetry import VehicleSpec
 from planner.json_input import read_json
 
-__all__ = ["read_instance", "read_vehicles"]
+__all__ = ["read_instance", "read_stations", "read_vehicles"]
+
+
+def read_stations(stations: str | Path) -> Instance:
+    """The instance of a stations file (an instance file or its ``cells`` object), its jobs as given."""
+    s = read_json(stations, InstanceError)
+    if not isinstance(s, dict):
+        raise InstanceError(f"{stations}: expected an instance file or a cells object")
+    return Instance.from_dict(s if "cells" in s else {"cells": s}, source=str(stations), base=Path(stations).parent)
 
 
 def read_instance(stations: str | Path, jobs: str | Path) -> Instance:
     """The instance of a stations file and a jobs file (see the module docstring)."""
-    s = read_json(stations, InstanceError)
-    if not isinstance(s, dict):
-        raise InstanceError(f"{stations}: expected an instance file or a cells object")
-    base = Instance.from_dict(s if "cells" in s else {"cells": s}, source=str(stations),
-                              base=Path(stations).parent)
+    base = read_stations(stations)
     j = read_json(jobs, InstanceError)
     listed = j.get("jobs") if isinstance(j, dict) else j
     if not isinstance(listed, list):

@@ -29,10 +29,10 @@ from __future__ import annotations
 import statistics
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
 
 from fleet.airspace import AirspaceError
 from fleet.dispatch.operation import Leg
+from fleet.schedule import Schedule
 from planner import PlanningError
 
 __all__ = ["Planned", "LinkTimes", "fly_on_paper", "release_s", "round_trips", "Key", "queue_ranks", "TIE_S"]
@@ -44,7 +44,7 @@ Key = tuple[str, int]  # (job id, operation index within the job)
 TIE_S = 1e-3
 
 
-def queue_ranks(schedule: Any) -> dict[int, float]:
+def queue_ranks(schedule: Schedule) -> dict[int, float]:
     """Each operation's rank (its place in the queues and in the reservation order, :func:`fly_on_paper`),
     by operation id: its scheduled start, less up to :data:`TIE_S` for the work that waits on it.
 

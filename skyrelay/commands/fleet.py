@@ -66,23 +66,16 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _pads(args: argparse.Namespace) -> int:
     import json
 
-    from fleet.dispatch import DispatchOptions, home_pads
-    from planner.json_input import read_json
+    from fleet.dispatch_inputs import read_stations
     from planner.world import World
+    from skyrelay.demo import fleet_homes
 
     world = World.load(args.world)
-    s = read_json(args.stations, InstanceError)
-    if not isinstance(s, dict):
-        raise InstanceError(f"{args.stations}: expected an instance file or a cells object")
-    inst = Instance.from_dict(s if "cells" in s else {"cells": s}, source=str(args.stations),
-                              base=Path(args.stations).parent)
-    pads = home_pads(world, inst, DispatchOptions().pad_spacing_m)
-    geo = world.to_geodetic(pads) if pads else []
-    station = inst.table().drone_station.tolist()
-    out = [{"lat": round(float(g[0]), 8), "lon": round(float(g[1]), 8), "alt": round(float(g[2]), 3),
-            "station": int(st), "drone": d} for d, (g, st) in enumerate(zip(geo, station, strict=True))]
+    homes, specs = fleet_homes(world, read_stations(args.stations))
+    out = [{"lat": round(h[0], 8), "lon": round(h[1], 8), "alt": round(h[2], 3), "station": spec.station, "drone": d}
+           for d, (h, spec) in enumerate(zip(homes, specs, strict=True))]
     Path(args.out).write_text(json.dumps(out, indent=1) + "\n", encoding="utf-8")
-    print(f"{args.out}: {len(out)} home pads at {len(set(station))} stations")
+    print(f"{args.out}: {len(out)} home pads at {len({spec.station for spec in specs})} stations")
     return 0
 
 
