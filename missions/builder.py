@@ -42,6 +42,7 @@ from missions.items import (
     MAV_FRAME_MISSION,
     MissionItem,
     enu_item,
+    enu_items,
     renumber,
 )
 from missions.thinning import thin_path
@@ -99,8 +100,7 @@ def waypoint_items(path, origin: Origin, settings: FlightSettings = FlightSettin
                    home_z_m: float = 0.0) -> list[MissionItem]:
     """One NAV_WAYPOINT per point of an (n, 3) ENU path (seq 0; renumber when assembling)."""
     params = (settings.hold_s, settings.acceptance_radius_m, 0.0, settings.yaw_deg)
-    return [enu_item(0, MAV_CMD_NAV_WAYPOINT, p, origin, home_z_m=home_z_m, params=params)
-            for p in _as_path(path)]
+    return enu_items(MAV_CMD_NAV_WAYPOINT, _as_path(path), origin, home_z_m=home_z_m, params=params)
 
 
 def path_to_mission(

@@ -334,15 +334,45 @@ def enu_item(
     ``home_z_m``), ``origin.alt + z`` AMSL in frame 5, and ``z`` in the terrain frame 11 (ground at
     z = 0 in our worlds).
     """
-    x, y, z = (float(v) for v in point_enu[:3])
-    lat, lon, alt_amsl = enu_to_geodetic(x, y, z, origin)
-    if frame == MAV_FRAME_GLOBAL_RELATIVE_ALT_INT:
-        alt = z - home_z_m
-    elif frame == MAV_FRAME_GLOBAL_INT:
-        alt = float(alt_amsl)
-    elif frame == MAV_FRAME_GLOBAL_TERRAIN_ALT_INT:
-        alt = z
-    else:
+    return enu_items(command, [point_enu], origin, home_z_m=home_z_m, frame=frame, params=params,
+                     mission_type=mission_type, seq=seq)[0]
+
+
+def enu_items(
+    command: int,
+    points_enu,
+    origin: Origin,
+    *,
+    home_z_m: float = 0.0,
+    frame: int = MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+    params: Sequence[float] = (0.0, 0.0, 0.0, 0.0),
+    mission_type: int = MAV_MISSION_TYPE_MISSION,
+    seq: int = 0,
+) -> list[MissionItem]:
+    """:func:`enu_item` for each point of an (n, 3) array of ENU metres, converted to geodetic in one
+    vectorised call (numbered ``seq``; renumber when assembling)."""
+    lat_e7, lon_e7, alts = enu_positions(points_enu, origin, home_z_m=home_z_m, frame=frame)
+    p1, p2, p3, p4 = (list(params) + [0.0] * 4)[:4]
+    return [MissionItem(seq, frame, command, p1, p2, p3, p4, la, lo, a, 1, 0, mission_type)
+            for la, lo, a in zip(lat_e7, lon_e7, alts, strict=True)]
+
+
+def enu_positions(points_enu, origin: Origin, *, home_z_m: float = 0.0,
+                  frame: int = MAV_FRAME_GLOBAL_RELATIVE_ALT_INT) -> tuple[list[int], list[int], list[float]]:
+    """The x (lat degE7), y (lon degE7) and z (metres, in ``frame``: see :func:`enu_item`) of mission items
+    at an (n, 3) array of ENU points, in one vectorised conversion (pymap3d costs the same per call for
+    one point as for a hundred)."""
+    pts = np.asarray(points_enu, dtype=float).reshape(-1, 3)
+    if frame not in (MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, MAV_FRAME_GLOBAL_INT, MAV_FRAME_GLOBAL_TERRAIN_ALT_INT):
         raise ValueError(f"enu_item: frame {frame} is not one of 5, 6, 11")
-    return MissionItem.at(seq, command, float(lat), float(lon), alt, frame=frame, params=params,
-                          mission_type=mission_type)
+    if not len(pts):
+        return [], [], []
+    lat, lon, alt_amsl = enu_to_geodetic(pts[:, 0], pts[:, 1], pts[:, 2], origin)
+    if frame == MAV_FRAME_GLOBAL_RELATIVE_ALT_INT:
+        alts = pts[:, 2] - home_z_m
+    elif frame == MAV_FRAME_GLOBAL_INT:
+        alts = np.asarray(alt_amsl, dtype=float).reshape(-1)
+    else:
+        alts = pts[:, 2]
+    return (to_e7(np.atleast_1d(lat)).tolist(), to_e7(np.atleast_1d(lon)).tolist(),
+            [float(a) for a in alts])

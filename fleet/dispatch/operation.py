@@ -37,15 +37,17 @@ import numpy as np
 
 from fleet.dispatch.events import MAV_STATE_EMERGENCY, Snapshot
 from fleet.timing import FlightTimeline, flight_energy_j, flight_timeline
-from missions.builder import GRIPPER_GRAB, GRIPPER_RELEASE, FlightSettings, waypoint_items
+from missions.builder import GRIPPER_GRAB, GRIPPER_RELEASE
 from missions.items import (
     MAV_CMD_DO_CHANGE_SPEED,
     MAV_CMD_DO_GRIPPER,
     MAV_CMD_NAV_LAND,
     MAV_CMD_NAV_TAKEOFF,
+    MAV_CMD_NAV_WAYPOINT,
+    MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
     MAV_FRAME_MISSION,
     MissionItem,
-    enu_item,
+    enu_positions,
     renumber,
 )
 from missions.thinning import thin_path
@@ -118,20 +120,28 @@ def build_leg(world: World, start: Sequence[float], home: Sequence[float],
               kinematics: Kinematics = DEFAULT_KINEMATICS) -> Leg:
     """The mission of a leg, ENU metres: from ``start`` (a ground point, or a point in the air when
     ``airborne``) through ``stops`` ((ground point, GRIPPER_GRAB or GRIPPER_RELEASE)) to ``home``, land,
-    and its timeline. Raises :class:`planner.PlanningError` when a part cannot be planned."""
+    and its timeline. Raises :class:`planner.PlanningError` when a part cannot be planned.
+
+    ``path_cache`` (the planner cache of a run, emptied when its world changes) keeps the paths planned
+    and the whole legs built: the airspace tries a leg at every layer, and the timetable flies the same
+    legs on paper again and again; a leg is a frozen value, so the same arguments give the same one."""
     cache = path_cache if path_cache is not None else {}
-    origin = world.origin
+    memo = ("leg", _key(start), _key(home), tuple((_key(g), a) for g, a in stops), airborne,
+            round(float(cruise_alt_m), 3), float(speed_mps), float(clearance_m), kinematics)
+    if memo in cache:
+        return cache[memo]
     home_g = _ground(home)
     home_z = float(home_g[2])
-    settings = FlightSettings(acceptance_radius_m=2.0, speed_mps=speed_mps)
+    wp = (0.0, 2.0, 0.0, math.nan)  # NAV_WAYPOINT: no hold, 2 m acceptance, yaw free (FlightSettings')
     up = np.array([0.0, 0.0, cruise_alt_m])
     here = np.asarray(start, dtype=float) if airborne else _ground(start) + up
-    items: list[MissionItem] = []
+    # items: a MissionItem, or (command, ENU point, params) placed in one conversion at the end
+    items: list[MissionItem | tuple[int, np.ndarray, tuple]] = []
     flown = [here] if airborne else [_ground(start), here]  # the waypoints as the timeline flies them
     holds: list[tuple[int, float]] = []
     hold_s = kinematics.gripper_hold_s
     if not airborne:
-        items.append(enu_item(0, MAV_CMD_NAV_TAKEOFF, here, origin, home_z_m=home_z, params=(0.0, 0.0, 0.0, math.nan)))
+        items.append((MAV_CMD_NAV_TAKEOFF, here, (0.0, 0.0, 0.0, math.nan)))
     items.append(MissionItem(0, MAV_FRAME_MISSION, MAV_CMD_DO_CHANGE_SPEED, 1.0, speed_mps, -1.0))
     track = [here[None, :]]
     seqs = {GRIPPER_GRAB: -1, GRIPPER_RELEASE: -1}
@@ -141,29 +151,50 @@ def build_leg(world: World, start: Sequence[float], home: Sequence[float],
         if key not in cache:
             cache[key] = thin_path(plan(world, tuple(here), tuple(above), cost=cost, clearance=clearance_m).path, 0.25)
         path = cache[key]
-        items += waypoint_items(path[1:], origin, settings, home_z)
+        items += [(MAV_CMD_NAV_WAYPOINT, p, wp) for p in path[1:]]
         track.append(path[1:])
         flown += list(path[1:])
         if action is None:
-            items.append(enu_item(0, MAV_CMD_NAV_LAND, ground, origin, home_z_m=home_z,
-                                  params=(0.0, 0.0, 0.0, math.nan)))
+            items.append((MAV_CMD_NAV_LAND, ground, (0.0, 0.0, 0.0, math.nan)))
             flown.append(ground)
             break
         low = ground + np.array([0.0, 0.0, GRAB_ALT_M])
-        hold = FlightSettings(acceptance_radius_m=2.0, speed_mps=speed_mps, hold_s=hold_s)
-        items += waypoint_items(low[None, :], origin, hold, home_z)
+        items.append((MAV_CMD_NAV_WAYPOINT, low, (hold_s, *wp[1:])))
         holds.append((len(flown), hold_s))
         flown += [low, above]
         seqs[action] = len(items)  # the seq this item gets: items are numbered in list order
         items.append(MissionItem(0, MAV_FRAME_MISSION, MAV_CMD_DO_GRIPPER, 1.0, float(action)))
-        items += waypoint_items(above[None, :], origin, settings, home_z)
+        items.append((MAV_CMD_NAV_WAYPOINT, above, wp))
         here = above
     full = np.vstack(track)
     pc = cost.path_cost(full)
     kin = replace(kinematics, cruise_mps=min(speed_mps, kinematics.max_hor_mps))  # DO_CHANGE_SPEED, clipped
     tl = flight_timeline(np.array(flown), kin, holds=holds, ground_start=not airborne, ground_end=True, cost=cost)
-    return Leg(renumber(items), seqs[GRIPPER_GRAB], seqs[GRIPPER_RELEASE], full, float(pc.cost), float(pc.length),
-               tl.duration_s, flight_energy_j(tl, kin), float(cruise_alt_m), tl)
+    leg = Leg(renumber(_placed(items, world.origin, home_z)), seqs[GRIPPER_GRAB], seqs[GRIPPER_RELEASE], full,
+              float(pc.cost), float(pc.length),
+              tl.duration_s, flight_energy_j(tl, kin), float(cruise_alt_m), tl)
+    cache[memo] = leg
+    return leg
+
+
+def _placed(items: list, origin, home_z_m: float) -> list[MissionItem]:
+    """``build_leg``'s items with their (command, ENU point, params) placeholders made MissionItems at
+    the points, relative to home at ENU height ``home_z_m``."""
+    spots = [it for it in items if isinstance(it, tuple)]
+    lat, lon, alt = enu_positions([p for _, p, _ in spots], origin, home_z_m=home_z_m)
+    where = iter(range(len(spots)))
+    out = []
+    for it in items:
+        if isinstance(it, tuple):
+            i = next(where)
+            cmd, _, (p1, p2, p3, p4) = it
+            it = MissionItem(0, MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, cmd, p1, p2, p3, p4, lat[i], lon[i], alt[i])
+        out.append(it)
+    return out
+
+
+def _key(p: Sequence[float]) -> tuple[float, ...]:
+    return tuple(round(float(v), 2) for v in p)
 
 
 def _ground(p: Sequence[float]) -> np.ndarray:

@@ -34,20 +34,19 @@ from __future__ import annotations
 
 import json
 import sqlite3
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from fleet.errors import FleetError
+from fleet.dispatch.store_inspect import StoreError, inspect_file
 
 __all__ = ["DispatchStore", "Custody", "StoreError", "KIND", "ENDED"]
 
 KIND = "skyrelay-dispatch"
 #: job statuses after which nothing more is flown for the job
 ENDED = ("delivered", "lost", "cancelled")
-TABLES = {"meta", "jobs", "operations", "vehicles", "custody", "track", "events", "sqlite_sequence"}
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -69,10 +68,6 @@ CREATE TABLE IF NOT EXISTS events (
 """
 
 
-class StoreError(FleetError):
-    """A dispatch database that cannot be opened or does not hold a run."""
-
-
 @dataclass(frozen=True)
 class Custody:
     """Where a parcel is: ``kind`` in depot/station/drone/point/destination, ``holder`` its id."""
@@ -90,6 +85,8 @@ class DispatchStore:
         self._conn = conn
         self.path = path
         self._legs_parsed: dict[str, Any] = {}  # leg JSON text -> parsed (see operations)
+        self._writes = 0  # transactions committed through this connection
+        self._read: dict[tuple, tuple[tuple[int, int], Any]] = {}  # (reader, args) -> (version, rows)
 
     # ---- opening ----------------------------------------------------------------------------------
     @classmethod
@@ -122,7 +119,7 @@ class DispatchStore:
         path = Path(path)
         if not path.is_file():
             raise StoreError(f"{path}: no such dispatch database")
-        cls._inspect(path)
+        inspect_file(path)
         try:
             store = cls._connect(path)
             meta = store.meta()
@@ -131,35 +128,6 @@ class DispatchStore:
         if meta.get("kind") != KIND:
             raise StoreError(f"{path}: holds no dispatch run")
         return store
-
-    @staticmethod
-    def _inspect(path: Path) -> None:
-        """Read-only checks before anything is written: SQLite, sound, our tables, parseable meta."""
-        try:
-            con = sqlite3.connect(f"{path.resolve().as_uri()}?mode=ro", uri=True)
-        except sqlite3.Error as exc:
-            raise StoreError(f"{path}: cannot be opened ({exc})") from None
-        try:
-            tables = {r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
-            if not tables:
-                raise StoreError(f"{path}: not a dispatch database (no tables)")
-            foreign = sorted(tables - TABLES)
-            if foreign or "meta" not in tables:
-                raise StoreError(f"{path}: not a dispatch database (it holds table(s) "
-                                 f"{', '.join(foreign) or 'without meta'}); nothing was written to it")
-            check = con.execute("PRAGMA quick_check").fetchone()[0]
-            if check != "ok":
-                first = " ".join(str(check).split())[:160]
-                raise StoreError(f"{path}: the database is corrupt ({first})")
-            for key, value in con.execute("SELECT key, value FROM meta"):
-                try:
-                    json.loads(value)
-                except (TypeError, ValueError):
-                    raise StoreError(f"{path}: meta row {key!r} is not valid JSON") from None
-        except sqlite3.DatabaseError as exc:
-            raise StoreError(f"{path}: not a dispatch database ({exc})") from None
-        finally:
-            con.close()
 
     @classmethod
     def _connect(cls, path: Path) -> DispatchStore:
@@ -182,6 +150,19 @@ class DispatchStore:
             c.execute("ROLLBACK")
             raise
         c.execute("COMMIT")
+        self._writes += 1
+
+    def _cached(self, key: tuple, read: Callable[[], Any]) -> Any:
+        """``read()``, or what it returned last time if the database has not changed since: not through
+        this connection (its commits are counted) nor through another (SQLite's ``data_version``). The
+        core reads its jobs and operations a few times per loop turn, and most turns write nothing."""
+        version = (self._writes, self._conn.execute("PRAGMA data_version").fetchone()[0])
+        hit = self._read.get(key)
+        if hit is not None and hit[0] == version:
+            return hit[1]
+        value = read()
+        self._read[key] = (version, value)
+        return value
 
     def _event(self, c: sqlite3.Connection, t_s: float | None, kind: str, vehicle: str | None = None,
                job: str | None = None, **data: Any) -> None:
@@ -193,6 +174,11 @@ class DispatchStore:
         return {k: json.loads(v) for k, v in self._conn.execute("SELECT key, value FROM meta")}
 
     def jobs(self) -> dict[str, dict[str, Any]]:
+        """Every job: status, hand-offs, delivered time (s), lost position (ENU m). Read-only: the same
+        dicts are returned until the database changes."""
+        return dict(self._cached(("jobs",), self._jobs))
+
+    def _jobs(self) -> dict[str, dict[str, Any]]:
         rows = self._conn.execute("SELECT id, status, handoffs, delivered_at_s, lost_x, lost_y, lost_z FROM jobs")
         return {r[0]: {"status": r[1], "handoffs": r[2], "delivered_at_s": r[3],
                        "lost_at": None if r[4] is None else [r[4], r[5], r[6]]} for r in rows}
@@ -200,7 +186,11 @@ class DispatchStore:
     def operations(self, legs: bool = True, status: str | None = None) -> list[dict[str, Any]]:
         """Every operation (of ``status`` only, if given), in queue order (rank), ``leg`` parsed (None
         until it is flown); without ``legs``, ``leg`` is only ``{"duration_s"}`` (a leg holds its mission
-        and track: parsing every one is what a frequent reader cannot afford)."""
+        and track: parsing every one is what a frequent reader cannot afford). Read-only: the same dicts
+        are returned until the database changes."""
+        return list(self._cached(("operations", legs, status), lambda: self._operations(legs, status)))
+
+    def _operations(self, legs: bool, status: str | None) -> list[dict[str, Any]]:
         leg = "leg" if legs else "json_extract(leg, '$.duration_s')"
         where = "" if status is None else " WHERE status = ?"
         rows = self._conn.execute(f"SELECT job, idx, drone, status, attempt, started_at_s, ended_at_s, rank, {leg} "
@@ -229,8 +219,10 @@ class DispatchStore:
         return bool(r and json.loads(r[0]))
 
     def vehicles(self) -> dict[str, dict[str, Any]]:
-        return {r[0]: {"status": r[1], "reason": r[2]}
-                for r in self._conn.execute("SELECT id, status, reason FROM vehicles")}
+        """Every vehicle's status (in, out) and the reason it is out. Read-only, as ``jobs``."""
+        return dict(self._cached(("vehicles",), lambda: {
+            r[0]: {"status": r[1], "reason": r[2]}
+            for r in self._conn.execute("SELECT id, status, reason FROM vehicles")}))
 
     def custody(self, parcel: str) -> Custody | None:
         r = self._conn.execute("SELECT holder_kind, holder, x, y, z, t_s FROM custody WHERE parcel = ? "

@@ -8,6 +8,7 @@ by the tests. :func:`run` drives the core until every parcel is delivered or los
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field, replace
 
@@ -22,10 +23,16 @@ WORLD = {"version": 1, "origin": {"lat": 60.17, "lon": 24.94, "alt": 5.0},
          "obstacles": [{"box": [150, 60, 0, 180, 100, 50], "id": "tower"}], "no_fly": []}
 
 
+@functools.cache
+def _world_and_cells() -> tuple[World, CellModel]:
+    """Built once for every test: both are frozen, and building the cells is a third of a core's set-up."""
+    world = World.from_dict(WORLD)
+    return world, CellModel.for_world(world, 50.0, 1, depots=[[60, 80]])
+
+
 def city() -> tuple[World, Instance, list[VehicleSpec]]:
     """A 400 x 160 m world with one tower, 50 m cells, a depot at (60, 80) and two parcels."""
-    world = World.from_dict(WORLD)
-    model = CellModel.for_world(world, 50.0, 1, depots=[[60, 80]])
+    world, model = _world_and_cells()
     jobs = (Job("p1", (340.0, 80.0, 0.0), "depot"), Job("p2", (200.0, 135.0, 0.0), "depot"))
     instance = Instance(model, jobs, speed_mps=10.0, capacity_s=30.0)
     table = instance.table()
