@@ -6,7 +6,7 @@ its caller. See :mod:`fleet.airspace` for the workflow, :mod:`fleet.airspace.res
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 
 import numpy as np
 
@@ -88,7 +88,7 @@ class Airspace:
     def reserve(self, vehicle: str, candidates: Candidates, *, earliest_s: float, cruise_alt_m: float,
                 layers_m: Sequence[float] = DEFAULT_LAYERS_M, max_hold_s: float = DEFAULT_MAX_HOLD_S,
                 replan: Replan | None = None, departure: Vertiport | None = None,
-                arrival: Vertiport | None = None) -> Reservation:
+                arrival: Vertiport | None = None, ignore: Collection[str] = ()) -> Reservation:
         """Reserve a flight of ``vehicle``, cheapest resolution first.
 
         ``candidates(alt_m)`` builds the timeline of the leg cruising at ``alt_m`` (ENU z, m).
@@ -108,9 +108,12 @@ class Airspace:
 
         ``departure`` / ``arrival``: the vertiports it takes off from and lands at; the take-off time must
         also find their approach volumes free for the time the timeline spends in them, and those slots
-        are booked with the intent. Raises :class:`AirspaceError` when nothing fits.
+        are booked with the intent. ``ignore``: intents reserved as if they were not there (volumes and
+        vertiport slots): what a caller asks who will give those up if the new flight meets them
+        (:meth:`in_the_way` says which). Raises :class:`AirspaceError` when nothing fits.
         """
-        excluded = self._excluded(vehicle)
+        excluded = self._excluded(vehicle) + [i for i in ignore if i in self._intents]
+        skip = {b for i in ignore for _, b in self._bookings.get(i, ())}
         ports = (departure, arrival)
         asked = candidates(cruise_alt_m)
         heading = heading_deg(asked)
@@ -123,10 +126,10 @@ class Airspace:
             table = VolumeTable.of(self.corridor(timeline, earliest_s))
             needs = _needs(timeline, *ports)
             if (alt == cruise_alt_m and not self._index.pairs(table, exclude=excluded)[0].size
-                    and first_free_for_all(needs, earliest_s, vehicle=vehicle) == earliest_s):
+                    and first_free_for_all(needs, earliest_s, vehicle=vehicle, ignore=skip) == earliest_s):
                 return self._grant(vehicle, timeline, earliest_s, alt, "none", earliest_s, ports)
             tried.append((alt, timeline, table))
-            hold = self._hold(vehicle, table, earliest_s, excluded, needs, max_hold_s)
+            hold = self._hold(vehicle, table, earliest_s, excluded, needs, max_hold_s, skip)
             lands = hold + _flight_s(timeline)
             if hold <= max_hold_s and (best is None or lands < best[0] - 1e-6):
                 best = (lands, hold, alt, timeline)
@@ -138,12 +141,25 @@ class Airspace:
             timeline = replan(self._blocking(tried[0][2], excluded))
             if timeline is not None:
                 table = VolumeTable.of(self.corridor(timeline, earliest_s))
-                hold = self._hold(vehicle, table, earliest_s, excluded, _needs(timeline, *ports), max_hold_s)
+                hold = self._hold(vehicle, table, earliest_s, excluded, _needs(timeline, *ports), max_hold_s, skip)
                 if hold <= max_hold_s:
                     alt = float(np.max(np.asarray(timeline.points)[:, 2]))
                     return self._grant(vehicle, timeline, earliest_s + hold, alt, "replan", earliest_s, ports)
         raise AirspaceError(f"vehicle {vehicle}: no altitude layer, hold within {max_hold_s:.0f} s or re-plan "
                             f"frees its leg at {earliest_s:.1f} s")
+
+    def in_the_way(self, intent_id: str, among: Collection[str]) -> list[str]:
+        """Of the intents ``among`` (another vehicle's), those that meet ``intent_id``: a volume within the
+        minima of one of its volumes at the same time, or a vertiport slot overlapping one of its own."""
+        mine = self.intent(intent_id)
+        others = [i for i in among if i in self._intents and i != intent_id]
+        met = {c.intent_id for c in self._conflicts(VolumeTable.of(list(mine.remaining)), self._excluded(mine.vehicle))}
+        slots = self._bookings.get(intent_id, [])
+        for i in others:
+            if i not in met and any(p is q and b.start_s < c.end_s and c.start_s < b.end_s
+                                    for p, b in slots for q, c in self._bookings.get(i, ())):
+                met.add(i)
+        return [i for i in others if i in met]
 
     def reissue(self, intent_id: str, timeline: FlightTimelineLike, start_s: float, *,
                 cruise_alt_m: float | None = None) -> Reservation:
@@ -210,7 +226,7 @@ class Airspace:
                          float(c.time_start_s), float(c.time_end_s)) for c in found.values()]
 
     def _hold(self, vehicle: str, table: VolumeTable, earliest_s: float, excluded: Sequence[str],
-              needs: list[Need], max_hold_s: float) -> float:
+              needs: list[Need], max_hold_s: float, skip: Collection[Booking] = ()) -> float:
         """The first take-off shift (s) after ``earliest_s`` that is free both in the airspace and at the
         vertiports; once past ``max_hold_s`` it stops looking and returns that larger shift."""
         qi, si = self._index.pairs(table, timed=False, exclude=excluded)
@@ -219,7 +235,7 @@ class Airspace:
             shift = first_free_shift(table, self._index.table, qi, si, at_least_s=shift)
             if shift > max_hold_s or not needs:
                 return shift
-            later = first_free_for_all(needs, earliest_s + shift, vehicle=vehicle) - earliest_s
+            later = first_free_for_all(needs, earliest_s + shift, vehicle=vehicle, ignore=skip) - earliest_s
             if later <= shift:
                 return shift
             shift = later

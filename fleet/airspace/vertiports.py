@@ -13,7 +13,7 @@ Sans-I/O: times are dispatcher clock seconds given by the caller.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -114,11 +114,13 @@ class Vertiport:
         """Whether nobody but ``vehicle`` has the approach volume in ``[start_s, end_s)``."""
         return all(b.vehicle == vehicle or b.end_s <= start_s or end_s <= b.start_s for b in self._bookings)
 
-    def first_free(self, earliest_s: float, occupy_s: float, *, vehicle: str | None = None) -> float:
-        """The first time >= ``earliest_s`` from which the approach volume is free for ``occupy_s``."""
+    def first_free(self, earliest_s: float, occupy_s: float, *, vehicle: str | None = None,
+                   ignore: Collection[Booking] = ()) -> float:
+        """The first time >= ``earliest_s`` from which the approach volume is free for ``occupy_s``
+        (``vehicle``'s own bookings and those in ``ignore`` do not count)."""
         t = earliest_s
         for b in self.bookings():   # sorted by start: each booking can only push t later
-            if b.vehicle != vehicle and b.start_s < t + occupy_s and t < b.end_s:
+            if b.vehicle != vehicle and b.start_s < t + occupy_s and t < b.end_s and b not in ignore:
                 t = b.end_s
         return t
 
@@ -153,13 +155,13 @@ class Vertiport:
 
 
 def first_free_for_all(needs: Sequence[tuple[Vertiport, float, float]], start_s: float, *,
-                       vehicle: str | None = None) -> float:
+                       vehicle: str | None = None, ignore: Collection[Booking] = ()) -> float:
     """The first take-off time >= ``start_s`` at which every ``(vertiport, offset_s, occupy_s)`` need is
     free: the vertiport's approach volume from ``take-off + offset_s`` for ``occupy_s`` seconds (offset 0
     for the take-off, the flight's duration minus the landing's occupancy for the landing)."""
     t = start_s
     for _ in range(MAX_SLOT_ROUNDS):
-        later = max((port.first_free(t + offset, occupy, vehicle=vehicle) - offset
+        later = max((port.first_free(t + offset, occupy, vehicle=vehicle, ignore=ignore) - offset
                      for port, offset, occupy in needs), default=t)
         if later <= t:
             return t

@@ -23,7 +23,7 @@ resumed run re-reserves the flights under way (:meth:`restore`). Times are dispa
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 
 from fleet.airspace import Airspace, AirspaceError, IntentState, Reservation, SeparationMinima, Vertiport
 from fleet.dispatch.operation import Leg
@@ -75,9 +75,11 @@ class FlightSlots:
         self.intent_of: dict[str, str] = {}
 
     def reserve(self, vehicle: str, station: str, build: Callable[[float], Leg], cruise_alt_m: float,
-                now_s: float, *, max_hold_s: float | None = None, layers: bool = True) -> tuple[Leg, Reservation]:
+                now_s: float, *, max_hold_s: float | None = None, layers: bool = True,
+                ignore: Collection[str] = ()) -> tuple[Leg, Reservation]:
         """The leg to fly (built by ``build(cruise_alt_m)``, or at another layer unless ``layers`` is
-        False) and its reservation, held at most ``max_hold_s`` (default the slots'); raises
+        False) and its reservation, held at most ``max_hold_s`` (default the slots'), the intents in
+        ``ignore`` as if they were not there (:meth:`fleet.airspace.Airspace.reserve`); raises
         AirspaceError."""
         built: dict[float, Leg] = {}
 
@@ -90,7 +92,7 @@ class FlightSlots:
         alts = tuple(sorted({*self.layers_m, cruise_alt_m})) if layers else (cruise_alt_m,)
         r = self.air.reserve(vehicle, candidates, earliest_s=now_s, cruise_alt_m=cruise_alt_m, layers_m=alts,
                              max_hold_s=self.max_hold_s if max_hold_s is None else max_hold_s, departure=port,
-                             arrival=port)
+                             arrival=port, ignore=ignore)
         self.intent_of[vehicle] = r.intent_id
         return built[r.cruise_alt_m], r
 

@@ -340,6 +340,7 @@ class DispatchCore(Recovery, Departures):
             fence = fence_from_world(self.world)
             rally = rally_items([st.position for st in self.instance.model.stations], self.world.origin)
             self.fence_sent.add(v)
+        self.loaded.pop(v, None)  # another mission on board
         return [self._note("operation-started", v, row["job"], index=row["index"], planned_duration_s=leg.duration_s),
                 Upload(v, leg.items, fence, rally)]
 

@@ -13,11 +13,9 @@ take off on time. Methods of :class:`Departures`, a base of :class:`~fleet.dispa
 * **Upload ahead.** A drone on the ground whose next leg is in the timetable uploads it at once (its
   parcel need not be there yet), then waits for the leg's planned take-off less the measured start
   time, and its parcel; then it is started (:class:`~fleet.dispatch.events.Start`).
-* **Late.** A leg that cannot take off within half of ``intent_slack_s`` of its slot (every intent
-  carries that early/late margin) gives its slot up and is reserved again from now
-  (:meth:`Departures._late_slot`): the mission on board at once if it can, a little late one ahead of
-  the later legs in its way, else planned again. Legs on time keep theirs, so holds are granted in
-  the timetable's order, not first come, first served.
+* **Late.** A leg that cannot take off within half of ``intent_slack_s`` of its slot is reserved
+  again from now, keeping its place ahead of the later legs (:mod:`fleet.dispatch.late_legs`). Legs on
+  time keep theirs, so holds are granted in the timetable's order, not first come, first served.
 * **Re-planned.** When the queues change (a failure, an order, a lost or cancelled parcel, a no-fly
   zone), the entries that no longer match a drone's queue are dropped (their intents ended) and the
   operations without one are planned from now: the timetable in force (``timetable`` event, reason
@@ -32,10 +30,10 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from fleet.airspace import IntentState
 from fleet.dispatch.airspace import AirspaceError
 from fleet.dispatch.assignment import queue_heads
 from fleet.dispatch.events import Action, Start, Upload
+from fleet.dispatch.late_legs import LATE_S, LateLegs
 from fleet.dispatch.operation import Flight, Leg, build_leg
 from fleet.dispatch.store import ENDED
 from fleet.dispatch.timetable import Key, LinkTimes, Planned, fly_on_paper, release_s, round_trips
@@ -44,17 +42,18 @@ from missions.builder import GRIPPER_GRAB, GRIPPER_RELEASE
 
 __all__ = ["Departures"]
 
-LATE_S = 1.0  # a hold shorter than this is not logged as one
 PLAN_PER_TICK = 2  # legs planned (and reserved) in one loop turn
 
 
-class Departures:
+class Departures(LateLegs):
     """See the module docstring; the state lives on the core (set up by :meth:`init_departures`)."""
 
     def init_departures(self, phase: str) -> None:
         self.timetable: dict[Key, Planned] = {}
         self.link = LinkTimes()
         self.onboard: dict[str, Key] = {}               # vehicle -> the timetabled leg on board, not flown
+        self.loaded: dict[str, tuple[Key, tuple]] = {}   # vehicle -> (leg, items) its last timetable upload
+        # put on board, until it takes off: a leg dropped and planned again the same finds it there
         self.uploading: dict[str, tuple[Key, float, int, int]] = {}  # vehicle -> (leg, issued s, round trips:
         # this upload's, its mission's alone)
         self.unplannable: set[Key] = set()
@@ -81,13 +80,14 @@ class Departures:
         return self._reserve(v, build, self.options.cruise_alt_m, earliest)
 
     def _reserve(self, v: str, build, alt: float, earliest: float, *, max_hold_s: float | None = None,
-                 layers: bool = True):
+                 layers: bool = True, ignore=()):
         """(leg, take-off s, intent, resolution) of ``build`` reserved from ``earliest``; with a
         ``max_hold_s`` (and ``layers`` False: ``alt`` only) None when that finds nothing."""
         flying = self.slots.intent_of.get(v)  # reserving ahead must not lose the intent being flown
         station = f"s{self.instance.model.stations[self.vehicles[self.drone_of[v]].station].id}"
         try:
-            leg, r = self.slots.reserve(v, station, build, alt, earliest, max_hold_s=max_hold_s, layers=layers)
+            leg, r = self.slots.reserve(v, station, build, alt, earliest, max_hold_s=max_hold_s, layers=layers,
+                                        ignore=ignore)
         except AirspaceError:
             if max_hold_s is None:
                 raise
@@ -151,6 +151,8 @@ class Departures:
                                        turnaround_s=link.turnaround_s(), first_only=first_only, limit=limit)
         for p in planned:
             self.timetable[p.key] = p
+            if self.loaded.get(p.vehicle) == (p.key, p.leg.items):  # dropped, planned again the same
+                self.onboard[p.vehicle] = p.key
         self.unplannable.update(k for k, _ in failed)
         self.tt_dirty = False
         return planned
@@ -310,66 +312,14 @@ class Departures:
                 self.store.log("hold", now_s, v, e.job, index=e.index, until_s=e.start_s)
                 return [self._note("hold", v, e.job, index=e.index, until_s=e.start_s)]
             return []
-        if now_s + lead > e.start_s + self.options.intent_slack_s / 2:
-            late = now_s + lead - e.start_s
-            if e.intent is not None and self.slots is not None:
-                self.slots.air.end(e.intent, now_s)
-                try:
-                    leg, start, intent, resolution = self._late_slot(v, e, now_s + lead, now_s)
-                except AirspaceError:  # nothing free within the longest hold: the first-come path retries
-                    e.intent = None
-                    self.drop_entries([e.key], now_s)
-                    self.unplannable.add(e.key)
-                    return []
-                e.intent, e.resolution = intent, resolution
-                if leg.items != e.leg.items:  # another layer: the mission on board is not this one
-                    e.leg = leg
-                    self.onboard.pop(v, None)
-            else:
-                start = self.reserve(v, e.leg, now_s + lead)
-            e.earliest_s, e.start_s = now_s + lead, start
-            self.store.log("late", now_s, v, e.job, index=e.index, late_s=late, new_start_s=start,
-                           cruise_alt_m=e.leg.cruise_alt_m)
-            if start > now_s + lead + LATE_S or self.onboard.get(v) != e.key:
-                return []
+        if now_s + lead > e.start_s + self.options.intent_slack_s / 2 and not self.late_take_off(v, e, now_s, lead):
+            return []
         return self._take_off(v, e, now_s)
-
-    def _late_slot(self, v: str, e: Planned, earliest: float, now_s: float) -> tuple[Leg, float, str | None, str]:
-        """A new slot for a late leg (its intent ended): the mission on board at once if the airspace is
-        free; else, late by at most ``intent_slack_s``, the same once the later legs in its way gave
-        theirs up (:meth:`_bump`); else planned again from ``earliest`` plus an upload (a layer or a
-        hold, whichever lands first). Waiting for a gap in a timetable reserved ahead for every flight
-        held a leg 2.3 s late for 188 s in the 40-parcel run, and every leg after it on its drone."""
-        for attempt in range(2):
-            got = self._reserve(v, lambda alt, leg=e.leg: leg, e.leg.cruise_alt_m, earliest, max_hold_s=0.0,
-                                layers=False)
-            if got is not None or attempt or earliest - e.start_s > self.options.intent_slack_s \
-                    or not self._bump(v, e, earliest, now_s):
-                break
-        return got if got is not None else self._plan_leg(e.job, e.index, v, earliest + self.link.upload_s())
-
-    def _bump(self, v: str, e: Planned, earliest: float, now_s: float) -> bool:
-        """Make room for late leg ``e`` at ``earliest`` when every intent in its way is a timetabled leg
-        not flying yet that takes off after ``e``'s slot (``e`` was ahead of it): those entries are
-        dropped (planned again from now, in queue order); True. Else (a flight under way, an earlier
-        slot, or only an approach volume in the way) nothing is dropped; False."""
-        by_intent = {x.intent: x for x in self.timetable.values() if x.intent is not None}
-        keys = []
-        for c in self.slots.air.conflicts(e.leg.timeline, earliest, exclude_vehicle=v):
-            x = by_intent.get(c.intent_id)
-            if (x is None or x.start_s <= e.start_s or x.vehicle in self.flights
-                    or self.slots.air.intent(c.intent_id).state is not IntentState.ACCEPTED):
-                return False
-            keys.append(x.key)
-        if not keys:
-            return False
-        self.store.log("bumped", now_s, v, e.job, index=e.index, legs=[f"{j}.{i}" for j, i in keys])
-        self.drop_entries(keys, now_s)
-        return True
 
     def _take_off(self, v: str, e: Planned, now_s: float) -> list[Action]:
         del self.timetable[e.key]
         self.onboard.pop(v, None)
+        self.loaded.pop(v, None)
         hold = self.held.pop(v, None)
         s = self.snaps[v]
         d = self.drone_of[v]
@@ -397,4 +347,5 @@ class Departures:
         self.last_upload_s[v] = now_s - began
         if key in self.timetable and self.timetable[key].vehicle == v:
             self.onboard[v] = key
+            self.loaded[v] = (key, self.timetable[key].leg.items)
         return []

@@ -72,6 +72,7 @@ class Recovery:
         self.reserved.pop(v, None)
         self.uploading.pop(v, None)
         self.onboard.pop(v, None)
+        self.loaded.pop(v, None)
         if self.slots is not None:
             self.slots.end(v, now_s)
         self.awaiting_readback.discard(v)

@@ -114,3 +114,26 @@ def test_a_vertical_take_off_and_landing_take_the_approach_volume_only_below_its
     # the climb's knot is still used where it is the shorter one: a cruise below the top
     low = flight_timeline([(*pad, 0.0), (*pad, 10.0), (400.0, 50.0, 10.0), (400.0, 50.0, 0.0)])
     assert timed.occupancy_s(low) == by_knots.occupancy_s(low)
+
+
+def test_reserve_ignoring_intents_takes_their_slots_and_names_those_it_meets():
+    # what a late leg asks before the later legs give their slots up (fleet.dispatch.late_legs)
+    port = Vertiport("s1", STATION, PADS, approach_radius_m=20.0, approach_top_m=15.0)
+    air = Airspace()
+    east = air.reserve("d1", lambda alt: leg(PADS[0], (400.0, 50.0), alt), earliest_s=10.0, cruise_alt_m=40.0,
+                       departure=port)
+    north = air.reserve("d2", lambda alt: leg(PADS[1], (100.0, 400.0), alt), earliest_s=0.0, cruise_alt_m=40.0,
+                        departure=port, layers_m=(40.0,))
+    assert north.hold_s > 20.0          # behind d1's take-off through the approach volume
+    # d3 from the third pad, westbound, from 25 s: d2 has the approach volume then (behind d1's 10 s to
+    # 23.3 s), and d3 would be held behind it; ignoring d2 it leaves at once, after d1
+    held = air.reserve("d3", lambda alt: leg(PADS[2], (-300.0, 50.0), alt), earliest_s=25.0, cruise_alt_m=40.0,
+                       departure=port, layers_m=(40.0,))
+    assert held.hold_s > 10.0
+    air.end(held.intent_id, 0.0)
+    west = air.reserve("d3", lambda alt: leg(PADS[2], (-300.0, 50.0), alt), earliest_s=25.0, cruise_alt_m=40.0,
+                       departure=port, layers_m=(40.0,), ignore=[north.intent_id])
+    booked = {b.vehicle: b for b in port.bookings()}
+    assert west.start_s == pytest.approx(25.0) and booked["d3"].start_s >= booked["d1"].end_s
+    assert air.in_the_way(west.intent_id, [north.intent_id, east.intent_id]) == [north.intent_id]
+    assert air.in_the_way(east.intent_id, [west.intent_id]) == []

@@ -1,13 +1,13 @@
 """The timetable on a fake clock (:mod:`fleet.dispatch.departures`): legs reserved ahead in queue order,
 uploaded while the drone waits on the ground, started at their planned take-off; the upload time
-measured and in the plan; a late leg re-reserved without taking anyone's slot; a failure re-planned.
+measured and in the plan; a late leg re-reserved ahead of the later legs in its way; a failure re-planned.
 Toys fly each mission in its planned duration (``paced``), so the flight can follow the plan."""
 
 from __future__ import annotations
 
 from core_harness import new_core, run
 
-from fleet.dispatch.departures import LATE_S
+from fleet.dispatch.late_legs import LATE_S
 from fleet.dispatch.report import build_report
 from fleet.dispatch.timetable import LinkTimes, fly_on_paper, round_trips
 
@@ -76,6 +76,28 @@ def test_holds_are_granted_in_the_timetable_order_not_to_the_first_drone_ready(t
               if a.vehicle == first["drone"] and t <= took_off["t_s"]]
     assert [(it.command, it.x, it.y, it.z) for it in before[-1].items] == [
         (row[2], row[7], row[8], row[9]) for row in flown["leg"]["items"]]
+
+
+def test_a_late_leg_keeps_its_place_and_the_later_leg_in_its_way_is_planned_again(tmp_path):
+    # the first leg's upload is answered 8 s late (past the 5 s warm-up): 2.5 s late, more than the half
+    # slack, with the other drone's leg reserved right behind it at the shared depot. The late one
+    # takes off with the mission on board at once; the later one gives its slot up and is planned again
+    core, fleet = new_core(tmp_path, paced=True, warmup_s=5.0)
+    first, second = core.store.operations()[:2]
+    fleet.upload_s = {first["drone"]: 8.0}
+    run(core, fleet, step_s=STEP_S)
+    assert {j: v["status"] for j, v in core.store.jobs().items()} == {"p1": "delivered", "p2": "delivered"}
+    late = core.store.events("late")[0]
+    assert (late["vehicle"], late["job"], late["index"]) == (first["drone"], first["job"], 0)
+    assert late["late_s"] > core.options.intent_slack_s / 2 and late["new_start_s"] - late["t_s"] <= LATE_S
+    bumped = core.store.events("bumped")[0]
+    assert bumped["vehicle"] == first["drone"] and bumped["legs"] == [f"{second['job']}.0"]
+    offs = {(e["job"], e["index"]): e for e in _takeoffs(core)}
+    assert offs[(first["job"], 0)]["t_s"] < offs[(second["job"], 0)]["t_s"]
+    assert offs[(second["job"], 0)]["planned_s"] > late["new_start_s"]
+    # it flew what was on board: one upload to its drone before that take-off
+    assert sum(1 for a, t in zip(fleet.uploads, fleet.upload_times, strict=True)
+               if a.vehicle == first["drone"] and t <= offs[(first["job"], 0)]["t_s"]) == 1
 
 
 def test_a_motor_failure_replans_the_timetable_and_the_report_keeps_both_predictions(tmp_path):
