@@ -320,6 +320,13 @@ class DispatchCore(Recovery, Departures):
             if note is not None:
                 self.store.log("intent-reserved", now_s, v, row["job"], index=row["index"], **note)
         _, leg, start_s = self.reserved[v]
+        charge = self._charge_wait_s(v, leg)
+        if charge > 0:  # the pack is short of the leg and its reserve: charge, then reserve again
+            del self.reserved[v]
+            if self.slots is not None:
+                self.slots.end(v, now_s)
+            self.held[v] = (self.held.get(v, (now_s, 0.0))[0], now_s + charge)
+            return []
         if start_s > now_s + 1e-6:
             if v not in self.held:
                 self.held[v] = (now_s, start_s)

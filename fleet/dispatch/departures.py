@@ -36,7 +36,7 @@ from fleet.dispatch.events import Action, Start, Upload
 from fleet.dispatch.late_legs import LATE_S, LateLegs
 from fleet.dispatch.operation import Flight, Leg, build_leg
 from fleet.dispatch.store import ENDED
-from fleet.dispatch.timetable import Key, LinkTimes, Planned, fly_on_paper, release_s, round_trips
+from fleet.dispatch.timetable import Batteries, Key, LinkTimes, Planned, fly_on_paper, release_s, round_trips
 from missions import fence_from_world, rally_items
 from missions.builder import GRIPPER_GRAB, GRIPPER_RELEASE
 
@@ -65,15 +65,37 @@ class Departures(LateLegs):
         self.tt_reason = "replanned"
 
     # ---- planning -------------------------------------------------------------------------------
-    def _plan_leg(self, job: str, index: int, v: str, earliest: float) -> tuple[Leg, float, str | None, str]:
-        d = self.drone_of[v]
+    def _builder(self, job: str, index: int, v: str) -> Callable[[float], Leg]:
         op = self.op_id(job, index)
-        home = self.spots.home(d)
         nxt = self._next_index(job)
         stops = [(self.spots.pickup(op, self.store.custody(job) if index == nxt else None), GRIPPER_GRAB),
                  (self.spots.dropoff(op), GRIPPER_RELEASE)]
+        return self.leg_builder(self.spots.home(self.drone_of[v]), stops)
 
-        build = self.leg_builder(home, stops)
+    def _need_j(self, job: str, index: int, v: str) -> float:
+        """The energy the leg needs at the run's cruise altitude, J (the layer it gets may differ a
+        little: the battery reserve covers that)."""
+        return self._builder(job, index, v)(self.options.cruise_alt_m).energy_j
+
+    def batteries(self, now_s: float) -> Batteries:
+        """Each drone's pack as the vehicles report it: now for those on the ground, at the end of its
+        leg (less the energy still to fly) for those flying."""
+        o = self.options
+        b = Batteries(o.battery_j, o.battery_reserve * o.battery_j, o.charge_w)
+        for v, s in self.snaps.items():
+            if s.battery_pct is None:
+                continue
+            j, f = s.battery_pct / 100.0 * o.battery_j, self.flights.get(v)
+            if f is None:
+                b.set(v, j, now_s)
+            else:
+                began, leg = f.mission_start_s if f.mission_start_s is not None else now_s, f.watch.leg
+                left = min(1.0, max(0.0, 1.0 - (now_s - began) / max(1.0, leg.duration_s)))
+                b.set(v, j - left * leg.energy_j, max(now_s, began + leg.duration_s))
+        return b
+
+    def _plan_leg(self, job: str, index: int, v: str, earliest: float) -> tuple[Leg, float, str | None, str]:
+        build = self._builder(job, index, v)
         if self.slots is None:
             leg = build(self.options.cruise_alt_m)
             return leg, self.reserve(v, leg, earliest), None, "none"
@@ -121,6 +143,7 @@ class Departures(LateLegs):
                 free[v] = now_s + (0.0 if first_only else link.turnaround_s())
         ready: dict[str, float] = {}
         order: list[tuple[str, int, str]] = []
+        packs = self.batteries(now_s)
         for r in rows:
             job, idx, v = r["job"], int(r["index"]), r["drone"]
             if jobs[job]["status"] in ENDED:
@@ -139,6 +162,7 @@ class Departures(LateLegs):
             if e is not None:
                 free[v] = max(free.get(v, now_s), e.end_s + link.turnaround_s())
                 ready[job] = e.release_s
+                packs.spend(v, e.start_s, e.end_s, e.leg.energy_j)
                 continue
             if (job, idx) in self.unplannable:
                 free.pop(v, None)
@@ -148,7 +172,8 @@ class Departures(LateLegs):
                 ready[job] = now_s
             order.append((job, idx, v))
         planned, failed = fly_on_paper(order, self._plan_leg, free_s=free, ready_s=ready,
-                                       turnaround_s=link.turnaround_s(), first_only=first_only, limit=limit)
+                                       turnaround_s=link.turnaround_s(), first_only=first_only, limit=limit,
+                                       batteries=packs, need_j=self._need_j)
         for p in planned:
             self.timetable[p.key] = p
             if self.loaded.get(p.vehicle) == (p.key, p.leg.items):  # dropped, planned again the same
@@ -306,15 +331,25 @@ class Departures(LateLegs):
         if self.tt_phase not in ("epoch", "running") or not self._ready(head, rows):
             return []
         lead = self.link.start_s()
-        if now_s + lead < e.start_s:
+        charge = self._charge_wait_s(v, e.leg)  # the pack short of the leg and the reserve: charge first
+        if now_s + lead + charge < e.start_s:
             if v not in self.held and e.start_s - (now_s + lead) > LATE_S:
                 self.held[v] = (now_s, e.start_s)
                 self.store.log("hold", now_s, v, e.job, index=e.index, until_s=e.start_s)
                 return [self._note("hold", v, e.job, index=e.index, until_s=e.start_s)]
             return []
-        if now_s + lead > e.start_s + self.options.intent_slack_s / 2 and not self.late_take_off(v, e, now_s, lead):
+        if now_s + lead + charge > e.start_s + self.options.intent_slack_s / 2 and not self.late_take_off(
+                v, e, now_s, lead + charge):
             return []
-        return self._take_off(v, e, now_s)
+        return [] if charge > 0 else self._take_off(v, e, now_s)
+
+    def _charge_wait_s(self, v: str, leg: Leg) -> float:
+        """Seconds of charging before ``v``'s pack holds ``leg``'s energy and the reserve (0: it does)."""
+        o, s = self.options, self.snaps.get(v)
+        if s is None or s.battery_pct is None or o.charge_w <= 0:
+            return 0.0
+        want = min(o.battery_j, leg.energy_j + o.battery_reserve * o.battery_j)
+        return max(0.0, want - s.battery_pct / 100.0 * o.battery_j) / o.charge_w
 
     def _take_off(self, v: str, e: Planned, now_s: float) -> list[Action]:
         del self.timetable[e.key]

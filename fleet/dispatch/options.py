@@ -69,15 +69,23 @@ class DispatchOptions:
     energy_j_per_m: float = 6.0
     hover_w: float = 150.0
     battery_j: float = 4 * 3.7 * 5000 * 3.6
+    # a leg takes off only with its planned energy plus this fraction of the pack left over (above PX4's
+    # BAT_LOW_THR 0.15, so that the low-battery warning and the RTL at BAT_CRIT_THR are never reached),
+    # else its drone charges on its pad first, at charge_w (the simulator's SIM_CHARGE_W; a real
+    # charger's figure goes here); the timetable counts that charging (fleet.dispatch.timetable.Batteries)
+    battery_reserve: float = 0.2
+    charge_w: float = 500.0
 
 
 def parcel_spot(base: Sequence[float], slot: int, spacing_m: float, world: World | None = None
                 ) -> tuple[float, float, float]:
     """Where parcel ``slot`` (its job's index) waits at a station or depot, ENU metres: the ``slot``-th
     free point of a square spiral around ``base``, ``spacing_m`` apart, skipping points inside a building
-    footprint or a no-fly zone grown by half a spacing. Deterministic, so a resumed run finds the same
-    spots without storing them. The free points found are kept per world and base (a run with hundreds
-    of parcels asks for each slot, and each ring is tested at once)."""
+    footprint or a no-fly zone grown by half a spacing, and those within half a spacing of the world's
+    edge or beyond it (a station near the edge with many parcels: a spot outside lost its parcel).
+    Deterministic, so a resumed run finds the same spots without storing them. The free points found
+    are kept per world and base (a run with hundreds of parcels asks for each slot, and each ring is
+    tested at once)."""
     x0, y0 = float(base[0]), float(base[1])
     z0 = float(base[2]) if len(base) > 2 else 0.0
     key = (id(world), x0, y0, float(spacing_m))
@@ -94,6 +102,10 @@ def parcel_spot(base: Sequence[float], slot: int, spacing_m: float, world: World
                                             if max(abs(i), abs(j)) == ring]
         points = [(round(x0 + i * spacing_m, 3), round(y0 + j * spacing_m, 3)) for i, j in cells]
         inside = set() if tree is None else set(tree.query(shapely.points(points), predicate="within")[0].tolist())
+        if world is not None:  # and not outside the world: no leg could be planned to it
+            b, m = world.bounds, spacing_m / 2
+            inside.update(k for k, (x, y) in enumerate(points)
+                          if not (b.xmin + m <= x <= b.xmax - m and b.ymin + m <= y <= b.ymax - m))
         free.extend(p for k, p in enumerate(points) if k not in inside)
         hit[3] = ring + 1
     if slot < len(free):

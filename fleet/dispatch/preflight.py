@@ -29,7 +29,7 @@ from fleet.dispatch.airspace import flight_slots
 from fleet.dispatch.operation import Leg, build_leg
 from fleet.dispatch.options import DispatchOptions
 from fleet.dispatch.parcels import Spots
-from fleet.dispatch.timetable import LinkTimes, fly_on_paper, queue_ranks
+from fleet.dispatch.timetable import Batteries, LinkTimes, fly_on_paper, queue_ranks
 from fleet.instance import Instance
 from fleet.schedule import Schedule
 from fleet.telemetry import VehicleSpec
@@ -55,7 +55,7 @@ def predict(world: World, instance: Instance, schedule: Schedule, vehicles: Mapp
     station_of = {spec.id: spec.station for spec in vehicles.values()}
     drone_of = {spec.id: d for d, spec in vehicles.items()}
 
-    def plan_leg(job: str, index: int, vehicle: str, earliest: float):
+    def builder(job: str, index: int, vehicle: str):
         op = by_key[(job, index)].op
         home = spots.home(drone_of[vehicle])
         stops = [(spots.pickup(op), GRIPPER_GRAB), (spots.dropoff(op), GRIPPER_RELEASE)]
@@ -63,7 +63,13 @@ def predict(world: World, instance: Instance, schedule: Schedule, vehicles: Mapp
         def build(alt: float) -> Leg:
             return build_leg(world, home, home, stops, airborne=False, cruise_alt_m=alt, speed_mps=o.speed_mps,
                              clearance_m=o.clearance_m, cost=cost, path_cache=paths)
+        return build
 
+    def need_j(job: str, index: int, vehicle: str) -> float:
+        return builder(job, index, vehicle)(o.cruise_alt_m).energy_j
+
+    def plan_leg(job: str, index: int, vehicle: str, earliest: float):
+        build = builder(job, index, vehicle)
         if slots is None:
             return build(o.cruise_alt_m), earliest, None, "none"
         station = f"s{instance.model.stations[station_of[vehicle]].id}"
@@ -77,11 +83,13 @@ def predict(world: World, instance: Instance, schedule: Schedule, vehicles: Mapp
     free = {v.id: first for v in vehicles.values()}
     ready = {j.id: 0.0 for j in table.jobs}
     # the legs that can be uploaded at once (each drone's first) are reserved first, then the rest
+    packs = Batteries(o.battery_j, o.battery_reserve * o.battery_j, o.charge_w)  # every pack full at the start
     heads, failed = fly_on_paper(order, plan_leg, free_s=free, ready_s=ready, turnaround_s=link.turnaround_s(),
-                                 first_only=True)
+                                 first_only=True, batteries=packs, need_j=need_j)
     done = {p.key for p in heads} | {k for k, _ in failed}
     rest, failed2 = fly_on_paper([x for x in order if x[:2] not in done], plan_leg, free_s=free, ready_s=ready,
-                                 turnaround_s=link.turnaround_s(), blocked=[k[0] for k, _ in failed])
+                                 turnaround_s=link.turnaround_s(), blocked=[k[0] for k, _ in failed],
+                                 batteries=packs, need_j=need_j)
     planned = heads + rest
     ops = {by_key[p.key].op: (p.start_s, p.release_s, p.end_s) for p in planned}
     first_s = min((v[0] for v in ops.values()), default=0.0)

@@ -35,7 +35,8 @@ from fleet.dispatch.operation import Leg
 from fleet.schedule import Schedule
 from planner import PlanningError
 
-__all__ = ["Planned", "LinkTimes", "fly_on_paper", "release_s", "round_trips", "Key", "queue_ranks", "TIE_S"]
+__all__ = ["Planned", "LinkTimes", "Batteries", "fly_on_paper", "release_s", "round_trips", "Key", "queue_ranks",
+           "TIE_S"]
 
 Key = tuple[str, int]  # (job id, operation index within the job)
 
@@ -145,6 +146,39 @@ class LinkTimes:
         return self.upload_s() + self.start_s()
 
 
+class Batteries:
+    """Each drone's energy as the timetable flies it on paper: joules left at a time (on the ground from
+    then on, charging at ``charge_w`` up to ``capacity_j``). A leg needing ``need_j`` leaves once the
+    pack holds ``need_j + reserve_j``: :meth:`ready_s` is when that is; :meth:`spend` books the leg.
+
+    Why: the schedulers' model has its own battery (a flight time per charge); the vehicles have
+    theirs. A service's depot drones fly leg after leg, and at 5 s turn-rounds a 35 kJ leg is charged
+    back at 2.5 kJ: the fifth or sixth leg took off at 16 % and the vehicle's own failsafe brought it
+    home (bench/serve.py, four drones out and every parcel queued behind them lost)."""
+
+    def __init__(self, capacity_j: float, reserve_j: float, charge_w: float) -> None:
+        self.capacity_j, self.reserve_j, self.charge_w = float(capacity_j), float(reserve_j), float(charge_w)
+        self.state: dict[str, tuple[float, float]] = {}  # vehicle -> (joules, at s)
+
+    def set(self, vehicle: str, joules: float, at_s: float) -> None:
+        self.state[vehicle] = (min(self.capacity_j, max(0.0, float(joules))), float(at_s))
+
+    def at(self, vehicle: str, t_s: float) -> float:
+        """Joules in ``vehicle``'s pack at ``t_s`` (full if unknown)."""
+        j, since = self.state.get(vehicle, (self.capacity_j, t_s))
+        return min(self.capacity_j, j + self.charge_w * max(0.0, t_s - since))
+
+    def ready_s(self, vehicle: str, earliest_s: float, need_j: float) -> float:
+        """The first take-off >= ``earliest_s`` with ``need_j`` plus the reserve in the pack (a leg that
+        needs more than a full pack leaves when it is full)."""
+        want = min(self.capacity_j, need_j + self.reserve_j)
+        short = want - self.at(vehicle, earliest_s)
+        return earliest_s + max(0.0, short) / self.charge_w if self.charge_w > 0 else earliest_s
+
+    def spend(self, vehicle: str, start_s: float, end_s: float, joules: float) -> None:
+        self.set(vehicle, self.at(vehicle, start_s) - joules, end_s)
+
+
 #: (job, index, vehicle, earliest take-off s) -> (leg, take-off s, intent id, resolution); raises
 #: PlanningError (no path) or AirspaceError (no slot)
 PlanLeg = Callable[[str, int, str, float], tuple[Leg, float, str | None, str]]
@@ -152,7 +186,9 @@ PlanLeg = Callable[[str, int, str, float], tuple[Leg, float, str | None, str]]
 
 def fly_on_paper(order: Iterable[tuple[str, int, str]], plan_leg: PlanLeg, *, free_s: dict[str, float],
                  ready_s: dict[str, float], turnaround_s: float, blocked: Iterable[str] = (),
-                 first_only: bool = False, limit: int | None = None) -> tuple[list[Planned], list[tuple[Key, str]]]:
+                 first_only: bool = False, limit: int | None = None, batteries: Batteries | None = None,
+                 need_j: Callable[[str, int, str], float] | None = None
+                 ) -> tuple[list[Planned], list[tuple[Key, str]]]:
     """Plan ``order`` ((job, index, vehicle) in queue order) by the module's rules.
 
     ``free_s``: when each vehicle can next take off (its turn-round included); ``ready_s``: when each
@@ -160,7 +196,9 @@ def fly_on_paper(order: Iterable[tuple[str, int, str]], plan_leg: PlanLeg, *, fr
     operations are planned. A vehicle or job in ``blocked``, or missing from those maps, plans nothing
     (nor does any later operation of it). ``first_only``: at most one operation per vehicle (the legs
     that can be uploaded now); ``limit``: stop after that many are planned (the rest another time, in
-    the same order: the core spreads planning over its loop turns). Returns (planned, [(key, why) for
+    the same order: the core spreads planning over its loop turns). With ``batteries`` and ``need_j``
+    (the energy a leg needs, J), a leg also waits for its drone's pack to hold that and the reserve,
+    and its energy is spent (:class:`Batteries`). Returns (planned, [(key, why) for
     those that could not be planned]); an operation that cannot be planned blocks its vehicle and job
     for the rest."""
     stop = set(blocked)
@@ -174,12 +212,16 @@ def fly_on_paper(order: Iterable[tuple[str, int, str]], plan_leg: PlanLeg, *, fr
             continue
         earliest = max(free_s[vehicle], ready_s[job])
         try:
+            if batteries is not None and need_j is not None:
+                earliest = batteries.ready_s(vehicle, earliest, need_j(job, index, vehicle))
             leg, start, intent, resolution = plan_leg(job, index, vehicle, earliest)
         except (PlanningError, AirspaceError) as exc:
             failed.append(((job, index), str(exc)))
             stop.update((vehicle, job))
             continue
         p = Planned(job, index, vehicle, leg, earliest, start, intent, resolution)
+        if batteries is not None:
+            batteries.spend(vehicle, p.start_s, p.end_s, leg.energy_j)
         planned.append(p)
         free_s[vehicle] = p.end_s + turnaround_s
         ready_s[job] = p.release_s

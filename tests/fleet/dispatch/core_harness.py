@@ -61,6 +61,10 @@ class ToyVehicle:
     miss_grab: bool = False
     next_item_s: float = 0.0
     last: Snapshot | None = None
+    battery_pct: float = 80.0
+    charge_w: float = 0.0      # W into the pack while landed and disarmed (0: the pack stays as it is)
+    battery_j: float = 1.0
+    stepped_s: float | None = None
 
     def __post_init__(self) -> None:
         self.position = self.home
@@ -76,6 +80,10 @@ class ToyVehicle:
     def step(self, now_s: float) -> None:
         if not self.silent:
             self.heard_s = now_s
+        if self.charge_w and self.stepped_s is not None and self.landed == 1 and not self.armed:
+            gained = self.charge_w * (now_s - self.stepped_s) / self.battery_j * 100.0
+            self.battery_pct = min(100.0, self.battery_pct + gained)
+        self.stepped_s = now_s
         if self.motor_failed_s is not None:
             falling = now_s - self.motor_failed_s < 2.0
             self.climb = -12.0 if falling else 0.0
@@ -103,8 +111,8 @@ class ToyVehicle:
             return replace(self.last, silent_s=now_s - self.heard_s, texts=())
         texts, self.texts = tuple(self.texts), []
         self.last = Snapshot(self.id, now_s - self.heard_s, self.position, self.climb, self.armed,
-                        "mission" if self.state == 3 else "hold", self.landed, self.status, 80.0,
-                        1000.0 * now_s, self.current, len(self.items), self.state, texts)
+                        "mission" if self.state == 3 else "hold", self.landed, self.status,
+                        float(int(self.battery_pct)), 1000.0 * now_s, self.current, len(self.items), self.state, texts)
         return self.last
 
 

@@ -46,3 +46,12 @@ def test_one_drone_per_station_flies_from_the_first_spot_of_its_spiral():
     assert pads == [parcel_spot(stations[st].position, 0, 12.0, world) for st in drone_station]
     centred = sum(math.dist(p[:2], stations[st].position[:2]) < 0.01 for p, st in zip(pads, drone_station, strict=True))
     assert centred >= len(pads) // 2         # most stations stand clear of the buildings
+
+
+def test_parcel_spots_near_the_edge_of_the_world_stay_inside_it():
+    # a service's station near the edge gathers hundreds of parcel slots: none may lie out of bounds
+    world = World.from_dict({"version": 1, "origin": {"lat": 60.17, "lon": 24.94, "alt": 5.0},
+                             "bounds": [0, 0, 0, 400, 400, 120], "obstacles": [], "no_fly": []})
+    spots = [parcel_spot((10.0, 200.0, 0.0), slot, 12.0, world) for slot in range(250)]
+    assert len(set(spots)) == 250
+    assert all(6.0 <= x <= 394.0 and 6.0 <= y <= 394.0 for x, y, _ in spots)

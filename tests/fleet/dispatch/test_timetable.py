@@ -138,3 +138,41 @@ def test_fly_on_paper_waits_for_drone_and_parcel_and_counts_the_turnaround():
     # no timeline: the parcel is down at the leg's end; p3's drone is unknown: not planned
     assert got == {("p1", 0): (0.0, 0.0), ("p1", 1): (100.0, 100.0), ("p2", 0): (112.0, 500.0)}
     assert not failed and planned[2].hold_s == 388.0
+
+
+def test_fly_on_paper_charges_a_pack_short_of_a_leg_and_its_reserve():
+    from types import SimpleNamespace
+
+    from fleet.dispatch.timetable import Batteries
+
+    def plan_leg(job, index, vehicle, earliest):  # 100 s legs of 40 kJ
+        return SimpleNamespace(duration_s=100.0, timeline=None, energy_j=40_000.0), earliest, None, "none"
+
+    packs = Batteries(capacity_j=100_000.0, reserve_j=20_000.0, charge_w=500.0)
+    packs.set("a", 70_000.0, 0.0)
+    order = [("p1", 0, "a"), ("p2", 0, "a"), ("p3", 0, "a")]
+    planned, _ = fly_on_paper(order, plan_leg, free_s={"a": 0.0}, ready_s={"p1": 0.0, "p2": 0.0, "p3": 0.0},
+                              turnaround_s=0.0, batteries=packs, need_j=lambda j, i, v: 40_000.0)
+    # 70 kJ: the first leaves at once (60 kJ needed), lands with 30 kJ at 100 s and charges 30 kJ
+    # more (60 s) for the second; that one lands with 20 kJ at 260 s: 80 s more for the third
+    assert [round(p.start_s, 6) for p in planned] == [0.0, 160.0, 340.0]
+    assert abs(packs.at("a", 440.0) - 20_000.0) < 1e-6
+    assert packs.ready_s("a", 440.0, 500_000.0) == 440.0 + 80_000.0 / 500.0  # more than a pack: when full
+    assert abs(packs.ready_s("b", 0.0, 40_000.0)) < 1e-9  # unknown: full
+
+
+def test_a_drone_short_of_charge_waits_on_its_pad_until_its_pack_holds_the_leg(tmp_path):
+    core, fleet = new_core(tmp_path, paced=True, charge_w=2000.0)
+    first = core.store.operations()[0]
+    toy = fleet.vehicles[first["drone"]]
+    toy.battery_pct, toy.charge_w, toy.battery_j = 10.0, 2000.0, core.options.battery_j
+    run(core, fleet, step_s=STEP_S)
+    assert {j: v["status"] for j, v in core.store.jobs().items()} == {"p1": "delivered", "p2": "delivered"}
+    start = next(e for e in core.store.events("operation-started") if (e["job"], e["index"]) == (first["job"], 0))
+    o = core.options
+    need = (start["planned_j"] + o.battery_reserve * o.battery_j) / o.battery_j * 100.0
+    assert start["battery_pct"] >= need - 1.0  # took off charged (to the toy's 1 % steps)
+    # and the timetable knew: its take-off was planned after the charge it needed from 10 %
+    offs = {(e["job"], e["index"]): e for e in _takeoffs(core)}
+    charge_s = (need - 10.0) / 100.0 * o.battery_j / o.charge_w
+    assert offs[(first["job"], 0)]["planned_s"] >= charge_s - 2.0
