@@ -88,6 +88,7 @@ class Service:
         self.intake = Intake(self.d, self.d.links.clock_s)
         if self.place_parcel is not None:
             self._hook_parcels()
+            self._place_waiting()
         self.intake.start()
         self.nofly = NoFlyWindows(self.d, self.d.links.clock_s)
         self.nofly.start()
@@ -108,6 +109,22 @@ class Service:
             self.stop()
             raise TimeoutError("the HTTP server did not start")
         return self
+
+    def _place_waiting(self) -> None:
+        """On a resume, the parcels of the orders added before and still at their pickup are placed
+        again: a service killed between its ``order-added`` write and the placement left none (a drone
+        missed its grab three times and the parcel was lost). Placing a parcel that lies on the ground
+        moves it to the same spot, so one placed already is unchanged; a parcel that has left its
+        pickup is not touched. Read through the intake's own connection, before its thread starts."""
+        store = self.intake.store
+        for oid, job in store.jobs().items():
+            c = store.custody(oid)
+            if oid not in self.intake.received or job["status"] != "pending" or (c is not None and c.kind != "depot"):
+                continue
+            try:
+                self.place_parcel(oid, list(self.d.depot_spot(self.d.core.job_index[oid])))
+            except Exception as exc:  # noqa: BLE001 - as for a new order's parcel
+                print(f"skyrelay serve: order {oid}: its parcel was not placed again ({exc})", file=sys.stderr)
 
     def _hook_parcels(self) -> None:
         """Each API order's parcel is put at its pickup spot when the dispatcher adds the order, in the
