@@ -13,7 +13,8 @@ across stations). It prints
   ``GET /vehicles`` sampled twice a second during the load;
 * the WebSocket's vehicle updates per second during the load;
 * how many accepted orders were delivered within ``--wait`` wall seconds after the last post (default
-  600; the deliveries take as long as the fleet needs: relays of several legs).
+  1500; it stops as soon as every one is delivered or lost, and says how long that took in wall and
+  simulated seconds: the deliveries take as long as the fleet needs, relays of several legs).
 
 One JSON line last.
 """
@@ -107,7 +108,8 @@ def main() -> int:
     ap.add_argument("--rate", type=float, default=20.0, help="orders per second")
     ap.add_argument("--k", type=int, default=2, help="drones per station (2: 84 drones over Helsinki)")
     ap.add_argument("--speedup", type=float, default=20.0)
-    ap.add_argument("--wait", type=float, default=600.0, help="wall seconds to wait for the deliveries")
+    ap.add_argument("--wait", type=float, default=1500.0,
+                    help="wall seconds to wait for the deliveries at most (it ends once all are delivered or lost)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--keep", metavar="DIR", help="keep the run's SQLite file in DIR (default: a temporary folder)")
     args = ap.parse_args()
@@ -137,7 +139,8 @@ def main() -> int:
             res = results.get(timeout=600)
             client.join(30)
             accepted = [a[2]["id"] for a in res["answers"] if a[0] == 201]
-            t_end, delivered = time.monotonic() + args.wait, 0
+            t_wait, delivered = time.monotonic(), 0
+            t_end = t_wait + args.wait
             with httpx.Client(base_url=svc.url, headers={"Authorization": f"Bearer {TOKEN}"}, timeout=30) as c:
                 while time.monotonic() < t_end:
                     st = {o["id"]: o["status"] for o in c.get("/orders").json()["orders"]}
@@ -146,8 +149,10 @@ def main() -> int:
                         break
                     time.sleep(2.0)
                 lost = sum(st.get(i) == "lost" for i in accepted)
+                waited_s = time.monotonic() - t_wait
             con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
             in_db = {r[0] for r in con.execute("SELECT id FROM jobs")}
+            last_delivery = con.execute("SELECT max(t_s) FROM events WHERE kind = 'delivered'").fetchone()[0]
             con.close()
     work.cleanup()
     lat = np.array([a[1] for a in res["answers"] if a[0] == 201]) * 1000
@@ -165,14 +170,16 @@ def main() -> int:
            "get_vehicles_p50_ms": round(float(np.percentile(gets, 50)), 1) if len(gets) else None,
            "get_vehicles_p95_ms": round(float(np.percentile(gets, 95)), 1) if len(gets) else None,
            "load_s": round(res["load_s"], 1), "ws_vehicle_updates_per_s": round(res["ws_hz"], 2),
-           "delivered": delivered, "lost": lost, "wait_s": args.wait}
+           "delivered": delivered, "lost": lost, "wait_s": args.wait, "waited_s": round(waited_s, 1),
+           "last_delivery_sim_s": last_delivery}
     print(f"answers: {len(accepted)} x 201, refused {refused or 'none'}; "
           f"{out['missing_from_db']} accepted orders missing from SQLite")
     print(f"POST /orders latency: p50 {out['post_p50_ms']} ms, p95 {out['post_p95_ms']} ms, max {out['post_max_ms']} ms"
           f" (the load took {out['load_s']} s)")
     print(f"GET /vehicles latency under load: p50 {out['get_vehicles_p50_ms']} ms, p95 {out['get_vehicles_p95_ms']} ms")
     print(f"WebSocket: {out['ws_vehicle_updates_per_s']} vehicle updates per second")
-    print(f"delivered {delivered}/{len(accepted)} accepted within {args.wait:g} s, lost {lost}")
+    print(f"delivered {delivered}/{len(accepted)} accepted, lost {lost}, after {waited_s:.0f} s of waiting (at most "
+          f"{args.wait:g} s); the last delivery at {last_delivery or 0:.0f} s of the simulator's clock")
     print(json.dumps(out))
     return 0
 
