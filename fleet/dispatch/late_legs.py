@@ -12,9 +12,10 @@ was slow. Its intent is ended and it is reserved again, from the moment it can l
    timetable would have planned them had this leg been known to be late; a leg planned again the
    same keeps the mission it has on board. Why all and not only those it meets: a packed timetable
    has no gap left for one leg alone. A leg 2.9 s late, reserved again against the rest, was held
-   267 s (its next legs and its drone's with it: the 40-parcel run 13 % longer); the one leg it met,
-   given up and planned again alone, was held 290 s (30 % longer). Planned again together, each later
-   leg moves by about what the late one took.
+   267 s (its next legs and its drone's with it: the 40-parcel run flew 1,082 s where its timetable
+   said 1,058 s and good runs 940 s); the one leg it met, given up and planned again alone, was held
+   290 s (1,293 s flown). Planned again together, each later leg moves by about what the late one took
+   (98 legs planned again moved the timetable's end by 16 s).
 2. **Else planned again** (no such slot within the longest hold): at any layer, with an upload, a
    ground hold or a layer, whichever lands first, against everything reserved.
 
