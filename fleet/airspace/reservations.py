@@ -88,7 +88,8 @@ class Airspace:
     def reserve(self, vehicle: str, candidates: Candidates, *, earliest_s: float, cruise_alt_m: float,
                 layers_m: Sequence[float] = DEFAULT_LAYERS_M, max_hold_s: float = DEFAULT_MAX_HOLD_S,
                 replan: Replan | None = None, departure: Vertiport | None = None,
-                arrival: Vertiport | None = None, ignore: Collection[str] = ()) -> Reservation:
+                arrival: Vertiport | None = None, ignore: Collection[str] = (),
+                lower_bound_s: Callable[[float], float] | None = None) -> Reservation:
         """Reserve a flight of ``vehicle``, cheapest resolution first.
 
         ``candidates(alt_m)`` builds the timeline of the leg cruising at ``alt_m`` (ENU z, m).
@@ -110,7 +111,9 @@ class Airspace:
         also find their approach volumes free for the time the timeline spends in them, and those slots
         are booked with the intent. ``ignore``: intents reserved as if they were not there (volumes and
         vertiport slots): what a caller asks who will give those up if the new flight meets them
-        (:meth:`in_the_way` says which). Raises :class:`AirspaceError` when nothing fits.
+        (:meth:`in_the_way` says which). ``lower_bound_s(alt_m)``: seconds the flight cannot beat at
+        that layer; a layer whose bound lands no earlier than the best found is not built. Raises
+        :class:`AirspaceError` when nothing fits.
         """
         excluded = self._excluded(vehicle) + [i for i in ignore if i in self._intents]
         skip = {b for i in ignore for _, b in self._bookings.get(i, ())}
@@ -122,6 +125,9 @@ class Airspace:
         tried: list[tuple[float, FlightTimelineLike, VolumeTable]] = []
         best = None
         for alt in [cruise_alt_m, *layers]:
+            if (alt != cruise_alt_m and best is not None and lower_bound_s is not None
+                    and lower_bound_s(alt) >= best[0] - 1e-6):
+                continue  # it cannot land first: its hold is 0 at best
             timeline = asked if alt == cruise_alt_m else candidates(alt)
             table = VolumeTable.of(self.corridor(timeline, earliest_s))
             needs = _needs(timeline, *ports)

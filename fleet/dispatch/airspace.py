@@ -79,7 +79,8 @@ class FlightSlots:
                 ignore: Collection[str] = ()) -> tuple[Leg, Reservation]:
         """The leg to fly (built by ``build(cruise_alt_m)``, or at another layer unless ``layers`` is
         False) and its reservation, held at most ``max_hold_s`` (default the slots'), the intents in
-        ``ignore`` as if they were not there (:meth:`fleet.airspace.Airspace.reserve`); raises
+        ``ignore`` as if they were not there (:meth:`fleet.airspace.Airspace.reserve`; so is
+        ``build.lower_bound_s``, the seconds a layer's leg cannot beat, when ``build`` has one); raises
         AirspaceError."""
         built: dict[float, Leg] = {}
 
@@ -92,7 +93,7 @@ class FlightSlots:
         alts = tuple(sorted({*self.layers_m, cruise_alt_m})) if layers else (cruise_alt_m,)
         r = self.air.reserve(vehicle, candidates, earliest_s=now_s, cruise_alt_m=cruise_alt_m, layers_m=alts,
                              max_hold_s=self.max_hold_s if max_hold_s is None else max_hold_s, departure=port,
-                             arrival=port, ignore=ignore)
+                             arrival=port, ignore=ignore, lower_bound_s=getattr(build, "lower_bound_s", None))
         self.intent_of[vehicle] = r.intent_id
         return built[r.cruise_alt_m], r
 

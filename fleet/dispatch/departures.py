@@ -34,7 +34,7 @@ from fleet.dispatch.airspace import AirspaceError
 from fleet.dispatch.assignment import queue_heads
 from fleet.dispatch.events import Action, Start, Upload
 from fleet.dispatch.late_legs import LATE_S, LateLegs
-from fleet.dispatch.operation import Flight, Leg, build_leg
+from fleet.dispatch.operation import Flight, Leg, build_leg, leg_lower_bound_s
 from fleet.dispatch.store import ENDED
 from fleet.dispatch.timetable import Batteries, Key, LinkTimes, Planned, fly_on_paper, release_s, round_trips
 from missions import fence_from_world, rally_items
@@ -260,6 +260,7 @@ class Departures(LateLegs):
             return build_leg(self.world, home, home, stops, airborne=False, cruise_alt_m=alt,
                              speed_mps=self.options.speed_mps, clearance_m=self.options.clearance_m, cost=self.cost,
                              path_cache=self.paths)
+        build.lower_bound_s = lambda alt: leg_lower_bound_s(home, stops, alt)
         return build
 
     def departures_tick(self, now_s: float, vehicles: dict, rows: list[dict[str, Any]], jobs: dict) -> list[Action]:

@@ -177,6 +177,25 @@ def build_leg(world: World, start: Sequence[float], home: Sequence[float],
     return leg
 
 
+def leg_lower_bound_s(home: Sequence[float], stops: Sequence[tuple[Sequence[float], int]], cruise_alt_m: float,
+                      kinematics: Kinematics = DEFAULT_KINEMATICS) -> float:
+    """Seconds that :func:`build_leg`'s leg from the ground at ``home`` through ``stops`` and back cannot
+    beat at ``cruise_alt_m``, without planning it: its climbs and descents (to the cruise, down to the
+    grab height and up at each stop, down to home, its last ``land_alt1_m`` at the land speed) at the
+    vertical speed limits, the straight lines between the stops at the horizontal limit, the gripper
+    holds and the disarm; no acceleration, no detour, no turn. The airspace skips the layers whose
+    bound already lands after the best found (each layer tried is a leg planned); the test of the
+    timing model checks that no leg it times beats it."""
+    k = kinematics
+    pts = [_ground(home), *(_ground(g) for g, _ in stops), _ground(home)]
+    horizontal = sum(math.dist(a[:2], b[:2]) for a, b in zip(pts, pts[1:], strict=False))
+    dz = max(0.0, cruise_alt_m - GRAB_ALT_M)
+    slow = min(cruise_alt_m, k.land_alt1_m)
+    landing = slow / k.land_mps + (cruise_alt_m - slow) / k.down_mps + k.disarm_land_s
+    vertical = cruise_alt_m / k.up_mps + landing + len(stops) * (dz / k.down_mps + dz / k.up_mps)
+    return horizontal / k.max_hor_mps + vertical + len(stops) * k.gripper_hold_s
+
+
 def _placed(items: list, origin, home_z_m: float) -> list[MissionItem]:
     """``build_leg``'s items with their (command, ENU point, params) placeholders made MissionItems at
     the points, relative to home at ENU height ``home_z_m``."""

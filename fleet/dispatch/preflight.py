@@ -26,7 +26,7 @@ from dataclasses import replace
 from typing import Any
 
 from fleet.dispatch.airspace import flight_slots
-from fleet.dispatch.operation import Leg, build_leg
+from fleet.dispatch.operation import Leg, build_leg, leg_lower_bound_s
 from fleet.dispatch.options import DispatchOptions
 from fleet.dispatch.parcels import Spots
 from fleet.dispatch.timetable import Batteries, LinkTimes, fly_on_paper, queue_ranks
@@ -63,6 +63,7 @@ def predict(world: World, instance: Instance, schedule: Schedule, vehicles: Mapp
         def build(alt: float) -> Leg:
             return build_leg(world, home, home, stops, airborne=False, cruise_alt_m=alt, speed_mps=o.speed_mps,
                              clearance_m=o.clearance_m, cost=cost, path_cache=paths)
+        build.lower_bound_s = lambda alt: leg_lower_bound_s(home, stops, alt)
         return build
 
     def need_j(job: str, index: int, vehicle: str) -> float:
