@@ -72,16 +72,11 @@ class Departures(LateLegs):
                  (self.spots.dropoff(op), GRIPPER_RELEASE)]
         return self.leg_builder(self.spots.home(self.drone_of[v]), stops)
 
-    def _need_j(self, job: str, index: int, v: str) -> float:
-        """The energy the leg needs at the run's cruise altitude, J (the layer it gets may differ a
-        little: the battery reserve covers that)."""
-        return self._builder(job, index, v)(self.options.cruise_alt_m).energy_j
-
     def batteries(self, now_s: float) -> Batteries:
         """Each drone's pack as the vehicles report it: now for those on the ground, at the end of its
         leg (less the energy still to fly) for those flying."""
         o = self.options
-        b = Batteries(o.battery_j, o.battery_reserve * o.battery_j, o.charge_w)
+        b = Batteries.of(o)
         for v, s in self.snaps.items():
             if s.battery_pct is None:
                 continue
@@ -94,8 +89,9 @@ class Departures(LateLegs):
                 b.set(v, j - left * leg.energy_j, max(now_s, began + leg.duration_s))
         return b
 
-    def _plan_leg(self, job: str, index: int, v: str, earliest: float) -> tuple[Leg, float, str | None, str]:
-        build = self._builder(job, index, v)
+    def _plan_leg(self, job: str, index: int, v: str, earliest: float,
+                  build: Callable[[float], Leg] | None = None) -> tuple[Leg, float, str | None, str]:
+        build = build or self._builder(job, index, v)
         if self.slots is None:
             leg = build(self.options.cruise_alt_m)
             return leg, self.reserve(v, leg, earliest), None, "none"
@@ -171,9 +167,18 @@ class Departures(LateLegs):
             if job not in ready and idx == self._next_index(job) and (c is None or c.kind != "drone"):
                 ready[job] = now_s
             order.append((job, idx, v))
-        planned, failed = fly_on_paper(order, self._plan_leg, free_s=free, ready_s=ready,
-                                       turnaround_s=link.turnaround_s(), first_only=first_only, limit=limit,
-                                       batteries=packs, need_j=self._need_j)
+        builders: dict[Key, Callable[[float], Leg]] = {}  # each operation's stops found once a round
+
+        def builder(job: str, index: int, v: str) -> Callable[[float], Leg]:
+            if (job, index) not in builders:
+                builders[(job, index)] = self._builder(job, index, v)
+            return builders[(job, index)]
+
+        planned, failed = fly_on_paper(
+            order, lambda job, index, v, t: self._plan_leg(job, index, v, t, builder(job, index, v)), free_s=free,
+            ready_s=ready, turnaround_s=link.turnaround_s(), first_only=first_only, limit=limit, batteries=packs,
+            # the energy at the run's cruise altitude (the layer it gets may differ a little: the reserve covers it)
+            need_j=lambda job, index, v: builder(job, index, v)(self.options.cruise_alt_m).energy_j)
         for p in planned:
             self.timetable[p.key] = p
             if self.loaded.get(p.vehicle) == (p.key, p.leg.items):  # dropped, planned again the same
@@ -346,11 +351,12 @@ class Departures(LateLegs):
 
     def _charge_wait_s(self, v: str, leg: Leg) -> float:
         """Seconds of charging before ``v``'s pack holds ``leg``'s energy and the reserve (0: it does)."""
-        o, s = self.options, self.snaps.get(v)
-        if s is None or s.battery_pct is None or o.charge_w <= 0:
+        s = self.snaps.get(v)
+        if s is None or s.battery_pct is None:
             return 0.0
-        want = min(o.battery_j, leg.energy_j + o.battery_reserve * o.battery_j)
-        return max(0.0, want - s.battery_pct / 100.0 * o.battery_j) / o.charge_w
+        pack = Batteries.of(self.options)
+        pack.set(v, s.battery_pct / 100.0 * self.options.battery_j, 0.0)
+        return pack.ready_s(v, 0.0, leg.energy_j)
 
     def _take_off(self, v: str, e: Planned, now_s: float) -> list[Action]:
         del self.timetable[e.key]

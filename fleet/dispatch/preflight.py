@@ -84,7 +84,7 @@ def predict(world: World, instance: Instance, schedule: Schedule, vehicles: Mapp
     free = {v.id: first for v in vehicles.values()}
     ready = {j.id: 0.0 for j in table.jobs}
     # the legs that can be uploaded at once (each drone's first) are reserved first, then the rest
-    packs = Batteries(o.battery_j, o.battery_reserve * o.battery_j, o.charge_w)  # every pack full at the start
+    packs = Batteries.of(o)  # every pack full at the start
     heads, failed = fly_on_paper(order, plan_leg, free_s=free, ready_s=ready, turnaround_s=link.turnaround_s(),
                                  first_only=True, batteries=packs, need_j=need_j)
     done = {p.key for p in heads} | {k for k, _ in failed}

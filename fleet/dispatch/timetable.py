@@ -160,6 +160,12 @@ class Batteries:
         self.capacity_j, self.reserve_j, self.charge_w = float(capacity_j), float(reserve_j), float(charge_w)
         self.state: dict[str, tuple[float, float]] = {}  # vehicle -> (joules, at s)
 
+    @classmethod
+    def of(cls, options) -> Batteries:
+        """Empty (every pack full) for a run's :class:`~fleet.dispatch.options.DispatchOptions`: its
+        ``battery_j``, ``battery_reserve`` (a fraction of it) and ``charge_w``."""
+        return cls(options.battery_j, options.battery_reserve * options.battery_j, options.charge_w)
+
     def set(self, vehicle: str, joules: float, at_s: float) -> None:
         self.state[vehicle] = (min(self.capacity_j, max(0.0, float(joules))), float(at_s))
 
