@@ -98,6 +98,28 @@ class Prism:
         hi = self.footprint.max(axis=0)
         return (float(lo[0]), float(lo[1]), self.zmin, float(hi[0]), float(hi[1]), self.zmax)
 
+    def defect(self) -> str | None:
+        """Why this prism cannot take part in planning, or None: a footprint that is not an (n >= 3, 2)
+        array of finite metres, a floor or top that is not finite, a top not above the floor, or a
+        footprint that is not simple (crossing itself, or of zero area). The readers of worlds and
+        requests refuse these first with the field's name; this is the last guard of code that adds a
+        prism to a live world (GEOS raises deep inside planning on a NaN vertex)."""
+        fp = self.footprint
+        if fp.ndim != 2 or fp.shape[1] != 2 or fp.shape[0] < 3:
+            return f"the footprint has shape {fp.shape}; it needs at least 3 [x, y] points"
+        if not np.isfinite(fp).all():
+            return "the footprint has a coordinate that is not a finite number"
+        if not (math.isfinite(self.zmin) and math.isfinite(self.zmax)):
+            return f"the heights {self.zmin}..{self.zmax} are not finite numbers"
+        if not self.zmax > self.zmin:
+            return f"the top {self.zmax:g} m is not above the floor {self.zmin:g} m"
+        shape = self.shape
+        if not shape.is_valid or shape.area <= 0:
+            from shapely.validation import explain_validity
+
+            return f"the footprint is not simple ({explain_validity(shape)})"
+        return None
+
     @property
     def shape(self) -> Polygon:
         """The footprint as a shapely polygon."""

@@ -17,7 +17,7 @@ from planner.geo import Origin
 from planner.json_input import finite_number, show
 from planner.prism import FORMAT_VERSION, Bounds, Prism, warn_clipped
 
-__all__ = ["parse_world", "clip_to_bounds", "MAX_COORDINATE_M"]
+__all__ = ["parse_world", "clip_to_bounds", "within_bounds", "coordinate", "parse_outline", "MAX_COORDINATE_M"]
 
 _PRISM_KEYS = {"box", "polygon", "circle", "zmin", "zmax", "id", "tags"}
 
@@ -28,8 +28,10 @@ any sensible world and far below where float arithmetic and polygon clipping los
 overflow an area to inf)."""
 
 
-def _number(value: Any, where: str, limit: float = MAX_COORDINATE_M) -> float:
-    """A finite JSON number with ``|value| <= limit`` (metres, unless the caller says otherwise)."""
+def coordinate(value: Any, where: str, limit: float = MAX_COORDINATE_M) -> float:
+    """A finite JSON number with ``|value| <= limit`` (metres, unless the caller says otherwise), else a
+    :class:`WorldError` naming ``where``: the check of every coordinate, height and radius of a world,
+    shared by the file reader and the HTTP API (``skyrelay.service.models``)."""
     v = finite_number(value, where, WorldError)
     if abs(v) > limit:
         raise WorldError(f"{where} {v:g} is beyond +-{limit:g} (the largest a world allows)")
@@ -39,7 +41,7 @@ def _number(value: Any, where: str, limit: float = MAX_COORDINATE_M) -> float:
 def _numbers(value: Any, n: int, where: str) -> list[float]:
     if not isinstance(value, list) or len(value) != n:
         raise WorldError(f"{where} must be a list of {n} numbers, got {show(value)}")
-    return [_number(v, f"{where}[{i}]") for i, v in enumerate(value)]
+    return [coordinate(v, f"{where}[{i}]") for i, v in enumerate(value)]
 
 
 class WorldParts(NamedTuple):
@@ -77,9 +79,9 @@ def parse_world(data: Any, source: str) -> WorldParts:
 def _parse_origin(o: Any, source: str) -> Origin:
     if not isinstance(o, dict):
         raise WorldError(f"{source}: origin must be an object with lat, lon and alt")
-    lat = _number(o.get("lat"), f"{source}: origin.lat")
-    lon = _number(o.get("lon"), f"{source}: origin.lon")
-    alt = _number(o.get("alt", 0.0), f"{source}: origin.alt", limit=1.0e5)
+    lat = coordinate(o.get("lat"), f"{source}: origin.lat")
+    lon = coordinate(o.get("lon"), f"{source}: origin.lon")
+    alt = coordinate(o.get("alt", 0.0), f"{source}: origin.alt", limit=1.0e5)
     if not -90.0 <= lat <= 90.0:
         raise WorldError(f"{source}: origin.lat {lat} is outside [-90, 90]")
     if not -180.0 <= lon <= 180.0:
@@ -116,8 +118,8 @@ def _parse_prism(item: Any, index: int, group: str, source: str, bounds: Bounds)
             raise WorldError(f"{where}: box zmax {z1} is not above zmin {z0}")
         prism = Prism.box(x0, y0, z0, x1, y1, z1, pid)
     else:
-        zmin = _number(item.get("zmin"), f"{where}: zmin")
-        zmax = _number(item.get("zmax"), f"{where}: zmax")
+        zmin = coordinate(item.get("zmin"), f"{where}: zmin")
+        zmax = coordinate(item.get("zmax"), f"{where}: zmax")
         if not zmax > zmin:
             raise WorldError(f"{where}: zmax {zmax} is not above zmin {zmin}")
         if kind == "circle":
@@ -133,19 +135,28 @@ def _parse_prism(item: Any, index: int, group: str, source: str, bounds: Bounds)
 
 
 def _parse_polygon(points: Any, zmin: float, zmax: float, pid: str | None, where: str) -> Prism:
+    return Prism(parse_outline(points, f"{where}: polygon"), zmin, zmax, pid, "polygon")
+
+
+def parse_outline(points: Any, where: str) -> np.ndarray:
+    """A footprint outline, a JSON list of [x, y] ENU metres, as an (n, 2) array; else a
+    :class:`WorldError` whose message starts with ``where``. Refused: not a list of pairs of finite
+    numbers within :data:`MAX_COORDINATE_M`, fewer than 3 points, the first point repeated at the end,
+    and an outline that is not simple (crossing itself, or of zero area). The one check of an outline,
+    shared by the world file's reader and ``POST /no-fly``."""
     if not isinstance(points, list):
-        raise WorldError(f"{where}: polygon must be a list of [x, y] points")
-    pts = [_numbers(p, 2, f"{where}: polygon[{i}]") for i, p in enumerate(points)]
+        raise WorldError(f"{where} must be a list of [x, y] points")
+    pts = [_numbers(p, 2, f"{where}[{i}]") for i, p in enumerate(points)]
     if len(pts) >= 2 and pts[0] == pts[-1]:
-        raise WorldError(f"{where}: polygon repeats its first point at the end; list each corner once")
+        raise WorldError(f"{where} repeats its first point at the end; list each corner once")
     if len(pts) < 3:
-        raise WorldError(f"{where}: polygon has {len(pts)} point(s); a footprint needs at least 3")
+        raise WorldError(f"{where} has {len(pts)} point(s); a footprint needs at least 3")
     poly = Polygon(pts)
     if not poly.is_valid or poly.area <= 0:
         from shapely.validation import explain_validity
 
-        raise WorldError(f"{where}: polygon is not simple ({explain_validity(poly)})")
-    return Prism(np.asarray(pts, dtype=float), zmin, zmax, pid, "polygon")
+        raise WorldError(f"{where} is not simple ({explain_validity(poly)})")
+    return np.asarray(pts, dtype=float)
 
 
 def clip_to_bounds(prism: Prism, bounds: Bounds, where: str) -> Prism:
@@ -154,6 +165,17 @@ def clip_to_bounds(prism: Prism, bounds: Bounds, where: str) -> Prism:
     Heights are kept as written (lossless): a top above the ceiling or a bottom below the floor changes
     nothing for planning, which treats the ceiling and the floor as closed.
     """
+    clipped = within_bounds(prism, bounds, where)
+    if clipped is not prism:
+        warn_clipped(f"{where}: straddles the bounds; footprint clipped to them")
+    return clipped
+
+
+def within_bounds(prism: Prism, bounds: Bounds, where: str) -> Prism:
+    """:func:`clip_to_bounds` without the warning: ``prism`` itself when it lies within ``bounds``, a new,
+    clipped prism when it straddles them (the caller tells by identity), a :class:`WorldError` naming
+    ``where`` when it lies wholly outside. For a caller that reports the clipping in its own answer
+    (``POST /no-fly``), where a process-wide warning filter would race between requests."""
     x0, y0, z0, x1, y1, z1 = prism.bbox
     b = bounds
     if z0 >= b.zmax or z1 <= b.zmin:
@@ -165,7 +187,6 @@ def clip_to_bounds(prism: Prism, bounds: Bounds, where: str) -> Prism:
         raise WorldError(f"{where}: lies wholly outside the bounds {list(b.as_tuple())}")
     if footprint.geom_type != "Polygon":
         footprint = max(footprint.geoms, key=lambda g: g.area)
-    warn_clipped(f"{where}: straddles the bounds; footprint clipped to them")
     if prism.kind == "box":
         fx0, fy0, fx1, fy1 = footprint.bounds
         return Prism.box(fx0, fy0, z0, fx1, fy1, z1, prism.id)

@@ -275,7 +275,12 @@ class Recovery:
 
     def add_no_fly(self, zone: Prism, now_s: float) -> list[Action]:
         """A no-fly zone from now on: later legs plan around it (and upload the new fence); flights whose
-        planned track crosses it are re-planned from where the vehicle is and restarted."""
+        planned track crosses it are re-planned from where the vehicle is and restarted. A zone that
+        cannot be planned around (:meth:`~planner.Prism.defect`) raises :class:`DispatchError` before
+        anything changes: a NaN vertex once entered the world and stopped the loop at its next plan."""
+        defect = zone.defect()
+        if defect is not None:
+            raise DispatchError(f"no-fly zone {zone.id!r}: {defect}")
         self.world = replace(self.world, no_fly=self.world.no_fly + (zone,))
         self.spots.world = self.world
         self.paths.clear()
