@@ -10,7 +10,8 @@ browser. No CORS headers are sent: other origins cannot call the API from a brow
 
 Errors are JSON ``{"detail": "..."}``: 422 names the field (``destination.lat: ...``), 404 an unknown
 order, 409 a cancel too late, 429/503 with a reason and ``Retry-After`` on overload, and an unexpected
-error is a 500 whose detail is one line, never a traceback.
+error is a 500 whose detail is one line, never a traceback (:class:`_OneLineErrors`). What a body
+may hold is checked by :mod:`skyrelay.service.models` with the world file reader's own checks.
 """
 
 from __future__ import annotations
@@ -45,6 +46,87 @@ def _field(loc) -> str:
     return ".".join(parts) or "body"
 
 
+def _message(error: dict) -> str:
+    """pydantic's message without the "Value error, " it puts before a validator's own words (those of
+    the world file's reader, see :mod:`skyrelay.service.models`)."""
+    message = str(error.get("msg", "invalid"))
+    return message.removeprefix("Value error, ")
+
+
+def _with_world_limits(schema: dict[str, Any], bounds: tuple[float, ...], depots: int) -> dict[str, Any]:
+    """``schema`` (FastAPI's OpenAPI 3.1 document, changed in place) with this world's limits: a
+    destination's ``x`` and ``y``, and each ``[x, y]`` of a no-fly footprint, within the bounds (ENU
+    metres); an order's ``pickup`` below the number of depots. The models cannot say them (they are
+    the same for every world); a client, and a fuzzer generating requests from the schema, can then
+    tell a position the world holds. A footprint
+    that straddles the bounds is still taken (and clipped, ``"clipped": true``): the limits say what
+    the world holds, the 422 is only for a zone wholly outside."""
+    xmin, ymin, _zmin, xmax, ymax, _zmax = bounds
+    parts = schema.get("components", {}).get("schemas", {})
+    axis = {"x": (xmin, xmax), "y": (ymin, ymax)}
+    for name, (lo, hi) in axis.items():
+        for branch in parts.get("Destination", {}).get("properties", {}).get(name, {}).get("anyOf", []):
+            if branch.get("type") == "number":
+                branch.update(minimum=lo, maximum=hi)
+    pickup = parts.get("OrderIn", {}).get("properties", {}).get("pickup")
+    if pickup is not None:
+        pickup["maximum"] = depots - 1
+    for branch in parts.get("NoFlyIn", {}).get("properties", {}).get("footprint", {}).get("anyOf", []):
+        if branch.get("type") == "array":
+            branch["minItems"] = 3
+            branch["items"] = {"type": "array", "minItems": 2, "maxItems": 2,
+                               "prefixItems": [{"type": "number", "minimum": lo, "maximum": hi}
+                                               for lo, hi in axis.values()]}
+    return schema
+
+
+def _named(field: str, message: str) -> str:
+    """One error of a 422's detail, starting with the field's path: ``field: message``, or the message
+    itself where a shared check named the field already (``footprint[1][0] must be finite``), with its
+    leaf name made the whole path (``x must be finite`` under ``destination.x``)."""
+    if message.startswith(field):
+        return message
+    leaf = field.rsplit(".", 1)[-1]
+    if leaf != field and message.startswith(leaf + " "):
+        return field + message[len(leaf):]
+    return f"{field}: {message}"
+
+
+class _OneLineErrors:
+    """ASGI middleware: an exception no handler took becomes a 500 ``{"detail": "internal error (T)..."}``
+    and one line on stderr naming the request and the error, never a traceback in the log or the answer.
+
+    Pure ASGI rather than an ``Exception`` handler: Starlette's ``ServerErrorMiddleware`` re-raises after
+    calling such a handler, and uvicorn then logs the whole traceback. This sits inside Starlette's
+    exception middleware, so the API's own errors (401, 404, 409, 422, 429/503) are answered before it
+    sees them. A response already under way cannot be replaced; then the connection is closed, as
+    Starlette does."""
+
+    def __init__(self, app) -> None:
+        self.app = app
+
+    async def __call__(self, scope, receive, send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        started = False
+
+        async def watched_send(message) -> None:
+            nonlocal started
+            started = started or message["type"] == "http.response.start"
+            await send(message)
+
+        try:
+            await self.app(scope, receive, watched_send)
+        except Exception as exc:  # noqa: BLE001 - the one place an unexpected error is turned into a 500
+            print(f"skyrelay serve: {scope.get('method')} {scope.get('path')}: {type(exc).__name__}: {exc}",
+                  file=sys.stderr)
+            if started:
+                return
+            body = JSONResponse({"detail": f"internal error ({type(exc).__name__}); the service goes on"}, 500)
+            await body(scope, receive, send)
+
+
 def create_app(ops: Operations, token: str, ws_period_s: float = 0.5) -> FastAPI:
     """The ASGI app over ``ops`` with bearer ``token``."""
     feed = LiveFeed(ops, ws_period_s)
@@ -75,8 +157,8 @@ def create_app(ops: Operations, token: str, ws_period_s: float = 0.5) -> FastAPI
 
     @app.exception_handler(RequestValidationError)
     async def _422(request: Request, exc: RequestValidationError):
-        errors = [{"field": _field(e.get("loc", ())), "message": e.get("msg", "invalid")} for e in exc.errors()]
-        detail = "; ".join(f"{e['field']}: {e['message']}" for e in errors)
+        errors = [{"field": _field(e.get("loc", ())), "message": _message(e)} for e in exc.errors()]
+        detail = "; ".join(_named(e["field"], e["message"]) for e in errors)
         return JSONResponse({"detail": detail, "errors": errors}, 422)
 
     @app.exception_handler(ValueError)
@@ -95,10 +177,7 @@ def create_app(ops: Operations, token: str, ws_period_s: float = 0.5) -> FastAPI
     async def _busy(request: Request, exc: Overloaded):
         return JSONResponse({"detail": str(exc)}, exc.status, headers={"Retry-After": "1"})
 
-    @app.exception_handler(Exception)
-    async def _500(request: Request, exc: Exception):
-        print(f"skyrelay serve: {request.method} {request.url.path}: {type(exc).__name__}: {exc}", file=sys.stderr)
-        return JSONResponse({"detail": f"internal error ({type(exc).__name__}); the service goes on"}, 500)
+    app.add_middleware(_OneLineErrors)
 
     # ---- the API ------------------------------------------------------------------------------------
     @app.post("/orders", status_code=201, dependencies=deps, summary="Place an order")
@@ -133,11 +212,16 @@ def create_app(ops: Operations, token: str, ws_period_s: float = 0.5) -> FastAPI
 
     @app.post("/no-fly", status_code=201, dependencies=deps, summary="Add a no-fly zone, now or for a time window")
     def post_no_fly(zone: NoFlyIn) -> dict[str, Any]:
+        """The zone in force now or in its window: ``{replanning, active, start_s, end_s, clipped,
+        no_fly}``. A GeoJSON polygon's outer ring is turned into ENU metres and checked there as a
+        footprint is (``polygon.coordinates[0]`` names it in a 422)."""
         if zone.footprint is not None:
-            ring = [[float(p[0]), float(p[1])] for p in zone.footprint]
+            ring, where = zone.footprint, "footprint"
         else:
-            ring = [list(ops.to_enu(p[1], p[0])) for p in zone.polygon.coordinates[0]]
-        window = ops.add_no_fly(ring, zone.floor_m, zone.ceiling_m, zone.id, zone.start_s, zone.end_s)
+            ring = [list(ops.to_enu(lat, lon)) for lon, lat in zone.polygon.outer_ring()]
+            where = "polygon.coordinates[0]"
+        window = ops.add_no_fly(ring, zone.floor_m, zone.ceiling_m, zone.id, zone.start_s, zone.end_s,
+                                shape_field=where)
         return {**window, "no_fly": ops.world()["no_fly"]}
 
     @app.get("/report", dependencies=deps, summary="report.json so far")
@@ -148,9 +232,13 @@ def create_app(ops: Operations, token: str, ws_period_s: float = 0.5) -> FastAPI
     def get_world() -> dict[str, Any]:
         return ops.world()
 
+    limited: dict[str, Any] = {}
+
     @app.get("/openapi.json", dependencies=deps, include_in_schema=False)
     def openapi() -> dict[str, Any]:
-        return app.openapi()
+        if not limited:
+            limited.update(_with_world_limits(app.openapi(), ops.bounds(), ops.depot_count()))
+        return limited
 
     @app.websocket("/ws")
     async def ws(websocket: WebSocket) -> None:

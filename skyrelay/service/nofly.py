@@ -12,6 +12,7 @@ the clock twice a second. Without a window a zone applies from now on, for good,
 from __future__ import annotations
 
 import math
+import sys
 import threading
 from collections.abc import Callable
 from typing import Any
@@ -83,3 +84,6 @@ class NoFlyWindows:
                         w["state"] = "ended"
                 except TimeoutError:
                     pass  # the dispatcher is busy: the next turn tries again
+                except Exception as exc:  # noqa: BLE001 - one zone refused must not end the windows of the rest
+                    w["state"] = "failed"
+                    print(f"skyrelay serve: no-fly zone {w['zone'].id!r}: not applied ({exc})", file=sys.stderr)

@@ -26,6 +26,7 @@ from typing import Any
 from fleet.dispatch import Dispatcher, DispatchError, DispatchStore
 from fleet.dispatch.report import build_report
 from planner import Prism
+from planner.world_io import parse_outline, within_bounds
 from skyrelay.service.intake import Intake, Overloaded
 from skyrelay.service.nofly import NoFlyWindows
 
@@ -232,15 +233,25 @@ class Operations:
             raise Overloaded("the dispatcher did not answer in time", 503) from None
 
     def add_no_fly(self, footprint_enu: list[list[float]], floor_m: float, ceiling_m: float,
-                   name: str | None, start_s: float | None = None, end_s: float | None = None) -> dict[str, Any]:
+                   name: str | None, start_s: float | None = None, end_s: float | None = None,
+                   shape_field: str | None = None) -> dict[str, Any]:
         """A no-fly prism (footprint ENU metres, altitudes metres above the world's origin) from
         ``start_s`` (None: now) to ``end_s`` (None: for good), seconds on the vehicles' clock
         (:mod:`skyrelay.service.nofly`); {"replanning": vehicles re-planning their flight around it now,
-        "active", "start_s", "end_s"}."""
-        n = len(self.nofly.windows) + len(self.d.core.world.no_fly)
-        zone = Prism.polygon(footprint_enu, floor_m, ceiling_m, id=name or f"nfz{n + 1}")
+        "active", "start_s", "end_s", "clipped"}.
+
+        The outline is checked as a world file's is (:func:`~planner.world_io.parse_outline`: a
+        GeoJSON polygon can be simple in degrees and still fold once in ENU metres) and clipped to the
+        world's bounds (:func:`~planner.world_io.within_bounds`); a zone wholly outside them is
+        refused (``ValueError``: 422), one that straddles them is kept clipped (``"clipped": true``)."""
+        where = "footprint" if shape_field is None else shape_field
+        world = self.d.core.world
+        n = len(self.nofly.windows) + len(world.no_fly)
+        asked = Prism(parse_outline(footprint_enu, where), float(floor_m), float(ceiling_m), name or f"nfz{n + 1}")
+        zone = within_bounds(asked, world.bounds, where)
         try:
-            return self.nofly.add(zone, start_s, end_s, timeout_s=self.submit_timeout_s)
+            return {**self.nofly.add(zone, start_s, end_s, timeout_s=self.submit_timeout_s),
+                    "clipped": zone is not asked}
         except TimeoutError:
             raise Overloaded("the dispatcher did not answer in time", 503) from None
 
@@ -258,6 +269,14 @@ class Operations:
                 "cells": [model.cell_polygon(i).round(2).tolist() for i in range(len(model.cells))],
                 "stations": [[s.x, s.y] for s in model.stations],
                 "depots": [{"id": d.id, "x": d.x, "y": d.y} for d in model.depots]}
+
+    def bounds(self) -> tuple[float, float, float, float, float, float]:
+        """The world's bounds, (xmin, ymin, zmin, xmax, ymax, zmax) in ENU metres."""
+        return self.d.core.world.bounds.as_tuple()
+
+    def depot_count(self) -> int:
+        """How many depots an order's ``pickup`` can name (indices 0 .. count - 1)."""
+        return len(self.d.core.instance.model.depots)
 
     def to_enu(self, lat: float, lon: float) -> tuple[float, float]:
         e = self.d.core.world.from_geodetic([[lat, lon, self.d.core.world.origin.alt]])[0]

@@ -50,7 +50,16 @@ def test_every_endpoint_wants_the_token(http, method, path):
     ("/orders", {"destination": {"x": 5000.0, "y": 95.0}}, "destination"),
     ("/orders", {"destination": {"x": 85.0, "y": 95.0}, "deadline_s": -1}, "deadline_s"),
     ("/orders", {"destination": {"x": 85.0, "y": 95.0}, "colour": "red"}, "colour"),
-    ("/no-fly", {"footprint": [[0, 0], [10, 0]]}, "body"),
+    ("/no-fly", {"footprint": [[0, 0], [10, 0]]}, "footprint"),
+    ("/no-fly", {"footprint": [[0, 0], [50, 50], [50, 0], [0, 50]]}, "footprint"),
+    ("/no-fly", {"footprint": [[500, 0], [510, 0], [510, 10]]}, "footprint: lies wholly outside"),
+    ("/no-fly", {"polygon": {"type": "Polygon", "coordinates": [[[24.9401, 60.1701], [24.9405, 60.1705],
+                                                              [24.9405, 60.1701], [24.9401, 60.1705]]]}},
+     "polygon.coordinates[0] is not simple"),
+    ("/no-fly", {"polygon": {"type": "Polygon", "coordinates": [[[24.9401, 60.1701], [24.9405, 60.1705],
+                                                              [24.9401, 60.1701]]]}}, "body"),
+    ("/no-fly", {"polygon": {"type": "Polygon", "coordinates": [[[24.9401, 95.0], [24.9405, 60.1705],
+                                                              [24.9405, 60.1701]]]}}, "polygon.coordinates"),
     ("/no-fly", {"footprint": [[0, 0], [10, 0], [10, 10]], "floor_m": -5}, "floor_m"),
     ("/no-fly", {"polygon": {"type": "Point", "coordinates": [[[24.9, 60.1]]]}}, "polygon.type"),
     ("/no-fly", {"footprint": [[0, 0], [10, 0], [10, 10]], "start_s": 50, "end_s": 10}, "body"),
@@ -61,6 +70,35 @@ def test_bad_bodies_get_422_naming_the_field(http, path, body, field):
     assert r.status_code == 422, r.text
     assert r.json()["detail"].startswith(field), r.json()["detail"]
     assert "Traceback" not in r.text
+
+
+@pytest.mark.parametrize("path,body,field", [
+    ("/no-fly", b'{"footprint": [[300, 10], [NaN, 10], [330, 40]]}', "footprint[1][0]"),
+    ("/no-fly", b'{"footprint": [[300, 10], [330, 10], [330, 40]], "ceiling_m": Infinity}', "ceiling_m"),
+    ("/no-fly", b'{"polygon": {"type": "Polygon", "coordinates": [[[24.9401, 60.1701], [NaN, 60.1705], '
+                b'[24.9405, 60.1701]]]}}', "polygon.coordinates"),
+    ("/orders", b'{"destination": {"x": Infinity, "y": 95}}', "destination.x"),
+    ("/orders", b'{"destination": {"lat": NaN, "lon": 24.94}}', "destination.lat"),
+    ("/orders", b'{"destination": {"x": 85, "y": 95}, "deadline_s": NaN}', "deadline_s"),
+])
+def test_numbers_that_are_not_finite_get_422_and_the_service_goes_on(service, http, path, body, field):
+    """Python's and JavaScript's JSON writers emit NaN and Infinity; a NaN no-fly vertex once reached GEOS
+    inside the dispatcher's loop, stopped it, and every later request hung (issue 27)."""
+    r = http.post(path, headers={**AUTH, "Content-Type": "application/json"}, content=body)
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"].startswith(field), r.json()["detail"]
+    assert "Value error" not in r.text and "Traceback" not in r.text
+    assert http.get("/vehicles", headers=AUTH, timeout=10.0).status_code == 200
+    assert service[0].error is None and service[0]._run_thread.is_alive()
+
+
+def test_a_zone_straddling_the_bounds_is_clipped_and_said_so(http):
+    r = http.post("/no-fly", headers=AUTH, json={"footprint": [[390, 150], [410, 150], [410, 170], [390, 170]],
+                                                 "ceiling_m": 20, "id": "edge"})
+    assert r.status_code == 201, r.text
+    assert r.json()["clipped"] is True
+    edge = next(z for z in r.json()["no_fly"] if z["id"] == "edge")
+    assert max(x for x, _ in edge["footprint"]) == 400 and max(y for _, y in edge["footprint"]) == 160
 
 
 def test_bad_json_and_unknown_ids(http):
@@ -142,8 +180,8 @@ def test_vehicles_intents_world_no_fly_and_the_schema(http):
     r = http.post("/no-fly", headers=AUTH, json={"footprint": [[300, 10], [330, 10], [330, 40], [300, 40]],
                                                  "ceiling_m": 200, "id": "crane"})
     assert r.status_code == 201, r.text
-    assert [z["id"] for z in r.json()["no_fly"]] == ["crane"]
-    assert [z["id"] for z in http.get("/world", headers=AUTH).json()["no_fly"]] == ["crane"]
+    assert "crane" in [z["id"] for z in r.json()["no_fly"]] and r.json()["clipped"] is False
+    assert "crane" in [z["id"] for z in http.get("/world", headers=AUTH).json()["no_fly"]]
     schema = http.get("/openapi.json", headers=AUTH).json()
     assert {"/orders", "/orders/{order_id}", "/vehicles", "/intents", "/no-fly", "/report"} <= set(schema["paths"])
     assert http.get("/docs").status_code == 200 and "cdn" not in http.get("/docs").text.lower()
@@ -172,12 +210,13 @@ def test_the_websocket_wants_the_token_and_streams_vehicles(service):
 def test_a_no_fly_zone_with_a_time_window_applies_only_within_it(service, http):
     svc, _ = service
     now = http.get("/vehicles", headers=AUTH).json()["now_s"]
-    box = [[200, 200], [230, 200], [230, 230], [200, 230]]
-    later = http.post("/no-fly", headers=AUTH, json={"footprint": box, "id": "fair", "start_s": now + 1e6})
+    box = [[0, 145], [12, 145], [12, 158], [0, 158]]  # in the world's north-west corner, below the cruise
+    later = http.post("/no-fly", headers=AUTH, json={"footprint": box, "ceiling_m": 15, "id": "fair",
+                                                     "start_s": now + 1e6})
     assert later.status_code == 201 and later.json()["active"] is False and later.json()["replanning"] == []
     assert "fair" not in [z["id"] for z in later.json()["no_fly"]]
-    short = http.post("/no-fly", headers=AUTH, json={"footprint": [[p[0] + 40, p[1]] for p in box], "id": "parade",
-                                                     "end_s": now + 20.0})
+    short = http.post("/no-fly", headers=AUTH, json={"footprint": [[p[0] + 20, p[1]] for p in box], "id": "parade",
+                                                     "ceiling_m": 15, "end_s": now + 20.0})
     assert short.status_code == 201 and short.json()["active"] is True, short.text
     assert "parade" in [z["id"] for z in short.json()["no_fly"]]
     assert http.post("/no-fly", headers=AUTH, json={"footprint": box, "id": "parade"}).status_code == 422
