@@ -16,6 +16,6 @@ internet).
 
 from skyrelay.service.api import create_app
 from skyrelay.service.operations import Operations
-from skyrelay.service.runner import Service, TokenError, load_token
+from skyrelay.service.runner import Service, ServiceFailed, TokenError, load_token
 
-__all__ = ["Service", "Operations", "create_app", "load_token", "TokenError"]
+__all__ = ["Service", "ServiceFailed", "Operations", "create_app", "load_token", "TokenError"]

@@ -19,16 +19,24 @@ from pathlib import Path
 import uvicorn
 
 from fleet.dispatch import Dispatcher
+from planner.plan import planner_names
 from skyrelay.service.api import create_app
 from skyrelay.service.intake import Intake
 from skyrelay.service.nofly import NoFlyWindows
 from skyrelay.service.operations import Operations
 
-__all__ = ["Service", "load_token", "TokenError"]
+__all__ = ["Service", "ServiceFailed", "load_token", "TokenError"]
 
 
 class TokenError(ValueError):
     exit_code = 2
+
+
+class ServiceFailed(RuntimeError):
+    """A part of the running service stopped unasked (:meth:`Service.wait`); the message says which and
+    why. Exit code 1: the operator's input was fine, the service was not."""
+
+    exit_code = 1
 
 
 def load_token(path: str | Path | None) -> tuple[str, bool]:
@@ -64,6 +72,7 @@ class Service:
         self._run_thread: threading.Thread | None = None
         self._http_thread: threading.Thread | None = None
         self._server: uvicorn.Server | None = None
+        self._stopping = threading.Event()
 
     @property
     def url(self) -> str:
@@ -76,6 +85,11 @@ class Service:
         the links' readers are busy threads, and each time the HTTP thread waits for the GIL it would
         otherwise wait up to 5 ms, a request doing so a dozen times."""
         sys.setswitchinterval(min(sys.getswitchinterval(), 0.001))
+        # the planner's plug-ins are imported here, in the starting thread, not lazily at the first plan
+        # in the loop's or a request's thread: CPython 3.11 fails such an import ("AST constructor
+        # recursion depth mismatch") when another thread changes the recursion limit meanwhile, and the
+        # sampling planners would be missing for the whole run (seen under the API's fuzz test)
+        planner_names()
         self._run_thread = threading.Thread(target=self._run, name="dispatcher", daemon=True)
         self._run_thread.start()
         deadline = time.monotonic() + timeout_s
@@ -148,12 +162,29 @@ class Service:
         except BaseException as exc:  # noqa: BLE001 - handed to start()/wait() in the caller's thread
             self.error = exc
 
-    def wait(self) -> None:
-        """Serve until the dispatcher's loop ends (interrupt it with :meth:`stop`)."""
+    def wait(self, poll_s: float = 0.5) -> None:
+        """Serve until the dispatcher's loop ends (interrupt it with :meth:`stop`).
+
+        Raises :class:`ServiceFailed` when a part stops that nobody asked to stop: the dispatcher's loop
+        with an exception, or the HTTP server (its thread ended).
+        A NaN no-fly vertex once ended the loop: requests hung, then the process stopped its server and
+        exited 0 with nothing said. The caller stops the rest (``skyrelay serve`` prints the reason and exits 1)."""
         while self._run_thread is not None and self._run_thread.is_alive():
-            self._run_thread.join(0.5)
+            if self._stopping.is_set():
+                return
+            if self._http_thread is not None and not self._http_thread.is_alive():
+                raise ServiceFailed("the HTTP server stopped (its thread ended); the dispatcher is stopped too")
+            self._run_thread.join(poll_s)
+        if self.error is not None and not self._stopping.is_set():
+            exc = self.error
+            raise ServiceFailed(f"the dispatcher's loop failed: {type(exc).__name__}: {exc}") from exc
 
     def stop(self) -> None:
+        """Stop the HTTP server, the intake, the windows and the loop, and close the run; a second call
+        does nothing."""
+        if self._stopping.is_set():
+            return
+        self._stopping.set()
         if self._server is not None:
             self._server.should_exit = True
             if self._http_thread is not None:

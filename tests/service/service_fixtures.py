@@ -25,8 +25,9 @@ NEAR = [(85.0, 95.0), (35.0, 65.0), (80.0, 60.0), (40.0, 100.0), (60.0, 108.0)]
 
 
 @contextmanager
-def running_service(tmp_path: Path, speedup: float = 30.0):
-    """(service, simulator): a run with no parcel yet, taking orders."""
+def running_service(tmp_path: Path, speedup: float = 30.0, started: bool = True):
+    """(service, simulator): a run with no parcel yet, taking orders (``started=False``: the service not
+    started yet, for a caller that starts it itself; it is stopped at the end either way)."""
     world, path, instance, homes, specs = small_city(tmp_path)
     instance = replace(instance, jobs=(), _table=None)
     stations = [tuple(world.to_geodetic([s.position])[0][:2]) for s in instance.model.stations]
@@ -36,7 +37,8 @@ def running_service(tmp_path: Path, speedup: float = 30.0):
         d.plan_schedule()
         svc = Service(d, TOKEN, port=0,
                       place_parcel=lambda oid, enu: sim.request("add_parcel", parcel=oid, enu=enu))
-        svc.start()
+        if started:
+            svc.start()
         try:
             yield svc, sim
         finally:
