@@ -18,7 +18,10 @@ in the order checked:
   FLIGHT_TERMINATION (:data:`missions.modes.SYSTEM_STATUS_FAILED`).
 * **Landed away**: EXTENDED_SYS_STATE ``landed_state`` ON_GROUND (1) after IN_AIR (2), or HEARTBEAT
   ``system_status`` STANDBY (3) after ACTIVE (4) (ArduCopter sends no EXTENDED_SYS_STATE unless asked),
-  while the current item is not a LAND / RTL item.
+  while the furthest item current so far is not a LAND / RTL item. The furthest, not the last:
+  ArduCopter 4.5.7 resets its mission to item 1 right after the disarm that ends a NAV_LAND mission, and
+  that MISSION_CURRENT arrives before the HEARTBEAT saying STANDBY (``ardupilot-copter-4.5.7-wire.md``,
+  "A mission that ends with NAV_LAND"), which read as "landed at mission item 0, before the end".
 
 The vehicle's last STATUSTEXT is appended to every sentence. Mode switches the ground station itself
 asked for are not failures: call :meth:`expect_mode` before sending one.
@@ -52,6 +55,7 @@ class FlightWatch:
         self.system = system
         self.commands = tuple(commands)
         self.current = 0
+        self.furthest = 0  # the furthest planned index current so far (see "Landed away")
         self.flying_mission = False
         self.mode: FlightMode | None = None
         self.last_text = ""
@@ -67,6 +71,7 @@ class FlightWatch:
 
     def on_current(self, planned_index: int) -> None:
         self.current = planned_index
+        self.furthest = max(self.furthest, planned_index)
 
     def on_message(self, msg) -> str | None:
         if self._reported:
@@ -131,9 +136,12 @@ class FlightWatch:
         return f"switched to {mode.name} by itself (the mission, at mission item {self.current})"
 
     def _landed(self) -> str | None:
-        if not self.flying_mission or self._current_command() in _LANDING_COMMANDS:
+        if not self.flying_mission or self._command(self.furthest) in _LANDING_COMMANDS:
             return None
-        return f"landed at mission item {self.current}, before the end"
+        return f"landed at mission item {self.furthest}, before the end"
 
     def _current_command(self) -> int | None:
-        return self.commands[self.current] if 0 <= self.current < len(self.commands) else None
+        return self._command(self.current)
+
+    def _command(self, index: int) -> int | None:
+        return self.commands[index] if 0 <= index < len(self.commands) else None

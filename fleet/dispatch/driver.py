@@ -261,7 +261,8 @@ class Dispatcher(Inbox):
         p = self.links.client(spec.id).mission_progress(spec.sysid)
         silent = self.links.silence_s(s)
         return Snapshot(spec.id, silent, pos, s.climb_mps, s.armed, s.mode, s.landed_state, s.system_status,
-                        s.battery_pct, s.energy_j, p.current, p.total, p.state, tuple(t for _, t in texts))
+                        s.battery_pct, s.energy_j, p.current, p.total, p.state, tuple(t for _, t in texts),
+                        mission_ended=p.finished)
 
     def _execute(self, actions: list[Action]) -> None:
         for a in actions:

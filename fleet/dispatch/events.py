@@ -38,7 +38,9 @@ class Snapshot:
     ``climb_mps``: vertical speed, up positive (GLOBAL_POSITION_INT ``vz`` negated); ``energy_j``:
     BATTERY_STATUS ``energy_consumed`` (hJ) in joules, None if the vehicle does not send it;
     ``mission_current`` / ``mission_total`` / ``mission_state``: MISSION_CURRENT's seq, item count
-    (0: not sent) and MISSION_STATE; ``texts``: the
+    (0: not sent) and MISSION_STATE (0: not sent, as PX4 v1.15); ``mission_ended``: the mission client's
+    judgement that the mission has ended (:attr:`missions.progress.MissionProgress.finished`: COMPLETE,
+    the last item reached, or the last item current and then disarmed); ``texts``: the
     STATUSTEXTs new since the previous snapshot; ``mode``: the meaning of the flight mode
     (:class:`missions.modes.Meaning` value: "mission", "rtl", "land", "hold", ...)."""
 
@@ -56,6 +58,7 @@ class Snapshot:
     mission_total: int = 0
     mission_state: int = 0
     texts: tuple[str, ...] = ()
+    mission_ended: bool = False
 
     @property
     def in_air(self) -> bool:

@@ -57,7 +57,7 @@ from planner.kinematics import DEFAULT_KINEMATICS, Kinematics
 
 __all__ = ["Leg", "build_leg", "LegWatch", "LegEvent", "Flight", "FAILURE_WORDS"]
 
-MISSION_STATE_ACTIVE, MISSION_STATE_COMPLETE = 3, 5
+MISSION_STATE_UNKNOWN, MISSION_STATE_ACTIVE, MISSION_STATE_COMPLETE = 0, 3, 5
 FAILURE_WORDS = (("motor", "motor"), ("battery", "battery"), ("fence", "fence-breach"), ("crash", "crash"),
                  ("gps", "gps-loss"))
 GRAB_ALT_M = 1.5
@@ -253,12 +253,15 @@ class LegWatch:
         text_failure = self._read_texts(s.texts)
         if s.in_air or s.armed:
             self.was_flying = True
-        complete = s.mission_state == MISSION_STATE_COMPLETE
+        complete = s.mission_state == MISSION_STATE_COMPLETE or s.mission_ended
         if not self.attached:
             # Until the vehicle is seen flying *this* mission (active, and as many items as ours),
-            # MISSION_CURRENT may still describe the previous one: read nothing into it yet.
+            # MISSION_CURRENT may still describe the previous one: read nothing into it yet. PX4 v1.15
+            # sends mission_state 0 (not reported) throughout (px4-v1.15.4-sitl-wire.md): then the mode,
+            # the arming and the item count alone say it.
             ours = s.mission_total in (0, len(self.leg.items))
-            if not (s.mission_state == MISSION_STATE_ACTIVE and s.mode == "mission" and s.armed and ours):
+            running = s.mission_state in (MISSION_STATE_ACTIVE, MISSION_STATE_UNKNOWN)
+            if not (running and s.mode == "mission" and s.armed and ours):
                 failure = text_failure or self._failure(now_s, s, complete=False, flying=False)
                 return [] if failure is None else [LegEvent(failure[0], self.last_position, failure[1])]
             self.attached = True
