@@ -333,6 +333,8 @@ class MissionClient(FlightCommands):
         elif kind == "STATUSTEXT":
             text = msg.text.rstrip("\x00") if isinstance(msg.text, str) else str(msg.text)
             v.tracker.on_text(text)
+            if v.command is not None:  # the autopilot's own reason, should it refuse the command
+                v.command["texts"].append(text)
             capacity = _CAPACITY_TEXT.search(text)
             if capacity is not None:
                 v.capacity = (int(capacity.group(1)), text)

@@ -27,6 +27,12 @@ MAV_CMD_SET_MESSAGE_INTERVAL, MAVLINK_MSG_ID_EXTENDED_SYS_STATE = 511, 245
 MAV_RESULT_ACCEPTED, MAV_RESULT_IN_PROGRESS = 0, 5
 
 
+def _enum_name(enum: str, value: int) -> str:
+    """pymavlink's name of ``value`` in the MAVLink enum ``enum`` ("MAV_RESULT_DENIED"), or the number."""
+    entry = mavlink.enums.get(enum, {}).get(int(value))
+    return entry.name if entry is not None else str(value)
+
+
 class FlightCommands:
     """Commands and flight of the mission client (a mixin of :class:`~missions.client.MissionClient`)."""
 
@@ -38,7 +44,7 @@ class FlightCommands:
             if v.command is not None:
                 raise MissionError(f"a command is already pending on system {v.system}")
             fut: Future = Future()
-            v.command = {"command": command, "params": p, "future": fut, "tries": 0, "next_s": 0.0}
+            v.command = {"command": command, "params": p, "future": fut, "tries": 0, "next_s": 0.0, "texts": []}
             self._send_command(v, time.monotonic())
         return fut
 
@@ -145,13 +151,20 @@ class FlightCommands:
                 self._send_command(v, now)
 
     def _on_command_ack(self, v: VehicleState, msg) -> None:
+        """A refusal names the command and the result by pymavlink's enum names and, where the vehicle said
+        why in STATUSTEXTs while the command was pending, its words: PX4 v1.15.4 denies MISSION_START
+        (result 2) after "Mission start denied! No valid mission" (``px4-v1.15.4-sitl-wire.md``). Choice:
+        the texts heard between sending the command and its ACK; one sent after the ACK is not waited for
+        (the follower's last message carries it)."""
         if v.command is not None and msg.command == v.command["command"] and msg.result != MAV_RESULT_IN_PROGRESS:
-            fut, v.command = v.command["future"], None
+            fut, texts, v.command = v.command["future"], v.command["texts"], None
             if msg.result == MAV_RESULT_ACCEPTED:
                 fut.set_result(msg.result)
             else:
+                said = f": {'; '.join(texts)}" if texts else ""
                 fut.set_exception(MissionCommandError(
-                    f"system {v.system} refused command {msg.command}: MAV_RESULT {msg.result}", msg.result))
+                    f"system {v.system} refused command {msg.command} ({_enum_name('MAV_CMD', msg.command)}): "
+                    f"MAV_RESULT {msg.result} ({_enum_name('MAV_RESULT', msg.result)}){said}", msg.result))
 
     def _feed_watch(self, v: VehicleState, msg) -> None:
         if msg.get_type() == "MISSION_CURRENT":

@@ -147,7 +147,9 @@ def test_arming_in_auto_is_refused_as_arducopter_does(peer_and_client):
     peer, client = peer_and_client
     client.upload(_plan())
     client.start_mission()
-    with pytest.raises(Exception, match="refused command 400"):
+    # the refusal names the command, the result and the vehicle's own words
+    with pytest.raises(Exception, match=r"refused command 400 \(MAV_CMD_COMPONENT_ARM_DISARM\): MAV_RESULT \d+ "
+                                        r"\(MAV_RESULT_\w+\): Arm: Mode not armable"):
         client.arm()
 
 
