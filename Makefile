@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench lint venv clean
+.PHONY: demo test test-sitl bench lint venv clean
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -23,6 +23,11 @@ demo: $(STAMP)
 TEST_WORKERS ?= 2
 test: $(STAMP)
 	$(PY) -m pytest -n $(TEST_WORKERS) --dist worksteal --durations=15
+
+# Only the tests against real PX4 and ArduCopter SITL (they skip, saying why, without
+# SKYRELAY_PX4_SITL / SKYRELAY_ARDUPILOT_SITL); one worker: a real SITL wants a core of its own.
+test-sitl: $(STAMP)
+	$(PY) -m pytest -m sitl -n 1 -rs --durations=15
 
 bench: $(STAMP)
 	$(PY) -m pip install --quiet -e '.[bench]' || echo "OMPL not installable here: OMPL columns will be empty"

@@ -1,18 +1,22 @@
-"""The ``skyrelay mission`` commands against the simulator as PX4 and as ArduCopter, at 1, 100 and 1,000
-items of each plan type: ``upload --verify`` of a plan with a mission, a fence and rally points, then
-``download`` (equal to what the vehicle keeps), ``clear`` (all three gone from the vehicle), and ``fly`` of
-a mission of that many items to its end. The 1,000-item case runs on ArduCopter only (about 10 s); PX4's
-1,000-item transfers are in ``test_mission_client_sim.py``."""
+"""The ``skyrelay mission`` commands against every target (``autopilot_targets``: our simulator as PX4
+and as ArduCopter, real PX4 v1.15.4 SITL and real ArduCopter 4.5.7 SITL, the real ones skipped without
+their binaries), at 1, 100 and 1,000 items of each plan type: ``upload --verify`` of a plan with a
+mission, a fence and rally points, then ``download`` (equal to what the vehicle keeps), ``clear`` (all
+three gone, as a download then shows), and ``fly`` of a mission of that many items to its end. A test
+reads a target only through MAVLink, so the same assertions hold for ours and for the real ones. The
+1,000-item case does not run on our PX4 personality (its transfers at that size are in
+``test_mission_client_sim.py``)."""
 
 from __future__ import annotations
 
 import math
+import time
 
 import pytest
+from autopilot_targets import TARGETS, open_target
 from missions_fixtures import mission_plan
-from sim_fixtures import api_url, open_swarm
+from pymavlink import mavutil
 
-from missions.autopilot import ARDUPILOT, PX4
 from missions.client import MissionClient
 from missions.items import MissionItem, items_match, renumber
 from missions.modes import Meaning
@@ -22,11 +26,27 @@ from skyrelay.cli import main
 MAV_CMD_NAV_WAYPOINT, MAV_CMD_NAV_TAKEOFF, MAV_CMD_NAV_LAND = 16, 22, 21
 
 
-@pytest.fixture(scope="module", params=["px4", "ardupilot"])
-def swarm(request):
-    s = open_swarm(1, autopilot=request.param)
-    yield s
-    s.stop()
+@pytest.fixture(scope="module", params=[pytest.param(t, marks=pytest.mark.sitl) if t.endswith("-sitl") else t
+                                        for t in TARGETS])
+def target(request):
+    t = open_target(request.param)
+    yield t
+    t.stop()
+
+
+def wait_landed_and_disarmed(url: str, timeout_s: float) -> bool:
+    """A HEARTBEAT from the vehicle's autopilot saying disarmed and STANDBY (on the ground)."""
+    link = mavutil.mavlink_connection(url, source_system=254, autoreconnect=False)
+    try:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            hb = link.recv_match(type="HEARTBEAT", blocking=True, timeout=1.0)
+            if (hb is not None and hb.get_srcComponent() == 1 and hb.system_status == 3
+                    and not hb.base_mode & mavutil.mavlink.MAV_MODE_FLAG_SAFETY_ARMED):
+                return True
+        return False
+    finally:
+        link.close()
 
 
 def flyable(home: tuple[float, float, float], n: int) -> list[MissionItem]:
@@ -43,30 +63,41 @@ def flyable(home: tuple[float, float, float], n: int) -> list[MissionItem]:
 
 
 @pytest.mark.parametrize("n", [1, 100, 1000])
-def test_upload_verify_download_clear_fly(swarm, tmp_path, capsys, n):
-    if n == 1000 and swarm.config.autopilot == "px4":
-        pytest.skip("PX4's 1,000-item transfers: test_mission_client_sim.py")
-    profile = ARDUPILOT if swarm.config.autopilot == "ardupilot" else PX4
-    url = api_url(swarm)
+def test_upload_verify_download_clear_fly(target, tmp_path, capsys, n):
+    if n == 1000 and target.name == "sim-px4":
+        pytest.skip("our PX4 personality's 1,000-item transfers: test_mission_client_sim.py")
+    if target.mission_cap is not None and n > target.mission_cap:
+        too_many = tmp_path / "too-many.plan"
+        write_plan(MissionPlan(mission=tuple(mission_plan(n))), too_many)
+        assert main(["mission", "upload", str(too_many), "--connect", target.url]) == 4
+        assert f"Only {target.mission_cap} items are supported" in capsys.readouterr().err
+        return
     full = tmp_path / "full.plan"
-    write_plan(MissionPlan(mission=tuple(mission_plan(n)), fence=tuple(mission_plan(n, 1)),
-                           rally=tuple(mission_plan(n, 2))), full)
-    assert main(["mission", "upload", str(full), "--connect", url, "--verify"]) == 0
+    fences, rallies = min(n, target.fence_cap or n), min(n, target.rally_cap or n)  # what the target stores
+    write_plan(MissionPlan(mission=tuple(mission_plan(n)), fence=tuple(mission_plan(fences, 1)),
+                           rally=tuple(mission_plan(rallies, 2))), full)
+    assert main(["mission", "upload", str(full), "--connect", target.url, "--verify"]) == 0
     assert f"uploaded {n} mission items" in capsys.readouterr().out
     back = tmp_path / "back.plan"
-    assert main(["mission", "download", "--connect", url, "-o", str(back)]) == 0
+    assert main(["mission", "download", "--connect", target.url, "-o", str(back)]) == 0
     sent, got = read_plan(full), read_plan(back)
-    assert items_match(got.mission, profile.as_stored(sent.mission, 0), xy_tolerance=1, z_tolerance_m=0.01)
-    assert items_match(got.fence, sent.fence) and items_match(got.rally, sent.rally)
-    assert main(["mission", "clear", "--connect", url]) == 0
-    assert swarm.call(lambda: [swarm.vehicles[0].missions.plan(t) for t in (0, 1, 2)]) == [(), (), ()]
+    assert items_match(got.mission, target.profile.as_stored(sent.mission, 0), xy_tolerance=1, z_tolerance_m=0.01)
+    # a .plan file keeps a fence as polygons and circles and rally points as positions: the file's own
+    # frames come back, so they are compared as written
+    assert items_match(got.fence, sent.fence, xy_tolerance=1) and items_match(got.rally, sent.rally, xy_tolerance=1)
+    assert main(["mission", "clear", "--connect", target.url]) == 0
+    empty = tmp_path / "empty.plan"
+    assert main(["mission", "download", "--connect", target.url, "-o", str(empty)]) == 0
+    cleared = read_plan(empty)
+    assert (cleared.mission, cleared.fence, cleared.rally) == ((), (), ())
     fly = tmp_path / "fly.plan"
-    write_plan(MissionPlan(mission=tuple(flyable(swarm.vehicle(0).home_geo, n))), fly)
-    assert main(["mission", "fly", str(fly), "--connect", url, "--max-time", "120"]) == 0
+    write_plan(MissionPlan(mission=tuple(flyable(target.home, n))), fly)
+    max_time = "300" if target.real else "120"
+    assert main(["mission", "fly", str(fly), "--connect", target.url, "--max-time", max_time]) == 0, target.console()
     assert "mission finished" in capsys.readouterr().out
-    assert not swarm.state(0)["crashed"]
+    assert not target.crashed()
     if n == 1:  # it holds at 10 m: land it for the next case
-        with MissionClient(url) as c:
-            c.wait_vehicle(1)
+        with MissionClient(target.url) as c:
+            c.wait_vehicle()
             c.set_mode(Meaning.LAND)
-    assert swarm.wait_for(lambda: not swarm.vehicle(0).airborne and not swarm.vehicle(0).armed, timeout_s=30)
+    assert wait_landed_and_disarmed(target.url, timeout_s=120 if target.real else 30)
