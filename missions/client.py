@@ -58,7 +58,15 @@ from missions.errors import (
     MissionNotReadyError,
     MissionVerifyError,
 )
-from missions.items import MISSION_TYPE_NAMES, MissionItem, items_match
+from missions.items import (
+    MAV_MISSION_TYPE_ALL,
+    MAV_MISSION_TYPE_FENCE,
+    MAV_MISSION_TYPE_MISSION,
+    MAV_MISSION_TYPE_RALLY,
+    MISSION_TYPE_NAMES,
+    MissionItem,
+    items_match,
+)
 from missions.modes import is_armed
 from missions.plan_file import MissionPlan
 from missions.progress import MissionProgress
@@ -74,6 +82,15 @@ from missions.protocol import (
 from missions.transfer import MissionClientTransfer
 
 __all__ = ["MissionClient", "MissionProgress"]
+
+#: what "clear all" clears one by one on a vehicle that refuses MAV_MISSION_TYPE_ALL (ArduCopter)
+_EACH_TYPE = [MAV_MISSION_TYPE_MISSION, MAV_MISSION_TYPE_FENCE, MAV_MISSION_TYPE_RALLY]
+MAV_MISSION_UNSUPPORTED = 3
+
+
+def _unsupported(error: BaseException) -> bool:
+    return getattr(error, "result", None) == MAV_MISSION_UNSUPPORTED
+
 
 _CAPACITY_TEXT = re.compile(r"Only (\d+) items are supported")
 
@@ -239,9 +256,36 @@ class MissionClient(FlightCommands):
         return self.download_async(mission_type, **kwargs).result()
 
     def clear_async(self, mission_type: int = 0, *, system: int | None = None) -> Future:
-        """Clear one plan type (255: all); resolves to the TransferDone event."""
+        """Clear one plan type (255: all); resolves to the TransferDone event.
+
+        All (255) is one MISSION_CLEAR_ALL where the vehicle takes it (PX4); ArduCopter 4.5.7 answers it
+        MAV_MISSION_UNSUPPORTED (``GCS_MAVLINK::handle_mission_clear_all`` finds no protocol for type 255;
+        seen on its SITL), and then the mission, the fence and the rally points are cleared one after
+        the other, the last one's TransferDone resolving the future."""
         v = self._vehicle(self._system(system))
-        return self._transfer(v, lambda t, now: t.start_clear(mission_type, now), None)
+        first = self._transfer(v, lambda t, now: t.start_clear(mission_type, now), None)
+        if mission_type != MAV_MISSION_TYPE_ALL:
+            return first
+        out: Future = Future()
+
+        def each_type(remaining: list[int], previous: Future) -> None:
+            error = previous.exception()
+            if error is not None and not (remaining == _EACH_TYPE and _unsupported(error)):
+                out.set_exception(error)
+            elif error is None and remaining == _EACH_TYPE:
+                out.set_result(previous.result())  # the vehicle cleared all at once
+            elif not remaining:
+                out.set_result(previous.result())
+            else:
+                try:
+                    nxt = self._transfer(v, lambda t, now: t.start_clear(remaining[0], now), None)
+                except Exception as exc:  # noqa: BLE001 - the caller's future says it
+                    out.set_exception(exc)
+                    return
+                nxt.add_done_callback(lambda f: each_type(remaining[1:], f))
+
+        first.add_done_callback(lambda f: each_type(list(_EACH_TYPE), f))
+        return out
 
     def clear(self, mission_type: int = 0, **kwargs) -> None:
         self.clear_async(mission_type, **kwargs).result()

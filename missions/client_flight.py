@@ -25,6 +25,8 @@ __all__ = ["FlightCommands"]
 MAV_CMD_DO_SET_MODE, MAV_CMD_COMPONENT_ARM_DISARM, MAV_CMD_MISSION_START = 176, 400, 300
 MAV_CMD_SET_MESSAGE_INTERVAL, MAVLINK_MSG_ID_EXTENDED_SYS_STATE = 511, 245
 MAV_RESULT_ACCEPTED, MAV_RESULT_IN_PROGRESS = 0, 5
+#: seconds the STATUSTEXTs after a refusing COMMAND_ACK are still taken as its reason
+REFUSAL_TEXT_S = 0.5
 
 
 def _enum_name(enum: str, value: int) -> str:
@@ -142,6 +144,11 @@ class FlightCommands:
 
     def _tick_command(self, v: VehicleState, now: float) -> None:
         c = v.command
+        if c is not None and "refused" in c:
+            if now >= c["refused"]["until_s"]:
+                v.command = None
+                self._refuse(v, c)
+            return
         if c is not None and now >= c["next_s"]:
             if c["tries"] > self.command_retries:
                 v.command = None
@@ -151,20 +158,27 @@ class FlightCommands:
                 self._send_command(v, now)
 
     def _on_command_ack(self, v: VehicleState, msg) -> None:
-        """A refusal names the command and the result by pymavlink's enum names and, where the vehicle said
-        why in STATUSTEXTs while the command was pending, its words: PX4 v1.15.4 denies MISSION_START
-        (result 2) after "Mission start denied! No valid mission" (``px4-v1.15.4-sitl-wire.md``). Choice:
-        the texts heard between sending the command and its ACK; one sent after the ACK is not waited for
-        (the follower's last message carries it)."""
-        if v.command is not None and msg.command == v.command["command"] and msg.result != MAV_RESULT_IN_PROGRESS:
-            fut, texts, v.command = v.command["future"], v.command["texts"], None
-            if msg.result == MAV_RESULT_ACCEPTED:
-                fut.set_result(msg.result)
-            else:
-                said = f": {'; '.join(texts)}" if texts else ""
-                fut.set_exception(MissionCommandError(
-                    f"system {v.system} refused command {msg.command} ({_enum_name('MAV_CMD', msg.command)}): "
-                    f"MAV_RESULT {msg.result} ({_enum_name('MAV_RESULT', msg.result)}){said}", msg.result))
+        """A refusal names the command and the result by pymavlink's enum names and the vehicle's own
+        words: the STATUSTEXTs heard from sending the command until :data:`REFUSAL_TEXT_S` after the
+        refusing ACK. ArduCopter 4.5.7 sends its reason just after the ACK ("Arm: Need Position
+        Estimate", seen on its SITL); PX4 v1.15.4 denies MISSION_START (result 2) saying "Mission start
+        denied! No valid mission" (``px4-v1.15.4-sitl-wire.md``). The command stays pending for that
+        short while, so the next command waits for it."""
+        c = v.command
+        if c is None or msg.command != c["command"] or msg.result == MAV_RESULT_IN_PROGRESS or "refused" in c:
+            return
+        if msg.result == MAV_RESULT_ACCEPTED:
+            v.command = None
+            c["future"].set_result(msg.result)
+        else:
+            c["refused"] = {"result": int(msg.result), "until_s": time.monotonic() + REFUSAL_TEXT_S}
+
+    def _refuse(self, v: VehicleState, c: dict) -> None:
+        result, texts = c["refused"]["result"], c["texts"]
+        said = f": {'; '.join(texts)}" if texts else ""
+        c["future"].set_exception(MissionCommandError(
+            f"system {v.system} refused command {c['command']} ({_enum_name('MAV_CMD', c['command'])}): "
+            f"MAV_RESULT {result} ({_enum_name('MAV_RESULT', result)}){said}", result))
 
     def _feed_watch(self, v: VehicleState, msg) -> None:
         if msg.get_type() == "MISSION_CURRENT":
