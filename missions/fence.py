@@ -8,7 +8,7 @@
   waypoints, not the legs between them). A building the plan flies *over* must therefore stay out of
   the fence (the default), and the heights are the planner's to respect: it checks every segment
   against the prisms.
-* Charging stations (ENU points) become rally points.
+* Charging stations (ENU points) become rally points (frame 3: see :func:`rally_point`).
 
 Encoding as in common.xml and MAVSDK's geofence plugin: frame GLOBAL_INT (5), polygon vertices sent
 consecutively with param1 = the vertex count on every vertex, circles with param1 = radius in metres,
@@ -39,7 +39,7 @@ from missions.items import (
     MAV_CMD_NAV_FENCE_RETURN_POINT,
     MAV_CMD_NAV_RALLY_POINT,
     MAV_FRAME_GLOBAL_INT,
-    MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+    MAV_FRAME_GLOBAL_RELATIVE_ALT,
     MAV_MISSION_TYPE_FENCE,
     MAV_MISSION_TYPE_RALLY,
     MissionItem,
@@ -186,8 +186,13 @@ def fence_from_world(world, *, include_buildings: bool = False, inclusion: bool 
 
 
 def rally_point(lat_e7: int, lon_e7: int, alt_m: float) -> MissionItem:
-    """One rally point (altitude metres above home)."""
-    return MissionItem(0, MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, MAV_CMD_NAV_RALLY_POINT, x=lat_e7, y=lon_e7,
+    """One rally point (altitude metres above home), in frame GLOBAL_RELATIVE_ALT (3) with degE7 x / y.
+
+    Frame 3, not its _INT twin 6: PX4 v1.15.4 stores a rally point's frame as sent and its RTL takes only
+    frames 0 and 3 (``navigator/rtl.cpp``, "RTL: unsupported MAV_FRAME" for any other; seen on its SITL,
+    where a frame-6 rally point then had every mission refused with "Switching to Mission is currently
+    not available"). ArduCopter reads rally points back in frame 3 whatever was sent."""
+    return MissionItem(0, MAV_FRAME_GLOBAL_RELATIVE_ALT, MAV_CMD_NAV_RALLY_POINT, x=lat_e7, y=lon_e7,
                        z=float(alt_m), autocontinue=0, mission_type=MAV_MISSION_TYPE_RALLY)
 
 
