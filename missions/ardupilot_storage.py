@@ -60,10 +60,11 @@ import math
 from dataclasses import replace
 
 import numpy as np
+from pymavlink import mavutil
 
 from missions.items import MissionItem
 
-__all__ = ["stored_item", "KEPT_PARAMS", "LOCATION_COMMANDS", "FENCE_PARAM1"]
+__all__ = ["stored_item", "KEPT_PARAMS", "LOCATION_COMMANDS", "FENCE_PARAM1", "FRAME_READ_BACK"]
 
 #: Commands whose x / y / z are stored (``AP_Mission::stored_in_location``).
 LOCATION_COMMANDS = frozenset({16, 17, 18, 19, 21, 22, 30, 31, 82, 92, 179, 189, 191, 201, 84, 85, 94})
@@ -97,7 +98,16 @@ MAV_MISSION_TYPE_FENCE, MAV_MISSION_TYPE_RALLY = 1, 2
 MAV_CMD_NAV_RALLY_POINT = 5100
 
 _RANGES = {"u16": (0, 65535), "u8": (0, 255), "i16": (-32768, 32767)}
-_FRAME_READ_BACK = {0: 0, 2: 0, 5: 0, 3: 3, 6: 3, 10: 10, 11: 10}
+#: Frame sent -> frame read back (``Location`` keeps only ``relative_alt`` and ``terrain_alt``).
+FRAME_READ_BACK: dict[int, int] = {
+    mavutil.mavlink.MAV_FRAME_GLOBAL: mavutil.mavlink.MAV_FRAME_GLOBAL,
+    mavutil.mavlink.MAV_FRAME_MISSION: mavutil.mavlink.MAV_FRAME_GLOBAL,
+    mavutil.mavlink.MAV_FRAME_GLOBAL_INT: mavutil.mavlink.MAV_FRAME_GLOBAL,
+    mavutil.mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT: mavutil.mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+    mavutil.mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT: mavutil.mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+    mavutil.mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT: mavutil.mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT,
+    mavutil.mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT: mavutil.mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT,
+}
 
 
 def _c_int(v: float, kind: str) -> float:
@@ -160,7 +170,7 @@ def stored_item(item: MissionItem) -> MissionItem:
     for index, kind in kept:
         params[index] = _kept(item.params[index], kind)
     if item.command in LOCATION_COMMANDS:
-        frame = _FRAME_READ_BACK.get(item.frame, item.frame)
+        frame = FRAME_READ_BACK.get(item.frame, item.frame)
         x, y, z = item.x, item.y, _centimetres(item.z)
     else:
         frame, x, y, z = 0, 0, 0, 0.0

@@ -10,26 +10,45 @@ behaviour). What differs:
 * **Atomic uploads** (PX4 keeps the old mission until the new one is accepted; ArduPilot writes items
   as they arrive, so a failed upload can leave "a mix of the original and new mission"): a failed
   ArduPilot upload says so in its error, and the client then clears the mission.
-* **What the vehicle stores** (ArduPilot keeps only the parameters a command uses, reads unused ones
-  back as 0 so that a NaN yaw becomes 0.0, rewrites frames 5/6 to 0/3, drops the position of RTL and
-  DO_* items and keeps altitudes in centimetres; the rules and their ArduPilot sources are in
-  :mod:`missions.ardupilot_storage`): :meth:`AutopilotProfile.as_stored` turns the planned items into
-  what a download returns, and the verify step compares that, within :attr:`verify_xy_tolerance` /
-  :attr:`verify_z_tolerance_m` (float32 arithmetic on the vehicle). PX4 stores items as sent. ArduPilot's
-  fence and rally stores keep less still (fence items read back in frame 0 with z = 0, rally points in
-  frame 3 with whole metres; ``MissionItemProtocol_Fence`` / ``MissionItemProtocol_Rally``): the same
-  module's rules, so that a verify against a real ArduCopter passes.
+* **What the vehicle stores** is data of each profile: :attr:`AutopilotProfile.frames` (frame sent ->
+  frame a MISSION_REQUEST_INT download returns: the frames that are one frame for that storage) and
+  :attr:`AutopilotProfile.store` (which parameters are kept, and how), each from the autopilot's own
+  source (PX4 v1.15 ``src/modules/mavlink/mavlink_mission.cpp`` ``parse_mavlink_mission_item`` /
+  ``format_mavlink_mission_item``; ArduCopter 4.5 ``libraries/AP_Mission/AP_Mission.cpp``
+  ``mavlink_int_to_mission_cmd`` / ``mission_cmd_to_mavlink_int``):
+
+  ===========  =====================================  ==========================================
+  frames       PX4 v1.15                              ArduCopter 4.5
+  ===========  =====================================  ==========================================
+  0, 5         5 (GLOBAL_INT)                         0 (GLOBAL)
+  3, 6         6 (GLOBAL_RELATIVE_ALT_INT)            3 (GLOBAL_RELATIVE_ALT)
+  10, 11       refused (UNSUPPORTED_FRAME)            10 (GLOBAL_TERRAIN_ALT)
+  2            2 (MISSION)                            0 (GLOBAL)
+  ===========  =====================================  ==========================================
+
+  (ArduPilot: a command whose position it does not store, RTL or a DO_ item, reads back in frame 0
+  at 0, 0, 0 whatever its frame; PX4 takes such items only in frame 2.) The PX4 row 3, 6 is what
+  ``shared/reference/px4-v1.15.4-sitl-wire.md`` records: an item sent in frame 3 reads back in 6.
+
+  PX4 keeps the fields its ``mission_item_s`` has per command (a yaw wrapped to [0, 360), LOITER_TIME's
+  flags as 0 / 1, the rest 0; :mod:`missions.px4_storage`); ArduPilot keeps only the parameters a
+  command uses, reads unused ones back as 0 so that a NaN yaw becomes 0.0, drops the position of RTL
+  and DO_* items and keeps altitudes in centimetres (:mod:`missions.ardupilot_storage`).
+  :meth:`AutopilotProfile.as_stored` turns the planned items into what a download returns through
+  them, and the verify step compares that, within :attr:`verify_xy_tolerance` /
+  :attr:`verify_z_tolerance_m` (float32 arithmetic on the vehicle): there is no per-family case in the
+  comparison. Fence and rally stores keep less still (PX4: fence items in frame 5; ArduPilot: fence
+  items in frame 0 with z = 0, rally points in frame 3 with whole metres).
 * **Modes**: :attr:`AutopilotProfile.family` names the family for :mod:`missions.modes`, which decodes
   and encodes both through pymavlink's tables (PX4 main/sub modes, ArduCopter mode numbers).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 
-from missions import modes
-from missions.ardupilot_storage import stored_item
+from missions import ardupilot_storage, modes, px4_storage
 from missions.items import MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL, MAV_MISSION_TYPE_MISSION, MissionItem, renumber
 
 __all__ = ["AutopilotProfile", "PX4", "ARDUPILOT", "profile_for"]
@@ -49,6 +68,10 @@ class AutopilotProfile:
     atomic_upload: bool
     verify_xy_tolerance: int
     verify_z_tolerance_m: float
+    #: frame sent -> frame a download returns (absent: refused); see the module docstring
+    frames: Mapping[int, int]
+    #: one planned item (its ``mission_type`` set) -> the item as the vehicle stores and returns it
+    store: Callable[[MissionItem], MissionItem]
 
     def set_mode_params(self, meaning: modes.Meaning) -> tuple[float, float, float]:
         """MAV_CMD_DO_SET_MODE param1..3 for the family's mode of that meaning (see :mod:`missions.modes`)."""
@@ -68,9 +91,7 @@ class AutopilotProfile:
 
     def as_stored(self, items: Sequence[MissionItem], mission_type: int) -> tuple[MissionItem, ...]:
         """The planned items (no home item) as this autopilot stores them, i.e. as a download returns them."""
-        if self.family == modes.ARDUPILOT:
-            return tuple(stored_item(replace(i, mission_type=mission_type)) for i in items)
-        return tuple(items)
+        return tuple(self.store(replace(i, mission_type=mission_type)) for i in items)
 
     def from_vehicle(self, items: Sequence[MissionItem], mission_type: int) -> tuple[MissionItem, ...]:
         """The downloaded items as planned (ArduPilot: item 0, the home, removed)."""
@@ -87,9 +108,11 @@ class AutopilotProfile:
 
 
 PX4 = AutopilotProfile("PX4", modes.PX4, home_at_seq0=False, atomic_upload=True, verify_xy_tolerance=0,
-                       verify_z_tolerance_m=0.0)
+                       verify_z_tolerance_m=0.0, frames=px4_storage.FRAME_READ_BACK,
+                       store=px4_storage.stored_item)
 ARDUPILOT = AutopilotProfile("ArduPilot", modes.ARDUPILOT, home_at_seq0=True, atomic_upload=False,
-                             verify_xy_tolerance=1, verify_z_tolerance_m=0.01)
+                             verify_xy_tolerance=1, verify_z_tolerance_m=0.01,
+                             frames=ardupilot_storage.FRAME_READ_BACK, store=ardupilot_storage.stored_item)
 
 
 def profile_for(autopilot: int) -> AutopilotProfile:

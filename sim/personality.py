@@ -10,10 +10,12 @@ hook is a method so that a personality overrides only what differs.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from pymavlink.dialects.v20 import common as mavlink
 
+from missions import px4_storage
 from sim import modes
 
 if TYPE_CHECKING:
@@ -83,5 +85,13 @@ class Px4:
     plan_received_text: str | None = None  # STATUSTEXT once a mission upload is stored
 
     def stored_plan(self, v: Autopilot, mission_type: int, items) -> tuple | None:
-        """The plan as this autopilot stores it, if that differs from what was sent (None: as sent)."""
-        return None
+        """The plan as this autopilot stores it, if that differs from what was sent (None: as sent).
+
+        PX4 keeps a ``mission_item_s`` per item and a MISSION_REQUEST_INT download writes back the _INT
+        frames (3 reads back as 6, 0 as 5, as ``shared/reference/px4-v1.15.4-sitl-wire.md`` records),
+        the fields its command has and a wrapped yaw (``mavlink_mission.cpp``
+        ``format_mavlink_mission_item``): the client's own rules (:func:`missions.px4_storage.stored_item`),
+        so that simulator and client cannot drift apart."""
+        if not items:
+            return None
+        return tuple(px4_storage.stored_item(replace(it, mission_type=mission_type)) for it in items)

@@ -9,7 +9,7 @@ import pytest
 
 MODULES = ["missions.items", "missions.transfer", "missions.validation", "missions.thinning", "missions.fence",
            "missions.plan_file", "missions.wpl_file", "missions.track_geojson", "missions.modes",
-           "missions.ardupilot_storage"]
+           "missions.ardupilot_storage", "missions.px4_storage"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -6,6 +6,8 @@ from pymavlink import mavwp
 from pymavlink.dialects.v20 import common as mavlink
 from sim_harness import NET_SPEEDUP, connect, download, recv, upload
 
+from missions.autopilot import PX4
+
 WPL = """QGC WPL 110
 0\t1\t3\t22\t0\t0\t0\t0\t{lat0:.7f}\t{lon0:.7f}\t10.000000\t1
 1\t0\t3\t16\t0\t2\t0\t0\t{lat1:.7f}\t{lon0:.7f}\t15.000000\t1
@@ -33,8 +35,9 @@ def test_wpl_upload_download_round_trip_int_and_legacy(swarms, tmp_path):
     assert ack is not None and ack.type == 0 and ack.mission_type == 0
     assert (ack.target_system, ack.target_component) == (255, 190)
     back = download(conn)
+    # PX4 reads the frame-3 items back in frame 6 (px4-v1.15.4-sitl-wire.md; missions.px4_storage)
     assert [(m.seq, m.frame, m.command, m.x, m.y, m.z, m.param1, m.param2) for m in back] == \
-        [(m.seq, m.frame, m.command, m.x, m.y, m.z, m.param1, m.param2) for m in items]
+        [(m.seq, PX4.frames[m.frame], m.command, m.x, m.y, m.z, m.param1, m.param2) for m in items]
     legacy = download(conn, legacy=True)
     assert all(abs(round(a.x * 1e7) - b.x) <= 40 for a, b in zip(legacy, items, strict=True))  # float32 degrees
     current = recv(conn, "MISSION_CURRENT", 5.0)
