@@ -1,0 +1,74 @@
+"""Conformance: each exchange the recordings of the real autopilots show, replayed against our simulator's
+personality over real UDP, compared message by message (what is sent, in which order, which fields).
+
+The recordings are ``shared/reference/px4-v1.15.4-sitl-wire.md`` (PX4 v1.15.4 SITL, SIH quadrotor) and
+``shared/reference/ardupilot-copter-4.5.7-wire.md`` (ArduCopter 4.5.7 SITL). Each test names the part it
+replays; where a recording says less than a message-by-message account (an order it does not give, a
+value it does not print), the test says so and what it relies on instead (the autopilot's source).
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from pymavlink import mavutil
+from sim_harness import NET_SPEEDUP
+from wire_replay import NAN, WireRecorder, assert_sequence, messages
+
+from missions.items import MissionItem
+from planner.geo import Origin, enu_to_geodetic
+
+M = mavutil.mavlink
+PX4_RECORDING = "px4-v1.15.4-sitl-wire.md"
+ARDUPILOT_RECORDING = "ardupilot-copter-4.5.7-wire.md"
+
+
+def _at(home, east_m: float, north_m: float) -> tuple[float, float]:
+    lat, lon, _ = enu_to_geodetic(east_m, north_m, 0.0, Origin(*home))
+    return float(lat), float(lon)
+
+
+def _eight_items(home, frame: int, leg_m: float = 80.0) -> list[MissionItem]:
+    """Take-off, six waypoints ``leg_m`` apart, land: the recordings' eight-item plan."""
+    lat, lon = _at(home, 0.0, 0.0)
+    items = [MissionItem.at(0, M.MAV_CMD_NAV_TAKEOFF, lat, lon, 10.0, frame=frame,
+                            params=(0, 0, 0, math.nan), current=1)]
+    for k in range(1, 7):
+        lat, lon = _at(home, 0.0, leg_m * k)
+        items.append(MissionItem.at(k, M.MAV_CMD_NAV_WAYPOINT, lat, lon, 10.0, frame=frame,
+                                    params=(0, 0, 0, math.nan)))
+    items.append(MissionItem.at(7, M.MAV_CMD_NAV_LAND, lat, lon, 0.0, frame=frame, params=(0, 0, 0, math.nan)))
+    return items
+
+
+@pytest.fixture
+def recorder(swarms, request):
+    """A started swarm of one vehicle (``autopilot`` from the test's parametrisation, PX4 by default)
+    and a recording ground station on its GCS link."""
+    autopilot = getattr(request, "param", "px4")
+    s = swarms(1, autopilot=autopilot, speedup=NET_SPEEDUP).start()
+    r = WireRecorder(s)
+    assert r.wait("HEARTBEAT", timeout_s=10) is not None
+    yield r
+    r.close()
+
+
+def test_px4_reads_items_back_in_the_int_frames(recorder):
+    """PX4, "Mission storage: what is read back": eight items uploaded in frame 3 with MISSION_ITEM_INT
+    read back in frame 6, x / y / z identical, a NaN param4 NaN, the take-off item with current 1."""
+    plan = _eight_items(recorder.swarm.config.home, M.MAV_FRAME_GLOBAL_RELATIVE_ALT)
+    start = recorder.mark()
+    assert recorder.upload(plan).type == M.MAV_MISSION_ACCEPTED
+    assert recorder.download() is not None
+    got = messages(recorder.since(start), {
+        "MISSION_REQUEST_INT": ("seq",), "MISSION_REQUEST": ("seq",), "MISSION_ACK": ("type",),
+        "MISSION_COUNT": ("count",),
+        "MISSION_ITEM_INT": ("seq", "frame", "command", "x", "y", "z", "param4", "current"),
+    })
+    recorded = [("MISSION_REQUEST_INT", {"seq": k}) for k in range(8)] + [
+        ("MISSION_ACK", {"type": 0}), ("MISSION_COUNT", {"count": 8})] + [
+        ("MISSION_ITEM_INT", {"seq": it.seq, "frame": M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, "command": it.command,
+                              "x": it.x, "y": it.y, "z": it.z, "param4": NAN, "current": int(it.seq == 0)})
+        for it in plan]
+    assert_sequence(got, recorded, f"{PX4_RECORDING}, mission storage")
