@@ -228,8 +228,12 @@ class ArduCopter(Px4):
         kind = "low" if level == 1 else "critical"
         return f"Battery 1 is {kind} {b.voltage()[v.i]:.2f}V used {used_mah:.0f} mAh"
 
-    def mission_total(self, v: Autopilot) -> int:
-        return max(0, len(v.nav.items) - 1)
+    def mission_current(self, v: Autopilot):
+        """MISSION_CURRENT with ``total`` the items but the home and ``mission_state`` ACTIVE while
+        flying, COMPLETE after the last item, as recorded (``GCS_MAVLINK::send_mission_current``)."""
+        mission_mode = 1 if v.mode == modes.AUTO_MISSION else 2
+        return mavlink.MAVLink_mission_current_message(v.nav.current, max(0, len(v.nav.items) - 1),
+                                                       v.mission_state(), mission_mode)
 
     def item_started(self, v: Autopilot, seq: int, command: int) -> None:
         v.event(f"Mission: {seq} {_ITEM_NAMES.get(command, command)}")

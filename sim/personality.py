@@ -27,6 +27,7 @@ __all__ = ["Px4", "PX4_VERSION", "PX4_CAPABILITIES"]
 #: SET_POSITION_TARGET_GLOBAL_INT | MAVLINK2 | MISSION_FENCE | MISSION_RALLY
 PX4_CAPABILITIES = 1 | 4 | 8 | 16 | 128 | 256 | 8192 | 16384 | 32768
 PX4_VERSION = (1 << 24) | (15 << 16) | (0 << 8) | 255  # v1.15.0, FIRMWARE_VERSION_TYPE_OFFICIAL
+_UINT16_MAX = 65535
 
 
 class Px4:
@@ -69,8 +70,13 @@ class Px4:
         names = {1: "low", 2: "critical", 3: "emergency"}
         return f"battery {names[level]}: {fraction * 100:.0f}% remaining"
 
-    def mission_total(self, v: Autopilot) -> int:
-        return len(v.nav.items)
+    def mission_current(self, v: Autopilot):
+        """MISSION_CURRENT as PX4 v1.15 fills it (``mavlink_mission.cpp`` ``send_mission_current``):
+        ``seq``, ``total`` the number of items (UINT16_MAX without a mission) and nothing else, so
+        ``mission_state`` and ``mission_mode`` are 0, as ``shared/reference/px4-v1.15.4-sitl-wire.md``
+        records ("``mission_state`` is 0 (not reported) in v1.15; ``total`` = number of items")."""
+        total = len(v.nav.items) or _UINT16_MAX
+        return mavlink.MAVLink_mission_current_message(v.nav.current, total, 0, 0)
 
     def item_started(self, v: Autopilot, seq: int, command: int) -> None:
         """A mission item begins (PX4 says nothing)."""

@@ -17,8 +17,6 @@ from typing import TYPE_CHECKING
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from sim import modes
-
 if TYPE_CHECKING:
     from sim.host import Autopilot
 
@@ -143,10 +141,7 @@ def _home_position(v: Autopilot):
 
 
 def _mission_current(v: Autopilot):
-    nav = v.nav
-    mission_mode = 1 if v.mode == modes.AUTO_MISSION else 2
-    return mavlink.MAVLink_mission_current_message(nav.current, v.personality.mission_total(v), v.mission_state(),
-                                                   mission_mode)
+    return v.personality.mission_current(v)  # the autopilots fill it differently
 
 
 def _autopilot_version(v: Autopilot):

@@ -40,7 +40,7 @@ def test_mission_current_and_item_reached_on_the_wire(swarms):
     v = s.vehicle(0)
     s.call(lambda: v.load_plan(mission(s.config.home, [(16, 0, 0, 5, ()), (16, 10, 0, 5, ()), (21, 10, 0, 0, ())])))
     conn = connect(s)
-    assert recv(conn, "MISSION_CURRENT", where=lambda m: m.mission_state == 2 and m.total == 3)
+    assert recv(conn, "MISSION_CURRENT", where=lambda m: m.mission_state == 0 and m.total == 3)  # PX4: no state
     s.call(lambda: start_mission(s))
     seen = []
     for _ in range(3):
@@ -48,7 +48,7 @@ def test_mission_current_and_item_reached_on_the_wire(swarms):
         assert m is not None
         seen.append(m.seq)
     assert seen == [0, 1, 2]
-    assert recv(conn, "MISSION_CURRENT", 20, where=lambda m: m.mission_state == 5) is not None
+    assert recv(conn, "MISSION_CURRENT", 20, where=lambda m: (m.seq, m.mission_state) == (2, 0)) is not None
     assert s.wait_for(lambda: not v.armed, 20)
     conn.close()
 

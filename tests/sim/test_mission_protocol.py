@@ -41,7 +41,7 @@ def test_wpl_upload_download_round_trip_int_and_legacy(swarms, tmp_path):
     legacy = download(conn, legacy=True)
     assert all(abs(round(a.x * 1e7) - b.x) <= 40 for a, b in zip(legacy, items, strict=True))  # float32 degrees
     current = recv(conn, "MISSION_CURRENT", 5.0)
-    assert current.total == 4 and current.mission_state == 2  # NOT_STARTED
+    assert current.total == 4 and current.mission_state == 0  # PX4 v1.15 does not report a state
     conn.close()
 
 

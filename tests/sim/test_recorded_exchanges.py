@@ -72,3 +72,50 @@ def test_px4_reads_items_back_in_the_int_frames(recorder):
                               "x": it.x, "y": it.y, "z": it.z, "param4": NAN, "current": int(it.seq == 0)})
         for it in plan]
     assert_sequence(got, recorded, f"{PX4_RECORDING}, mission storage")
+
+
+PX4_LOITER, PX4_MISSION = 0x03040000, 0x04040000  # AUTO.LOITER, AUTO.MISSION (px4_custom_mode.h)
+
+
+def _fly_px4_mission(recorder) -> tuple[int, int]:
+    """Upload the eight items, arm from LOITER on the ground, MISSION_START (params 0, 0), and receive
+    until the last item has been reached and its repeats are over; the marks after the upload and after
+    the arming."""
+    plan = _eight_items(recorder.swarm.config.home, M.MAV_FRAME_GLOBAL_RELATIVE_ALT)
+    assert recorder.upload(plan).type == M.MAV_MISSION_ACCEPTED
+    uploaded = recorder.mark()
+    assert recorder.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1).result == M.MAV_RESULT_ACCEPTED
+    armed_at = recorder.mark()
+    assert recorder.command(M.MAV_CMD_MISSION_START, 0, 0).result == M.MAV_RESULT_ACCEPTED
+    assert recorder.wait("MISSION_ITEM_REACHED", lambda m: m.seq == 7, timeout_s=60) is not None
+    assert recorder.wait_sim(12.0)
+    return uploaded, armed_at
+
+
+def test_px4_flies_a_mission_as_recorded(recorder):
+    """PX4, "Flying a mission (arm, then MISSION_START)": the ACKs, the vehicle switching itself to
+    AUTO.MISSION with system_status 4, MISSION_CURRENT with ``mission_state`` 0 and ``total`` 8 and its
+    seq advancing item by item, and MISSION_ITEM_REACHED once when an item is reached and then about once
+    a second for the next ~10 s with the same seq (PX4's ``MavlinkMissionManager::send``: "send the
+    reached message another 10 times", at its 1 Hz rate)."""
+    uploaded, _ = _fly_px4_mission(recorder)
+    flight = recorder.since(uploaded)
+    acks = messages(flight, {"COMMAND_ACK": ("command", "result")})
+    assert_sequence(acks, [("COMMAND_ACK", {"command": 400, "result": 0}),
+                           ("COMMAND_ACK", {"command": 300, "result": 0})], f"{PX4_RECORDING}, arming")
+    modes = messages(recorder.received, {"HEARTBEAT": ("custom_mode", "system_status")})  # from boot
+    assert_sequence(modes[:3], [("HEARTBEAT", {"custom_mode": PX4_LOITER, "system_status": 3}),
+                                ("HEARTBEAT", {"custom_mode": PX4_LOITER, "system_status": 4}),
+                                ("HEARTBEAT", {"custom_mode": PX4_MISSION, "system_status": 4})],
+                    f"{PX4_RECORDING}, MISSION_START switches to AUTO.MISSION")
+    current = messages(flight, {"MISSION_CURRENT": ("seq", "total", "mission_state")})
+    assert_sequence(current, [("MISSION_CURRENT", {"seq": k, "total": 8, "mission_state": 0}) for k in range(8)],
+                    f"{PX4_RECORDING}, MISSION_CURRENT")
+    reached = [r for r in flight if r.type == "MISSION_ITEM_REACHED"]
+    assert [seq for k, seq in enumerate(r.msg.seq for r in reached)
+            if k == 0 or seq != reached[k - 1].msg.seq] == list(range(8))
+    for seq in range(8):
+        times = [r.t_s for r in reached if r.msg.seq == seq]
+        gaps = [b - a for a, b in zip(times, times[1:], strict=False)]
+        assert len(times) == 11, (seq, times)  # once, then another 10 times
+        assert max(gaps) <= 1.2 and 9.0 <= times[-1] - times[0] <= 11.0, (seq, times)
