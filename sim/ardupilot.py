@@ -17,7 +17,8 @@ the recorded session is ``shared/reference/ardupilot-copter-4.5.7-wire.md``):
   number (``GCS_MAVLINK::handle_command_do_set_mode``). GUIDED and LOITER hold, AUTO runs the mission,
   RTL 6, LAND 9, BRAKE 17 and POSHOLD 16 hold; STABILIZE / ALT_HOLD hold too (a simulator has no
   sticks). A finished mission stays in AUTO (``ModeAuto::exit_mission`` loiters), a take-off in GUIDED
-  stays GUIDED, a disarm keeps the mode.
+  stays GUIDED, a disarm keeps the mode. A mode change that succeeds sends no STATUSTEXT
+  (``Copter::set_mode`` only announces a refusal), so none of ours goes out either.
 * **AUTO refused armed on the ground unless the mission starts with a take-off**: "Auto: Missing
   Takeoff Cmd" (``ArduCopter/mode_auto.cpp`` ``ModeAuto::init``, ``AP_Mission::starts_with_takeoff_cmd``).
 * **Arming is refused in AUTO** (and in RTL and LAND): "Arm: AUTO mode not armable"
@@ -160,6 +161,10 @@ class ArduCopter(Px4):
     first_item = 1
     legacy_requests = True
     plan_received_text = "Flight plan received"
+    #: ArduCopter sends no STATUSTEXT when a mode change succeeds (``Copter::set_mode`` speaks only of a
+    #: refusal; the GCS reads HEARTBEAT's custom_mode), as the recording shows: "Set GUIDED: ... ACK 0,
+    #: HEARTBEAT custom_mode 4", and AUTO followed by "Mission: 1 Takeoff" only.
+    announces_modes = False
 
     def wire_parameters(self, table) -> WireParameters:
         return WireParameters(table)

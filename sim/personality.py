@@ -55,6 +55,10 @@ class Px4:
     def arm_refusal_text(self, reason: str) -> str:
         return f"Arming denied: {reason}"
 
+    #: a mode change is announced with a STATUSTEXT "mode NAME (reason)" (this simulator's, kept for
+    #: PX4; every mode change is in the event log whatever this says)
+    announces_modes = True
+
     def mode_changed(self, v: Autopilot, mode: modes.Mode, commanded: int | None = None) -> None:
         """The vehicle entered ``mode`` (``commanded``: the mode number a command asked for)."""
 

@@ -155,11 +155,12 @@ class Vehicle(Inbox, Failsafes, Gripper):
         self.takeoff_alt = p["MIS_TAKEOFF_ALT"]
 
     # ---- events and messages -----------------------------------------------------------------------
-    def event(self, text: str, severity: int | str = "info") -> None:
-        """Record a vehicle event: STATUSTEXT on every link and one line to the host's event sink."""
+    def event(self, text: str, severity: int | str = "info", wire: bool = True) -> None:
+        """Record a vehicle event: one line to the host's event sink and, if ``wire``, STATUSTEXT on
+        every link (an event the autopilot does not announce is only logged)."""
         sev = SEVERITY.get(severity, 6) if isinstance(severity, str) else int(severity)
-        msg = mavlink.MAVLink_statustext_message(sev, text.encode("ascii", "replace")[:50])
-        self.broadcast(msg)
+        if wire:
+            self.broadcast(mavlink.MAVLink_statustext_message(sev, text.encode("ascii", "replace")[:50]))
         self.host.record_event(self.sysid, text, sev)
 
     def broadcast(self, msg) -> None:
@@ -244,7 +245,8 @@ class Vehicle(Inbox, Failsafes, Gripper):
         shown = self.personality.mode_name(self)
         self.personality.mode_changed(self, mode, commanded)
         if mode != previous or self.personality.mode_name(self) != shown:
-            self.event(f"mode {self.personality.mode_name(self)}" + (f" ({reason})" if reason else ""))
+            self.event(f"mode {self.personality.mode_name(self)}" + (f" ({reason})" if reason else ""),
+                       wire=self.personality.announces_modes)
         self.nav.enter(mode, previous)
         self.heartbeat_now()
 

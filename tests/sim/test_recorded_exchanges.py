@@ -119,3 +119,17 @@ def test_px4_flies_a_mission_as_recorded(recorder):
         gaps = [b - a for a, b in zip(times, times[1:], strict=False)]
         assert len(times) == 11, (seq, times)  # once, then another 10 times
         assert max(gaps) <= 1.2 and 9.0 <= times[-1] - times[0] <= 11.0, (seq, times)
+
+
+@pytest.mark.parametrize("recorder", ["ardupilot"], indirect=True)
+def test_ardupilot_changes_mode_without_a_statustext(recorder):
+    """ArduCopter, "Set GUIDED: COMMAND_LONG 176 (DO_SET_MODE) param1 1, param2 4 -> ACK 0, HEARTBEAT
+    custom_mode 4": no STATUSTEXT (``Copter::set_mode`` announces only a refusal). The recording puts the
+    ACK first; ours is sent after the HEARTBEAT the change causes, so the two are compared apart."""
+    start = recorder.mark()
+    assert recorder.command(M.MAV_CMD_DO_SET_MODE, 1, 4).result == 0
+    assert recorder.wait_sim(1.5)
+    window = recorder.since(start)
+    assert_sequence(messages(window, {"COMMAND_ACK": ("command", "result"), "STATUSTEXT": ("text",)}),
+                    [("COMMAND_ACK", {"command": 176, "result": 0})], f"{ARDUPILOT_RECORDING}, set GUIDED")
+    assert messages(window, {"HEARTBEAT": ("custom_mode",)})[-1] == ("HEARTBEAT", {"custom_mode": 4})
