@@ -44,7 +44,11 @@ the recorded session is ``shared/reference/ardupilot-copter-4.5.7-wire.md``):
   :data:`BOOT_S` seconds, "ArduPilot Ready" at 2.2 s in the recording) MISSION_COUNT is answered with
   MISSION_ACK NO_SPACE and "Only 0 items are supported" (``MissionItemProtocol::handle_mission_count``).
 * **Mission progress**: "Mission: N Takeoff" as an item starts (``AP_Mission::start_command``),
-  "Reached command #N" as it is done (``ModeAuto::verify_command`` callers).
+  then MISSION_CURRENT with its seq; as it is done MISSION_ITEM_REACHED, once (``ModeAuto::verify_command``
+  calls ``GCS::send_mission_item_reached_message``; PX4 repeats it, ArduPilot does not), then
+  "Reached command #N" (``ModeAuto::verify_nav_wp`` and the other verify functions): the order the
+  recording shows ("per item MISSION_ITEM_REACHED seq, STATUSTEXT "Reached command #N" and "Mission: N+1
+  WP" (or "RTL"), and MISSION_CURRENT with the new seq").
 * **Battery failsafe**: "Battery 1 is low 14.80V used 4020 mAh" / "... is critical ..."
   (``libraries/AP_BattMonitor/AP_BattMonitor.cpp`` ``check_failsafes``).
 * **Parameters** by ArduPilot's names and units (:data:`PARAMETERS`: WPNAV_SPEED cm/s, RTL_ALT cm,
@@ -245,6 +249,10 @@ class ArduCopter(Px4):
 
     def item_done(self, v: Autopilot, seq: int) -> None:
         v.event(f"Reached command #{seq}")
+
+    #: MISSION_ITEM_REACHED once per item: ``GCS::send_mission_item_reached_message`` queues it once on
+    #: each channel (``GCS_Common.cpp``), and the recording shows one per item.
+    reached_repeats = 0
 
     def mission_refusal(self, v: Autopilot) -> str | None:
         return "Only 0 items are supported" if v.host.t < BOOT_S else None

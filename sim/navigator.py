@@ -230,9 +230,9 @@ class Navigator:
             v.event("mission stopped: DO_JUMP loop without a NAV item", severity=3)
             v.set_mode(modes.AUTO_LOITER, reason="mission loop")
             return
-        v.mission_changed()
         item, point = self.items[self.current], self.points[self.current]
-        v.personality.item_started(v, self.current, item.command)
+        v.personality.item_started(v, self.current, item.command)  # before MISSION_CURRENT, as recorded
+        v.mission_changed()
         done = self._arrival(self._item_done)
         c = item.command
         if c == WAYPOINT or c == LOITER_TIME or c == LOITER_UNLIM:
@@ -286,8 +286,8 @@ class Navigator:
         self.current += 1
 
     def _item_done(self) -> None:
-        self.v.personality.item_done(self.v, self.current)
         self._reached(self.current)
+        self.v.personality.item_done(self.v, self.current)  # after MISSION_ITEM_REACHED, as recorded
         self.current += 1
         self._start_item()
 

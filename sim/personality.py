@@ -88,6 +88,13 @@ class Px4:
     def item_done(self, v: Autopilot, seq: int) -> None:
         """A mission item was reached (PX4 says nothing beyond MISSION_ITEM_REACHED)."""
 
+    #: MISSION_ITEM_REACHED is sent once when an item is reached and then once a second this many times
+    #: more with the same seq (until another item is reached): "send the reached message another 10
+    #: times" at the 1 Hz ``_slow_rate_limiter`` of ``MavlinkMissionManager::send``
+    #: (``mavlink_mission.cpp``); ``shared/reference/px4-v1.15.4-sitl-wire.md``: "repeated: once when the
+    #: item is reached and then about once a second for the next ~10 s with the same seq".
+    reached_repeats = 10
+
     def mission_refusal(self, v: Autopilot) -> str | None:
         """Why a MISSION_COUNT is refused with NO_SPACE before the server sees it (None: it is not)."""
         return None

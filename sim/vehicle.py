@@ -177,11 +177,11 @@ class Vehicle(Inbox, Failsafes, Gripper):
         self.broadcast(build_message("MISSION_CURRENT", self))
 
     def item_reached(self, seq: int) -> None:
-        self._reached_repeats = 10
+        self._reached_repeats = self.personality.reached_repeats
         self.broadcast(mavlink.MAVLink_mission_item_reached_message(seq))
 
     def slow_tick(self) -> None:
-        """Once a second: PX4 repeats the last MISSION_ITEM_REACHED up to 10 times."""
+        """Once a second: the last MISSION_ITEM_REACHED again, as many times as the personality repeats it."""
         if self._reached_repeats > 0 and self.nav.reached >= 0:
             self._reached_repeats -= 1
             self.broadcast(mavlink.MAVLink_mission_item_reached_message(self.nav.reached))

@@ -133,3 +133,54 @@ def test_ardupilot_changes_mode_without_a_statustext(recorder):
     assert_sequence(messages(window, {"COMMAND_ACK": ("command", "result"), "STATUSTEXT": ("text",)}),
                     [("COMMAND_ACK", {"command": 176, "result": 0})], f"{ARDUPILOT_RECORDING}, set GUIDED")
     assert messages(window, {"HEARTBEAT": ("custom_mode",)})[-1] == ("HEARTBEAT", {"custom_mode": 4})
+
+
+def _ardupilot_plan(home, last: int, leg_m: float = 50.0) -> list[MissionItem]:
+    """Seq 0 the home (replaced by the vehicle's), a take-off to 20 m, five waypoints ``leg_m`` apart,
+    then ``last`` (RTL or LAND) where the last waypoint is."""
+    lat, lon = _at(home, 0.0, 0.0)
+    items = [MissionItem.at(0, M.MAV_CMD_NAV_WAYPOINT, lat, lon, home[2], frame=M.MAV_FRAME_GLOBAL_INT, current=1),
+             MissionItem.at(1, M.MAV_CMD_NAV_TAKEOFF, lat, lon, 20.0, frame=M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT)]
+    for k in range(2, 7):
+        lat, lon = _at(home, 0.0, leg_m * (k - 1))
+        items.append(MissionItem.at(k, M.MAV_CMD_NAV_WAYPOINT, lat, lon, 20.0,
+                                    frame=M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT))
+    items.append(MissionItem.at(7, last, lat, lon, 0.0, frame=M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT))
+    return items
+
+
+def _ardupilot_takeoff_then_auto(recorder, plan) -> int:
+    """As recorded: upload, GUIDED, arm, take off to 20 m, AUTO; the mark before AUTO is sent."""
+    assert recorder.wait_sim(3.0)  # "ArduPilot Ready" (mission storage up) at 2.2 s
+    assert recorder.upload(plan).type == M.MAV_MISSION_ACCEPTED
+    assert recorder.command(M.MAV_CMD_DO_SET_MODE, 1, 4).result == 0  # GUIDED
+    assert recorder.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 1).result == 0
+    assert recorder.command(M.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, 20).result == 0
+    assert recorder.wait("GLOBAL_POSITION_INT", lambda m: m.relative_alt > 19_500, timeout_s=30) is not None
+    auto = recorder.mark()
+    assert recorder.command(M.MAV_CMD_DO_SET_MODE, 1, 3).result == 0  # AUTO
+    return auto
+
+
+@pytest.mark.parametrize("recorder", ["ardupilot"], indirect=True)
+def test_ardupilot_reports_each_item_once_in_the_recorded_order(recorder):
+    """ArduCopter, "Flying a mission": per item MISSION_ITEM_REACHED seq (once: ArduPilot does not repeat
+    it), STATUSTEXT "Reached command #N" and "Mission: N+1 WP" (or "RTL"), and MISSION_CURRENT with the
+    new seq. The take-off item is done at once (the vehicle is at its altitude already). The recording
+    places "Mission: 1 Takeoff" after AUTO's ACK; the COMMAND_ACK is not compared (our simulator
+    acknowledges a command after its effects)."""
+    plan = _ardupilot_plan(recorder.swarm.config.home, M.MAV_CMD_NAV_RETURN_TO_LAUNCH)
+    auto = _ardupilot_takeoff_then_auto(recorder, plan)
+    assert recorder.wait("MISSION_CURRENT", lambda m: m.seq == 7, timeout_s=60) is not None
+    assert recorder.wait_sim(2.0)  # nothing more of item 6
+    got = messages(recorder.since(auto), {"MISSION_ITEM_REACHED": ("seq",), "STATUSTEXT": ("text",),
+                                          "MISSION_CURRENT": ("seq", "mission_state")})
+    if got[0] == ("MISSION_CURRENT", {"seq": 1, "mission_state": 2}):
+        got = got[1:]  # streamed before AUTO: not started yet
+    recorded = [("STATUSTEXT", {"text": "Mission: 1 Takeoff"}), ("MISSION_CURRENT", {"seq": 1, "mission_state": 3})]
+    for n in range(1, 7):
+        after = "RTL" if n == 6 else "WP"
+        recorded += [("MISSION_ITEM_REACHED", {"seq": n}), ("STATUSTEXT", {"text": f"Reached command #{n}"}),
+                     ("STATUSTEXT", {"text": f"Mission: {n + 1} {after}"}),
+                     ("MISSION_CURRENT", {"seq": n + 1, "mission_state": 3})]
+    assert_sequence(got, recorded, f"{ARDUPILOT_RECORDING}, flying a mission")
