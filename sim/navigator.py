@@ -99,6 +99,12 @@ class Navigator:
         pts[here, :2] = np.nan
         return pts
 
+    @property
+    def taking_off(self) -> bool:
+        """The mission's current item is a NAV_TAKEOFF being flown."""
+        return (self.state == MissionState.ACTIVE and 0 <= self.current < len(self.items)
+                and self.items[self.current].command == TAKEOFF)
+
     def set_current(self, seq: int) -> bool:
         """DO_SET_MISSION_CURRENT / MISSION_SET_CURRENT: jump to ``seq`` (runs it now in AUTO.MISSION)."""
         if not 0 <= seq < len(self.items):

@@ -125,11 +125,15 @@ class Vehicle(Inbox, Failsafes, Gripper):
         return self.kin.pos[self.i].copy()
 
     def landed_state(self) -> int:
+        """EXTENDED_SYS_STATE's landed_state: in the air, TAKEOFF while a take-off is flown (the mode, or a
+        mission's NAV_TAKEOFF item) and LANDING while descending to land, as PX4's stream reads its
+        setpoint type (``EXTENDED_SYS_STATE.hpp``: SETPOINT_TYPE_TAKEOFF / _LAND); the PX4 recording
+        shows 1 (ON_GROUND) armed on the ground, 3 (TAKEOFF), then 2 (IN_AIR) in a mission."""
         if not self.airborne:
             return modes.LandedState.ON_GROUND
         if self.kin.landing[self.i]:
             return modes.LandedState.LANDING
-        if self.mode == modes.AUTO_TAKEOFF:
+        if self.mode == modes.AUTO_TAKEOFF or (self.mode == modes.AUTO_MISSION and self.nav.taking_off):
             return modes.LandedState.TAKEOFF
         return modes.LandedState.IN_AIR
 

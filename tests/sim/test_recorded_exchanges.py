@@ -94,7 +94,8 @@ def _fly_px4_mission(recorder) -> tuple[int, int]:
 
 def test_px4_flies_a_mission_as_recorded(recorder):
     """PX4, "Flying a mission (arm, then MISSION_START)": the ACKs, the vehicle switching itself to
-    AUTO.MISSION with system_status 4, MISSION_CURRENT with ``mission_state`` 0 and ``total`` 8 and its
+    AUTO.MISSION with system_status 4, EXTENDED_SYS_STATE's landed_state 1 (ON_GROUND) armed on the
+    ground, 3 (TAKEOFF), then 2 (IN_AIR), MISSION_CURRENT with ``mission_state`` 0 and ``total`` 8 and its
     seq advancing item by item, and MISSION_ITEM_REACHED once when an item is reached and then about once
     a second for the next ~10 s with the same seq (PX4's ``MavlinkMissionManager::send``: "send the
     reached message another 10 times", at its 1 Hz rate)."""
@@ -108,6 +109,11 @@ def test_px4_flies_a_mission_as_recorded(recorder):
                                 ("HEARTBEAT", {"custom_mode": PX4_LOITER, "system_status": 4}),
                                 ("HEARTBEAT", {"custom_mode": PX4_MISSION, "system_status": 4})],
                     f"{PX4_RECORDING}, MISSION_START switches to AUTO.MISSION")
+    # from boot: our vehicle lifts off as soon as MISSION_START is taken, so "armed on the ground" may
+    # fall between two 1 Hz messages (PX4 spools its motors up first)
+    landed = messages(recorder.received, {"EXTENDED_SYS_STATE": ("landed_state",)})
+    assert_sequence(landed[:3], [("EXTENDED_SYS_STATE", {"landed_state": k}) for k in (1, 3, 2)],
+                    f"{PX4_RECORDING}, EXTENDED_SYS_STATE")
     current = messages(flight, {"MISSION_CURRENT": ("seq", "total", "mission_state")})
     assert_sequence(current, [("MISSION_CURRENT", {"seq": k, "total": 8, "mission_state": 0}) for k in range(8)],
                     f"{PX4_RECORDING}, MISSION_CURRENT")
