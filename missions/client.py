@@ -83,13 +83,8 @@ from missions.transfer import MissionClientTransfer
 
 __all__ = ["MissionClient", "MissionProgress"]
 
-#: what "clear all" clears one by one on a vehicle that refuses MAV_MISSION_TYPE_ALL (ArduCopter)
+#: what "clear all" clears, one type after the other (see MissionClient.clear_async)
 _EACH_TYPE = [MAV_MISSION_TYPE_MISSION, MAV_MISSION_TYPE_FENCE, MAV_MISSION_TYPE_RALLY]
-MAV_MISSION_UNSUPPORTED = 3
-
-
-def _unsupported(error: BaseException) -> bool:
-    return getattr(error, "result", None) == MAV_MISSION_UNSUPPORTED
 
 
 _CAPACITY_TEXT = re.compile(r"Only (\d+) items are supported")
@@ -256,35 +251,34 @@ class MissionClient(FlightCommands):
         return self.download_async(mission_type, **kwargs).result()
 
     def clear_async(self, mission_type: int = 0, *, system: int | None = None) -> Future:
-        """Clear one plan type (255: all); resolves to the TransferDone event.
+        """Clear one plan type (255: all); resolves to the (last) TransferDone event.
 
-        All (255) is one MISSION_CLEAR_ALL where the vehicle takes it (PX4); ArduCopter 4.5.7 answers it
-        MAV_MISSION_UNSUPPORTED (``GCS_MAVLINK::handle_mission_clear_all`` finds no protocol for type 255;
-        seen on its SITL), and then the mission, the fence and the rally points are cleared one after
-        the other, the last one's TransferDone resolving the future."""
+        All (255) is the mission, the fence and the rally points cleared one after the other, each its
+        own MISSION_CLEAR_ALL, never one of type 255: ArduCopter 4.5.7 answers that
+        MAV_MISSION_UNSUPPORTED (``GCS_MAVLINK::handle_mission_clear_all`` has no protocol for it), and
+        PX4 v1.15.4 accepts it but logs "WPM: _count out of bounds (255)" and its navigator keeps the old
+        geofence ("Geofence invalid, doesn't contain Home position" and every mission refused after a
+        clear of all); both seen on their SITLs."""
         v = self._vehicle(self._system(system))
-        first = self._transfer(v, lambda t, now: t.start_clear(mission_type, now), None)
         if mission_type != MAV_MISSION_TYPE_ALL:
-            return first
+            return self._transfer(v, lambda t, now: t.start_clear(mission_type, now), None)
         out: Future = Future()
 
-        def each_type(remaining: list[int], previous: Future) -> None:
-            error = previous.exception()
-            if error is not None and not (remaining == _EACH_TYPE and _unsupported(error)):
-                out.set_exception(error)
-            elif error is None and remaining == _EACH_TYPE:
-                out.set_result(previous.result())  # the vehicle cleared all at once
-            elif not remaining:
+        def clear_next(remaining: list[int], previous: Future | None) -> None:
+            if previous is not None and previous.exception() is not None:
+                out.set_exception(previous.exception())
+                return
+            if not remaining:
                 out.set_result(previous.result())
-            else:
-                try:
-                    nxt = self._transfer(v, lambda t, now: t.start_clear(remaining[0], now), None)
-                except Exception as exc:  # noqa: BLE001 - the caller's future says it
-                    out.set_exception(exc)
-                    return
-                nxt.add_done_callback(lambda f: each_type(remaining[1:], f))
+                return
+            try:
+                nxt = self._transfer(v, lambda t, now: t.start_clear(remaining[0], now), None)
+            except Exception as exc:  # noqa: BLE001 - the caller's future says it
+                out.set_exception(exc)
+                return
+            nxt.add_done_callback(lambda f: clear_next(remaining[1:], f))
 
-        first.add_done_callback(lambda f: each_type(list(_EACH_TYPE), f))
+        clear_next(list(_EACH_TYPE), None)
         return out
 
     def clear(self, mission_type: int = 0, **kwargs) -> None:
@@ -378,7 +372,11 @@ class MissionClient(FlightCommands):
             text = msg.text.rstrip("\x00") if isinstance(msg.text, str) else str(msg.text)
             v.tracker.on_text(text)
             if v.command is not None:  # the autopilot's own reason, should it refuse the command
-                v.command["texts"].append(text)
+                texts = v.command["texts"]
+                if getattr(msg, "id", 0) and getattr(msg, "chunk_seq", 0) and texts:
+                    texts[-1] += text  # the next chunk of a long text (PX4 splits them: "...firs" + "t")
+                else:
+                    texts.append(text)
             capacity = _CAPACITY_TEXT.search(text)
             if capacity is not None:
                 v.capacity = (int(capacity.group(1)), text)

@@ -41,6 +41,9 @@ class Target:
     real: bool
     stop: Callable[[], None]
     crashed: Callable[[], bool] = field(default=lambda: False)
+    #: waits until a ground station would arm it again (a real PX4 refuses for a few seconds after a
+    #: landing: "Preflight Fail: vertical velocity unstable"); nothing to wait for on ours
+    wait_ready: Callable[[], object] = field(default=lambda: None)
     #: the end of what the autopilot printed (a real SITL's console; empty for ours), for a failure's message
     console: Callable[[], str] = field(default=lambda: "")
     #: the most mission, fence and rally items the target stores (None: no limit below the test's sizes)
@@ -73,7 +76,7 @@ def open_target(name: str) -> Target:
         # more of its fence storage than a vertex); the suite sends it FENCE_CAP of them. Its mission
         # store holds 650 items ("Only 650 items are supported" to a MISSION_COUNT of 1,000)
         return Target(name, sitl.connection, SITL_HOME, ARDUPILOT, True, sitl.stop, console=sitl.console,
-                      mission_cap=650, fence_cap=FENCE_CAP, rally_cap=RALLY_CAP)
+                      wait_ready=sitl.wait_ready, mission_cap=650, fence_cap=FENCE_CAP, rally_cap=RALLY_CAP)
     # PX4 v1.15.4 SITL answers a fence of 100 circles MAV_MISSION_NO_SPACE: the suite sends it FENCE_CAP
-    return Target(name, sitl.connection, SITL_HOME, PX4, True, sitl.stop, console=sitl.console, fence_cap=FENCE_CAP,
-                  rally_cap=RALLY_CAP)
+    return Target(name, sitl.connection, SITL_HOME, PX4, True, sitl.stop, console=sitl.console,
+                  wait_ready=sitl.wait_ready, fence_cap=FENCE_CAP, rally_cap=RALLY_CAP)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 
 import pytest
 from autopilot_targets import TARGETS, open_target
@@ -74,7 +75,10 @@ def test_upload_verify_download_clear_fly(target, tmp_path, capsys, n):
         return
     full = tmp_path / "full.plan"
     fences, rallies = min(n, target.fence_cap or n), min(n, target.rally_cap or n)  # what the target stores
-    write_plan(MissionPlan(mission=tuple(mission_plan(n)), fence=tuple(mission_plan(fences, 1)),
+    # the exclusion circles 1.1 km north of home: one around home makes a real PX4 call its geofence
+    # invalid ("Geofence invalid, doesn't contain Home position") and refuse missions even after a clear
+    fence = [replace(i, x=i.x + 100_000) for i in mission_plan(fences, 1)]
+    write_plan(MissionPlan(mission=tuple(mission_plan(n)), fence=tuple(fence),
                            rally=tuple(mission_plan(rallies, 2))), full)
     assert main(["mission", "upload", str(full), "--connect", target.url, "--verify"]) == 0
     assert f"uploaded {n} mission items" in capsys.readouterr().out
@@ -92,6 +96,7 @@ def test_upload_verify_download_clear_fly(target, tmp_path, capsys, n):
     assert (cleared.mission, cleared.fence, cleared.rally) == ((), (), ())
     fly = tmp_path / "fly.plan"
     write_plan(MissionPlan(mission=tuple(flyable(target.home, n))), fly)
+    target.wait_ready()  # as an operator waits for "ready to arm" after the last landing
     max_time = "300" if target.real else "120"
     assert main(["mission", "fly", str(fly), "--connect", target.url, "--max-time", max_time]) == 0, target.console()
     assert "mission finished" in capsys.readouterr().out

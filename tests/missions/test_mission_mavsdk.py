@@ -12,6 +12,7 @@ import pytest
 from missions_fixtures import mission_plan
 from sim_fixtures import open_swarm
 
+from missions.autopilot import PX4
 from missions.client import MissionClient
 from missions.fence import Fence, FenceCircle, FencePolygon
 from missions.items import MissionItem, items_match, renumber
@@ -76,8 +77,8 @@ def test_what_we_upload_mavsdk_downloads_identical(client, swarm):
         return {t: [from_raw(r) for r in await getattr(mr, DOWNLOAD[t])()] for t in PLANS}
 
     got = with_mavsdk(swarm, body)
-    for mtype, plan in PLANS.items():
-        assert items_match(got[mtype], plan), mtype
+    for mtype, plan in PLANS.items():  # as PX4 stores them: frame 3 reads back as 6 (missions.px4_storage)
+        assert items_match(got[mtype], PX4.as_stored(plan, mtype)), mtype
 
 
 def test_what_mavsdk_uploads_we_download_identical(client, swarm):
@@ -91,7 +92,7 @@ def test_what_mavsdk_uploads_we_download_identical(client, swarm):
 
     assert with_mavsdk(swarm, body)
     for t, items in plans.items():
-        assert items_match(client.download(t), items), t
+        assert items_match(client.download(t), PX4.as_stored(items, t)), t
 
 
 def test_a_plan_we_write_loads_in_mavsdk_importer(tmp_path, swarm):
