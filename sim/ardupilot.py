@@ -257,6 +257,12 @@ class ArduCopter(Px4):
     def mission_refusal(self, v: Autopilot) -> str | None:
         return "Only 0 items are supported" if v.host.t < BOOT_S else None
 
+    def mission_stored(self, v: Autopilot, items) -> None:
+        """ArduCopter checks no distance to the first waypoint (PX4's MIS_DIST_1WP has no counterpart)."""
+
+    def mission_start_refusal(self, v: Autopilot) -> str | None:
+        return None
+
     def stored_plan(self, v: Autopilot, mission_type: int, items) -> tuple | None:
         if not items:
             return None

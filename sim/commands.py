@@ -88,6 +88,10 @@ def _switch(v: Autopilot, mode: modes.Mode | None) -> int:
 
 def _mission_start(v: Autopilot, p, link, addr, after) -> int:
     first = int(p[0]) if math.isfinite(p[0]) else 0
+    refusal = v.personality.mission_start_refusal(v)  # PX4: no valid mission
+    if refusal is not None:
+        v.event(refusal, "critical")
+        return DENIED
     if not v.nav.items:
         return DENIED
     if 0 < first < len(v.nav.items):

@@ -142,6 +142,7 @@ class Inbox:
     def _plan_stored(self, mission_type: int, items) -> None:
         if mission_type == 0:
             self.nav.load(tuple(items))
+            self.personality.mission_stored(self, self.nav.items)
         elif mission_type == 1:
             self.fence = Fence.from_items(items, self.host.origin)
         elif mission_type == 2:

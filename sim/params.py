@@ -37,6 +37,7 @@ DEFAULTS: dict[str, tuple[float, int]] = {
     "MAV_TYPE": (2, INT32),
     "MIS_TAKEOFF_ALT": (2.5, REAL32),   # m above home for NAV_TAKEOFF without altitude / action.takeoff
     "MIS_MAX_ITEMS": (65534, INT32),    # mission storage per plan type: PX4 SITL's UINT16_MAX - 1; lower = a fault
+    "MIS_DIST_1WP": (900.0, REAL32),    # m: a first waypoint this far from the vehicle makes a mission invalid
     "NAV_ACC_RAD": (2.0, REAL32),       # m, default waypoint acceptance radius (horizontal)
     "NAV_MC_ALT_RAD": (0.8, REAL32),    # m, waypoint acceptance in altitude (multicopter)
     "MPC_XY_CRUISE": (5.0, REAL32),     # m/s, horizontal speed in AUTO modes
@@ -74,7 +75,8 @@ for _field, _name in PX4_PARAM_NAMES.items():
 #: the simulation cannot fly with: a NaN, an infinity, a negative speed or a 2^31 altitude.
 RANGES: dict[str, tuple[float, float]] = {
     "MAV_SYS_ID": (1, 254), "MAV_TYPE": (0, 50), "MIS_TAKEOFF_ALT": (0.0, 10_000.0),
-    "MIS_MAX_ITEMS": (0, 65_535), "NAV_ACC_RAD": (0.05, 1000.0), "NAV_MC_ALT_RAD": (0.05, 1000.0),
+    "MIS_MAX_ITEMS": (0, 65_535), "MIS_DIST_1WP": (-1.0, 10_000.0), "NAV_ACC_RAD": (0.05, 1000.0),
+    "NAV_MC_ALT_RAD": (0.05, 1000.0),
     "MPC_XY_CRUISE": (0.1, 50.0), "MPC_XY_VEL_MAX": (0.1, 50.0), "MPC_ACC_HOR": (0.1, 50.0),
     "MPC_ACC_UP_MAX": (0.1, 50.0), "MPC_Z_VEL_MAX_UP": (0.1, 50.0), "MPC_Z_VEL_MAX_DN": (0.1, 50.0),
     "MPC_LAND_SPEED": (0.1, 50.0), "MPC_LAND_ALT1": (0.0, 1000.0), "MPC_YAWRAUTO_MAX": (1.0, 3600.0),

@@ -10,6 +10,7 @@ hook is a method so that a personality overrides only what differs.
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 from typing import TYPE_CHECKING
 
@@ -28,6 +29,10 @@ __all__ = ["Px4", "PX4_VERSION", "PX4_CAPABILITIES"]
 PX4_CAPABILITIES = 1 | 4 | 8 | 16 | 128 | 256 | 8192 | 16384 | 32768
 PX4_VERSION = (1 << 24) | (15 << 16) | (0 << 8) | 255  # v1.15.0, FIRMWARE_VERSION_TYPE_OFFICIAL
 _UINT16_MAX = 65535
+#: ``MissionBlock::item_contains_position``: WAYPOINT, LOITER_UNLIM, LOITER_TIME, LAND, TAKEOFF,
+#: LOITER_TO_ALT, VTOL_TAKEOFF, VTOL_LAND
+_POSITION_COMMANDS = frozenset({16, 17, 19, 21, 22, 31, 84, 85})
+_EARTH_RADIUS_M = 6_371_000.0  # CONSTANTS_RADIUS_OF_EARTH (PX4 lib/geo)
 
 
 class Px4:
@@ -39,6 +44,9 @@ class Px4:
     version = PX4_VERSION
     first_item = 0           # the first mission item flown (ArduPilot: 1, seq 0 is its home)
     legacy_requests = False  # ask for upload items with MISSION_REQUEST instead of MISSION_REQUEST_INT
+
+    def __init__(self) -> None:
+        self.mission_valid = False  # the stored mission passed the feasibility check (see mission_stored)
 
     def heartbeat(self, v: Autopilot):
         status = 6 if v.crashed else (4 if v.armed else 3)
@@ -101,6 +109,41 @@ class Px4:
 
     plan_received_text: str | None = None  # STATUSTEXT once a mission upload is stored
 
+    def mission_stored(self, v: Autopilot, items) -> None:
+        """A mission (``items``, possibly none) was stored: PX4's navigator checks its feasibility.
+
+        Of ``FeasibilityChecker``'s checks (``src/modules/navigator/MissionFeasibility``) the one copied
+        is ``checkHorizontalDistanceToFirstWaypoint``: the first item with a position
+        (``MissionBlock::item_contains_position``) must be less than ``MIS_DIST_1WP`` (900 m; 0 or less
+        turns the check off) from the vehicle's current position, else the mission is invalid and
+        ``mavlink_log_critical`` sends "First waypoint too far away: %dm, %d max\t" as a STATUSTEXT of
+        severity CRITICAL, after the MISSION_ACK that accepted the upload (the navigator checks the
+        mission it is told of). An empty mission is invalid too (its ``mission_id`` is 0).
+        ``shared/reference/px4-v1.15.4-sitl-wire.md``: "a first waypoint more than MIS_DIST_1WP (900 m)
+        from home gives the console warning "First waypoint too far away"". PX4 checks again when its
+        home changes (``MissionBase::check_mission_valid``), which this simulator does not model.
+        """
+        self.mission_valid = bool(items)
+        limit_m = v.params["MIS_DIST_1WP"]
+        first = next((it for it in items if it.command in _POSITION_COMMANDS and it.is_global), None)
+        if first is None or limit_m <= 0 or v.faults.gps_loss:
+            return
+        lat, lon, _ = v.host.geodetic(v.i)
+        distance_m = _distance_m(lat, lon, first.x / 1e7, first.y / 1e7)
+        if distance_m >= limit_m:
+            self.mission_valid = False
+            v.event(f"First waypoint too far away: {int(distance_m)}m, {int(limit_m)} max\t", "critical")
+
+    def mission_start_refusal(self, v: Autopilot) -> str | None:
+        """The STATUSTEXT with which MAV_CMD_MISSION_START is DENIED (None: it is not).
+
+        PX4's commander denies it while ``auto_mission_missing`` (the navigator found no valid mission,
+        ``missionCheck.cpp``) with ``mavlink_log_critical`` "Mission start denied! No valid mission\t"
+        (``Commander::handle_command``, ``VEHICLE_CMD_MISSION_START``): COMMAND_ACK result 2, as
+        ``shared/reference/px4-v1.15.4-sitl-wire.md`` records ("MISSION_START is answered COMMAND_ACK
+        result 2 (DENIED: "Mission start denied! No valid mission")")."""
+        return None if self.mission_valid else "Mission start denied! No valid mission\t"
+
     def stored_plan(self, v: Autopilot, mission_type: int, items) -> tuple | None:
         """The plan as this autopilot stores it, if that differs from what was sent (None: as sent).
 
@@ -112,3 +155,11 @@ class Px4:
         if not items:
             return None
         return tuple(px4_storage.stored_item(replace(it, mission_type=mission_type)) for it in items)
+
+
+def _distance_m(lat1: float, lon1: float, lat2: float, lon2: float) -> float:
+    """``get_distance_to_next_waypoint`` (PX4 lib/geo): the haversine distance on a sphere, metres."""
+    phi1, phi2 = math.radians(lat1), math.radians(lat2)
+    d_phi, d_lambda = phi2 - phi1, math.radians(lon2) - math.radians(lon1)
+    a = math.sin(d_phi / 2) ** 2 + math.sin(d_lambda / 2) ** 2 * math.cos(phi1) * math.cos(phi2)
+    return _EARTH_RADIUS_M * 2.0 * math.atan2(math.sqrt(a), math.sqrt(1.0 - a))

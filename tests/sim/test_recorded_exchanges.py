@@ -14,7 +14,7 @@ import math
 import pytest
 from pymavlink import mavutil
 from sim_harness import NET_SPEEDUP
-from wire_replay import NAN, WireRecorder, assert_sequence, messages
+from wire_replay import NAN, Text, WireRecorder, assert_sequence, messages
 
 from missions.items import MissionItem
 from planner.geo import Origin, enu_to_geodetic
@@ -22,6 +22,7 @@ from planner.geo import Origin, enu_to_geodetic
 M = mavutil.mavlink
 PX4_RECORDING = "px4-v1.15.4-sitl-wire.md"
 ARDUPILOT_RECORDING = "ardupilot-copter-4.5.7-wire.md"
+PX4_LOITER, PX4_MISSION = 0x03040000, 0x04040000  # AUTO.LOITER, AUTO.MISSION (px4_custom_mode.h)
 
 
 def _at(home, east_m: float, north_m: float) -> tuple[float, float]:
@@ -74,7 +75,45 @@ def test_px4_reads_items_back_in_the_int_frames(recorder):
     assert_sequence(got, recorded, f"{PX4_RECORDING}, mission storage")
 
 
-PX4_LOITER, PX4_MISSION = 0x03040000, 0x04040000  # AUTO.LOITER, AUTO.MISSION (px4_custom_mode.h)
+def _first_waypoint_at(home, north_m: float) -> list[MissionItem]:
+    """A waypoint ``north_m`` north of home, then a landing there (frame 3, as recorded)."""
+    lat, lon = _at(home, 0.0, north_m)
+    return [MissionItem.at(0, M.MAV_CMD_NAV_WAYPOINT, lat, lon, 20.0, frame=M.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+                           current=1),
+            MissionItem.at(1, M.MAV_CMD_NAV_LAND, lat, lon, 0.0, frame=M.MAV_FRAME_GLOBAL_RELATIVE_ALT)]
+
+
+def test_px4_denies_mission_start_when_the_first_waypoint_is_too_far(recorder):
+    """PX4, "Mission feasibility is checked on upload ...": a first waypoint more than MIS_DIST_1WP
+    (900 m) away is accepted by the upload (MISSION_ACK 0) and then warned of, "First waypoint too far
+    away", and MISSION_START is answered COMMAND_ACK result 2 with "Mission start denied! No valid
+    mission". The recording names the texts as console lines; that both go out as STATUSTEXT (severity 2,
+    ``mavlink_log_critical``, PX4's marker tab at the end), and the warning after the ACK, is PX4's
+    source (``FeasibilityChecker.cpp``, ``Commander.cpp``). The recording gives no order for the denial's
+    ACK and text, so those two are compared as a set. A first waypoint at 850 m is feasible."""
+    home = recorder.swarm.config.home
+    start = recorder.mark()
+    assert recorder.upload(_first_waypoint_at(home, 1200.0)).type == M.MAV_MISSION_ACCEPTED
+    assert recorder.wait("STATUSTEXT", timeout_s=5) is not None
+    got = messages(recorder.since(start), {"MISSION_REQUEST_INT": ("seq",), "MISSION_ACK": ("type",),
+                                           "STATUSTEXT": ("severity", "text")})
+    too_far = Text(r"First waypoint too far away: 1(19[5-9]|20[0-5])m, 900 max\t")
+    assert_sequence(got, [("MISSION_REQUEST_INT", {"seq": 0}), ("MISSION_REQUEST_INT", {"seq": 1}),
+                          ("MISSION_ACK", {"type": 0}), ("STATUSTEXT", {"severity": 2, "text": too_far})],
+                    f"{PX4_RECORDING}, first waypoint too far")
+    start = recorder.mark()
+    assert recorder.command(M.MAV_CMD_MISSION_START, 0, 0).result == M.MAV_RESULT_DENIED
+    assert recorder.wait_sim(1.5)  # a HEARTBEAT at least
+    got = messages(recorder.since(start), {"COMMAND_ACK": ("command", "result"), "STATUSTEXT": ("severity", "text"),
+                                           "HEARTBEAT": ("custom_mode", "armed")})
+    assert sorted(got, key=repr) == sorted([
+        ("COMMAND_ACK", {"command": 300, "result": 2}),
+        ("STATUSTEXT", {"severity": 2, "text": "Mission start denied! No valid mission\t"}),
+        ("HEARTBEAT", {"custom_mode": PX4_LOITER, "armed": False})], key=repr), got  # nothing else happens
+    start = recorder.mark()
+    assert recorder.upload(_first_waypoint_at(home, 850.0)).type == M.MAV_MISSION_ACCEPTED
+    assert recorder.command(M.MAV_CMD_MISSION_START, 0, 0).result == M.MAV_RESULT_ACCEPTED
+    assert not [r for r in recorder.since(start) if r.type == "STATUSTEXT" and "too far" in r.msg.text]
 
 
 def _fly_px4_mission(recorder) -> tuple[int, int]:
