@@ -43,6 +43,11 @@ the recorded session is ``shared/reference/ardupilot-copter-4.5.7-wire.md``):
   (``MissionItemProtocol_Waypoints::complete``). **Before its storage is up** (the first
   :data:`BOOT_S` seconds, "ArduPilot Ready" at 2.2 s in the recording) MISSION_COUNT is answered with
   MISSION_ACK NO_SPACE and "Only 0 items are supported" (``MissionItemProtocol::handle_mission_count``).
+* **A mission that ends with NAV_LAND** is not reported done: once landed the vehicle disarms
+  (:data:`LAND_DISARM_S`), no MISSION_ITEM_REACHED for the LAND item, and the disarm resets the mission,
+  which in AUTO starts again at item 1 at once ("Mission: 1 Takeoff", MISSION_CURRENT seq 1 ACTIVE),
+  disarmed (``ModeAuto::verify_land``, ``AP_Arming_Copter::disarm``; the recording's part "A mission that
+  ends with NAV_LAND"). A touchdown says "SIM Hit ground at %f m/s" (SITL's ``SIM_Aircraft.cpp``).
 * **Mission progress**: "Mission: N Takeoff" as an item starts (``AP_Mission::start_command``),
   then MISSION_CURRENT with its seq; as it is done MISSION_ITEM_REACHED, once (``ModeAuto::verify_command``
   calls ``GCS::send_mission_item_reached_message``; PX4 repeats it, ArduPilot does not), then
@@ -68,6 +73,7 @@ from pymavlink.dialects.v20 import common as mavlink
 from missions.ardupilot_storage import stored_item
 from missions.items import MissionItem
 from sim import modes
+from sim.navigator import NAV_COMMANDS, MissionState
 from sim.params import REAL32
 from sim.personality import PX4_CAPABILITIES, Px4
 
@@ -83,6 +89,10 @@ _HOLDING = {STABILIZE, ALT_HOLD, GUIDED, LOITER, POSHOLD, BRAKE}
 _POSITION_CONTROL = {AUTO, GUIDED, LOITER, RTL, LAND, POSHOLD, BRAKE}
 _NOT_ARMABLE = {AUTO, RTL, LAND}
 BOOT_S = 2.2
+#: seconds from the touchdown of a mission's last NAV_LAND to the disarm: "Disarming motors ... about
+#: 0.5 s later" in the recording (``ModeAuto::verify_land`` waits for the land detector and the motors'
+#: spool-down, then disarms)
+LAND_DISARM_S = 0.5
 MAV_CMD_NAV_TAKEOFF, MAV_CMD_NAV_TAKEOFF_LOCAL, MAV_CMD_NAV_DELAY, MAV_CMD_NAV_LAST = 22, 24, 93, 95
 _VERSION = (4 << 24) | (5 << 16) | (7 << 8) | 255
 
@@ -230,6 +240,44 @@ class ArduCopter(Px4):
     def text(self, what: str) -> str:
         return {"armed": "Arming motors", "disarmed": "Disarming motors",
                 "disarmed (landed)": "Disarming motors"}.get(what, what)
+
+    def touchdown_text(self, v: Autopilot) -> str:
+        """SITL's physics says "SIM Hit ground at %f m/s" with the descent speed (``SIM_Aircraft.cpp``;
+        "SIM Hit ground at 0.478990 m/s" in issue 22's run): ours is the land speed."""
+        return f"SIM Hit ground at {v.params['MPC_LAND_SPEED']:f} m/s"
+
+    def land_item_touched_down(self, v: Autopilot, seq: int) -> bool:
+        """A mission that ends with NAV_LAND: ``ModeAuto::verify_land`` disarms once landed and returns
+        false, "This leaves mission state machine in the current NAV_LAND mission item. After disarming
+        the mission will reset" (``mode_auto.cpp``): no MISSION_ITEM_REACHED and no "Reached command" for
+        the LAND item, "Disarming motors" :data:`LAND_DISARM_S` after the touchdown, then the reset of
+        :meth:`disarmed`, as the recording's "A mission that ends with NAV_LAND (21)" shows.
+
+        A NAV_LAND with navigation items after it is counted done and the mission goes on, which
+        ArduCopter does only with ``MIS_OPTIONS`` "continue after land" and a take-off next
+        (``AP_Mission::continue_after_land_check_for_takeoff``); by default it stops there as well.
+        """
+        if any(it.command in NAV_COMMANDS for it in v.nav.items[seq + 1:]):
+            return False
+
+        def disarm() -> None:
+            if v.armed and not v.airborne:
+                v.disarm(reason="disarmed (landed)")
+
+        v.host.schedule(LAND_DISARM_S, disarm, v.i)
+        return True
+
+    def disarmed(self, v: Autopilot) -> None:
+        """``AP_Arming_Copter::disarm`` resets the mission (``AP_Mission::reset``: no command loaded,
+        jump counters cleared). In AUTO with the mission running, ``ModeAuto::run``'s ``mission.update``
+        starts it again at once from its first command, disarmed on the ground: "Mission: 1 Takeoff" and
+        MISSION_CURRENT seq 1 with mission_state 3 (ACTIVE), as recorded; the mode stays AUTO. After a
+        disarm in another mode the mission is left as it was (ArduCopter's MISSION_CURRENT would then
+        say seq 0, ``get_current_nav_index`` of no command: not modelled)."""
+        if v.mode == modes.AUTO_MISSION and v.nav.state == MissionState.ACTIVE and v.nav.items:
+            v.nav.restart()
+        else:
+            super().disarmed(v)
 
     def battery_text(self, v: Autopilot, level: int, fraction: float) -> str:
         b = v.batteries

@@ -21,7 +21,8 @@ Modes:
   MISSION_ITEM_REACHED and MISSION_CURRENT moves on, as PX4 does; DO_JUMP itself is not reported (it
   is control flow: PX4 moves the current item over it). After the last item the mission is COMPLETE
   (mission_state 5) and the vehicle holds (or has landed and disarms). Unlike PX4, a NAV_LAND in the
-  middle of a mission does not end it: the next items (a DO_GRIPPER, a NAV_TAKEOFF) run at once.
+  middle of a mission does not end it: the next items (a DO_GRIPPER, a NAV_TAKEOFF) run at once. How a
+  NAV_LAND's touchdown and a disarm end a mission is the personality's (ArduCopter's differs).
 * POSCTL and OFFBOARD hold position (no stick input exists; OFFBOARD follows position setpoints).
   DO_REPOSITION (MAVSDK ``goto_location``) is a Hold at a new point, as in PX4.
 
@@ -174,7 +175,8 @@ class Navigator:
     def _touched_down(self, then=None) -> None:
         v = self.v
         v.kin.landing[v.i] = False
-        v.event("landed")
+        v.event(v.personality.touchdown_text(v))
+        v.heartbeat_now()  # the landing shows (system_status) before the disarm that follows it
         v.schedule_auto_disarm()
         if then is not None:
             then()
@@ -253,7 +255,7 @@ class Navigator:
             v.kin.target[v.i] = (p[0], p[1], v.home_enu[2] + alt)
             v.host.watch(v.i, radius_m=1e9, dz_m=_ALT_TOLERANCE_M, then=done)
         elif c == LAND:
-            self._land_here(point[:2], then=self._item_done)
+            self._land_here(point[:2], then=self._land_item_touched_down)
         elif c == RTL_CMD:
             self._rtl_climb_then(done)
 
@@ -296,6 +298,22 @@ class Navigator:
         self.v.personality.item_done(self.v, self.current)  # after MISSION_ITEM_REACHED, as recorded
         self.current += 1
         self._start_item()
+
+    def _land_item_touched_down(self) -> None:
+        """A NAV_LAND item touched down: it is done, unless the personality ends the mission there
+        (ArduCopter disarms without reporting it, :meth:`sim.ardupilot.ArduCopter.land_item_touched_down`)."""
+        if not self.v.personality.land_item_touched_down(self.v, self.current):
+            self._item_done()
+
+    def restart(self) -> None:
+        """Back to the first item, nothing reached, jump counters cleared, the mission still running
+        (ArduCopter's after a disarm in AUTO, :meth:`sim.ardupilot.ArduCopter.disarmed`); nothing flies,
+        the first item is only announced."""
+        self._epoch += 1
+        self.current, self.reached, self.jumps = self._first(), -1, {}
+        self.state = MissionState.ACTIVE
+        self.v.personality.item_started(self.v, self.current, self.items[self.current].command)
+        self.v.mission_changed()
 
     def _reached(self, seq: int) -> None:
         self.reached = seq

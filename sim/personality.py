@@ -78,6 +78,20 @@ class Px4:
         """The STATUSTEXT of a plain event (``armed``, ``disarmed``)."""
         return what
 
+    def touchdown_text(self, v: Autopilot) -> str:
+        """The STATUSTEXT of a touchdown (this simulator's "landed" for PX4)."""
+        return "landed"
+
+    def land_item_touched_down(self, v: Autopilot, seq: int) -> bool:
+        """A mission's NAV_LAND ``seq`` touched down; True if this autopilot does not count it done
+        (PX4 does: MISSION_ITEM_REACHED, then the next item or the mission's end)."""
+        return False
+
+    def disarmed(self, v: Autopilot) -> None:
+        """The vehicle has just disarmed: it holds (the simulator's AUTO.LOITER)."""
+        if v.mode != modes.AUTO_LOITER:
+            v.set_mode(modes.AUTO_LOITER, reason="disarmed")
+
     def battery_text(self, v: Autopilot, level: int, fraction: float) -> str:
         names = {1: "low", 2: "critical", 3: "emergency"}
         return f"battery {names[level]}: {fraction * 100:.0f}% remaining"

@@ -228,9 +228,8 @@ class Vehicle(Inbox, Failsafes, Gripper):
         if self.airborne:
             self.kin.falling[self.i] = True
         self.event(self.personality.text(reason))
-        if self.mode != modes.AUTO_LOITER:
-            self.set_mode(modes.AUTO_LOITER, reason="disarmed")
-        self.heartbeat_now()
+        self.heartbeat_now()  # the armed bit cleared, then what the autopilot does after a disarm
+        self.personality.disarmed(self)
         return True
 
     def schedule_auto_disarm(self) -> None:

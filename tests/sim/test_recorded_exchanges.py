@@ -180,17 +180,17 @@ def test_ardupilot_changes_mode_without_a_statustext(recorder):
     assert messages(window, {"HEARTBEAT": ("custom_mode",)})[-1] == ("HEARTBEAT", {"custom_mode": 4})
 
 
-def _ardupilot_plan(home, last: int, leg_m: float = 50.0) -> list[MissionItem]:
-    """Seq 0 the home (replaced by the vehicle's), a take-off to 20 m, five waypoints ``leg_m`` apart,
-    then ``last`` (RTL or LAND) where the last waypoint is."""
+def _ardupilot_plan(home, last: int, waypoints: int = 5, leg_m: float = 50.0) -> list[MissionItem]:
+    """Seq 0 the home (replaced by the vehicle's), a take-off to 20 m, ``waypoints`` waypoints ``leg_m``
+    apart, then ``last`` (RTL or LAND) where the last waypoint is."""
     lat, lon = _at(home, 0.0, 0.0)
     items = [MissionItem.at(0, M.MAV_CMD_NAV_WAYPOINT, lat, lon, home[2], frame=M.MAV_FRAME_GLOBAL_INT, current=1),
              MissionItem.at(1, M.MAV_CMD_NAV_TAKEOFF, lat, lon, 20.0, frame=M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT)]
-    for k in range(2, 7):
+    for k in range(2, 2 + waypoints):
         lat, lon = _at(home, 0.0, leg_m * (k - 1))
         items.append(MissionItem.at(k, M.MAV_CMD_NAV_WAYPOINT, lat, lon, 20.0,
                                     frame=M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT))
-    items.append(MissionItem.at(7, last, lat, lon, 0.0, frame=M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT))
+    items.append(MissionItem.at(2 + waypoints, last, lat, lon, 0.0, frame=M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT))
     return items
 
 
@@ -229,3 +229,29 @@ def test_ardupilot_reports_each_item_once_in_the_recorded_order(recorder):
                      ("STATUSTEXT", {"text": f"Mission: {n + 1} {after}"}),
                      ("MISSION_CURRENT", {"seq": n + 1, "mission_state": 3})]
     assert_sequence(got, recorded, f"{ARDUPILOT_RECORDING}, flying a mission")
+
+
+@pytest.mark.parametrize("recorder", ["ardupilot"], indirect=True)
+def test_ardupilot_resets_the_mission_after_a_nav_land_end(recorder):
+    """ArduCopter, "A mission that ends with NAV_LAND (21)" (take-off, 6 WP, LAND): "Mission: 8 Land" with
+    MISSION_CURRENT seq 8; no MISSION_ITEM_REACHED for the LAND item; "SIM Hit ground at 0.48 m/s";
+    system_status 4 -> 3; "Disarming motors" (base_mode's armed bit cleared) about 0.5 s later; then at
+    once "Mission: 1 Takeoff" and MISSION_CURRENT seq 1 with mission_state 3 (ACTIVE), disarmed."""
+    plan = _ardupilot_plan(recorder.swarm.config.home, M.MAV_CMD_NAV_LAND, waypoints=6)
+    auto = _ardupilot_takeoff_then_auto(recorder, plan)
+    assert recorder.wait("STATUSTEXT", lambda m: m.text == "Disarming motors", timeout_s=60) is not None
+    assert recorder.wait_sim(3.0)
+    assert [r.msg.text for r in recorder.since(auto) if r.type == "STATUSTEXT"].count("Mission: 1 Takeoff") == 2
+    got = messages(recorder.received, {"STATUSTEXT": ("text",), "MISSION_ITEM_REACHED": ("seq",),
+                                       "MISSION_CURRENT": ("seq", "mission_state"),
+                                       "HEARTBEAT": ("system_status", "armed")})
+    land = got.index(("STATUSTEXT", {"text": "Mission: 8 Land"}))
+    recorded = [("STATUSTEXT", {"text": "Mission: 8 Land"}), ("MISSION_CURRENT", {"seq": 8, "mission_state": 3}),
+                ("STATUSTEXT", {"text": Text(r"SIM Hit ground at \d+\.\d{6} m/s")}),
+                ("HEARTBEAT", {"system_status": 3, "armed": True}), ("STATUSTEXT", {"text": "Disarming motors"}),
+                ("HEARTBEAT", {"system_status": 3, "armed": False}), ("STATUSTEXT", {"text": "Mission: 1 Takeoff"}),
+                ("MISSION_CURRENT", {"seq": 1, "mission_state": 3})]
+    assert_sequence(got[land:], recorded, f"{ARDUPILOT_RECORDING}, a mission that ends with NAV_LAND")
+    texts = {r.msg.text: r.t_s for r in recorder.received if r.type == "STATUSTEXT"}
+    hit_ground = next(t for text, t in texts.items() if text.startswith("SIM Hit ground"))
+    assert 0.3 <= texts["Disarming motors"] - hit_ground <= 0.8
