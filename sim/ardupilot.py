@@ -59,7 +59,8 @@ the recorded session is ``shared/reference/ardupilot-copter-4.5.7-wire.md``):
 * **Parameters** by ArduPilot's names and units (:data:`PARAMETERS`: WPNAV_SPEED cm/s, RTL_ALT cm,
   BATT_CAPACITY mAh, ...), mapped onto the simulator's; sent as REAL32 (C-cast), as ArduPilot does.
 * **Streams**: no EXTENDED_SYS_STATE unless asked for with SET_MESSAGE_INTERVAL (ArduPilot streams
-  it only on request).
+  it only on request); EKF_STATUS_REPORT at 4 Hz with the flags of EKF3 navigating on GPS
+  (:meth:`ArduCopter.ekf_status_report`), which ground stations wait for before they arm.
 """
 
 from __future__ import annotations
@@ -68,6 +69,7 @@ from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from pymavlink import mavutil
+from pymavlink.dialects.v20 import ardupilotmega
 from pymavlink.dialects.v20 import common as mavlink
 
 from missions.ardupilot_storage import stored_item
@@ -95,6 +97,15 @@ BOOT_S = 2.2
 LAND_DISARM_S = 0.5
 MAV_CMD_NAV_TAKEOFF, MAV_CMD_NAV_TAKEOFF_LOCAL, MAV_CMD_NAV_DELAY, MAV_CMD_NAV_LAST = 22, 24, 93, 95
 _VERSION = (4 << 24) | (5 << 16) | (7 << 8) | 255
+
+#: EKF_STATUS_REPORT flags of EKF3 navigating on GPS (``NavEKF3_core::updateFilterStatus`` into
+#: ``send_status_report``): ATTITUDE | VELOCITY_HORIZ | VELOCITY_VERT | POS_HORIZ_REL | POS_HORIZ_ABS |
+#: POS_VERT_ABS | PRED_POS_HORIZ_REL | PRED_POS_HORIZ_ABS = 831. POS_VERT_AGL (64) needs a terrain height
+#: estimate (``gndOffsetValid``: a range finder or optical flow), which SITL's default copter has not.
+EKF_FLAGS_GPS = 1 | 2 | 4 | 8 | 16 | 32 | 256 | 512
+#: ... and without GPS (``AID_NONE``, as before "EKF3 IMU0 is using GPS" at boot): attitude, velocities
+#: (from the constant position it fuses and the barometer), POS_VERT_ABS and CONST_POS_MODE (128) = 167
+EKF_FLAGS_NO_GPS = 1 | 2 | 4 | 32 | 128
 
 #: ArduPilot name -> (the simulator's parameter, ArduPilot units per simulator unit)
 PARAMETERS: dict[str, tuple[str, float]] = {
@@ -175,6 +186,11 @@ class ArduCopter(Px4):
     first_item = 1
     legacy_requests = True
     plan_received_text = "Flight plan received"
+    #: EXTENDED_SYS_STATE only when asked for (SET_MESSAGE_INTERVAL); EKF_STATUS_REPORT at about 4 Hz,
+    #: as the recording lists it (with REQUEST_DATA_STREAM all at 4 Hz, which we do not read: this is our
+    #: default)
+    stream_rates_hz = {"EXTENDED_SYS_STATE": 0.0, "EKF_STATUS_REPORT": 4.0}
+
     #: ArduCopter sends no STATUSTEXT when a mode change succeeds (``Copter::set_mode`` speaks only of a
     #: refusal; the GCS reads HEARTBEAT's custom_mode), as the recording shows: "Set GUIDED: ... ACK 0,
     #: HEARTBEAT custom_mode 4", and AUTO followed by "Mission: 1 Takeoff" only.
@@ -284,6 +300,15 @@ class ArduCopter(Px4):
         used_mah = (b.capacity[v.i] - b.energy[v.i]) / (b.n_cells[v.i] * 3.7 * 3.6)
         kind = "low" if level == 1 else "critical"
         return f"Battery 1 is {kind} {b.voltage()[v.i]:.2f}V used {used_mah:.0f} mAh"
+
+    def ekf_status_report(self, v: Autopilot):
+        """EKF_STATUS_REPORT, which ground stations read before arming an ArduPilot (a GCS's "EKF" check:
+        an absolute horizontal position and no constant-position mode): :data:`EKF_FLAGS_GPS` with a GPS
+        fix, :data:`EKF_FLAGS_NO_GPS` without. The variances are the EKF's innovation test ratios; a
+        simulator's sensors never disagree with its state, so they are 0. The recording lists the
+        message among ArduCopter's telemetry at about 4 Hz but not its fields: the flags are the source's."""
+        flags = EKF_FLAGS_NO_GPS if v.faults.gps_loss else EKF_FLAGS_GPS
+        return ardupilotmega.MAVLink_ekf_status_report_message(flags, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
     def mission_current(self, v: Autopilot):
         """MISSION_CURRENT with ``total`` the items but the home and ``mission_state`` ACTIVE while

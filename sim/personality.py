@@ -96,6 +96,13 @@ class Px4:
         names = {1: "low", 2: "critical", 3: "emergency"}
         return f"battery {names[level]}: {fraction * 100:.0f}% remaining"
 
+    #: telemetry rates (Hz) that differ from :data:`sim.telemetry.DEFAULT_RATES_HZ` (PX4's): 0 is off
+    stream_rates_hz: dict[str, float] = {}
+
+    def ekf_status_report(self, v: Autopilot):
+        """EKF_STATUS_REPORT (ArduPilot's dialect): PX4 sends none."""
+        return None
+
     def mission_current(self, v: Autopilot):
         """MISSION_CURRENT as PX4 v1.15 fills it (``mavlink_mission.cpp`` ``send_mission_current``):
         ``seq``, ``total`` the number of items (UINT16_MAX without a mission) and nothing else, so

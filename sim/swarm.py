@@ -122,9 +122,10 @@ class Swarm(SwarmLoop, SwarmApi, FaultIsolation, SwarmSockets):
         # same ticks and built in one numpy batch (with one coordinate conversion) per tick
         self.stream_clock = StreamClock(n, np.full(n, rng.random() * 0.2),
                                         links=2 if cfg.tcp_port_base is None else 3)
-        if cfg.autopilot == "ardupilot":  # ArduPilot streams EXTENDED_SYS_STATE only when asked
-            self.stream_clock.interval["EXTENDED_SYS_STATE"][:] = 0.0
-            self.stream_clock.next_due["EXTENDED_SYS_STATE"][:] = np.inf
+        for v in self.vehicles:  # the rates in which the autopilot differs from PX4's
+            for name, hz in v.personality.stream_rates_hz.items():
+                for link in range(self.stream_clock.links):
+                    self.stream_clock.set_interval(v.i, link, name, 1.0 / hz if hz > 0 else 0.0, 0.0)
         if cfg.speedup < 1.0:  # slow motion: keep HEARTBEAT at 1 Hz of wall time (MAVSDK drops a link after 3 s)
             self.stream_clock.interval["HEARTBEAT"][:] = cfg.speedup
         try:

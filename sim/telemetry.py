@@ -144,6 +144,10 @@ def _mission_current(v: Autopilot):
     return v.personality.mission_current(v)  # the autopilots fill it differently
 
 
+def _ekf_status_report(v: Autopilot):
+    return v.personality.ekf_status_report(v)  # ArduPilot's own message; PX4 has none
+
+
 def _autopilot_version(v: Autopilot):
     p = v.personality
     return mavlink.MAVLink_autopilot_version_message(p.capabilities, p.version, 0, 0, 0, [0] * 8, [0] * 8,
@@ -155,5 +159,5 @@ _BUILDERS = {
     "EXTENDED_SYS_STATE": _extended_sys_state, "GLOBAL_POSITION_INT": _global_position_int,
     "GPS_RAW_INT": _gps_raw_int, "LOCAL_POSITION_NED": _local_position_ned, "VFR_HUD": _vfr_hud,
     "ATTITUDE": _attitude, "HOME_POSITION": _home_position, "MISSION_CURRENT": _mission_current,
-    "AUTOPILOT_VERSION": _autopilot_version,
+    "AUTOPILOT_VERSION": _autopilot_version, "EKF_STATUS_REPORT": _ekf_status_report,
 }

@@ -255,3 +255,21 @@ def test_ardupilot_resets_the_mission_after_a_nav_land_end(recorder):
     texts = {r.msg.text: r.t_s for r in recorder.received if r.type == "STATUSTEXT"}
     hit_ground = next(t for text, t in texts.items() if text.startswith("SIM Hit ground"))
     assert 0.3 <= texts["Disarming motors"] - hit_ground <= 0.8
+
+
+@pytest.mark.parametrize("recorder", ["ardupilot"], indirect=True)
+def test_ardupilot_streams_ekf_status_report_and_extended_sys_state_only_when_asked(recorder):
+    """ArduCopter, "Telemetry it sends (REQUEST_DATA_STREAM all at 4 Hz)": EKF_STATUS_REPORT about 4 Hz
+    among the rest (its flags are not in the recording: 831, EKF3 navigating on GPS, from the source);
+    "No EXTENDED_SYS_STATE unless asked for with MAV_CMD_SET_MESSAGE_INTERVAL (511) for message 245".
+    We do not read REQUEST_DATA_STREAM: the 4 Hz is our default."""
+    recorder.conn.mav.request_data_stream_send(recorder.sysid, 1, M.MAV_DATA_STREAM_ALL, 4, 1)
+    start = recorder.mark()
+    assert recorder.wait_sim(10.0)
+    window = recorder.since(start)
+    ekf = [r for r in window if r.type == "EKF_STATUS_REPORT"]
+    assert 36 <= len(ekf) <= 44, len(ekf)  # 10 s at about 4 Hz
+    assert messages(window, {"EKF_STATUS_REPORT": ("flags",), "EXTENDED_SYS_STATE": ("landed_state",)}) == [
+        ("EKF_STATUS_REPORT", {"flags": 831})]
+    assert recorder.command(M.MAV_CMD_SET_MESSAGE_INTERVAL, 245, 1e6).result == 0
+    assert recorder.wait("EXTENDED_SYS_STATE", timeout_s=5) is not None
