@@ -67,7 +67,10 @@ def test_planned_helsinki_path_is_flown_to_the_end_without_collision_or_breach(w
             seen = []
             c.start_flight()
             final = c.follow(progress=seen.append, timeout_s=120)
-        assert final.finished and final.reached == len(items) - 1
+        # the end: the last item reached (PX4), or, for the NAV_LAND that ends a leg on ArduCopter, which
+        # sends no MISSION_ITEM_REACHED for it, the landing item current and then the disarm
+        last = len(items) - 1
+        assert final.finished and (final.reached == last or (final.landed and final.reached == last - 1)), final
         assert [p.reached for p in seen] == sorted(p.reached for p in seen)
         assert swarm.wait_for(lambda: not swarm.vehicle(0).airborne, timeout_s=30)
         state = swarm.state(0)
