@@ -121,8 +121,7 @@ class SitlProcess:
             etc = binary.parent.parent / "etc"
             env = {**os.environ, "PX4_SYS_AUTOSTART": "10040", "PX4_SIMULATOR": "sihsim",
                    "PX4_SIM_MODEL": "sihsim_quadx", "PX4_HOME_LAT": str(round(lat * 1e7)),
-                   "PX4_HOME_LON": str(round(lon * 1e7)),
-                   "HEADLESS": "1"}
+                   "PX4_HOME_LON": str(round(lon * 1e7))}
             args = [str(binary), "-i", str(instance), "-d", str(etc)]
             sysid, connection = instance + 1, f"udpin:127.0.0.1:{14540 + instance}"
         else:
@@ -187,8 +186,8 @@ class SitlProcess:
 
     def _connect(self, deadline: float):
         """Our link for the readiness check: ArduCopter's TCP port accepts once the process listens (it
-        then waits for us before its clock runs, and takes a new client after we close); PX4 sends to
-        our UDP port once booted, and we ask for its streams with a heartbeat of ours."""
+        then waits for us before its clock runs, and takes a new client after we close; asked for all its
+        streams at 4 Hz); PX4 streams to our UDP port by itself once booted (its "Onboard" link)."""
         while True:
             try:
                 link = mavutil.mavlink_connection(self.connection, source_system=255, source_component=190,
