@@ -25,8 +25,21 @@ __all__ = ["FlightCommands"]
 MAV_CMD_DO_SET_MODE, MAV_CMD_COMPONENT_ARM_DISARM, MAV_CMD_MISSION_START = 176, 400, 300
 MAV_CMD_SET_MESSAGE_INTERVAL, MAVLINK_MSG_ID_EXTENDED_SYS_STATE = 511, 245
 MAV_RESULT_ACCEPTED, MAV_RESULT_IN_PROGRESS = 0, 5
+MAV_RESULT_TEMPORARILY_REJECTED = mavlink.MAV_RESULT_TEMPORARILY_REJECTED
 #: seconds the STATUSTEXTs after a refusing COMMAND_ACK are still taken as its reason
 REFUSAL_TEXT_S = 0.5
+#: seconds between tries of a command the vehicle answered MAV_RESULT_TEMPORARILY_REJECTED, while its
+#: ``patience_s`` lasts
+TEMPORARY_RETRY_S = 1.0
+#: how long starting a mission waits out MAV_RESULT_TEMPORARILY_REJECTED to the mission-mode switch.
+#: PX4 v1.15.4 answers DO_SET_MODE to AUTO.MISSION with it ("Switching to Mission is currently not
+#: available") until its navigator has checked the mission just uploaded: ``MissionBase::
+#: check_mission_valid`` runs only once ``canRunMissionFeasibility()`` sees the geofence loaded
+#: (``geofence_status`` READY with the mission's ``geofence_id``), and commander's ``MissionChecks``
+#: keeps ``auto_mission_missing`` set until then (navigator/mission_base.cpp, commander/
+#: HealthAndArmingChecks/checks/missionCheck.cpp). Seen on its SITL after a clear and an upload; the
+#: MAVLink spec says of this result "Retrying later should work".
+MISSION_MODE_PATIENCE_S = 5.0
 
 
 def _enum_name(enum: str, value: int) -> str:
@@ -38,16 +51,23 @@ def _enum_name(enum: str, value: int) -> str:
 class FlightCommands:
     """Commands and flight of the mission client (a mixin of :class:`~missions.client.MissionClient`)."""
 
-    def command_async(self, command: int, params: Sequence[float] = (), *, system: int | None = None) -> Future:
-        """COMMAND_LONG with up to 7 params, resent until COMMAND_ACK; resolves to the MAV_RESULT (0)."""
+    def command_async(self, command: int, params: Sequence[float] = (), *, system: int | None = None,
+                      patience_s: float = 0.0) -> Future:
+        """COMMAND_LONG with up to 7 params, resent until COMMAND_ACK; resolves to the MAV_RESULT (0).
+
+        ``patience_s`` (seconds): for that long a MAV_RESULT_TEMPORARILY_REJECTED is not the answer: the
+        command is sent again every :data:`TEMPORARY_RETRY_S` until the vehicle accepts it, refuses it
+        otherwise, or the patience is over (then the refusal, with every distinct text heard)."""
         v = self._vehicle(self._system(system))
         p = [float(x) for x in params] + [0.0] * (7 - len(params))
         with self.conn.lock:
             if v.command is not None:
                 raise MissionError(f"a command is already pending on system {v.system}")
             fut: Future = Future()
-            v.command = {"command": command, "params": p, "future": fut, "tries": 0, "next_s": 0.0, "texts": []}
-            self._send_command(v, time.monotonic())
+            now = time.monotonic()
+            v.command = {"command": command, "params": p, "future": fut, "tries": 0, "next_s": 0.0, "texts": [],
+                         "patient_until_s": now + patience_s}
+            self._send_command(v, now)
         return fut
 
     def command(self, command: int, params: Sequence[float] = (), **kwargs) -> int:
@@ -67,16 +87,17 @@ class FlightCommands:
         """Hold where the vehicle is (PX4 AUTO.LOITER, ArduPilot LOITER); start_mission resumes."""
         self.set_mode(Meaning.HOLD, system=system)
 
-    def set_mode(self, mode: str | Meaning, *, system: int | None = None) -> None:
+    def set_mode(self, mode: str | Meaning, *, system: int | None = None, patience_s: float = 0.0) -> None:
         """MAV_CMD_DO_SET_MODE to a mode of the vehicle's family: a :class:`~missions.modes.Meaning` or a
-        pymavlink mode name (``"GUIDED"``, ``"AUTO.LOITER"``); see :func:`missions.modes.mode_command`."""
+        pymavlink mode name (``"GUIDED"``, ``"AUTO.LOITER"``); see :func:`missions.modes.mode_command`.
+        ``patience_s``: as :meth:`command_async`."""
         v = self._vehicle(self._system(system))
         cmd = mode_command(v.profile.family, mode)
         with self.conn.lock:
             if v.watch is not None:  # our own switch is no failsafe
                 autopilot = 3 if cmd.family == ARDUPILOT else 12
                 v.watch.expect_mode(decode(autopilot, cmd.base_mode, cmd.custom_mode).meaning)
-        self.command(MAV_CMD_DO_SET_MODE, cmd.set_mode_params, system=v.system)
+        self.command(MAV_CMD_DO_SET_MODE, cmd.set_mode_params, system=v.system, patience_s=patience_s)
 
     def mode(self, system: int | None = None) -> FlightMode | None:
         """The vehicle's mode from its last HEARTBEAT (None before one arrived)."""
@@ -87,14 +108,15 @@ class FlightCommands:
     def start_flight(self, *, system: int | None = None) -> None:
         """Arm and start the uploaded mission the way the vehicle's family wants it.
 
-        PX4: arm, then AUTO.MISSION. ArduCopter (it refuses to arm in AUTO by default): EXTENDED_SYS_STATE
+        PX4: arm, then AUTO.MISSION (waiting out "temporarily rejected" for :data:`MISSION_MODE_PATIENCE_S`
+        while PX4 checks the new mission). ArduCopter (it refuses to arm in AUTO by default): EXTENDED_SYS_STATE
         asked for at 1 Hz (it sends none unless asked; refusals ignored), GUIDED, arm, AUTO, then
         MAV_CMD_MISSION_START (on the ground and armed in AUTO a mission waits for it).
         """
         sysid = self._system(system)
         if self.profile(sysid).family != ARDUPILOT:
             self.arm(system=sysid)
-            self.start_mission(system=sysid)
+            self.set_mode(Meaning.MISSION, system=sysid, patience_s=MISSION_MODE_PATIENCE_S)
             return
         try:
             self.command(MAV_CMD_SET_MESSAGE_INTERVAL, (MAVLINK_MSG_ID_EXTENDED_SYS_STATE, 1e6), system=sysid)
@@ -167,14 +189,18 @@ class FlightCommands:
         c = v.command
         if c is None or msg.command != c["command"] or msg.result == MAV_RESULT_IN_PROGRESS or "refused" in c:
             return
+        now = time.monotonic()
         if msg.result == MAV_RESULT_ACCEPTED:
             v.command = None
             c["future"].set_result(msg.result)
+        elif msg.result == MAV_RESULT_TEMPORARILY_REJECTED and now + TEMPORARY_RETRY_S < c["patient_until_s"]:
+            c["tries"] = 0  # a new round of tries, sent by _tick_command at next_s
+            c["next_s"] = now + TEMPORARY_RETRY_S
         else:
-            c["refused"] = {"result": int(msg.result), "until_s": time.monotonic() + REFUSAL_TEXT_S}
+            c["refused"] = {"result": int(msg.result), "until_s": now + REFUSAL_TEXT_S}
 
     def _refuse(self, v: VehicleState, c: dict) -> None:
-        result, texts = c["refused"]["result"], c["texts"]
+        result, texts = c["refused"]["result"], list(dict.fromkeys(c["texts"]))  # each text once
         said = f": {'; '.join(texts)}" if texts else ""
         c["future"].set_exception(MissionCommandError(
             f"system {v.system} refused command {c['command']} ({_enum_name('MAV_CMD', c['command'])}): "

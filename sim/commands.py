@@ -6,7 +6,8 @@ COMMAND_INT carries param5/6 as ``x``/``y`` (degE7) and param7 as ``z``; both ar
 
 PX4 details kept: NAV_TAKEOFF's param7 is an AMSL altitude (NaN: ``MIS_TAKEOFF_ALT`` above home);
 disarming in the air needs the force magic ``param2 = 21196`` (the vehicle then falls);
-DO_SET_MODE refuses AUTO.MISSION without a mission and the manual modes (no RC in a simulator);
+DO_SET_MODE answers AUTO.MISSION without a valid mission TEMPORARILY_REJECTED (PX4's "Switching to Mission
+is currently not available") and refuses the manual modes (no RC in a simulator);
 REQUEST_MESSAGE answers the ACK first, then the message.
 
 Any valid message is survivable: NaN means "use the default" where MAVLink says so (NAV_TAKEOFF's
@@ -66,6 +67,11 @@ def _set_mode(v: Autopilot, p, link, addr, after) -> int:
     if v.personality.name == "ardupilot":  # custom mode = the ArduCopter mode number
         return ACCEPTED if v.personality.set_mode(v, int(p[1])) else DENIED
     mode = modes.mode_from_main_sub(int(p[1]), int(p[2]))
+    unavailable = None if mode is None else v.personality.mode_unavailable(v, mode)  # PX4: no valid mission
+    if unavailable is not None:
+        if unavailable:
+            v.event(unavailable, "critical")
+        return TEMPORARILY_REJECTED
     return _switch(v, mode)
 
 

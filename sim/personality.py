@@ -47,6 +47,7 @@ class Px4:
 
     def __init__(self) -> None:
         self.mission_valid = False  # the stored mission passed the feasibility check (see mission_stored)
+        self._mode_reject_text_s = -math.inf  # when "Switching to ... not available" was last sent (sim s)
 
     def heartbeat(self, v: Autopilot):
         status = 6 if v.crashed else (4 if v.armed else 3)
@@ -154,6 +155,23 @@ class Px4:
         if distance_m >= limit_m:
             self.mission_valid = False
             v.event(f"First waypoint too far away: {int(distance_m)}m, {int(limit_m)} max\t", "critical")
+
+    def mode_unavailable(self, v: Autopilot, mode: modes.Mode) -> str | None:
+        """Why DO_SET_MODE to ``mode`` is answered TEMPORARILY_REJECTED (None: it is not), as PX4 v1.15.4's
+        commander answers a mode whose requirements fail: ``Commander::handle_command``
+        (``VEHICLE_CMD_DO_SET_MODE``) gets false from ``_user_mode_intention.change`` and acks
+        ``VEHICLE_CMD_RESULT_TEMPORARILY_REJECTED``; ``printRejectMode`` sends "Switching to %s is currently
+        not available\t" (``mavlink_log_critical``) at most once a second. Mission mode needs a valid
+        mission (``auto_mission_missing``, ``modeCheck.cpp``). Seen on its SITL: COMMAND_ACK result 1 and
+        "Switching to Mission is currently not available". PX4 sends the text only to a sender of
+        component 190 (MAV_COMP_ID_MISSIONPLANNER, what ground stations and our client are); this
+        simulator sends it whoever asked. The text is "" within a second of the last one (still refused)."""
+        if mode != modes.AUTO_MISSION or self.mission_valid:
+            return None
+        if v.host.t - self._mode_reject_text_s < 1.0:
+            return ""
+        self._mode_reject_text_s = v.host.t
+        return "Switching to Mission is currently not available\t"
 
     def mission_start_refusal(self, v: Autopilot) -> str | None:
         """The STATUSTEXT with which MAV_CMD_MISSION_START is DENIED (None: it is not).

@@ -9,6 +9,7 @@ from concurrent.futures import Future
 
 from pymavlink.dialects.v20 import common as mavlink
 
+from missions.client_flight import MISSION_MODE_PATIENCE_S
 from missions.errors import MissionError
 from missions.modes import ARDUPILOT, Meaning
 
@@ -62,13 +63,14 @@ def start_steps(client, sysid: int, *, arm: bool) -> list[Callable[[], Future]]:
     mission's first: ArduPilot keeps the old item number when its mission is replaced."""
     arming = [lambda: client.command_async(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (1,), system=sysid)] if arm else []
     if client.profile(sysid).family != ARDUPILOT:
-        return [*arming, mode_step(client, sysid, Meaning.MISSION)]
+        return [*arming, mode_step(client, sysid, Meaning.MISSION, patience_s=MISSION_MODE_PATIENCE_S)]
     first = [mode_step(client, sysid, Meaning.GUIDED)] if arm else [lambda: client.set_current_async(0, system=sysid)]
     return [*first, *arming, mode_step(client, sysid, Meaning.MISSION),
             lambda: client.command_async(mavlink.MAV_CMD_MISSION_START, (0, 0), system=sysid)]
 
 
-def mode_step(client, sysid: int, meaning: Meaning) -> Callable[[], Future]:
-    """A step: DO_SET_MODE to the vehicle family's mode of ``meaning``."""
+def mode_step(client, sysid: int, meaning: Meaning, *, patience_s: float = 0.0) -> Callable[[], Future]:
+    """A step: DO_SET_MODE to the vehicle family's mode of ``meaning`` (``patience_s``: as
+    :meth:`missions.client.MissionClient.command_async`; PX4's mission mode needs it after an upload)."""
     return lambda: client.command_async(mavlink.MAV_CMD_DO_SET_MODE, client.profile(sysid).set_mode_params(meaning),
-                                        system=sysid)
+                                        system=sysid, patience_s=patience_s)

@@ -16,6 +16,7 @@ from pymavlink.dialects.v20 import common as mavlink
 from missions.client import MissionClient
 from missions.errors import MissionCommandError, MissionError
 from missions.items import items_match
+from missions.modes import Meaning
 from missions.protocol import TransferTimeouts
 from missions.transfer import MissionTransferServer
 
@@ -38,6 +39,8 @@ class UdpVehicle:
         self.base_mode = 1
         self.commands: list = []
         self.refuse: set[int] = set()
+        #: command -> how many more times it is answered TEMPORARILY_REJECTED before it is accepted
+        self.not_yet: dict[int, int] = {}
         self.lock = threading.Lock()
         self._stop = threading.Event()
         self.thread = threading.Thread(target=self._run, daemon=True)
@@ -69,6 +72,10 @@ class UdpVehicle:
         if msg.get_type() == "COMMAND_LONG":
             self.commands.append((msg.command, msg.param1, msg.param2, msg.param3))
             result = 4 if msg.command in self.refuse else 0
+            if result == 0 and self.not_yet.get(msg.command, 0) > 0:
+                self.not_yet[msg.command] -= 1
+                result = 1
+                self.send(mavlink.MAVLink_statustext_message(2, b"Switching to Mission is currently not available\t"))
             if msg.command == 400 and result == 0:
                 self.base_mode = 1 | (128 if msg.param1 == 1 else 0)
             self.send(mavlink.MAVLink_command_ack_message(msg.command, result))
@@ -143,3 +150,26 @@ def test_refused_commands_and_disarm_mid_mission_are_errors(vehicle_and_client):
     vehicle.send(mavlink.MAVLink_mission_item_reached_message(3))
     vehicle.send(mavlink.MAVLink_mission_current_message(3, 4, 5))
     assert ok.result(timeout=5).reached == 3
+
+
+@pytest.mark.parametrize("vehicle_and_client", [(MAV_AUTOPILOT_PX4, False)], indirect=True)
+def test_temporarily_rejected_mission_mode_is_tried_again_while_patience_lasts(vehicle_and_client):
+    """MAV_RESULT_TEMPORARILY_REJECTED "Retrying later should work" (MAVLink): PX4 v1.15.4 answers the
+    mission-mode switch so until it has checked the mission just uploaded. ``start_flight`` waits it
+    out for MISSION_MODE_PATIENCE_S; a plain command, or one whose patience is over, is refused with
+    the result's name and the vehicle's words, each text once."""
+    vehicle, client = vehicle_and_client
+    client.upload(mission_plan(4))
+    vehicle.not_yet[176] = 1
+    with pytest.raises(MissionCommandError, match="MAV_RESULT_TEMPORARILY_REJECTED.*currently not available"):
+        client.start_mission()  # no patience: the first answer is the answer
+    vehicle.not_yet[176] = 2
+    client.start_flight()  # arms, then DO_SET_MODE three times: rejected, rejected, accepted
+    set_modes = [c for c in vehicle.commands if c[0] == 176]
+    assert len(set_modes) == 4 and vehicle.not_yet[176] == 0
+    vehicle.not_yet[176] = 10
+    with pytest.raises(MissionCommandError) as refused:
+        client.set_mode(Meaning.MISSION, patience_s=1.5)
+    assert refused.value.result == 1
+    assert str(refused.value).count("currently not available") == 1
+    assert 1 <= 10 - vehicle.not_yet[176] <= 3  # tried again within its patience, not forever

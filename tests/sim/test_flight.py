@@ -99,11 +99,11 @@ def test_grab_with_nothing_in_reach_fails_and_says_so(swarms):
     conn.close()
 
 
-def test_mission_start_without_mission_is_denied_and_param_changes_behaviour(swarms):
+def test_mission_mode_without_mission_is_not_available_and_param_changes_behaviour(swarms):
     s = swarms(1, speedup=NET_SPEEDUP).start()
     conn = connect(s)
-    conn.mav.command_long_send(1, 1, 176, 0, 1, 4, 4, 0, 0, 0, 0)
-    assert recv(conn, "COMMAND_ACK", where=lambda m: m.command == 176).result == 2
+    conn.mav.command_long_send(1, 1, 176, 0, 1, 4, 4, 0, 0, 0, 0)  # PX4: TEMPORARILY_REJECTED, not DENIED
+    assert recv(conn, "COMMAND_ACK", where=lambda m: m.command == 176).result == 1
     conn.mav.param_set_send(1, 1, b"MIS_TAKEOFF_ALT", 6.0, 9)
     pv = recv(conn, "PARAM_VALUE", where=lambda m: m.param_id == "MIS_TAKEOFF_ALT")
     assert abs(pv.param_value - 6.0) < 1e-6

@@ -110,6 +110,13 @@ def test_px4_denies_mission_start_when_the_first_waypoint_is_too_far(recorder):
         ("COMMAND_ACK", {"command": 300, "result": 2}),
         ("STATUSTEXT", {"severity": 2, "text": "Mission start denied! No valid mission\t"}),
         ("HEARTBEAT", {"custom_mode": PX4_LOITER, "armed": False})], key=repr), got  # nothing else happens
+    # the mission mode is "currently not available" (TEMPORARILY_REJECTED), as PX4 v1.15.4 SITL answered
+    # a ground station's DO_SET_MODE before its navigator had a valid mission
+    start = recorder.mark()
+    assert recorder.command(M.MAV_CMD_DO_SET_MODE, 1, 4, 4).result == M.MAV_RESULT_TEMPORARILY_REJECTED
+    assert recorder.wait_sim(0.5)  # the text and the ACK in either order (the recording gives none)
+    texts = [r.msg.text for r in recorder.since(start) if r.type == "STATUSTEXT"]
+    assert texts == ["Switching to Mission is currently not available\t"], texts
     start = recorder.mark()
     assert recorder.upload(_first_waypoint_at(home, 850.0)).type == M.MAV_MISSION_ACCEPTED
     assert recorder.command(M.MAV_CMD_MISSION_START, 0, 0).result == M.MAV_RESULT_ACCEPTED
