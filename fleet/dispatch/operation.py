@@ -51,8 +51,9 @@ from missions.items import (
     renumber,
 )
 from missions.thinning import thin_path
-from planner import World, plan
+from planner import PlanningError, World, plan
 from planner.cost import EnergyCost
+from planner.free_space import track_defect
 from planner.kinematics import DEFAULT_KINEMATICS, Kinematics
 
 __all__ = ["Leg", "build_leg", "LegWatch", "LegEvent", "Flight", "FAILURE_WORDS"]
@@ -120,7 +121,10 @@ def build_leg(world: World, start: Sequence[float], home: Sequence[float],
               kinematics: Kinematics = DEFAULT_KINEMATICS) -> Leg:
     """The mission of a leg, ENU metres: from ``start`` (a ground point, or a point in the air when
     ``airborne``) through ``stops`` ((ground point, GRIPPER_GRAB or GRIPPER_RELEASE)) to ``home``, land,
-    and its timeline. Raises :class:`planner.PlanningError` when a part cannot be planned.
+    and its timeline. Raises :class:`planner.PlanningError` when a part cannot be planned, or when the
+    whole track as flown (take-off, the planned paths, each descent to a stop and climb back, the
+    landing) is not free of the world: :func:`planner.free_space.track_defect`, the last check before
+    any mission is uploaded.
 
     ``path_cache`` (the planner cache of a run, emptied when its world changes) keeps the paths planned
     and the whole legs built: the airspace tries a leg at every layer, and the timetable flies the same
@@ -166,6 +170,9 @@ def build_leg(world: World, start: Sequence[float], home: Sequence[float],
         items.append(MissionItem(0, MAV_FRAME_MISSION, MAV_CMD_DO_GRIPPER, 1.0, float(action)))
         items.append((MAV_CMD_NAV_WAYPOINT, above, wp))
         here = above
+    defect = track_defect(world, np.array(flown))
+    if defect is not None:  # a descent into a building, a take-off inside a new zone: never uploaded
+        raise PlanningError(f"its track is not free: {defect}")
     full = np.vstack(track)
     pc = cost.path_cost(full)
     kin = replace(kinematics, cruise_mps=min(speed_mps, kinematics.max_hor_mps))  # DO_CHANGE_SPEED, clipped

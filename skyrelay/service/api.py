@@ -163,7 +163,7 @@ def create_app(ops: Operations, token: str, ws_period_s: float = 0.5) -> FastAPI
 
     @app.exception_handler(ValueError)
     async def _422v(request: Request, exc: ValueError):
-        return JSONResponse({"detail": str(exc)}, 422)
+        return JSONResponse({"detail": str(exc), **getattr(exc, "body", {})}, 422)
 
     @app.exception_handler(NotFound)
     async def _404(request: Request, exc: NotFound):
@@ -188,7 +188,7 @@ def create_app(ops: Operations, token: str, ws_period_s: float = 0.5) -> FastAPI
         # transaction), less than the two thread hand-offs of a worker thread cost under load
         d = order.destination
         xy = (d.x, d.y) if d.x is not None else ops.to_enu(d.lat, d.lon)
-        return ops.submit(xy, order.pickup, order.priority, order.deadline_s)
+        return ops.submit(xy, order.pickup, order.priority, order.deadline_s, order.snap)
 
     @app.get("/orders", dependencies=deps, summary="Every order")
     def get_orders() -> dict[str, Any]:

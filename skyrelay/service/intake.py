@@ -1,8 +1,10 @@
 """Orders as they arrive: in SQLite at once, scheduled after, in batches, by a thread of their own.
 
 ``POST /orders`` must answer within milliseconds while the dispatcher's loop may be busy for a second
-planning a leg or re-scheduling. So :meth:`Intake.receive` only checks the order (its destination has a
-chain of legs through the cells, each within a charge: the check the operation table makes), writes it
+planning a leg or re-scheduling. So :meth:`Intake.receive` only checks the order (a vehicle can come
+down to its destination: no building or no-fly zone of the world in force covers it, grown by the drone's
+radius and the clearance, :func:`planner.free_space.ground_defect`; and it has a chain of legs through
+the cells, each within a charge: the check the operation table makes), writes it
 to the run's SQLite file as an ``order-received`` event (destination, pickup, priority, ``deadline_s``,
 the first ETA; one transaction, committed before it returns) and queues it. The intake's thread hands
 the queued orders to the dispatcher in batches (:meth:`fleet.dispatch.Dispatcher.submit_all`: one table
@@ -32,6 +34,8 @@ from fleet.dispatch import Dispatcher, DispatchStore
 from fleet.errors import FleetError
 from fleet.jobs import Job, StationGraph
 from fleet.legs import EuclideanLegs
+from planner.free_space import ground_defect
+from planner.problem import DEFAULT_DRONE_RADIUS_M
 from skyrelay.service.eta import QueueEstimate, order_legs
 
 __all__ = ["Intake", "Overloaded", "Refused"]
@@ -46,7 +50,12 @@ class Overloaded(Exception):
 
 
 class Refused(ValueError):
-    """An order that cannot be flown (HTTP 422 naming the field)."""
+    """An order that cannot be flown (HTTP 422 naming the field); ``body``: more fields of the answer
+    (``nearest``: the free drop point nearest a refused destination)."""
+
+    def __init__(self, reason: str, body: dict[str, Any] | None = None) -> None:
+        super().__init__(reason)
+        self.body = body or {}
 
 
 class Intake:
@@ -129,16 +138,18 @@ class Intake:
 
     # ---- the API's side ---------------------------------------------------------------------------
     def receive(self, destination: tuple[float, float], pickup: int, priority: int,
-                deadline_s: float | None) -> str:
-        """Check an order, write it to SQLite, queue it; its id. Raises :class:`Refused` (no chain of
-        legs reaches the destination) or :class:`Overloaded`."""
+                deadline_s: float | None, snap: bool = False) -> str:
+        """Check an order, write it to SQLite, queue it; its id. Raises :class:`Refused` (a destination
+        inside a building or a no-fly zone, with the nearest free drop point; no chain of legs reaches
+        it) or :class:`Overloaded`. ``snap``: a covered destination is moved to that nearest free point
+        instead of refused (the order keeps the point it is flown to)."""
         model = self.d.core.instance.model
         if not 0 <= pickup < len(model.depots):
             raise Refused(f"pickup: no depot {pickup} (the run has {len(model.depots)})")
         self._check_running()
         if len(self.waiting) >= self.max_waiting:
             raise Overloaded(f"{len(self.waiting)} orders are waiting to be scheduled; retry in a few seconds")
-        dest = (float(destination[0]), float(destination[1]), 0.0)
+        dest = self._drop_point(destination, snap)
         try:
             legs_s, slot_s = order_legs(self.graph, Job("new", dest, model.depots[pickup].id, int(priority)))
         except FleetError as exc:
@@ -159,6 +170,29 @@ class Intake:
             self.waiting.append(oid)
             self._lock.notify_all()
         return oid
+
+    def _drop_point(self, destination: tuple[float, float], snap: bool) -> tuple[float, float, float]:
+        """The ground point (ENU metres) the order is flown to: ``destination``, or with ``snap`` the
+        nearest free one when a building or no-fly zone of the world in force covers it (grown by the
+        drone's radius and the dispatcher's clearance: the margin the planner keeps at the point above
+        it). Raises :class:`Refused` naming the prism and that nearest point."""
+        world = self.d.core.world  # replaced whole when a zone is added, never changed in place
+        margin_m = DEFAULT_DRONE_RADIUS_M + self.d.core.options.clearance_m
+        here = (float(destination[0]), float(destination[1]), 0.0)
+        if not world.bounds.contains(here):
+            return here  # the cells' check names it ("outside every cell")
+        defect = ground_defect(world, destination, margin_m)
+        if defect is None:
+            return here
+        if snap and defect.nearest is not None:
+            return (defect.nearest[0], defect.nearest[1], 0.0)
+        if defect.nearest is None:
+            raise Refused(f"destination: {defect.reason}, and no free drop point is near it")
+        x, y = defect.nearest
+        lat, lon, _ = (float(v) for v in world.to_geodetic([[x, y, 0.0]])[0])
+        nearest = {"x": x, "y": y, "lat": round(lat, 7), "lon": round(lon, 7)}
+        raise Refused(f"destination: {defect.reason}; the nearest free drop point is ({x:g}, {y:g}) "
+                      f'(send "snap": true to deliver there)', {"nearest": nearest})
 
     def _check_running(self) -> None:
         if self._thread is not None and not self._thread.is_alive() and not self._stop.is_set():

@@ -71,13 +71,15 @@ class OrderIn(BaseModel):
     """A parcel order. ``pickup``: the index of the depot the parcel waits at (0, the depot, by default:
     the scheduler's model starts every parcel at a depot); ``priority``: 0 normal, higher is more urgent;
     ``deadline_s``: wanted delivery time, seconds on the vehicles' clock (the answer says if the ETA
-    misses it; it does not change the schedule)."""
+    misses it; it does not change the schedule); ``snap``: a destination inside a building or a no-fly
+    zone is delivered to the nearest free drop point instead of refused (422 naming both)."""
 
     model_config = _STRICT
     destination: Destination
     pickup: int = Field(0, ge=0)
     priority: int = Field(0, ge=0, le=9)
     deadline_s: float | None = Field(None, gt=0.0)
+    snap: bool = False
 
 
 class GeoPolygon(BaseModel):

@@ -69,12 +69,13 @@ class Operations:
 
     # ---- orders -----------------------------------------------------------------------------------
     def submit(self, destination: tuple[float, float], pickup: int, priority: int,
-               deadline_s: float | None = None) -> dict[str, Any]:
+               deadline_s: float | None = None, snap: bool = False) -> dict[str, Any]:
         """A new order (destination ENU metres, ``pickup`` a depot index, ``deadline_s`` on the vehicles'
         clock): in SQLite when this returns its :meth:`order`, status ``pending`` and an estimated ETA
         (:mod:`skyrelay.service.eta`); the dispatcher schedules it soon after. Raises ``ValueError``
-        naming the field, or :class:`~skyrelay.service.intake.Overloaded`."""
-        return self.order(self.intake.receive(destination, pickup, priority, deadline_s))
+        naming the field, or :class:`~skyrelay.service.intake.Overloaded`. ``snap``: see
+        :meth:`~skyrelay.service.intake.Intake.receive`."""
+        return self.order(self.intake.receive(destination, pickup, priority, deadline_s, snap))
 
     def cancel(self, oid: str) -> dict[str, Any]:
         self.order(oid)  # 404 first

@@ -11,6 +11,7 @@ import time
 import httpx
 import pytest
 from service_fixtures import NEAR, TOKEN, running_service
+from shapely.geometry import Point
 from websockets.exceptions import InvalidStatus
 from websockets.sync.client import connect
 
@@ -233,3 +234,33 @@ def test_a_no_fly_zone_with_a_time_window_applies_only_within_it(service, http):
         con.close()
     assert [z for k, z in rows if k == "no-fly-window"][-2:] == ["fair", "parade"]  # kept for a resume
     assert [z for k, z in rows if k == "no-fly-lifted"] == ["parade"]
+
+
+def test_an_order_into_a_building_gets_422_and_with_snap_is_delivered_beside_it(service, http):
+    """``skyrelay demo --serve`` delivered an order at a point inside a building by flying its descent
+    into it (the issue's drone24 into w22328074). The church is 30 m tall, under the 40 m cruise: the
+    planner reaches the point above it, and only the drop point check stops the descent."""
+    svc, sim = service
+    r = http.post("/orders", headers=AUTH, json={"destination": {"x": 105.0, "y": 120.0}})
+    assert r.status_code == 422, r.text
+    body = r.json()
+    assert body["detail"].startswith("destination: (105, 120) is inside obstacles[2] (id 'church')"), body
+    assert "nearest free drop point" in body["detail"] and '"snap": true' in body["detail"]
+    nearest = body["nearest"]
+    church = svc.d.world.obstacles[2].shape
+    assert church.distance(Point(nearest["x"], nearest["y"])) >= 2.5  # the drone's radius and the clearance
+    lat, lon = svc.d.world.to_geodetic([[nearest["x"], nearest["y"], 0.0]])[0][:2]
+    assert abs(lat - nearest["lat"]) < 1e-6 and abs(lon - nearest["lon"]) < 1e-6
+    snapped = http.post("/orders", headers=AUTH, json={"destination": {"x": 105.0, "y": 120.0}, "snap": True})
+    assert snapped.status_code == 201, snapped.text
+    order = snapped.json()
+    assert order["destination"][:2] == [nearest["x"], nearest["y"]]
+    deadline = time.monotonic() + 150
+    while time.monotonic() < deadline and order["status"] != "delivered":
+        time.sleep(0.5)
+        order = http.get(f"/orders/{order['id']}", headers=AUTH).json()
+    assert order["status"] == "delivered", order
+    released = [c for c in sim.request("custody", parcel=order["id"]) if c["action"] == "released"]
+    drop = released[-1]  # the last release is at the destination (the others at stations on the way)
+    assert abs(drop["x"] - nearest["x"]) < 3.0 and abs(drop["y"] - nearest["y"]) < 3.0, drop
+    assert not [e["text"] for e in sim.request("events") if "hit building" in e["text"]]
