@@ -21,6 +21,7 @@ from shapely.geometry import Polygon
 from shapely.geometry import box as shapely_box
 
 from planner.errors import WorldWarning
+from planner.time_windows import windows_to_json
 
 __all__ = ["Prism", "Bounds", "FORMAT_VERSION", "CIRCLE_SIDES", "circle_polygon", "warn_clipped", "pack_prisms",
            "unpack_prisms"]
@@ -59,6 +60,10 @@ class Prism:
 
     ``kind`` is ``"box"`` (axis-aligned, the fast path of the collision checker), ``"polygon"`` or
     ``"circle"`` (then ``circle`` holds ``(cx, cy, r)`` and ``footprint`` the circumscribed polygon).
+    ``windows``: when a no-fly zone is in force, (start, end) Unix seconds UTC
+    (:mod:`planner.time_windows`); empty, the default, for always. Planners ignore it (a zone is an
+    obstacle to them whenever it is in the world); the dispatcher adds and lifts a windowed zone in
+    its windows (:mod:`fleet.dispatch.zone_windows`).
     """
 
     footprint: np.ndarray
@@ -68,6 +73,7 @@ class Prism:
     kind: str = "polygon"
     circle: tuple[float, float, float] | None = None
     tags: dict[str, str] = field(default_factory=dict)
+    windows: tuple[tuple[float, float], ...] = ()
 
     @classmethod
     def box(cls, xmin: float, ymin: float, zmin: float, xmax: float, ymax: float, zmax: float,
@@ -149,6 +155,8 @@ class Prism:
             d["id"] = self.id
         if self.tags:
             d["tags"] = dict(self.tags)
+        if self.windows:
+            d["windows"] = windows_to_json(self.windows)
         return d
 
     def __eq__(self, other: object) -> bool:
@@ -190,7 +198,8 @@ def pack_prisms(prisms: Sequence[Prism]) -> dict[str, Any] | tuple[Prism, ...]:
             "z": np.array([(p.zmin, p.zmax) for p in prisms], dtype=np.float64),
             "ids": [p.id for p in prisms], "kinds": [p.kind for p in prisms],
             "circles": {i: p.circle for i, p in enumerate(prisms) if p.circle is not None},
-            "tags": {i: p.tags for i, p in enumerate(prisms) if p.tags}}
+            "tags": {i: p.tags for i, p in enumerate(prisms) if p.tags},
+            "windows": {i: p.windows for i, p in enumerate(prisms) if p.windows}}
 
 
 def unpack_prisms(state: dict[str, Any] | tuple[Prism, ...]) -> tuple[Prism, ...]:
@@ -211,8 +220,8 @@ def unpack_prisms(state: dict[str, Any] | tuple[Prism, ...]) -> tuple[Prism, ...
 def _unpack(state: dict[str, Any]) -> tuple[Prism, ...]:
     xy, ends = state["xy"], np.cumsum(state["sizes"]).tolist()
     fps = [xy[a:b] for a, b in zip([0, *ends[:-1]], ends, strict=True)]  # 4x faster than np.split
-    circles, tags = state["circles"], state["tags"]
-    return tuple(Prism(fp, z0, z1, pid, kind, circles.get(i), dict(tags.get(i, ())))
+    circles, tags, windows = state["circles"], state["tags"], state.get("windows", {})
+    return tuple(Prism(fp, z0, z1, pid, kind, circles.get(i), dict(tags.get(i, ())), windows.get(i, ()))
                  for i, (fp, (z0, z1), pid, kind) in enumerate(zip(fps, state["z"].tolist(), state["ids"],
                                                                    state["kinds"], strict=True)))
 

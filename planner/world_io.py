@@ -7,6 +7,7 @@ list, index and id) and the field, for instance
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -16,10 +17,11 @@ from planner.errors import WorldError
 from planner.geo import Origin
 from planner.json_input import finite_number, show
 from planner.prism import FORMAT_VERSION, Bounds, Prism, warn_clipped
+from planner.time_windows import parse_windows
 
 __all__ = ["parse_world", "clip_to_bounds", "within_bounds", "coordinate", "parse_outline", "MAX_COORDINATE_M"]
 
-_PRISM_KEYS = {"box", "polygon", "circle", "zmin", "zmax", "id", "tags"}
+_PRISM_KEYS = {"box", "polygon", "circle", "zmin", "zmax", "id", "tags", "windows"}
 
 MAX_COORDINATE_M = 1.0e7
 """Largest coordinate, height or radius a world may hold, metres. A local ENU frame is a flat-earth
@@ -104,6 +106,12 @@ def _parse_prism(item: Any, index: int, group: str, source: str, bounds: Bounds)
     tags = item.get("tags", {})
     if not isinstance(tags, dict) or not all(isinstance(k, str) and isinstance(v, str) for k, v in tags.items()):
         raise WorldError(f"{where}: tags must be an object of strings")
+    windows = ()
+    if "windows" in item:
+        if group != "no_fly":
+            raise WorldError(f"{where}: windows: only a no_fly zone is in force in time windows; a building "
+                             "stands at all times")
+        windows = parse_windows(item["windows"], f"{where}: windows")
     kinds = [k for k in ("box", "polygon", "circle") if k in item]
     if len(kinds) != 1:
         raise WorldError(f"{where}: needs exactly one of box, polygon or circle, has {kinds or 'none'}")
@@ -131,6 +139,8 @@ def _parse_prism(item: Any, index: int, group: str, source: str, bounds: Bounds)
             prism = _parse_polygon(item["polygon"], zmin, zmax, pid, where)
         if tags:
             prism = Prism(prism.footprint, prism.zmin, prism.zmax, prism.id, prism.kind, prism.circle, dict(tags))
+    if windows:
+        prism = replace(prism, windows=windows)
     return clip_to_bounds(prism, bounds, where)
 
 
@@ -189,6 +199,6 @@ def within_bounds(prism: Prism, bounds: Bounds, where: str) -> Prism:
         footprint = max(footprint.geoms, key=lambda g: g.area)
     if prism.kind == "box":
         fx0, fy0, fx1, fy1 = footprint.bounds
-        return Prism.box(fx0, fy0, z0, fx1, fy1, z1, prism.id)
+        return replace(Prism.box(fx0, fy0, z0, fx1, fy1, z1, prism.id), windows=prism.windows)
     ring = np.asarray(footprint.exterior.coords)[:-1]
-    return Prism(ring, z0, z1, prism.id, "polygon", None, dict(prism.tags))
+    return Prism(ring, z0, z1, prism.id, "polygon", None, dict(prism.tags), prism.windows)

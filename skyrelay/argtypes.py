@@ -11,7 +11,7 @@ import argparse
 import math
 from collections.abc import Callable
 
-__all__ = ["int_in", "float_in", "SEED"]
+__all__ = ["int_in", "float_in", "SEED", "utc_time"]
 
 
 def int_in(lo: int, hi: int) -> Callable[[str], int]:
@@ -46,6 +46,15 @@ def float_in(lo: float, hi: float, lo_open: bool = False) -> Callable[[str], flo
     parse.__name__ = "number"
     return parse
 
+
+def utc_time(text: str) -> float:
+    """An RFC 3339 date-time with its time zone (``2027-06-05T10:00:00Z``) as Unix seconds UTC."""
+    from planner.time_windows import parse_rfc3339
+
+    return parse_rfc3339(text, "the time", argparse.ArgumentTypeError)
+
+
+utc_time.__name__ = "RFC 3339 time"
 
 SEED = int_in(0, 2**64 - 1)
 """A random seed: numpy's generators take non-negative integers only (``--seed -1`` was a traceback)."""

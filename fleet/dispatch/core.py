@@ -24,7 +24,8 @@ latest snapshot of each vehicle, and a :class:`~fleet.dispatch.operation.LegWatc
 * **A missed grab** is flown again by the same drone, up to ``max_attempts`` times.
 * **New orders** are inserted into the running plan (frozen flights, insertion, local search).
 * **New no-fly zones**: every flight whose remaining track crosses the zone is re-planned from where the
-  vehicle is and restarted; every later leg plans around it and uploads the new fence.
+  vehicle is and restarted; every later leg plans around it and uploads the new fence. The world's zones
+  with time windows (:mod:`fleet.dispatch.zone_windows`) are such zones, added and lifted by the ticks.
 * **Resume**: a store reopened after a kill: each flight that was under way is read back from its
   vehicle; if it still holds the stored leg and flew it, the core follows it on, else flies it anew.
 """
@@ -32,7 +33,7 @@ latest snapshot of each vehicle, and a :class:`~fleet.dispatch.operation.LegWatc
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from typing import Any
 
 from fleet.dispatch.airspace import AirspaceError, flight_slots
@@ -58,12 +59,13 @@ from fleet.dispatch.parcels import Spots
 from fleet.dispatch.recovery import Recovery
 from fleet.dispatch.store import ENDED, DispatchStore
 from fleet.dispatch.timetable import queue_ranks
+from fleet.dispatch.zone_windows import ZoneWindows
 from fleet.instance import Instance
 from fleet.schedule import Schedule
 from fleet.telemetry import VehicleSpec
 from missions import fence_from_world, rally_items
 from missions.builder import GRIPPER_GRAB, GRIPPER_RELEASE
-from planner import PlanningError, World
+from planner import PlanningError, Prism, World
 from planner.cost import EnergyCost
 
 __all__ = ["DispatchCore", "Flight"]
@@ -73,8 +75,13 @@ class DispatchCore(Recovery, Departures):
     """See the module docstring. Build with :meth:`create` (a new run) or :meth:`open` (resume)."""
 
     def __init__(self, store: DispatchStore, world: World, instance: Instance, vehicles: Sequence[VehicleSpec],
-                 options: DispatchOptions, schedule: Schedule | None = None) -> None:
+                 options: DispatchOptions, schedule: Schedule | None = None,
+                 timed_zones: Sequence[Prism] = ()) -> None:
+        """``world``: the run's world without its windowed zones (those in force, on a resume);
+        ``timed_zones``: the windowed zones, applied in their windows (:attr:`zone_windows`)."""
         self.store, self.world, self.options = store, world, options
+        self.zone_windows = ZoneWindows(timed_zones, options.zone_lead_s,
+                                        store.meta().get("zones_epoch_unix_s") if timed_zones else None)
         self.specs = list(vehicles)
         self.vehicles = assign_vehicles(instance, vehicles)
         self.drone_of = {spec.id: d for d, spec in self.vehicles.items()}
@@ -110,14 +117,18 @@ class DispatchCore(Recovery, Departures):
         table = instance.table()
         drones = assign_vehicles(instance, vehicles)
         figures = {k: v for k, v in (prediction or {}).items() if k not in ("starts", "ops")}  # per op: not kept
+        timed = tuple(z for z in world.no_fly if z.windows)  # applied in their windows (zone_windows)
+        if timed:
+            world = replace(world, no_fly=tuple(z for z in world.no_fly if not z.windows))
         meta = {"world": world.to_dict(), "instance": instance.to_dict(), "vehicles": [asdict(v) for v in vehicles],
                 "options": asdict(options), "schedule": schedule.to_dict(),
-                **({"prediction": figures} if prediction else {})}
+                **({"prediction": figures} if prediction else {}),
+                **({"timed_zones": [z.to_dict() for z in timed]} if timed else {})}
         ranks = queue_ranks(schedule)
         ops = [(table.jobs[so.job].id, so.index, drones[so.drone].id, ranks[so.op]) for so in schedule.operations]
         store = DispatchStore.create(path, meta, [j.id for j in table.jobs], ops, [v.id for v in vehicles],
                                      force_new=force_new)
-        core = cls(store, world, instance, vehicles, options, schedule)
+        core = cls(store, world, instance, vehicles, options, schedule, timed)
         if paths is not None:
             core.paths = paths
         return core
@@ -257,6 +268,7 @@ class DispatchCore(Recovery, Departures):
         if self.done:
             return []
         out: list[Action] = []
+        out += self.apply_zone_windows(now_s)
         out += self.settle_timeouts(now_s)
         if self.slots is not None:
             for v, f in self.flights.items():

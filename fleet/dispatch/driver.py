@@ -219,6 +219,13 @@ class Dispatcher(Inbox):
                                          "operations": len(core.store.operations())}))
         self._wait_vehicles()
         self._feed_snapshots()
+        # the vehicles' clock is theirs once they have been heard: the run's start time is read against it
+        self._wait_clock(5.0 if core.zone_windows.zones else 0.0)
+        start_unix_s = time.time() if self.options.start_unix_s is None else self.options.start_unix_s
+        self._epoch_unix_s = start_unix_s - self.links.clock_s()
+        self._execute(core.begin_zone_windows(self._epoch_unix_s, self.links.clock_s()))
+        if core.zone_windows.epoch_unix_s is not None:  # the clock the run's zones are read on (kept on resume)
+            self._epoch_unix_s = core.zone_windows.epoch_unix_s
         self._execute(core.start(self.links.clock_s()))
         deadline = math.inf if self.options.serve else time.monotonic() + self.options.deadline_wall_s
         next_save = next_status = 0.0
@@ -315,6 +322,16 @@ class Dispatcher(Inbox):
             if len(track) > done:
                 self.core.store.add_track(spec.id, track[done:])
                 self._track_saved[spec.id] = len(track)
+
+    def _wait_clock(self, timeout_s: float) -> None:
+        """Wait up to ``timeout_s`` (wall) for a vehicle's own time (``time_boot_ms``): before it,
+        :meth:`~fleet.telemetry.VehicleLinks.clock_s` is the links' monotonic fallback, and an epoch read
+        on it would put the windowed zones' clock off by the vehicles' uptime."""
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if any(self.links.state(spec.id).time_s is not None for spec in self.specs):
+                return
+            time.sleep(0.05)
 
     def _wait_vehicles(self) -> None:
         """Wait for every vehicle's heartbeat and turn its telemetry down to what the dispatcher reads

@@ -75,6 +75,12 @@ class DispatchOptions:
     # charger's figure goes here); the timetable counts that charging (fleet.dispatch.timetable.Batteries)
     battery_reserve: float = 0.2
     charge_w: float = 500.0
+    # the world's no-fly zones with time windows (fleet.dispatch.zone_windows): the UTC instant (Unix s)
+    # the run starts at, against which their windows are read (None: the wall time when run() begins),
+    # and how long before a window opens (vehicles' seconds) its zone is added, so flights are re-planned
+    # around it before it is in force
+    start_unix_s: float | None = None
+    zone_lead_s: float = 30.0
 
 
 def parcel_spot(base: Sequence[float], slot: int, spacing_m: float, world: World | None = None

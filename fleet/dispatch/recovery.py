@@ -50,13 +50,15 @@ class Recovery:
             instance = Instance.from_dict(meta["instance"], source=f"{store.path}: instance")
             vehicles = [VehicleSpec(**v) for v in meta["vehicles"]]
             options = DispatchOptions(**meta["options"])
+            timed = World.from_dict({**meta["world"], "obstacles": [], "no_fly": meta.get("timed_zones", [])},
+                                    source=f"{store.path}: timed_zones").no_fly
         except (KeyError, TypeError, AttributeError) as exc:
             raise StoreError(f"{store.path}: not a complete dispatch run ({exc})") from None
         try:  # the plan as made (its times may be re-timed ones; orders added later are not in it)
             schedule = Schedule.from_dict(instance.table(), meta["schedule"], source=f"{store.path}: schedule")
         except (FleetError, KeyError, TypeError, ValueError):
             schedule = None
-        return cls(store, world, instance, vehicles, options, schedule)
+        return cls(store, world, instance, vehicles, options, schedule, timed)
 
 
     def _note_at(self, kind: str, v: str | None, job: str | None, now_s: float, **data: Any) -> Notify:
@@ -326,6 +328,30 @@ class Recovery:
                     Upload(v, leg.items, restart=True)]
         self.store.log("no-fly-added", now_s, zone=zone.to_dict(), replanned=hit)
         return [self._note_at("no-fly-added", None, None, now_s, zone=zone.id, replanning=hit), *out]
+
+
+    def begin_zone_windows(self, epoch_unix_s: float, now_s: float) -> list[Action]:
+        """The run starts: the windowed zones' clock is fixed (``epoch_unix_s``, the UTC instant at which
+        the vehicles' clock read 0, kept in the store; a resumed run keeps the stored one) and the zones
+        due now are added before anything is planned (:mod:`fleet.dispatch.zone_windows`)."""
+        zw = self.zone_windows
+        if not zw.zones:
+            return []
+        if zw.epoch_unix_s is None:
+            zw.epoch_unix_s = float(epoch_unix_s)
+            self.store.set_meta("zones_epoch_unix_s", zw.epoch_unix_s)
+        return self.apply_zone_windows(now_s)
+
+
+    def apply_zone_windows(self, now_s: float) -> list[Action]:
+        """Add the windowed zones whose window (less the lead) has begun, lift those whose window has ended."""
+        add, lift = self.zone_windows.changes(now_s, (z.id for z in self.world.no_fly))
+        out: list[Action] = []
+        for zone in lift:
+            out += self.lift_no_fly(zone.id, now_s)
+        for zone in add:
+            out += self.add_no_fly(zone, now_s)
+        return out
 
 
     def lift_no_fly(self, zone_id: str, now_s: float) -> list[Action]:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from planner import Origin, World
 from planner.importers import world_from_geojson, world_from_osm, world_to_geojson
-from skyrelay.argtypes import float_in
+from skyrelay.argtypes import float_in, utc_time
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -38,6 +38,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                        help="padding of the bounds around the footprints, metres (default 50)")
         p.set_defaults(func=_import_osm if name == "import-osm" else _import_geojson)
 
+    _register_import_zones(wsub)
     _register_roadmap(wsub)
 
     p = wsub.add_parser("export-geojson", help="write a world as GeoJSON (lon/lat) for QGIS and web maps")
@@ -114,6 +115,52 @@ def _export_geojson(args: argparse.Namespace) -> int:
     Path(args.output).write_text(json.dumps(data) + "\n", encoding="utf-8")
     print(f"{args.output}: {len(data['features'])} features ({len(w.obstacles)} obstacles, {len(w.no_fly)} no-fly "
           "zones, the bounds), lon/lat WGS 84", file=sys.stderr)
+    return 0
+
+
+# ---- skyrelay world import-zones (ED-269 / ED-318 UAS geographical zones) --------------------------
+def _register_import_zones(wsub: argparse._SubParsersAction) -> None:
+    from planner.uas_zones import DEFAULT_HORIZON_DAYS
+
+    p = wsub.add_parser("import-zones", help="add published UAS geographical zones (EUROCAE ED-269 / ED-318 "
+                                             "JSON) to a world's no-fly zones, with their heights and times")
+    p.add_argument("world", help="world JSON (version 1) whose origin and bounds the zones are converted to")
+    p.add_argument("zones", help="ED-269 or ED-318 JSON file")
+    p.add_argument("-o", "--output", required=True, help="world JSON to write")
+    p.add_argument("--include-conditional", action="store_true",
+                   help="fly around CONDITIONAL zones too (PROHIBITED and REQ_AUTHORISATION always are)")
+    p.add_argument("--from", dest="horizon_from", type=utc_time, metavar="TIME",
+                   help="weekly schedules are expanded from this RFC 3339 time (default: today 00:00Z)")
+    p.add_argument("--days", type=float_in(0, 366, lo_open=True), default=DEFAULT_HORIZON_DAYS, metavar="N",
+                   help=f"... for N days; outside them a scheduled zone counts as in force at all times "
+                        f"(default {DEFAULT_HORIZON_DAYS:g})")
+    p.add_argument("--geoid-height", type=float_in(-200, 200), default=0.0, metavar="M",
+                   help="geoid above the WGS84 ellipsoid at the world's origin, metres, for WGS84 heights "
+                        "(default 0: taken as AMSL, with a note)")
+    p.set_defaults(func=_import_zones)
+
+
+def _import_zones(args: argparse.Namespace) -> int:
+    import time
+
+    from planner.time_windows import rfc3339
+    from planner.uas_zones import import_zones
+
+    start = args.horizon_from if args.horizon_from is not None else (time.time() // 86400) * 86400
+    result = import_zones(World.load(args.world), args.zones, include_conditional=args.include_conditional,
+                          horizon_start=start, horizon_days=args.days, geoid_height_m=args.geoid_height)
+    result.world.save(args.output)
+    for a in result.added:
+        when = f"{a['windows']} window(s)" if a["windows"] else "permanent"
+        print(f"added    {a['id']}: {a['restriction']}, {a['shape']}, z {a['zmin']:g}..{a['zmax']:g} m, {when}",
+              file=sys.stderr)
+    for s in result.skipped:
+        print(f"skipped  features[{s['index']}] {s['id']}: {s['reason']}", file=sys.stderr)
+    for note in result.notes:
+        print(f"note     {note}", file=sys.stderr)
+    print(f"{args.output}: {len(result.added)} no-fly zones added, {len(result.skipped)} skipped "
+          f"(schedules expanded from {rfc3339(start)} for {args.days:g} days); "
+          f"{len(result.world.no_fly)} no-fly zones in all", file=sys.stderr)
     return 0
 
 
