@@ -43,6 +43,7 @@ from fleet.dispatch.parcels import Spots
 from fleet.dispatch.preflight import predict, predicted_schedule
 from fleet.dispatch.store import DispatchStore
 from fleet.dispatch.vehicle_io import TELEMETRY_RATES_HZ, IoChain, mode_step, start_steps
+from fleet.dispatch.zone_windows import world_at
 from fleet.instance import Instance
 from fleet.legs import PlannedLegs
 from fleet.schedule import Schedule
@@ -87,7 +88,10 @@ class Dispatcher(Inbox):
         self._paths: dict = {}  # the planner cache: filled by the prediction, used by the core's legs
         self.prediction: dict[str, Any] | None = None
         self._epoch_unix_s = time.time()
-        self._spots = Spots(world, instance, instance.table(), options.pad_spacing_m)
+        # what is planned before the run: the world as it will be at the start (its windowed zones due then)
+        start_unix_s = self._epoch_unix_s if options.start_unix_s is None else options.start_unix_s
+        self._start_world = world_at(world, start_unix_s, options.zone_lead_s)
+        self._spots = Spots(self._start_world, instance, instance.table(), options.pad_spacing_m)
 
     @classmethod
     def resume(cls, db_path: str | Path, on_event: Callable[[str, dict[str, Any]], None] | None = None,
@@ -138,12 +142,12 @@ class Dispatcher(Inbox):
         o = self.options
         schedule = solve(self.instance, o.algorithm, seed=o.seed)
         if o.retime:
-            legs = PlannedLegs(self.world, o.speed_mps, kinematics=DEFAULT_KINEMATICS, cruise_alt_m=o.cruise_alt_m,
-                               clearance=o.clearance_m)
+            legs = PlannedLegs(self._start_world, o.speed_mps, kinematics=DEFAULT_KINEMATICS,
+                               cruise_alt_m=o.cruise_alt_m, clearance=o.clearance_m)
             schedule = retime_schedule(replace(schedule, handoff="dropped"), legs, capacity_s=1e9)
         self.schedule = schedule
-        self.prediction = predict(self.world, self.instance, schedule, assign_vehicles(self.instance, self.specs),
-                                  o, self._paths)
+        self.prediction = predict(self._start_world, self.instance, schedule,
+                                  assign_vehicles(self.instance, self.specs), o, self._paths)
         return schedule
 
     @property

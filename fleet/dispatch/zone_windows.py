@@ -20,6 +20,10 @@ Choices, with reasons:
   30) before each window opens: the flights that would cross it are re-planned and uploaded while it is
   not yet in force, not while they are in it. It is lifted when its window closes (flights planned around
   it keep their legs: still clear).
+* **Planned on paper with the zones due at the start.** The schedule's prediction (before the run, so
+  before the vehicles' clock is known) plans over :func:`world_at` the run's start time: the zones
+  without windows and the windowed ones due then. Planning it over every windowed zone would keep the
+  legs (and the planner cache the run starts from) around zones that are not in force.
 * **Stateless.** A zone is due to be present when some window holds ``epoch + now`` (less the lead at
   its start); the core's world says whether it is present. Nothing else is kept, so a resume, whose
   world is the stored one, needs no state of its own.
@@ -28,10 +32,11 @@ Choices, with reasons:
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from dataclasses import replace
 
-from planner import Prism
+from planner import Prism, World
 
-__all__ = ["ZoneWindows", "DEFAULT_LEAD_S"]
+__all__ = ["ZoneWindows", "DEFAULT_LEAD_S", "world_at"]
 
 DEFAULT_LEAD_S = 30.0
 
@@ -68,3 +73,11 @@ class ZoneWindows:
     def to_vehicle_clock(self, unix_s: float) -> float:
         """A UTC instant as the vehicles' second (the epoch must be known)."""
         return unix_s - self.epoch_unix_s
+
+
+def world_at(world: World, unix_s: float, lead_s: float = DEFAULT_LEAD_S) -> World:
+    """``world`` with the windowed no-fly zones that are not due at UTC ``unix_s`` left out (a zone is due
+    from ``lead_s`` before a window opens to its end); ``world`` itself when it has none to leave out."""
+    kept = tuple(z for z in world.no_fly
+                 if not z.windows or any(start - lead_s <= unix_s < end for start, end in z.windows))
+    return world if len(kept) == len(world.no_fly) else replace(world, no_fly=kept)
