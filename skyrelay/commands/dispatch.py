@@ -15,6 +15,8 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from skyrelay.argtypes import utc_time
+
 __all__ = ["register"]
 
 
@@ -35,6 +37,9 @@ def register(subparsers) -> None:
     p.add_argument("--cruise-alt", type=float, default=40.0, metavar="M", help="cruise altitude, metres")
     p.add_argument("--speed", type=float, default=10.0, metavar="MPS", help="cruise speed, m/s")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--start-time", type=utc_time, metavar="TIME",
+                   help="the UTC time the run starts at (RFC 3339, 2027-06-05T10:00:00Z): the world's no-fly "
+                        "zones with time windows apply in their windows on the vehicles' clock from it (default: now)")
     p.set_defaults(func=_dispatch)
 
 
@@ -82,7 +87,7 @@ def _dispatch(args: argparse.Namespace) -> int:
         world = World.load(args.world)
         instance = _instance(args.stations, args.jobs)
         options = DispatchOptions(algorithm=args.algorithm, seed=args.seed, cruise_alt_m=args.cruise_alt,
-                                  speed_mps=args.speed)
+                                  speed_mps=args.speed, start_unix_s=args.start_time)
         if Path(args.db).exists() and not args.force_new:  # before any vehicle link is opened
             raise _InputError(f"{args.db} already exists: continue that run with --resume {args.db}, "
                               f"or replace it with --force-new")

@@ -15,7 +15,7 @@ import argparse
 from dataclasses import replace
 from pathlib import Path
 
-from skyrelay.argtypes import int_in
+from skyrelay.argtypes import int_in, utc_time
 
 __all__ = ["register", "serve_until_interrupted"]
 
@@ -32,6 +32,9 @@ def register(subparsers) -> None:
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1)")
     p.add_argument("--port", type=int_in(0, 65535), default=8080, help="port (default 8080; 0: a free one)")
     p.add_argument("--token-file", metavar="F", help="bearer token file (generated with mode 0600 if missing)")
+    p.add_argument("--start-time", type=utc_time, metavar="TIME",
+                   help="the UTC time the run starts at (RFC 3339, 2027-06-05T10:00:00Z): the world's no-fly "
+                        "zones with time windows apply in their windows on the vehicles' clock from it (default: now)")
     p.add_argument("--sim-control", type=int_in(1, 65535), metavar="PORT",
                    help="simulator control port: place new parcels")
     p.add_argument("--algorithm", default="ga-ls", help="scheduler for the parcels known at start (default ga-ls)")
@@ -98,7 +101,7 @@ def _serve(args: argparse.Namespace) -> int:
         # without --jobs every parcel comes through POST /orders (the stations file's own jobs are not flown)
         instance = read_instance(args.stations, args.jobs) if args.jobs else _cells_only(args.stations)
         dispatcher = Dispatcher(world, instance, read_vehicles(args.vehicles), args.db,
-                                DispatchOptions(algorithm=args.algorithm, serve=True))
+                                DispatchOptions(algorithm=args.algorithm, serve=True, start_unix_s=args.start_time))
         dispatcher.plan_schedule()
     place = None
     if args.sim_control is not None:

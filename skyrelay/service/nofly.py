@@ -6,7 +6,9 @@ the dispatcher at once (:meth:`fleet.dispatch.Dispatcher.add_no_fly`: the flight
 crosses it are re-planned, later legs plan around it); one that starts later is given to it when its
 start comes; at ``end_s`` it is lifted (:meth:`~fleet.dispatch.Dispatcher.lift_no_fly`: later legs are
 planned without it; flights already planned around it keep their legs). A thread of this module checks
-the clock twice a second. Without a window a zone applies from now on, for good, as before.
+the clock twice a second. Without a window a zone applies from now on, for good, as before. The world's
+own windowed zones (``skyrelay world import-zones``) are applied by the dispatcher itself
+(:mod:`fleet.dispatch.zone_windows`); a zone posted with one of their ids is refused like any duplicate.
 """
 
 from __future__ import annotations
@@ -56,7 +58,8 @@ class NoFlyWindows:
         end = math.inf if end_s is None else float(end_s)
         if end <= now:
             raise ValueError(f"end_s: the window ended already (the vehicles' clock reads {now:.1f} s)")
-        if zone.id in self.windows or any(z.id == zone.id for z in self.d.core.world.no_fly):
+        core = self.d.core
+        if zone.id in self.windows or any(z.id == zone.id for z in (*core.world.no_fly, *core.zone_windows.zones)):
             raise ValueError(f"id: a no-fly zone {zone.id!r} exists already")
         with self._lock:
             self.store.log("no-fly-window", now, None, None, zone=zone.id, footprint=zone.footprint.tolist(),
