@@ -130,7 +130,8 @@ class _Zone:
     identifier: str
     restriction: str
     tags: dict[str, str]
-    # {"ring": (n, 2) lon/lat or None, "circle": (lon, lat, r_m) or None, "zmin", "zmax", "where"}
+    # {"ring": (n, 2) lon/lat or None, "circle": (lon, lat, r_m) or None, "zmin", "zmax", "where" (the volume),
+    # "ring_where" (a polygon's coordinates)}
     volumes: list[dict[str, Any]]
     windows: tuple[Window, ...]  # () = permanent
 
@@ -231,7 +232,7 @@ class _Reader:
         if unknown:
             raise WorldError(f"{at}: unknown field(s) {show(sorted(unknown))}")
         return {"ring": _polygon(hp.get("coordinates"), f"{at}.coordinates"), "circle": None, "zmin": zmin,
-                "zmax": zmax, "where": where}
+                "zmax": zmax, "where": where, "ring_where": f"{at}.coordinates"}
 
     # ---- ED-318 ----------------------------------------------------------------------------------
     def ed318_zone(self, f: Any, i: int) -> _Zone:
@@ -304,7 +305,7 @@ class _Reader:
             raise WorldError(f"{where}.coordinates must be a non-empty list of polygons, got {show(polygons)}")
         at = ([f"{where}.coordinates"] if kind == "Polygon" else
               [f"{where}.coordinates[{k}]" for k in range(len(polygons))])
-        return [{"ring": _polygon(c, w), "circle": None, "zmin": zmin, "zmax": zmax, "where": w}
+        return [{"ring": _polygon(c, w), "circle": None, "zmin": zmin, "zmax": zmax, "where": w, "ring_where": w}
                 for c, w in zip(polygons, at, strict=True)]
 
     # ---- shared ----------------------------------------------------------------------------------
@@ -430,7 +431,7 @@ class _Reader:
         ring = volume["ring"]
         x, y, _ = geodetic_to_enu(ring[:, 1], ring[:, 0], np.full(len(ring), o.alt), o)
         _check_coordinates(np.concatenate([x, y]), volume["where"])
-        outline = parse_outline(np.column_stack([x, y]).tolist(), f"{volume['where']} (in ENU metres)")
+        outline = parse_outline(np.column_stack([x, y]).tolist(), f"{volume['ring_where']} (in ENU metres)")
         return Prism(outline, volume["zmin"], volume["zmax"], pid, "polygon", None, dict(zone.tags), zone.windows)
 
 
