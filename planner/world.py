@@ -11,7 +11,10 @@ Frame: local ENU metres (x east, y north, z up, z = 0 at the origin's altitude).
      "no_fly": [{"polygon": [[600, 600], [700, 600], [700, 700]], "zmin": 0, "zmax": 1000}]}
 
 Beyond DESIGN.md, a zone may be a circle, ``{"circle": [cx, cy, r], "zmin": .., "zmax": ..}`` (fences
-have circles), and any obstacle may carry ``"tags": {...}`` (strings, for instance OSM's ``name``).
+have circles), any obstacle may carry ``"tags": {...}`` (strings, for instance OSM's ``name``), and a
+no-fly zone may carry ``"windows": [{"start": RFC 3339, "end": RFC 3339}, ...]``: in force only in them
+(:mod:`planner.time_windows`; without it, at all times, as every older file means). ``z = 0`` is the
+ground: the world has no terrain, its ground is the plane at the origin's altitude (AMSL).
 Loading then saving gives the same JSON back (keys in canonical order).
 
 Choices:
