@@ -37,6 +37,7 @@ from shapely.geometry import Polygon
 from planner.errors import WorldError, WorldWarning
 from planner.geo import Origin, enu_to_geodetic, from_geojson_coordinate, geodetic_to_enu, geojson_coordinate
 from planner.json_input import read_json, show
+from planner.time_windows import parse_windows, windows_to_json
 from planner.world import Bounds, Prism, World
 from planner.world_io import MAX_COORDINATE_M, clip_to_bounds, parse_world
 
@@ -56,6 +57,7 @@ class _Footprint:
     id: str
     no_fly: bool
     tags: dict[str, str]
+    windows: tuple[tuple[float, float], ...] = ()
 
 
 def parse_height(text: str | None) -> float | None:
@@ -106,8 +108,13 @@ def world_from_geojson(source: str | Path | dict, origin: Origin | None = None,
         if not zmax > zmin:
             raise WorldError(f"{where}: height {zmax} is not above min_height {zmin}")
         no_fly = props.get("kind") == "no_fly"
+        windows = ()
+        if "windows" in props:  # a windowed no-fly zone, as world_to_geojson writes it
+            if not no_fly:
+                raise WorldError(f"{where}: properties.windows: only a feature of kind no_fly has windows")
+            windows = parse_windows(props["windows"], f"{where}: properties.windows")
         tags = {k: str(v) for k, v in props.items()
-                if k not in ("height", "min_height", "id", "kind") and isinstance(v, (str, int, float))}
+                if k not in ("height", "min_height", "id", "kind", "windows") and isinstance(v, (str, int, float))}
         geom = feat["geometry"]
         gtype, coords = geom.get("type"), geom.get("coordinates")
         if gtype == "Polygon":
@@ -126,7 +133,7 @@ def world_from_geojson(source: str | Path | dict, origin: Origin | None = None,
             if len(ring) < 3:
                 raise WorldError(f"{where}: a polygon ring has {len(ring)} position(s); a footprint needs 3")
             pid = fid if len(polys) == 1 else f"{fid}-{j}"
-            fp = _Footprint(ring, zmin, zmax, pid, no_fly, tags)
+            fp = _Footprint(ring, zmin, zmax, pid, no_fly, tags, windows)
             if props.get("kind") == "bounds":
                 bounds_ring = fp
             else:
@@ -217,7 +224,7 @@ def _assemble(footprints: list[_Footprint], origin: Origin | None, margin_m: flo
         if poly is None:
             continue
         ring = np.round(np.asarray(poly.exterior.coords)[:-1], 3)
-        prisms.append((f.no_fly, Prism(ring, f.zmin, f.zmax, f.id, "polygon", None, f.tags)))
+        prisms.append((f.no_fly, Prism(ring, f.zmin, f.zmax, f.id, "polygon", None, f.tags, f.windows)))
     if bounds_ring is not None:
         lon, lat = np.array(bounds_ring.ring).T
         x, y, _ = geodetic_to_enu(lat, lon, np.full_like(lat, origin.alt), origin)
@@ -262,14 +269,14 @@ def world_to_geojson(world: World) -> dict[str, Any]:
     """The world's prisms as a GeoJSON FeatureCollection in [lon, lat] (for QGIS and web maps).
 
     Properties: ``id``, ``kind`` ("obstacle" or "no_fly"), ``height`` (zmax, metres above the origin)
-    and ``min_height`` (zmin); tags are copied. The bounds are a feature of kind "bounds", and the origin
-    is the foreign member ``skyrelay_origin`` (RFC 7946 section 6.1), so :func:`world_from_geojson`
-    reads the same world back.
+    and ``min_height`` (zmin), a windowed zone's ``windows`` (as in the world file); tags are copied.
+    The bounds are a feature of kind "bounds", and the origin is the foreign member ``skyrelay_origin``
+    (RFC 7946 section 6.1), so :func:`world_from_geojson` reads the same world back.
     """
     features = []
     for kind, group in (("obstacle", world.obstacles), ("no_fly", world.no_fly)):
         for p in group:
-            features.append(_feature(world, p.footprint, kind, p.id, p.zmin, p.zmax, p.tags))
+            features.append(_feature(world, p.footprint, kind, p.id, p.zmin, p.zmax, p.tags, p.windows))
     b = world.bounds
     corners = np.array([[b.xmin, b.ymin], [b.xmax, b.ymin], [b.xmax, b.ymax], [b.xmin, b.ymax]])
     features.append(_feature(world, corners, "bounds", "bounds", b.zmin, b.zmax, {}))
@@ -277,7 +284,7 @@ def world_to_geojson(world: World) -> dict[str, Any]:
 
 
 def _feature(world: World, xy: np.ndarray, kind: str, pid: str | None, zmin: float, zmax: float,
-             tags: dict[str, str]) -> dict[str, Any]:
+             tags: dict[str, str], windows: tuple[tuple[float, float], ...] = ()) -> dict[str, Any]:
     lat, lon, _ = enu_to_geodetic(xy[:, 0], xy[:, 1], np.zeros(len(xy)), world.origin)
     ring = [geojson_coordinate(round(float(a), 9), round(float(o), 9)) for a, o in zip(lat, lon, strict=True)]
     ring.append(ring[0])
@@ -285,4 +292,6 @@ def _feature(world: World, xy: np.ndarray, kind: str, pid: str | None, zmin: flo
     props.update({"kind": kind, "height": zmax, "min_height": zmin})
     if pid is not None:
         props["id"] = pid
+    if windows:
+        props["windows"] = windows_to_json(windows)
     return {"type": "Feature", "properties": props, "geometry": {"type": "Polygon", "coordinates": [ring]}}

@@ -326,3 +326,16 @@ def test_a_building_has_no_windows():
     d = {**BASE, "obstacles": [{"box": [0, 0, 0, 5, 5, 5], "windows": [{"start": "2027-06-05T08:00:00Z"}]}]}
     with pytest.raises(WorldError, match="obstacles\\[0\\]: windows: only a no_fly zone"):
         World.from_dict(d)
+
+
+def test_windows_survive_export_and_import_of_geojson(tmp_path, capsys):
+    world = tmp_path / "zoned.json"
+    assert main(["world", "import-zones", str(DATA / "helsinki.json"), str(DATA / "uas-zones-helsinki.json"),
+                 "-o", str(world), "--from", "2027-06-05T00:00:00Z"]) == 0
+    gj = tmp_path / "zoned.geojson"
+    assert main(["world", "export-geojson", str(world), "-o", str(gj)]) == 0
+    again = tmp_path / "again.json"
+    assert main(["world", "import-geojson", str(gj), "-o", str(again)]) == 0
+    before = {z.id: z.windows for z in World.load(world).no_fly}
+    after = {z.id: z.windows for z in World.load(again).no_fly}
+    assert after == before and after["HEL-WKD"]
