@@ -170,6 +170,7 @@ class World:
             "boxes": sum(p.is_box for p in self.obstacles),
             "polygons": sum(not p.is_box for p in self.obstacles),
             "no_fly": len(self.no_fly),
+            "no_fly_windowed": sum(bool(p.windows) for p in self.no_fly),
             "footprint_area_m2": area,
             "floor_covered_pct": 100.0 * area / floor if floor > 0 else 0.0,
             "tallest": None if tallest is None else {"id": tallest.id, "zmax": tallest.zmax},

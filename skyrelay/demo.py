@@ -79,10 +79,11 @@ def charging_pads(homes: Sequence[Sequence[float]]) -> list[tuple[float, float]]
 def run_demo(jobs: int = 12, k: int = 1, seed: int = 1, speedup: float = 16.0, failures: bool = True,
              out: str | Path = "demo-out", cell_side_m: float = 200.0, world_path: str | Path = HELSINKI,
              print_fn: Callable[[str], None] = print, deadline_wall_s: float = 900.0,
-             airspace: bool = True, autopilot: str = "px4") -> dict[str, Any]:
+             airspace: bool = True, autopilot: str = "px4", start_unix_s: float | None = None) -> dict[str, Any]:
     """Run the demo (module docstring); returns the report. ``airspace`` False flies without 4D
     reservations (``bench/dispatch.py`` measures what deconfliction costs); ``autopilot`` is the
-    simulator's personality, "px4" or "ardupilot" (ArduCopter 4.5 on the wire)."""
+    simulator's personality, "px4" or "ardupilot" (ArduCopter 4.5 on the wire); ``start_unix_s``: the
+    UTC time the run starts at, for the world's windowed no-fly zones (default now)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     world = World.load(world_path)
@@ -106,7 +107,8 @@ def run_demo(jobs: int = 12, k: int = 1, seed: int = 1, speedup: float = 16.0, f
                 injector.on_event(kind, data)
 
         dispatcher = Dispatcher(world, instance, specs, out / "run.sqlite",
-                                DispatchOptions(seed=seed, deadline_wall_s=deadline_wall_s, airspace=airspace),
+                                DispatchOptions(seed=seed, deadline_wall_s=deadline_wall_s, airspace=airspace,
+                                                start_unix_s=start_unix_s),
                                 on_event=on_event,
                                 force_new=True)  # the demo's own folder: a re-run replaces its record
         try:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from skyrelay.argtypes import SEED, float_in, int_in
+from skyrelay.argtypes import SEED, float_in, int_in, utc_time
 
 __all__ = ["register"]
 
@@ -25,6 +25,11 @@ def register(subparsers) -> None:
     p.add_argument("--autopilot", choices=("px4", "ardupilot"), default="px4",
                    help="what the simulated drones are on the wire: PX4 or ArduCopter 4.5 (default px4)")
     p.add_argument("--out", default="demo-out", metavar="DIR", help="output folder (default demo-out)")
+    p.add_argument("--world", metavar="W", help="world JSON to fly over (default data/helsinki.json; for "
+                                                "instance one with zones from world import-zones)")
+    p.add_argument("--start-time", type=utc_time, metavar="TIME",
+                   help="the UTC time the run starts at (RFC 3339): the world's windowed no-fly zones apply "
+                        "in their windows from it (default: now)")
     # skyrelay serve (issue 12): the demo flown by the service, watched on its live page
     p.add_argument("--serve", action="store_true", help="fly it as a service with a live page; serve until Ctrl-C")
     p.add_argument("--port", type=int_in(0, 65535), default=8080, help="with --serve: the port (default 8080)")
@@ -33,15 +38,17 @@ def register(subparsers) -> None:
 
 
 def _demo(args: argparse.Namespace) -> int:
-    from skyrelay.demo import run_demo
+    from skyrelay.demo import HELSINKI, run_demo
 
+    world = args.world or HELSINKI
     if args.serve:
         from skyrelay.service.demo import serve_demo
 
         serve_demo(jobs=args.jobs, k=args.k, seed=args.seed, speedup=args.speedup, cell_side_m=args.cell_side,
-                   out=args.out, port=args.port, token_file=args.token_file)
+                   out=args.out, port=args.port, token_file=args.token_file, world_path=world,
+                   start_unix_s=args.start_time)
         return 0
     report = run_demo(jobs=args.jobs, k=args.k, seed=args.seed, speedup=args.speedup,
                       failures=not args.no_failures, out=args.out, cell_side_m=args.cell_side,
-                      autopilot=args.autopilot)
+                      autopilot=args.autopilot, world_path=world, start_unix_s=args.start_time)
     return 0 if report["delivered"] + report["lost"] == len(report["parcels"]) else 1

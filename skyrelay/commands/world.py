@@ -78,7 +78,8 @@ def _info(args: argparse.Namespace) -> int:
     print(f"bounds     x {b[0]:g}..{b[3]:g}  y {b[1]:g}..{b[4]:g}  z {b[2]:g}..{b[5]:g} m"
           f"  ({b[3] - b[0]:g} x {b[4] - b[1]:g} x {b[5] - b[2]:g} m)")
     print(f"obstacles  {s['obstacles']} ({s['boxes']} boxes, {s['polygons']} polygon prisms)")
-    print(f"no-fly     {s['no_fly']} zones")
+    print(f"no-fly     {s['no_fly']} zones" + (f" ({s['no_fly_windowed']} in time windows only)"
+                                              if s["no_fly_windowed"] else ""))
     print(f"footprint  {s['footprint_area_m2']:.0f} m^2 ({s['floor_covered_pct']:.1f} % of the floor)")
     t = s["tallest"]
     if t is not None:

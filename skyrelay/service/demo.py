@@ -23,8 +23,10 @@ __all__ = ["serve_demo"]
 
 def serve_demo(jobs: int = 12, k: int = 1, seed: int = 1, speedup: float = 16.0, cell_side_m: float = 200.0,
                out: str | Path = "demo-out", host: str = "127.0.0.1", port: int = 8080, token_file: str | None = None,
-               world_path: str | Path = HELSINKI, print_fn: Callable[[str], None] = print) -> None:
-    """Run the demo as a service until Ctrl-C (module docstring); the run is ``out/run.sqlite``."""
+               world_path: str | Path = HELSINKI, print_fn: Callable[[str], None] = print,
+               start_unix_s: float | None = None) -> None:
+    """Run the demo as a service until Ctrl-C (module docstring); the run is ``out/run.sqlite``;
+    ``start_unix_s``: the UTC time the run starts at, for the world's windowed no-fly zones (default now)."""
     from skyrelay.commands.serve import serve_until_interrupted
 
     token, generated = load_token(token_file)
@@ -37,7 +39,8 @@ def serve_demo(jobs: int = 12, k: int = 1, seed: int = 1, speedup: float = 16.0,
     print_fn(f"demo: {len(instance.jobs)} parcels, {len(specs)} drones, speed-up {speedup:g}; starting the simulator")
     with SimProcess.start(homes, speedup=speedup, world_path=str(world_path), stations=stations, seed=seed) as sim:
         specs = [VehicleSpec(s.id, f"udpin:127.0.0.1:{sim.gcs_remote_port}", s.sysid, s.station) for s in specs]
-        d = Dispatcher(world, instance, specs, out / "run.sqlite", DispatchOptions(seed=seed, serve=True),
+        d = Dispatcher(world, instance, specs, out / "run.sqlite",
+                       DispatchOptions(seed=seed, serve=True, start_unix_s=start_unix_s),
                        force_new=True)  # the demo's own folder: a re-run replaces its record
         d.plan_schedule()
         with sim.control() as control:
