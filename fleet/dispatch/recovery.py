@@ -345,6 +345,8 @@ class Recovery:
 
     def apply_zone_windows(self, now_s: float) -> list[Action]:
         """Add the windowed zones whose window (less the lead) has begun, lift those whose window has ended."""
+        if not self.zone_windows.zones:
+            return []
         add, lift = self.zone_windows.changes(now_s, (z.id for z in self.world.no_fly))
         out: list[Action] = []
         for zone in lift:
