@@ -120,6 +120,8 @@ PARAMETERS: dict[str, tuple[str, float]] = {
     "PILOT_TKOFF_ALT": ("MIS_TAKEOFF_ALT", 100.0),  # cm
     "DISARM_DELAY": ("COM_DISARM_LAND", 1.0),     # s
     "BATT_CAPACITY": ("BAT1_CAPACITY", 1.0),      # mAh
+    "DID_ENABLE": ("SIM_ODID_EN", 1.0),           # AP_OpenDroneID: send OPEN_DRONE_ID (ours: 1, ArduPilot's 0)
+    "DID_OPTIONS": ("SIM_ODID_OPT", 1.0),         # bit 0 EnforcePreArmChecks (ArduPilot's default 0)
     "MIS_TOTAL_MAX": ("MIS_MAX_ITEMS", 1.0),      # this simulator's storage (not an ArduPilot name)
     "SIM_HOVER_W": ("SIM_HOVER_W", 1.0),
     "SIM_J_PER_M": ("SIM_J_PER_M", 1.0),
@@ -252,6 +254,16 @@ class ArduCopter(Px4):
         if v.wire_mode in _NOT_ARMABLE:
             return f"{self.mode_name(v)} mode not armable"
         return None
+
+    #: ``GCS_MAVLINK::handle_command_component_arm_disarm`` answers an arm that ``AP_Arming::arm`` refuses
+    #: with MAV_RESULT_FAILED
+    remote_id_refused_result = mavlink.MAV_RESULT_FAILED
+
+    def remote_id_check(self, v: Autopilot) -> tuple[str | None, bool]:
+        """``AP_Arming::opendroneid_checks``: "Arm: OpenDroneID: <reason>" when
+        :meth:`sim.remote_id.RemoteId.ardupilot_arm_check` (``DID_OPTIONS`` bit 0) fails."""
+        reason = v.remote_id.ardupilot_arm_check(v.params["SIM_ODID_OPT"], v.host.t)
+        return (None, False) if reason is None else (self.arm_refusal_text(f"OpenDroneID: {reason}"), True)
 
     def text(self, what: str) -> str:
         return {"armed": "Arming motors", "disarmed": "Disarming motors",

@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING
 from pymavlink.dialects.v20 import common as mavlink
 
 from sim import modes
+from sim.remote_id import MESSAGE_IDS as REMOTE_ID_MESSAGES
 from sim.telemetry import PRODUCIBLE, build_message
 
 if TYPE_CHECKING:
@@ -56,6 +57,12 @@ def handle_command(v: Autopilot, msg, link, addr) -> None:
 
 def _arm(v: Autopilot, p, link, addr, after) -> int:
     if p[0] >= 0.5:
+        if not v.armed:  # the Remote ID check first, answered as the autopilot answers it
+            text, refuses = v.personality.remote_id_check(v)
+            if text:
+                v.event(text, "critical")
+            if refuses:
+                return v.personality.remote_id_refused_result
         return ACCEPTED if v.arm() is None else DENIED
     return ACCEPTED if v.disarm(force=int(p[1]) == _FORCE_DISARM) else DENIED
 
@@ -129,6 +136,11 @@ def _rtl(v: Autopilot, p, link, addr, after) -> int:
 
 def _set_interval(v: Autopilot, p, link, addr, after) -> int:
     msg_id, interval_us = int(p[0]), p[1]
+    if msg_id in REMOTE_ID_MESSAGES:  # the Remote ID's own schedule (sim.remote_id), every link at once
+        if math.isnan(interval_us):
+            return DENIED
+        interval = None if interval_us == 0 else (0.0 if interval_us < 0 else interval_us / 1e6)
+        return ACCEPTED if v.remote_id.set_interval(REMOTE_ID_MESSAGES[msg_id], interval, v.host.t) else UNSUPPORTED
     name = PRODUCIBLE.get(msg_id)
     if name is None:
         return UNSUPPORTED

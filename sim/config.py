@@ -43,7 +43,8 @@ class SwarmConfig:
     SERIAL0: 5760, 5770, ...; None: no TCP);
     ``vehicle_radius_m`` (0.5) is each vehicle's size for vehicle-vehicle collisions (0: none) and
     ``separation_m`` the (horizontal, vertical) minima in metres below which two airborne vehicles
-    are a near miss (see :mod:`sim.proximity`).
+    are a near miss (see :mod:`sim.proximity`); ``first_index`` is the global index of vehicle 0 (a
+    sharded swarm's network, :mod:`sim.shards`), which numbers identities such as the Remote ID serial.
     """
 
     vehicles: int = 1
@@ -74,6 +75,7 @@ class SwarmConfig:
     tcp_port_base: int | None = None
     vehicle_radius_m: float = 0.5
     separation_m: tuple[float, float] = (10.0, 5.0)
+    first_index: int = 0
 
     def __post_init__(self) -> None:
         if int(self.vehicles) < 1:

@@ -30,7 +30,7 @@ MAX_DEPTH = 32
 _SEND_TIMEOUT_S = 1.0
 _STRING = re.compile(rb'"(?:[^"\\]|\\.)*"')
 _LINK_FAULT_KEYS = ("loss", "delay_s", "jitter_s", "duplicate", "reorder", "outages")
-_VEHICLE_FAULT_KEYS = ("battery_failure", "motor_failure", "gps_loss")
+_VEHICLE_FAULT_KEYS = ("battery_failure", "motor_failure", "gps_loss", "remote_id_failure")
 
 
 def _status(s: Swarm, r: dict):
@@ -59,7 +59,8 @@ def _faults(s: Swarm, r: dict):
         s._set_link_faults(None if vehicle is None else int(vehicle), r.get("link"), link)
     if veh:
         for v in s._select(None if vehicle is None else int(vehicle)):
-            s._vehicle_faults(v, veh.get("battery_failure"), veh.get("motor_failure"), veh.get("gps_loss"))
+            s._vehicle_faults(v, veh.get("battery_failure"), veh.get("motor_failure"), veh.get("gps_loss"),
+                              veh.get("remote_id_failure"))
     return None
 
 

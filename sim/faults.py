@@ -15,7 +15,11 @@ Vehicle faults:
   (the low-battery failsafe lands the vehicle; at zero energy the motors stop);
 * ``motor_failure``: thrust is lost, the vehicle falls and crashes (it "comes down");
 * ``gps_loss``: no fix (GPS_RAW_INT fix 0, SYS_STATUS GPS unhealthy, no GLOBAL_POSITION_INT); in the air
-  the vehicle lands where it is (PX4's position-loss failsafe), on the ground it refuses to arm.
+  the vehicle lands where it is (PX4's position-loss failsafe), on the ground it refuses to arm;
+* ``remote_id_failure``: the Remote ID broadcast module fails (its OPEN_DRONE_ID_ARM_STATUS says
+  PRE_ARM_FAIL_GENERIC); the autopilot's arming check refuses as PX4 (``COM_ARM_ODID`` 2) or ArduPilot
+  (``DID_OPTIONS`` bit 0) would. Its state is the vehicle's Remote ID's (:mod:`sim.remote_id`), not a
+  field of :class:`VehicleFaults`.
 
 Random draws come from one ``random.Random`` per link, seeded from the swarm seed, so a run is
 reproducible for a given seed and traffic.

@@ -91,6 +91,19 @@ class FrameEncoder:
             msg._sim_payload = payload
         return self.frame(cls, payload)
 
+    def encode_as(self, msg, component: int) -> bytes:
+        """One frame of a pymavlink message sent by another component of the system (the Remote ID
+        module, :mod:`sim.remote_id`); packed on its own, never cached."""
+        mav = self.mav
+        own = mav.srcComponent
+        mav.srcComponent = component
+        try:
+            frame = msg.pack(mav, force_mavlink1=False)
+        finally:
+            mav.srcComponent = own
+        mav.seq = (mav.seq + 1) & 0xFF
+        return frame
+
     def frame(self, cls, payload: bytes) -> bytes:
         """One frame of an already packed (and trimmed) payload of message class ``cls``."""
         mav = self.mav

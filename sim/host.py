@@ -31,6 +31,8 @@ class VehicleHost(Protocol):
 
     t: float
     """Simulated seconds since start."""
+    utc_epoch_s: float
+    """Unix seconds (UTC) at simulated time 0: the vehicles' GPS time (the Remote ID's timestamps)."""
     origin: Any
     """The swarm frame's origin (``planner.geo.Origin``)."""
     custody_ledger: Any
@@ -97,6 +99,8 @@ class Autopilot(Protocol):
     """The mode number a custom-mode autopilot shows (ArduCopter's; unused by PX4)."""
     wire_params: Any
     """The parameters under the personality's names and units."""
+    remote_id: Any
+    """The vehicle's Remote ID (``sim.remote_id.RemoteId``)."""
 
     @property
     def airborne(self) -> bool: ...

@@ -3,7 +3,8 @@
 COMMAND_LONG / COMMAND_INT go to :mod:`sim.commands`; MISSION_* to the mission server
 (``missions.transfer.MissionTransferServer``, one implementation for both ends), whose replies go to
 the sender and whose timers (re-requests) run on the wall clock; PARAM_* to the parameter table;
-PING and TIMESYNC are echoed; position setpoints feed OFFBOARD. Messages addressed to another
+PING and TIMESYNC are echoed; position setpoints feed OFFBOARD; OPEN_DRONE_ID_* from the ground go to
+the vehicle's Remote ID (:mod:`sim.remote_id`). Messages addressed to another
 system are ignored. Any valid message is survivable: a PARAM_SET that is NaN or out of range is
 refused (PARAM_VALUE with the old value), a setpoint that is not finite or more than
 ``MAX_REACH_M`` from home is ignored, a mission item the mission server cannot even decode (a
@@ -55,6 +56,9 @@ class Inbox:
                     src[0], src[1], MAV_MISSION_INVALID, getattr(msg, "mission_type", 0)))
                 return
             self._route(step, link, addr)
+        elif kind.startswith("OPEN_DRONE_ID_"):  # the ground's SYSTEM / OPERATOR_ID for the Remote ID
+            if getattr(msg, "target_system", 0) in (0, self.sysid):
+                self.remote_id.handle(msg, self.host.t)
         elif kind == "PARAM_REQUEST_LIST":
             if msg.target_system in (0, self.sysid):
                 for name in self.wire_params:

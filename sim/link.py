@@ -70,9 +70,10 @@ class Link:
                 out.append(addr)
         return out
 
-    def send(self, msg, to: Address | None = None) -> None:
-        """Queue a message: to one address, or (``to`` None) to the remote and every live peer."""
-        frame = self.encoder.encode(msg)
+    def send(self, msg, to: Address | None = None, component: int | None = None) -> None:
+        """Queue a message: to one address, or (``to`` None) to the remote and every live peer; from
+        ``component`` of the vehicle's system (None: the autopilot, 1)."""
+        frame = self.encoder.encode(msg) if component is None else self.encoder.encode_as(msg, component)
         for dest in ([to] if to is not None else self.destinations()):
             self._batches.setdefault(dest, []).append(frame)
         if self.dirty is not None:

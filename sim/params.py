@@ -9,8 +9,15 @@ parameters belong to this simulator, not to PX4.
 
 Choices: ``COM_LOW_BAT_ACT`` defaults to 3 (return at the critical level, land at the emergency level)
 rather than PX4's 0 (warn only) because a delivery drone that only warns is lost; ``GF_ACTION`` to 2
-(hold). The battery model's constants (capacity, hover power, energy per level-metre of the planner's
-cost) are parameters so that a test can shorten a flight's endurance without code.
+(hold). ``COM_ARM_ODID`` defaults to 2 (refuse to arm with the Remote ID unhealthy) rather than PX4's
+0, because the rules a delivery operation flies under require Remote ID; the simulated module is
+healthy, so nothing changes until the fault ``remote_id_failure`` (:mod:`sim.remote_id`).
+``SIM_ODID_EN`` (1: the module is fitted, ArduPilot's ``DID_ENABLE``, whose default 0 would send nothing)
+and ``SIM_ODID_OPT`` (ArduPilot's ``DID_OPTIONS``, default 0 as ArduPilot's: its check also wants the
+ground's OPEN_DRONE_ID_SYSTEM, which MAVSDK, pymavlink and ``skyrelay mission`` do not send, so bit 0
+on by default would refuse every ground station but the dispatcher). The battery model's constants
+(capacity, hover power, energy per level-metre of the planner's cost) are parameters so that a test
+can shorten a flight's endurance without code.
 
 Mission storage: ``MIS_MAX_ITEMS`` (this simulator's, read live) defaults to what PX4 SITL on POSIX
 holds (``NUM_MISSIONS_SUPPORTED`` = UINT16_MAX - 1 items per plan type, storage allocated as needed);
@@ -58,6 +65,9 @@ DEFAULTS: dict[str, tuple[float, int]] = {
     "BAT_N_CELLS": (4, INT32),
     "BAT1_CAPACITY": (5000.0, REAL32),  # mAh at 3.7 V per cell
     "GF_ACTION": (2, INT32),            # 0 none, 1 warn, 2 hold, 3 RTL, 5 land
+    "COM_ARM_ODID": (2, INT32),         # Remote ID arming check: 0 off, 1 warn, 2 refuse (PX4's default 0)
+    "SIM_ODID_EN": (1, INT32),          # a Remote ID module is fitted and OPEN_DRONE_ID is sent (ArduPilot DID_ENABLE)
+    "SIM_ODID_OPT": (0, INT32),         # ArduPilot DID_OPTIONS: bit 0 enforces its Remote ID pre-arm check
     "SIM_HOVER_W": (150.0, REAL32),     # W drawn while airborne, whatever the motion
     "SIM_J_PER_M": (6.0, REAL32),       # J per level-metre of the planner's EnergyCost
     "SIM_CHARGE_W": (500.0, REAL32),    # W into the battery while landed disarmed on a station
@@ -83,6 +93,7 @@ RANGES: dict[str, tuple[float, float]] = {
     "RTL_RETURN_ALT": (0.0, 10_000.0), "COM_DISARM_LAND": (-1.0, 3600.0), "COM_LOW_BAT_ACT": (0, 3),
     "BAT_LOW_THR": (0.0, 1.0), "BAT_CRIT_THR": (0.0, 1.0), "BAT_EMERGEN_THR": (0.0, 1.0),
     "BAT_N_CELLS": (1, 16), "BAT1_CAPACITY": (1.0, 1e6), "GF_ACTION": (0, 5),
+    "COM_ARM_ODID": (0, 2), "SIM_ODID_EN": (0, 1), "SIM_ODID_OPT": (0, 7),
     "SIM_HOVER_W": (0.0, 1e5), "SIM_J_PER_M": (0.0, 1e5), "SIM_CHARGE_W": (0.0, 1e7),
     "SIM_GRAB_RAD": (0.0, 1000.0), "SIM_GRAB_ALT": (0.0, 1000.0),
 }

@@ -74,6 +74,16 @@ class Px4:
         """A refusal this autopilot adds to the simulated checks (None: none)."""
         return None
 
+    #: COMMAND_ACK result of an arm the Remote ID check refuses: the Commander answers an arming
+    #: transition that is TRANSITION_DENIED with TEMPORARILY_REJECTED (``Commander.cpp``,
+    #: ``VEHICLE_CMD_COMPONENT_ARM_DISARM``). (The simulator's older refusals answer DENIED.)
+    remote_id_refused_result = mavlink.MAV_RESULT_TEMPORARILY_REJECTED
+
+    def remote_id_check(self, v: Autopilot) -> tuple[str | None, bool]:
+        """``(STATUSTEXT, refuses)`` of the Remote ID arming check (:meth:`sim.remote_id.RemoteId.px4_arm_check`
+        with ``COM_ARM_ODID``): the text is sent with COM_ARM_ODID 1 too, which arms anyway."""
+        return v.remote_id.px4_arm_check(v.params["COM_ARM_ODID"])
+
     def text(self, what: str) -> str:
         """The STATUSTEXT of a plain event (``armed``, ``disarmed``)."""
         return what

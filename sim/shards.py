@@ -108,7 +108,7 @@ def plan_networks(total: int, base: SwarmConfig, per_network: int = MAX_PER_NETW
     for n, size in enumerate(_split(total, count)):
         off = n * stride
         try:
-            cfg = replace(base, vehicles=size, homes=homes[first:first + size],
+            cfg = replace(base, vehicles=size, homes=homes[first:first + size], first_index=first,
                           gcs_port_base=base.gcs_port_base + off, gcs_remote_port=base.gcs_remote_port + off,
                           api_port_base=base.api_port_base + off, api_remote_base=base.api_remote_base + off,
                           tcp_port_base=None if base.tcp_port_base is None else base.tcp_port_base + 10 * first,

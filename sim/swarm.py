@@ -113,10 +113,13 @@ class Swarm(SwarmLoop, SwarmApi, FaultIsolation, SwarmSockets):
         self.error: BaseException | None = None
         self.selector = selectors.DefaultSelector()
         self.on_close: list[Callable[[], None]] = []  # services in this loop (the control channel)
+        self.utc_epoch_s = time.time()  # the vehicles' GPS (UTC) time at t = 0
         self.vehicles = [Vehicle(self, i, homes[i], kin=self.kin, batteries=self.batteries, airborne=self.airborne,
                                  homes=self.home_enu, params=cfg.params, first_sysid=cfg.sysid,
-                                 personality=ArduCopter() if cfg.autopilot == "ardupilot" else Px4())
+                                 personality=ArduCopter() if cfg.autopilot == "ardupilot" else Px4(),
+                                 global_index=cfg.first_index + i)
                          for i in range(n)]
+        self._remote_id_due = np.array([v.remote_id.next_due_s for v in self.vehicles])  # simulated s
         rng = random.Random(cfg.seed)
         # every vehicle's streams share one phase: the high-rate messages of the whole swarm are due on the
         # same ticks and built in one numpy batch (with one coordinate conversion) per tick
@@ -227,13 +230,24 @@ class Swarm(SwarmLoop, SwarmApi, FaultIsolation, SwarmSockets):
         self._fire_timers()
         self.stream_clock.send_due(self.t, self.vehicles, self._stream_frame,
                                    lambda i, name, exc: self._fault(i, f"building {name}", exc))
+        self._send_remote_ids()
         if self.ticks % int(round(1.0 / self.dt)) == 0:
             for v in self.vehicles:
                 self._guard(v.i, "slow tick", v.slow_tick)
+                self._remote_id_due[v.i] = v.remote_id.next_due_s  # a SET_MESSAGE_INTERVAL, DID_ENABLE
         for link in list(self.dirty):
             link.flush(self.t)
             if link.idle:
                 self.dirty.discard(link)
+
+    def _send_remote_ids(self) -> None:
+        """The OPEN_DRONE_ID messages due (:mod:`sim.remote_id`): one comparison over the swarm, a call only
+        for the vehicles with something due."""
+        due = self._remote_id_due
+        for i in np.nonzero(due <= self.t)[0].tolist():
+            v = self.vehicles[i]
+            self._guard(i, "remote id", v.send_remote_id)
+            due[i] = v.remote_id.next_due_s
 
     def _read_sockets(self, timeout: float) -> None:
         for key, _ in self.selector.select(timeout):

@@ -58,7 +58,10 @@ class SwarmApi:
             "mission": {"count": len(v.nav.items), "current": v.nav.current, "reached": v.nav.reached,
                         "state": v.mission_state()},
             "fence_zones": len(v.fence.exclusion) + sum(len(g) for g in v.fence.inclusion.values()),
-            "faults": {**v.faults.to_dict(), "links": {ln.name: ln.faults.to_dict() for ln in v.links}},
+            "faults": {**v.faults.to_dict(), "remote_id_failure": not v.remote_id.healthy,
+                       "links": {ln.name: ln.faults.to_dict() for ln in v.links}},
+            "remote_id": {"serial": v.remote_id.serial, "healthy": v.remote_id.healthy,
+                          "enabled": v.remote_id.enabled},
             "home": list(v.home_geo),
         }
 
@@ -100,12 +103,17 @@ class SwarmApi:
                     ln.faults.update(**faults)
 
     def set_vehicle_faults(self, vehicle: int | None = None, *, battery_failure: bool | None = None,
-                           motor_failure: bool | None = None, gps_loss: bool | None = None) -> None:
-        """Switch vehicle faults on (or off) for one vehicle or all; takes effect at the next tick."""
-        self.call(lambda: [self._vehicle_faults(v, battery_failure, motor_failure, gps_loss)
+                           motor_failure: bool | None = None, gps_loss: bool | None = None,
+                           remote_id_failure: bool | None = None) -> None:
+        """Switch vehicle faults on (or off) for one vehicle or all; takes effect at the next tick.
+        ``remote_id_failure``: the Remote ID module reports PRE_ARM_FAIL_GENERIC (:mod:`sim.remote_id`)."""
+        self.call(lambda: [self._vehicle_faults(v, battery_failure, motor_failure, gps_loss, remote_id_failure)
                            for v in self._select(vehicle)])
 
-    def _vehicle_faults(self, v, battery_failure, motor_failure, gps_loss) -> None:
+    def _vehicle_faults(self, v, battery_failure, motor_failure, gps_loss, remote_id_failure=None) -> None:
+        if remote_id_failure is not None and bool(remote_id_failure) == v.remote_id.healthy:
+            v.remote_id.set_failed(bool(remote_id_failure))
+            v.event("Remote ID failure" if remote_id_failure else "Remote ID healthy", "warning", wire=False)
         f = v.faults
         if battery_failure is not None:
             if battery_failure and not f.battery_failure:

@@ -29,6 +29,7 @@ from sim.inbox import Inbox
 from sim.navigator import MissionState, Navigator
 from sim.params import ParameterTable
 from sim.personality import Px4
+from sim.remote_id import RemoteId, RemoteIdState, serial_number
 from sim.telemetry import build_message
 
 __all__ = ["Vehicle", "SEVERITY", "system_id", "MAX_UNIQUE_SYSIDS"]
@@ -72,7 +73,7 @@ class Vehicle(Inbox, Failsafes, Gripper):
 
     def __init__(self, host: VehicleHost, i: int, home_geo: tuple[float, float, float], *, kin, batteries,
                  airborne: np.ndarray, homes: np.ndarray, params: dict[str, float] | None = None,
-                 first_sysid: int = 1, personality: Px4 | None = None) -> None:
+                 first_sysid: int = 1, personality: Px4 | None = None, global_index: int | None = None) -> None:
         self.host = host
         self.personality = personality or Px4()
         self.wire_mode = 0  # the mode number a custom-mode autopilot shows (ArduCopter: STABILIZE at boot)
@@ -104,6 +105,9 @@ class Vehicle(Inbox, Failsafes, Gripper):
         self._battery_level = 0  # 0 ok, 1 low, 2 critical, 3 emergency
         self._reached_repeats = 0
         self._disarm_epoch = 0
+        #: the Remote ID (its own object: serial number from the global index, health, what the ground sent)
+        self.remote_id = RemoteId(self.personality.name, serial_number(i if global_index is None else global_index),
+                                  start_s=host.t)
         self.apply_params()
 
     # ---- state -------------------------------------------------------------------------------------
@@ -157,6 +161,23 @@ class Vehicle(Inbox, Failsafes, Gripper):
         b.n_cells[i] = p["BAT_N_CELLS"]
         b.low_thr[i], b.crit_thr[i], b.emergency_thr[i] = p["BAT_LOW_THR"], p["BAT_CRIT_THR"], p["BAT_EMERGEN_THR"]
         self.takeoff_alt = p["MIS_TAKEOFF_ALT"]
+        self.remote_id.enabled = bool(p["SIM_ODID_EN"])
+
+    # ---- Remote ID ---------------------------------------------------------------------------------
+    def remote_id_state(self) -> RemoteIdState:
+        """What the Remote ID reads of the vehicle now (degrees, metres AMSL, m/s ENU, Unix seconds)."""
+        lat, lon, alt = (float(x) for x in self.host.geodetic(self.i))
+        vel = self.kin.vel[self.i]
+        home_lat, home_lon, home_alt = self.home_geo
+        return RemoteIdState(self.host.utc_epoch_s + self.host.t, lat, lon, alt, home_lat, home_lon, home_alt,
+                             (float(vel[0]), float(vel[1]), float(vel[2])), self.airborne, self.armed,
+                             not self.faults.gps_loss, self.crashed)
+
+    def send_remote_id(self) -> None:
+        """Put the Remote ID's messages now due on every link (the module's from its own component)."""
+        for component, msg in self.remote_id.due(self.host.t, self.remote_id_state()):
+            for link in self.links:
+                link.send(msg, component=None if component == 1 else component)
 
     # ---- events and messages -----------------------------------------------------------------------
     def event(self, text: str, severity: int | str = "info", wire: bool = True) -> None:
