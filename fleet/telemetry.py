@@ -4,7 +4,8 @@
 may share a port, as all simulated vehicles do on the GCS port 14550) and keeps a :class:`VehicleState`
 per (network, system id), updated in the connection's reader thread from HEARTBEAT,
 GLOBAL_POSITION_INT (position, vertical speed), SYS_STATUS / BATTERY_STATUS (percentage, energy
-consumed), EXTENDED_SYS_STATE and STATUSTEXT.
+consumed), EXTENDED_SYS_STATE, STATUSTEXT and the vehicle's Remote ID (OPEN_DRONE_ID_LOCATION, BASIC_ID, and
+the broadcast module's ARM_STATUS from whichever component of the system sends it; :mod:`fleet.remote_id`).
 
 The vehicles' clock: ``time_boot_ms`` of GLOBAL_POSITION_INT. Against the simulator every vehicle boots
 at once, so it is one clock for the whole fleet, running at the simulator's speed-up; against real
@@ -30,6 +31,7 @@ import time
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
+from fleet.remote_id import REMOTE_ID_MESSAGES, RemoteIdSeen
 from missions.client import MissionClient
 from missions.modes import decode_mode
 from planner.geo import Origin, geodetic_to_enu
@@ -78,6 +80,7 @@ class VehicleState:
     landed_state: int = 0
     system_status: int = 0
     texts: list[tuple[float | None, str]] = field(default_factory=list)
+    remote_id: RemoteIdSeen = field(default_factory=RemoteIdSeen)
     track: list[tuple[float, float, float, float]] = field(default_factory=list)
 
     @property
@@ -135,7 +138,7 @@ class VehicleLinks:
             s = self._states[(spec.network, spec.sysid)]
             return VehicleState(s.sysid, s.heard_wall_s, s.time_s, s.lat, s.lon, s.alt_m, s.rel_alt_m,
                                 s.climb_mps, s.battery_pct, s.energy_j, s.armed, s.mode, s.landed_state,
-                                s.system_status)
+                                s.system_status, remote_id=s.remote_id.copy())
 
     def texts_since(self, vehicle: str, index: int) -> list[tuple[float | None, str]]:
         spec = self.specs[vehicle]
@@ -169,7 +172,7 @@ class VehicleLinks:
         def on_message(msg, now_s: float) -> None:
             sysid = msg.get_srcSystem()
             state = self._states.get((network, sysid))
-            if state is None or msg.get_srcComponent() != 1:
+            if state is None or (msg.get_srcComponent() != 1 and msg.get_type() not in REMOTE_ID_MESSAGES):
                 return
             with self._lock:
                 self._update(state, msg, now_s)
@@ -197,6 +200,8 @@ class VehicleLinks:
             s.battery_pct = float(msg.battery_remaining)
         elif kind == "EXTENDED_SYS_STATE":
             s.landed_state = msg.landed_state
+        elif kind in REMOTE_ID_MESSAGES:
+            s.remote_id.update(msg, s.time_s)
         elif kind == "STATUSTEXT":
             text = msg.text if isinstance(msg.text, str) else msg.text.decode(errors="replace")
             s.texts.append((s.time_s, text.rstrip("\x00")))

@@ -16,6 +16,9 @@ latest snapshot of each vehicle, and a :class:`~fleet.dispatch.operation.LegWatc
   flies its queue in order, each leg reserved ahead at its planned take-off (a later start is a ground
   hold), uploaded while the drone waits on the ground and started at that time; with
   ``timetable=False`` a drone takes its next leg when it is ready (first come, first served).
+* **Remote ID**: a leg does not take off on a vehicle whose Remote ID is not healthy, where the
+  operation requires it (``options.require_remote_id``;
+  :meth:`~fleet.dispatch.departures.Departures.remote_id_refusal`).
 * **Hand-offs at stations**, hovering low; each parcel has its own spot (:mod:`fleet.dispatch.parcels`).
 * **Failures** (:mod:`fleet.dispatch.operation` says how each is recognised) mark the vehicle out at
   once; a parcel on board is placed where the vehicle last reported itself once it has come to rest
@@ -289,7 +292,11 @@ class DispatchCore(Recovery, Departures):
                 continue  # the timetable flies it (departures_tick)
             if head is not None and self._ready(head, rows) and (planned < 1 or v in self.reserved):
                 planned += v not in self.reserved
-                out += self._launch(v, d, head, now_s)
+                actions = self._launch(v, d, head, now_s)
+                out += actions
+                if any(isinstance(a, Notify) and a.kind == "failure" for a in actions):  # a leg refused
+                    rows, jobs = self.store.operations(legs=False), self.store.jobs()
+                    heads = queue_heads(rows, jobs)
         if not self.options.serve and not self.flights and not self.settling and all(
                 j["status"] in ENDED for j in self.store.jobs().values()):
             self.store.finish(now_s)
@@ -333,6 +340,9 @@ class DispatchCore(Recovery, Departures):
                 self.store.log("hold", now_s, v, row["job"], index=row["index"], until_s=start_s)
                 return [self._note("hold", v, row["job"], index=row["index"], until_s=start_s)]
             return []
+        refused = self.remote_id_refusal(v, row["job"], int(row["index"]), now_s)
+        if refused is not None:
+            return refused
         del self.reserved[v]
         hold = self.held.pop(v, None)
         s = self.snaps[v]

@@ -13,6 +13,8 @@ take off on time. Methods of :class:`Departures`, a base of :class:`~fleet.dispa
 * **Upload ahead.** A drone on the ground whose next leg is in the timetable uploads it at once (its
   parcel need not be there yet), then waits for the leg's planned take-off less the measured start
   time, and its parcel; then it is started (:class:`~fleet.dispatch.events.Start`).
+* **Remote ID.** A leg about to take off on a vehicle whose Remote ID is not healthy is refused, where
+  the operation requires Remote ID (:meth:`Departures.remote_id_refusal`).
 * **Late.** A leg that cannot take off within half of ``intent_slack_s`` of its slot is reserved
   again from now, keeping its place ahead of the later legs (:mod:`fleet.dispatch.late_legs`). Legs on
   time keep theirs, so holds are granted in the timetable's order, not first come, first served.
@@ -32,7 +34,7 @@ from typing import Any
 
 from fleet.dispatch.airspace import AirspaceError
 from fleet.dispatch.assignment import queue_heads
-from fleet.dispatch.events import Action, Start, Upload
+from fleet.dispatch.events import Action, Notify, Start, Upload
 from fleet.dispatch.late_legs import LATE_S, LateLegs
 from fleet.dispatch.operation import Flight, Leg, build_leg, leg_lower_bound_s
 from fleet.dispatch.store import ENDED
@@ -302,7 +304,10 @@ class Departures(LateLegs):
             e = None if head is None else self.timetable.get((head["job"], int(head["index"])))
             if e is None or e.vehicle != v:
                 continue
-            out += self._depart(v, e, head, rows, now_s)
+            actions = self._depart(v, e, head, rows, now_s)
+            out += actions
+            if any(isinstance(a, Notify) and a.kind == "failure" for a in actions):
+                break  # a leg refused: the queues changed, the other take-offs wait for the next tick
         if self.tt_phase == "running" and self.tt_dirty:
             # a few legs a turn, after the take-offs due: planning a whole round at once would hold the
             # loop (and every take-off due meanwhile) for seconds
@@ -347,7 +352,25 @@ class Departures(LateLegs):
         if now_s + lead + charge > e.start_s + self.options.intent_slack_s / 2 and not self.late_take_off(
                 v, e, now_s, lead + charge):
             return []
-        return [] if charge > 0 else self._take_off(v, e, now_s)
+        if charge > 0:
+            return []
+        refused = self.remote_id_refusal(v, e.job, e.index, now_s)
+        return refused if refused is not None else self._take_off(v, e, now_s)
+
+    def remote_id_refusal(self, v: str, job: str, index: int, now_s: float) -> list[Action] | None:
+        """Where the operation requires Remote ID (``options.require_remote_id``), a vehicle whose Remote ID
+        is not healthy (its snapshot's ``remote_id_fault``, :func:`fleet.remote_id.remote_id_fault`) is
+        refused the leg about to take off: it is taken out (failure ``remote-id``, the reason in its
+        detail), and its legs go to the drones left, as after any failure on the ground. None: it may go.
+        Taken out rather than held: nothing on the ground mends a Remote ID module during a run, and a
+        vehicle held for ever would hold its queue with it."""
+        if not self.options.require_remote_id:
+            return None
+        s = self.snaps.get(v)
+        if s is None or s.remote_id_fault is None:
+            return None
+        return self.vehicle_failed(v, "remote-id", f"leg {job}.{index} refused: {s.remote_id_fault}", s.position,
+                                   now_s)
 
     def _charge_wait_s(self, v: str, leg: Leg) -> float:
         """Seconds of charging before ``v``'s pack holds ``leg``'s energy and the reserve (0: it does)."""

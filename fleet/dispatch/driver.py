@@ -10,6 +10,10 @@ them up to date from the links' reader threads) and a tick, and carries out the 
 MAVLink work of an action (fence, rally and mission upload with read-back, arm, start; a read-back on
 resume) runs as a chain of the mission client's futures, advanced by the same loop without blocking
 it, so one slow upload never holds up another vehicle's telemetry, and there is no thread per drone.
+Each turn also sends the operation's Remote ID as a ground station does (OPEN_DRONE_ID_SYSTEM with the
+depot as the operator's position, OPERATOR_ID; once a second of the vehicles' clock), asks each vehicle
+for its BASIC_ID until one is heard, and gives each snapshot its Remote ID verdict
+(:func:`fleet.remote_id.remote_id_fault`), which the core refuses a leg on.
 """
 
 from __future__ import annotations
@@ -42,9 +46,17 @@ from fleet.dispatch.options import DispatchOptions, RunFinished, assign_vehicles
 from fleet.dispatch.parcels import Spots
 from fleet.dispatch.preflight import predict, predicted_schedule
 from fleet.dispatch.store import DispatchStore
-from fleet.dispatch.vehicle_io import TELEMETRY_RATES_HZ, IoChain, mode_step, start_steps
+from fleet.dispatch.vehicle_io import (
+    BASIC_ID_RATE_HZ,
+    TELEMETRY_RATES_HZ,
+    IoChain,
+    mode_step,
+    operator_broadcast,
+    start_steps,
+)
 from fleet.instance import Instance
 from fleet.legs import PlannedLegs
+from fleet.remote_id import OperatorBroadcast, remote_id_fault
 from fleet.schedule import Schedule
 from fleet.schedulers import solve
 from fleet.schedulers.retime import retime_schedule
@@ -88,6 +100,8 @@ class Dispatcher(Inbox):
         self.prediction: dict[str, Any] | None = None
         self._epoch_unix_s = time.time()
         self._spots = Spots(world, instance, instance.table(), options.pad_spacing_m)
+        self._operator: OperatorBroadcast | None = None  # the ground's Remote ID messages (run)
+        self._basic_id_asked: dict[str, float] = {}  # vehicle -> when BASIC_ID was last asked for (vehicles' clock)
 
     @classmethod
     def resume(cls, db_path: str | Path, on_event: Callable[[str, dict[str, Any]], None] | None = None,
@@ -218,12 +232,15 @@ class Dispatcher(Inbox):
         self._notify(Notify("schedule", {"t_s": self.links.clock_s(), "vehicle": None, "job": None,
                                          "operations": len(core.store.operations())}))
         self._wait_vehicles()
+        self._operator = operator_broadcast(core.world, core.instance, len(self.specs), self.options.operator_id)
+        self._send_remote_id()
         self._feed_snapshots()
         self._execute(core.start(self.links.clock_s()))
         deadline = math.inf if self.options.serve else time.monotonic() + self.options.deadline_wall_s
         next_save = next_status = 0.0
         while not core.done and not self._stop.is_set() and time.monotonic() < deadline:
             self._drain_inbox()
+            self._send_remote_id()
             self._feed_snapshots()
             self._poll_io()
             self._execute(core.handle(Tick(), self.links.clock_s()))
@@ -253,16 +270,40 @@ class Dispatcher(Inbox):
                                             ) if heard else []
         pos = {i: (float(e[0]), float(e[1]), float(e[2])) for i, e in zip(heard, enu, strict=True)}
         for i, spec in enumerate(self.specs):
-            self._execute(self.core.handle(self._snapshot(spec, states[i], pos.get(i)), now))
+            if states[i].remote_id.basic_id is None:
+                self._ask_basic_id(spec, now)
+            self._execute(self.core.handle(self._snapshot(spec, states[i], pos.get(i), now), now))
 
-    def _snapshot(self, spec: VehicleSpec, s, pos: tuple[float, float, float] | None) -> Snapshot:
+    def _send_remote_id(self) -> None:
+        """The operation's OPEN_DRONE_ID_SYSTEM and OPERATOR_ID once a second of the vehicles' clock, to
+        every vehicle of every network (:class:`fleet.remote_id.OperatorBroadcast`); fire and forget."""
+        if self._operator is None:
+            return
+        now = self.links.clock_s()
+        for msg in self._operator.due(now, self._epoch_unix_s + now):
+            for client in self.links.clients.values():
+                try:
+                    client.conn.send(msg)
+                except OSError:
+                    pass  # a link that cannot send now: the vehicle's silence is judged elsewhere
+
+    def _ask_basic_id(self, spec: VehicleSpec, now: float) -> None:
+        """PX4 sends OPEN_DRONE_ID_BASIC_ID only when asked: ask, and again every 5 s until one is heard."""
+        if now - self._basic_id_asked.get(spec.id, -math.inf) < 1.0 / BASIC_ID_RATE_HZ:
+            return
+        self._basic_id_asked[spec.id] = now
+        self.links.client(spec.id).conn.send(mavlink.MAVLink_command_long_message(
+            spec.sysid, 1, mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, 0, mavlink.MAVLINK_MSG_ID_OPEN_DRONE_ID_BASIC_ID,
+            1e6 / BASIC_ID_RATE_HZ, 0, 0, 0, 0, 0), system=spec.sysid)
+
+    def _snapshot(self, spec: VehicleSpec, s, pos: tuple[float, float, float] | None, now: float) -> Snapshot:
         texts = self.links.texts_since(spec.id, self._texts_seen.get(spec.id, 0))
         self._texts_seen[spec.id] = self._texts_seen.get(spec.id, 0) + len(texts)
         p = self.links.client(spec.id).mission_progress(spec.sysid)
         silent = self.links.silence_s(s)
         return Snapshot(spec.id, silent, pos, s.climb_mps, s.armed, s.mode, s.landed_state, s.system_status,
                         s.battery_pct, s.energy_j, p.current, p.total, p.state, tuple(t for _, t in texts),
-                        mission_ended=p.finished)
+                        mission_ended=p.finished, remote_id_fault=remote_id_fault(s.remote_id, now))
 
     def _execute(self, actions: list[Action]) -> None:
         for a in actions:

@@ -42,7 +42,8 @@ class Snapshot:
     judgement that the mission has ended (:attr:`missions.progress.MissionProgress.finished`: COMPLETE,
     the last item reached, or the last item current and then disarmed); ``texts``: the
     STATUSTEXTs new since the previous snapshot; ``mode``: the meaning of the flight mode
-    (:class:`missions.modes.Meaning` value: "mission", "rtl", "land", "hold", ...)."""
+    (:class:`missions.modes.Meaning` value: "mission", "rtl", "land", "hold", ...); ``remote_id_fault``:
+    why the vehicle's Remote ID is not healthy (:func:`fleet.remote_id.remote_id_fault`), None if it is."""
 
     vehicle: str
     silent_s: float
@@ -59,6 +60,7 @@ class Snapshot:
     mission_state: int = 0
     texts: tuple[str, ...] = ()
     mission_ended: bool = False
+    remote_id_fault: str | None = None
 
     @property
     def in_air(self) -> bool:

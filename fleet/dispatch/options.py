@@ -14,6 +14,7 @@ import shapely
 
 from fleet.errors import FleetError
 from fleet.instance import Instance
+from fleet.remote_id import DEFAULT_OPERATOR_ID
 from fleet.telemetry import VehicleSpec
 from planner import World
 
@@ -75,6 +76,13 @@ class DispatchOptions:
     # charger's figure goes here); the timetable counts that charging (fleet.dispatch.timetable.Batteries)
     battery_reserve: float = 0.2
     charge_w: float = 500.0
+    # Remote ID (fleet.remote_id): a leg takes off only on a vehicle whose Remote ID is healthy, else the
+    # vehicle is taken out ("remote-id") and its legs go to the others. On by default: EU (2019/945,
+    # 2019/947) and US (14 CFR 89) rules require Remote ID; off only where the operation is exempt
+    require_remote_id: bool = True
+    # the OPEN_DRONE_ID_OPERATOR_ID the dispatcher sends (the operator registration number an authority
+    # issued; the default is a placeholder no authority issued)
+    operator_id: str = DEFAULT_OPERATOR_ID
 
 
 def parcel_spot(base: Sequence[float], slot: int, spacing_m: float, world: World | None = None

@@ -1,18 +1,24 @@
 """What the driver sends to the vehicles besides missions: the telemetry it asks for, how a leg is
-started on each autopilot family, and its MAVLink steps chained without blocking (one :class:`IoChain`
-per vehicle, advanced by the driver's loop)."""
+started on each autopilot family, its MAVLink steps chained without blocking (one :class:`IoChain`
+per vehicle, advanced by the driver's loop), and the operation's Remote ID as a ground station sends it
+(:func:`operator_broadcast`, :mod:`fleet.remote_id`)."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from concurrent.futures import Future
 
 from pymavlink.dialects.v20 import common as mavlink
 
+from fleet.instance import Instance
+from fleet.remote_id import OperatorBroadcast, OperatorInfo
 from missions.errors import MissionError
 from missions.modes import ARDUPILOT, Meaning
+from planner import World
 
-__all__ = ["IoChain", "TELEMETRY_RATES_HZ", "start_steps", "mode_step"]
+__all__ = ["IoChain", "TELEMETRY_RATES_HZ", "start_steps", "mode_step", "operator_broadcast",
+           "BASIC_ID_RATE_HZ"]
 
 #: message id -> Hz (0: off) asked of every vehicle with SET_MESSAGE_INTERVAL; in the vehicle's time.
 #: Positions, battery, landed state and mission progress are what the core reads; the rest is turned off
@@ -30,6 +36,11 @@ TELEMETRY_RATES_HZ = {
     mavlink.MAVLINK_MSG_ID_EXTENDED_SYS_STATE: 1.0,
     mavlink.MAVLINK_MSG_ID_MISSION_CURRENT: 1.0,
 }
+#: OPEN_DRONE_ID_BASIC_ID asked of every vehicle: PX4 streams LOCATION and SYSTEM at 1 Hz but BASIC_ID
+#: only when asked (its docs, "Implementation"), and the health needs it (fleet.remote_id); asked again
+#: every 5 s until one is heard. The Remote ID's other messages keep the vehicle's rates: in the
+#: simulator a SET_MESSAGE_INTERVAL of them changes the broadcast itself (sim.remote_id)
+BASIC_ID_RATE_HZ = 0.2
 
 
 class IoChain:
@@ -72,3 +83,18 @@ def mode_step(client, sysid: int, meaning: Meaning) -> Callable[[], Future]:
     """A step: DO_SET_MODE to the vehicle family's mode of ``meaning``."""
     return lambda: client.command_async(mavlink.MAV_CMD_DO_SET_MODE, client.profile(sysid).set_mode_params(meaning),
                                         system=sysid)
+
+
+def operator_broadcast(world: World, instance: Instance, vehicles: int, operator_id: str) -> OperatorBroadcast:
+    """The operation's OPEN_DRONE_ID_SYSTEM and OPERATOR_ID (:class:`fleet.remote_id.OperatorBroadcast`):
+    the operator at the first depot (at ground level, metres AMSL), the area every vehicle flies in (the
+    radius from the depot that holds every station and depot, the world's floor and ceiling AMSL)."""
+    model = instance.model
+    depot = model.depots[0]
+    points = [(st.position[0], st.position[1]) for st in model.stations] + [(d.x, d.y) for d in model.depots]
+    radius = max((math.hypot(x - depot.x, y - depot.y) for x, y in points), default=0.0)
+    lat, lon, alt = (float(v) for v in world.to_geodetic([[depot.x, depot.y, depot.z]])[0])
+    ground = world.origin.alt
+    info = OperatorInfo(lat, lon, alt, vehicles, radius, ground + world.bounds.zmax, ground + world.bounds.zmin,
+                        operator_id)
+    return OperatorBroadcast(info)

@@ -65,6 +65,7 @@ class ToyVehicle:
     charge_w: float = 0.0      # W into the pack while landed and disarmed (0: the pack stays as it is)
     battery_j: float = 1.0
     stepped_s: float | None = None
+    remote_id_fault: str | None = None  # what the driver's Remote ID verdict would say (None: healthy)
 
     def __post_init__(self) -> None:
         self.position = self.home
@@ -112,7 +113,8 @@ class ToyVehicle:
         texts, self.texts = tuple(self.texts), []
         self.last = Snapshot(self.id, now_s - self.heard_s, self.position, self.climb, self.armed,
                         "mission" if self.state == 3 else "hold", self.landed, self.status,
-                        float(int(self.battery_pct)), 1000.0 * now_s, self.current, len(self.items), self.state, texts)
+                        float(int(self.battery_pct)), 1000.0 * now_s, self.current, len(self.items), self.state, texts,
+                        remote_id_fault=self.remote_id_fault)
         return self.last
 
 
