@@ -60,10 +60,22 @@ class SwarmApi:
             "fence_zones": len(v.fence.exclusion) + sum(len(g) for g in v.fence.inclusion.values()),
             "faults": {**v.faults.to_dict(), "remote_id_failure": not v.remote_id.healthy,
                        "links": {ln.name: ln.faults.to_dict() for ln in v.links}},
-            "remote_id": {"serial": v.remote_id.serial, "healthy": v.remote_id.healthy,
-                          "enabled": v.remote_id.enabled},
+            "remote_id": self._remote_id_state(v),
             "home": list(v.home_geo),
         }
+
+    @staticmethod
+    def _remote_id_state(v) -> dict:
+        """The vehicle's Remote ID: serial, health, and what the ground last sent it (operator id, the
+        operator's position in degrees and metres AMSL)."""
+        rid = v.remote_id
+        system, op = rid.system_rx, rid.operator_id_rx
+        text = None if op is None else op.operator_id
+        return {"serial": rid.serial, "healthy": rid.healthy, "enabled": rid.enabled,
+                "operator_id": (text.decode("ascii", "replace") if isinstance(text, bytes) else text),
+                "operator": None if system is None else [system.operator_latitude / 1e7,
+                                                         system.operator_longitude / 1e7,
+                                                         system.operator_altitude_geo]}
 
     def time_s(self) -> float:
         """Simulated seconds since start."""

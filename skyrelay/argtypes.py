@@ -11,7 +11,7 @@ import argparse
 import math
 from collections.abc import Callable
 
-__all__ = ["int_in", "float_in", "SEED"]
+__all__ = ["int_in", "float_in", "SEED", "operator_id"]
 
 
 def int_in(lo: int, hi: int) -> Callable[[str], int]:
@@ -49,3 +49,11 @@ def float_in(lo: float, hi: float, lo_open: bool = False) -> Callable[[str], flo
 
 SEED = int_in(0, 2**64 - 1)
 """A random seed: numpy's generators take non-negative integers only (``--seed -1`` was a traceback)."""
+
+
+def operator_id(text: str) -> str:
+    """An OPEN_DRONE_ID_OPERATOR_ID: 1 to 20 printable ASCII characters (the message's ``char[20]``)."""
+    if not 1 <= len(text) <= 20 or not all(" " < c <= "~" for c in text):
+        raise argparse.ArgumentTypeError(f"an operator id is 1 to 20 printable ASCII characters without spaces, "
+                                         f"got {text!r}")
+    return text

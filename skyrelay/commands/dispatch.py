@@ -6,7 +6,9 @@ Inputs: ``--world`` (world JSON), ``--stations`` (an instance file from ``skyrel
 the vehicle's system id, and the index of its home station; each station needs as many vehicles as it has
 drones). The run is recorded in ``--db`` (a new file: an existing one is refused unless ``--force-new``);
 ``--resume DB`` continues a run after a crash (a finished run is reported and left alone). Progress is
-one line per event; the report goes to ``--out``.
+one line per event; the report goes to ``--out``. Remote ID: ``--operator-id`` is the operator id sent
+to every vehicle (OPEN_DRONE_ID_OPERATOR_ID), ``--no-remote-id`` flies vehicles whose Remote ID is not
+healthy (by default their legs are refused, :mod:`fleet.remote_id`).
 """
 
 from __future__ import annotations
@@ -14,6 +16,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 from typing import Any
+
+from skyrelay.argtypes import operator_id
 
 __all__ = ["register"]
 
@@ -34,6 +38,11 @@ def register(subparsers) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--cruise-alt", type=float, default=40.0, metavar="M", help="cruise altitude, metres")
     p.add_argument("--speed", type=float, default=10.0, metavar="MPS", help="cruise speed, m/s")
+    p.add_argument("--operator-id", type=operator_id, default=None, metavar="ID",
+                   help="the operator registration number sent as OPEN_DRONE_ID_OPERATOR_ID "
+                        "(default: a placeholder, SKYRELAY-OPERATOR)")
+    p.add_argument("--no-remote-id", action="store_true",
+                   help="fly vehicles whose Remote ID is not healthy (an operation exempt from Remote ID)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=_dispatch)
 
@@ -81,8 +90,10 @@ def _dispatch(args: argparse.Namespace) -> int:
             raise _InputError("missing " + ", ".join(f"--{m}" for m in missing) + " (or give --resume DB)")
         world = World.load(args.world)
         instance = _instance(args.stations, args.jobs)
+        remote_id = {"require_remote_id": not args.no_remote_id,
+                     **({"operator_id": args.operator_id} if args.operator_id else {})}
         options = DispatchOptions(algorithm=args.algorithm, seed=args.seed, cruise_alt_m=args.cruise_alt,
-                                  speed_mps=args.speed)
+                                  speed_mps=args.speed, **remote_id)
         if Path(args.db).exists() and not args.force_new:  # before any vehicle link is opened
             raise _InputError(f"{args.db} already exists: continue that run with --resume {args.db}, "
                               f"or replace it with --force-new")
