@@ -41,11 +41,12 @@ Vehicles are 0-based indices; positions ENU metres or lat/lon degrees. Ops:
   "near_misses", "collisions"}`` (counts of encounters, :mod:`sim.proximity`)
 * ``{"op": "encounters", "since": 0}`` -> ``[{"t_s", "vehicles": [sysid, sysid], "min_horizontal_m",
   "min_vertical_m", "min_3d_m", "kind" ("near-miss" | "collision")}]``
-* ``{"op": "state", "vehicle": 0}`` -> mode, armed, airborne, crashed, enu, lat, lon, alt, battery, parcel, mission
+* ``{"op": "state", "vehicle": 0}`` -> mode, armed, airborne, crashed, enu, lat, lon, alt, battery, parcel, mission,
+  remote_id (serial, healthy, what the ground sent: operator_id, operator)
 * ``{"op": "faults", "vehicle": 0 | null, "link": "gcs" | "api" | null, <fields>}`` with link fields
   ``loss``, ``delay_s``, ``jitter_s``, ``duplicate``, ``reorder`` (probabilities / seconds),
   ``outages`` (``[[start_s, end_s], ...]`` simulated time) and vehicle fields ``battery_failure``,
-  ``motor_failure``, ``gps_loss`` (booleans); ``vehicle: null`` means all -> ``null``
+  ``motor_failure``, ``gps_loss``, ``remote_id_failure`` (booleans); ``vehicle: null`` means all -> ``null``
 * ``{"op": "add_parcel", "parcel": "p1", "lat": .., "lon": ..}`` (or ``"enu": [x, y, z]``) -> ``null``
 * ``{"op": "add_station", "lat": .., "lon": .., "radius_m": 5}`` -> ``null``
 * ``{"op": "custody", "parcel": "p1" | null}`` -> ``[{"t_s", "parcel", "action" (placed | grabbed |

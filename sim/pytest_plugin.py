@@ -56,7 +56,7 @@ class MockControl:
         return self.client.request("state", vehicle=self.index)
 
     def faults(self, **fields) -> None:
-        """Vehicle faults (``motor_failure``, ``battery_failure``, ``gps_loss``) or link faults
+        """Vehicle faults (``motor_failure``, ``battery_failure``, ``gps_loss``, ``remote_id_failure``) or link faults
         (``loss``, ``delay_s``, ``jitter_s``, ``duplicate``, ``reorder``, ``outages``, ``link``)."""
         self.client.request("faults", vehicle=self.index, **fields)
 
