@@ -92,26 +92,31 @@ class FrameEncoder:
         return self.frame(cls, payload)
 
     def encode_as(self, msg, component: int) -> bytes:
-        """One frame of a pymavlink message sent by another component of the system (the Remote ID
-        module, :mod:`sim.remote_id`); packed on its own, never cached."""
+        """One frame of a pymavlink message from ``component`` of the system (the Remote ID's messages,
+        :mod:`sim.remote_id`, with array fields): pymavlink packs it once, and the payload it packed
+        (trimmed, as MAVLink 2 sends it) is kept on the message for the vehicle's other links."""
+        payload = getattr(msg, "_sim_payload", None)
+        if payload is not None:
+            return self.frame(type(msg), payload, component)
         mav = self.mav
         own = mav.srcComponent
         mav.srcComponent = component
         try:
-            frame = msg.pack(mav, force_mavlink1=False)
+            frame = msg.pack(mav)
         finally:
             mav.srcComponent = own
         mav.seq = (mav.seq + 1) & 0xFF
+        msg._sim_payload = frame[10:10 + frame[1]]
         return frame
 
-    def frame(self, cls, payload: bytes) -> bytes:
+    def frame(self, cls, payload: bytes, component: int | None = None) -> bytes:
         """One frame of an already packed (and trimmed) payload of message class ``cls``."""
         mav = self.mav
         signing = mav.signing
         signed = signing.sign_outgoing
         mid = cls.id
-        head = _HEADER.pack(0xFD, len(payload), 1 if signed else 0, 0, mav.seq, mav.srcSystem, mav.srcComponent,
-                            mid & 0xFFFF, mid >> 16)
+        head = _HEADER.pack(0xFD, len(payload), 1 if signed else 0, 0, mav.seq, mav.srcSystem,
+                            mav.srcComponent if component is None else component, mid & 0xFFFF, mid >> 16)
         mav.seq = (mav.seq + 1) & 0xFF
         crc = _mcrf4xx(head[1:] + payload + bytes((cls.crc_extra,)), 0xFFFF)
         frame = head + payload + struct.pack("<H", crc)

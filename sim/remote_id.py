@@ -171,6 +171,11 @@ class RemoteId:
         self._next[name] = now_s if period > 0 else math.inf
         return True
 
+    def delay(self, seconds: float) -> None:
+        """Every message's next time ``seconds`` later: the swarm puts them on its streams' phase, so that
+        they go out in the datagrams of the 1 Hz telemetry rather than in datagrams of their own."""
+        self._next = {name: when + seconds for name, when in self._next.items()}
+
     def set_failed(self, failed: bool) -> None:
         """The fault ``remote_id_failure``: the module reports PRE_ARM_FAIL_GENERIC (or recovers)."""
         self.healthy = not failed

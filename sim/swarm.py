@@ -119,12 +119,14 @@ class Swarm(SwarmLoop, SwarmApi, FaultIsolation, SwarmSockets):
                                  personality=ArduCopter() if cfg.autopilot == "ardupilot" else Px4(),
                                  global_index=cfg.first_index + i)
                          for i in range(n)]
-        self._remote_id_due = np.array([v.remote_id.next_due_s for v in self.vehicles])  # simulated s
         rng = random.Random(cfg.seed)
         # every vehicle's streams share one phase: the high-rate messages of the whole swarm are due on the
         # same ticks and built in one numpy batch (with one coordinate conversion) per tick
-        self.stream_clock = StreamClock(n, np.full(n, rng.random() * 0.2),
-                                        links=2 if cfg.tcp_port_base is None else 3)
+        phase = rng.random() * 0.2
+        self.stream_clock = StreamClock(n, np.full(n, phase), links=2 if cfg.tcp_port_base is None else 3)
+        for v in self.vehicles:  # the Remote ID's messages in the same datagrams as the 1 Hz streams
+            v.remote_id.delay(phase)
+        self._remote_id_due = np.array([v.remote_id.next_due_s for v in self.vehicles])  # simulated s
         for v in self.vehicles:  # the rates in which the autopilot differs from PX4's
             for name, hz in v.personality.stream_rates_hz.items():
                 for link in range(self.stream_clock.links):

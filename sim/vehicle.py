@@ -176,8 +176,8 @@ class Vehicle(Inbox, Failsafes, Gripper):
     def send_remote_id(self) -> None:
         """Put the Remote ID's messages now due on every link (the module's from its own component)."""
         for component, msg in self.remote_id.due(self.host.t, self.remote_id_state()):
-            for link in self.links:
-                link.send(msg, component=None if component == 1 else component)
+            for link in self.links:  # packed once, framed per link (sim.framing.FrameEncoder.encode_as)
+                link.send(msg, component=component)
 
     # ---- events and messages -----------------------------------------------------------------------
     def event(self, text: str, severity: int | str = "info", wire: bool = True) -> None:

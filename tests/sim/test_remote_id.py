@@ -257,3 +257,23 @@ def test_ardupilot_refuses_to_arm_when_did_options_enforce_it():
     assert no_operator.result == failed.result == mavlink.MAV_RESULT_FAILED
     assert [t.text for t in first] == ["Arm: OpenDroneID: operator location must be set"]
     assert [t.text for t in second] == [f"Arm: OpenDroneID: {FAILURE_TEXT}"]
+
+
+def test_remote_id_frames_are_signed_on_every_link_of_a_signing_vehicle():
+    from sim.signing import key_from_passphrase
+
+    key = key_from_passphrase("skyrelay test key")
+    s = open_swarm(1, speedup=SPEEDUP, signing_key=key).start()
+    try:
+        got = {}
+        for link in ("gcs", "api"):  # the first link packs with pymavlink, the others reuse the payload
+            conn = connect(s, 0, link)
+            conn.setup_signing(key, sign_outgoing=True)
+            conn.mav.heartbeat_send(6, 8, 0, 0, 0)
+            got[link] = [recv(conn, name, 5.0) for name in ("OPEN_DRONE_ID_LOCATION", "OPEN_DRONE_ID_ARM_STATUS")]
+            conn.close()
+    finally:
+        s.stop()
+    for link, msgs in got.items():
+        assert all(m is not None and m._signed for m in msgs), link
+        assert msgs[1].get_srcComponent() == mavlink.MAV_COMP_ID_ODID_TXRX_1
