@@ -16,6 +16,7 @@ from fleet.instance import Instance, random_jobs, thesis_instance, world_instanc
 from fleet.jobs import Job, Operation, OperationOption, OperationTable, StationGraph, build_operations, retime
 from fleet.leg_matrix import LegFailure, LegMatrixReport, MatrixLegs, needed_legs, plan_leg_matrix, plan_legs
 from fleet.legs import CachedLegSource, EuclideanLegs, Leg, LegSource, PlannedLegs, Trip, battery_seconds
+from fleet.remote_id import OperatorBroadcast, OperatorInfo, RemoteIdSeen, remote_id_fault
 from fleet.schedule import Schedule, ScheduledOperation, from_decoded
 from fleet.schedulers import ALGORITHMS, lower_bound, reschedule, retime_schedule, solve, solve_decoder
 from fleet.timing import FlightTimeline, delivery_timeline, flight_energy_j, flight_timeline
@@ -30,5 +31,6 @@ __all__ = [
     "FlightTimeline", "flight_timeline", "flight_energy_j", "delivery_timeline",
     "plan_leg_matrix", "plan_legs", "needed_legs", "LegFailure", "LegMatrixReport", "MatrixLegs",
     "Schedule", "ScheduledOperation", "from_decoded",
+    "RemoteIdSeen", "remote_id_fault", "OperatorInfo", "OperatorBroadcast",
     "ALGORITHMS", "solve", "solve_decoder", "lower_bound", "reschedule", "retime_schedule",
 ]

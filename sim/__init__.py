@@ -71,6 +71,7 @@ from sim.custody import CustodyEvent, ParcelLedger
 from sim.errors import ControlError, SimConfigError, SimError
 from sim.faults import LinkFaults, VehicleFaults
 from sim.process import NetworkPorts, SwarmProcess
+from sim.remote_id import RemoteId, RemoteIdState, serial_number
 from sim.shards import Network, group_networks, plan_networks
 from sim.signing import SignatureVerifier, key_from_passphrase, load_key
 from sim.swarm import Swarm, VehicleEvent
@@ -93,6 +94,9 @@ __all__ = [
     "ParcelLedger",
     "LinkFaults",
     "VehicleFaults",
+    "RemoteId",
+    "RemoteIdState",
+    "serial_number",
     "SignatureVerifier",
     "load_key",
     "key_from_passphrase",
