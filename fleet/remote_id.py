@@ -10,7 +10,8 @@ shows; PX4 sends it only when asked, so the driver asks), and, where the vehicle
 module's OPEN_DRONE_ID_ARM_STATUS (ArduPilot and PX4 with forwarding; QGroundControl reads it from
 component 236, ``src/Vehicle/RemoteIDManager.cc`` ``_handleArmStatus``), the last one is at most
 :data:`MAX_AGE_S` old and says GOOD_TO_ARM (QGroundControl's ``RID_TIMEOUT`` is 2.5 s). A vehicle that
-never sent an ARM_STATUS is judged on the first two alone.
+never sent an ARM_STATUS is judged on the first two alone. What has never been heard in the first
+:data:`LISTEN_S` seconds of listening is not judged yet (:func:`remote_id_pending`): the leg waits.
 
 **What a ground station sends** (:class:`OperatorBroadcast`, as QGroundControl's ``RemoteIDManager``:
 ``_sendMessages`` every ``SENDING_RATE_MSEC`` 1000 ms): OPEN_DRONE_ID_SYSTEM with the operator's
@@ -32,11 +33,14 @@ from dataclasses import dataclass
 
 from pymavlink.dialects.v20 import common as mavlink
 
-__all__ = ["RemoteIdSeen", "remote_id_fault", "OperatorInfo", "OperatorBroadcast", "MAX_AGE_S",
-           "DEFAULT_OPERATOR_ID", "REMOTE_ID_MESSAGES"]
+__all__ = ["RemoteIdSeen", "remote_id_fault", "remote_id_pending", "LISTEN_S", "OperatorInfo", "OperatorBroadcast",
+           "MAX_AGE_S", "DEFAULT_OPERATOR_ID", "REMOTE_ID_MESSAGES"]
 
 #: seconds (vehicles' clock) after which a LOCATION or ARM_STATUS is too old
 MAX_AGE_S = 3.0
+#: wall seconds the ground listens before a Remote ID never heard is a fault (BASIC_ID: ArduPilot's every
+#: 3 s, PX4's when asked, again every 5 s)
+LISTEN_S = 10.0
 #: the operator id sent when the options give none: a placeholder that no authority issued (an EU
 #: operator registration number goes here, e.g. "FIN87astrdge12k8")
 DEFAULT_OPERATOR_ID = "SKYRELAY-OPERATOR"
@@ -73,6 +77,13 @@ class RemoteIdSeen:
         elif kind == "OPEN_DRONE_ID_ARM_STATUS":
             error = msg.error if isinstance(msg.error, str) else msg.error.decode("ascii", "replace")
             self.arm_status, self.arm_error, self.arm_status_s = int(msg.status), error.rstrip("\0"), now_s
+
+
+def remote_id_pending(seen: RemoteIdSeen, listening_s: float) -> bool:
+    """Not judged yet: a LOCATION or a BASIC_ID has never been heard and the ground has listened for less
+    than :data:`LISTEN_S` (wall seconds since the links opened: a resumed run's first turns come before
+    the vehicles' next BASIC_ID). A leg waits rather than being refused."""
+    return listening_s < LISTEN_S and (seen.location_s is None or seen.basic_id is None)
 
 
 def remote_id_fault(seen: RemoteIdSeen, now_s: float, max_age_s: float = MAX_AGE_S) -> str | None:

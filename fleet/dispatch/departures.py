@@ -361,12 +361,15 @@ class Departures(LateLegs):
         """Where the operation requires Remote ID (``options.require_remote_id``), a vehicle whose Remote ID
         is not healthy (its snapshot's ``remote_id_fault``, :func:`fleet.remote_id.remote_id_fault`) is
         refused the leg about to take off: it is taken out (failure ``remote-id``, the reason in its
-        detail), and its legs go to the drones left, as after any failure on the ground. None: it may go.
+        detail), and its legs go to the drones left, as after any failure on the ground. None: it may
+        go; ``[]``: not judged yet, it waits.
         Taken out rather than held: nothing on the ground mends a Remote ID module during a run, and a
         vehicle held for ever would hold its queue with it."""
         if not self.options.require_remote_id:
             return None
         s = self.snaps.get(v)
+        if s is not None and s.remote_id_pending:
+            return []  # not judged yet (fleet.remote_id.remote_id_pending): wait
         if s is None or s.remote_id_fault is None:
             return None
         return self.vehicle_failed(v, "remote-id", f"leg {job}.{index} refused: {s.remote_id_fault}", s.position,

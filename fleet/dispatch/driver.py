@@ -56,7 +56,7 @@ from fleet.dispatch.vehicle_io import (
 )
 from fleet.instance import Instance
 from fleet.legs import PlannedLegs
-from fleet.remote_id import OperatorBroadcast, remote_id_fault
+from fleet.remote_id import OperatorBroadcast, remote_id_fault, remote_id_pending
 from fleet.schedule import Schedule
 from fleet.schedulers import solve
 from fleet.schedulers.retime import retime_schedule
@@ -301,9 +301,11 @@ class Dispatcher(Inbox):
         self._texts_seen[spec.id] = self._texts_seen.get(spec.id, 0) + len(texts)
         p = self.links.client(spec.id).mission_progress(spec.sysid)
         silent = self.links.silence_s(s)
+        pending = remote_id_pending(s.remote_id, time.monotonic() - self.links.opened_s)
+        fault = None if pending else remote_id_fault(s.remote_id, now)
         return Snapshot(spec.id, silent, pos, s.climb_mps, s.armed, s.mode, s.landed_state, s.system_status,
                         s.battery_pct, s.energy_j, p.current, p.total, p.state, tuple(t for _, t in texts),
-                        mission_ended=p.finished, remote_id_fault=remote_id_fault(s.remote_id, now))
+                        mission_ended=p.finished, remote_id_fault=fault, remote_id_pending=pending)
 
     def _execute(self, actions: list[Action]) -> None:
         for a in actions:

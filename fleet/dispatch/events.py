@@ -43,7 +43,8 @@ class Snapshot:
     the last item reached, or the last item current and then disarmed); ``texts``: the
     STATUSTEXTs new since the previous snapshot; ``mode``: the meaning of the flight mode
     (:class:`missions.modes.Meaning` value: "mission", "rtl", "land", "hold", ...); ``remote_id_fault``:
-    why the vehicle's Remote ID is not healthy (:func:`fleet.remote_id.remote_id_fault`), None if it is."""
+    why the vehicle's Remote ID is not healthy (:func:`fleet.remote_id.remote_id_fault`), None if it is;
+    ``remote_id_pending``: not judged yet (:func:`fleet.remote_id.remote_id_pending`), a take-off waits."""
 
     vehicle: str
     silent_s: float
@@ -61,6 +62,7 @@ class Snapshot:
     texts: tuple[str, ...] = ()
     mission_ended: bool = False
     remote_id_fault: str | None = None
+    remote_id_pending: bool = False
 
     @property
     def in_air(self) -> bool:

@@ -66,6 +66,7 @@ class ToyVehicle:
     battery_j: float = 1.0
     stepped_s: float | None = None
     remote_id_fault: str | None = None  # what the driver's Remote ID verdict would say (None: healthy)
+    remote_id_pending: bool = False     # ... or: not judged yet
 
     def __post_init__(self) -> None:
         self.position = self.home
@@ -114,7 +115,7 @@ class ToyVehicle:
         self.last = Snapshot(self.id, now_s - self.heard_s, self.position, self.climb, self.armed,
                         "mission" if self.state == 3 else "hold", self.landed, self.status,
                         float(int(self.battery_pct)), 1000.0 * now_s, self.current, len(self.items), self.state, texts,
-                        remote_id_fault=self.remote_id_fault)
+                        remote_id_fault=self.remote_id_fault, remote_id_pending=self.remote_id_pending)
         return self.last
 
 

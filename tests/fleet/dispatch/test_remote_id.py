@@ -9,7 +9,14 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from fleet.dispatch.report import build_report
 from fleet.dispatch.vehicle_io import operator_broadcast
-from fleet.remote_id import DEFAULT_OPERATOR_ID, OperatorBroadcast, OperatorInfo, RemoteIdSeen, remote_id_fault
+from fleet.remote_id import (
+    DEFAULT_OPERATOR_ID,
+    OperatorBroadcast,
+    OperatorInfo,
+    RemoteIdSeen,
+    remote_id_fault,
+    remote_id_pending,
+)
 
 
 def _location(status=mavlink.MAV_ODID_STATUS_GROUND):
@@ -90,3 +97,21 @@ def test_an_operation_that_does_not_require_remote_id_flies_anyway(tmp_path):
     run(core, fleet)
     assert core.store.events("failure") == []
     assert {j: v["status"] for j, v in core.store.jobs().items()} == {"p1": "delivered", "p2": "delivered"}
+
+
+def test_a_remote_id_never_heard_is_not_judged_in_the_first_seconds_and_the_leg_waits(tmp_path):
+    seen = RemoteIdSeen()
+    assert remote_id_pending(seen, 2.0) and not remote_id_pending(seen, 10.0)
+    seen.update(_location(), 1.0)
+    assert remote_id_pending(seen, 2.0)  # still no BASIC_ID
+    seen.basic_id = "SKYR70000000"
+    assert not remote_id_pending(seen, 2.0)
+    core, fleet = new_core(tmp_path)
+    first = next(r for r in core.store.operations() if r["job"] == "p1" and r["index"] == 0)["drone"]
+    toy = fleet.vehicles[first]
+    toy.remote_id_pending = True
+    run(core, fleet, until_s=30.0)
+    assert core.store.events("failure") == [] and not any(s.vehicle == first for s in fleet.starts)
+    toy.remote_id_pending = False  # heard: the leg goes
+    run(core, fleet, t0=30.0)
+    assert any(s.vehicle == first for s in fleet.starts) and core.store.events("failure") == []
