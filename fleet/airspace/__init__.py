@@ -34,7 +34,7 @@ for the volumes we publish; (3) fcl has no time axis, so the time filter is a se
 """
 
 from fleet.airspace.errors import AirspaceError
-from fleet.airspace.geojson import intents_geojson, rfc3339
+from fleet.airspace.geojson import DEFAULT_USS_BASE_URL, entity_uuid, intents_geojson, rfc3339
 from fleet.airspace.index import SpaceTimeIndex, segment_distances_2d
 from fleet.airspace.intents import Conflict, IntentState, OperationalIntent, Reservation
 from fleet.airspace.reservations import DEFAULT_LAYERS_M, DEFAULT_MAX_HOLD_S, Airspace
@@ -60,5 +60,5 @@ __all__ = [
     "SpaceTimeIndex", "segment_distances_2d",
     "heading_deg", "layers_for_heading", "first_free_shift", "as_no_fly",
     "Vertiport", "Booking", "first_free_for_all",
-    "intents_geojson", "rfc3339",
+    "intents_geojson", "rfc3339", "entity_uuid", "DEFAULT_USS_BASE_URL",
 ]

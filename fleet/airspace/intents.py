@@ -1,8 +1,10 @@
 """Operational intents and their states, conflicts and reservations: the data the airspace hands out.
 
 States (ASTM F3548 names): ``Accepted`` (reserved, not flying yet), ``Activated`` (the flight started),
-and ``Ended`` (landed or cancelled). F3548 removes an intent when its flight ends; we keep it with the
-state ``Ended`` so that ``intents.geojson`` is the run's record of what was reserved. ``version`` grows on
+and ``Ended`` (landed or cancelled). F3548 removes an intent when its flight ends (its API has no
+``Ended`` state); we keep it with the state ``Ended`` so that ``intents.geojson`` is the run's record of
+what was reserved, and ``ended_from`` says the F3548 state it was last shared in (``Accepted`` for a
+flight cancelled before take-off, ``Activated`` for one that flew). ``version`` grows on
 every change (the F3548 ``version``/``ovn`` role). An intent's volumes end as the vehicle passes them:
 ``passed`` counts the leading volumes that no longer reserve anything.
 
@@ -42,6 +44,7 @@ class OperationalIntent:
     version: int = 1
     passed: int = 0
     priority: int = 0
+    ended_from: IntentState | None = None
 
     @property
     def remaining(self) -> tuple[Volume4D, ...]:
@@ -71,7 +74,7 @@ class OperationalIntent:
     def ended(self) -> OperationalIntent:
         if self.state is IntentState.ENDED:
             raise AirspaceError(f"intent {self.intent_id}: already ended")
-        return replace(self, state=IntentState.ENDED, version=self.version + 1)
+        return replace(self, state=IntentState.ENDED, version=self.version + 1, ended_from=self.state)
 
     def reissued(self, timeline: FlightTimelineLike, start_s: float, cruise_alt_m: float,
                  volumes: tuple[Volume4D, ...]) -> OperationalIntent:

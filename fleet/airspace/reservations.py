@@ -11,7 +11,7 @@ from collections.abc import Callable, Collection, Sequence
 import numpy as np
 
 from fleet.airspace.errors import AirspaceError
-from fleet.airspace.geojson import intents_geojson
+from fleet.airspace.geojson import DEFAULT_USS_BASE_URL, intents_geojson
 from fleet.airspace.index import SpaceTimeIndex
 from fleet.airspace.intents import Conflict, OperationalIntent, Reservation
 from fleet.airspace.resolve import first_free_shift, heading_deg, layers_for_heading
@@ -204,11 +204,12 @@ class Airspace:
 
     # --- output ------------------------------------------------------------------------------------------
 
-    def to_geojson(self, epoch_unix_s: float) -> dict:
-        """``intents.geojson`` as a dict; ``epoch_unix_s`` is the Unix time of dispatcher clock 0."""
+    def to_geojson(self, epoch_unix_s: float, *, run_id: str = "", uss_base_url: str = DEFAULT_USS_BASE_URL) -> dict:
+        """``intents.geojson`` as a dict; ``epoch_unix_s`` is the Unix time of dispatcher clock 0, ``run_id``
+        and ``uss_base_url`` as :func:`fleet.airspace.geojson.intents_geojson` says."""
         if self.origin is None:
             raise AirspaceError("intents.geojson needs the world's origin: Airspace(origin=...)")
-        return intents_geojson(self.intents(), self.origin, epoch_unix_s)
+        return intents_geojson(self.intents(), self.origin, epoch_unix_s, run_id=run_id, uss_base_url=uss_base_url)
 
     # --- inside ------------------------------------------------------------------------------------------
 

@@ -134,6 +134,7 @@ class FlightSlots:
         if intent is not None:
             self.air.end(intent, now_s)
 
-    def geojson(self, epoch_unix_s: float) -> dict:
-        """``intents.geojson`` (ASTM F3548-style operational intents); ``epoch_unix_s``: Unix time of clock 0."""
-        return self.air.to_geojson(epoch_unix_s)
+    def geojson(self, epoch_unix_s: float, *, run_id: str, uss_base_url: str) -> dict:
+        """``intents.geojson`` (ASTM F3548 operational intents, :mod:`fleet.airspace.geojson`);
+        ``epoch_unix_s``: Unix time of clock 0; ``run_id``: the run's id; ``uss_base_url``: the service's."""
+        return self.air.to_geojson(epoch_unix_s, run_id=run_id, uss_base_url=uss_base_url)

@@ -26,6 +26,7 @@ from typing import Any
 
 from pymavlink.dialects.v20 import common as mavlink
 
+from fleet.airspace import DEFAULT_USS_BASE_URL
 from fleet.dispatch.core import DispatchCore
 from fleet.dispatch.events import (
     Action,
@@ -87,6 +88,8 @@ class Dispatcher(Inbox):
         self._paths: dict = {}  # the planner cache: filled by the prediction, used by the core's legs
         self.prediction: dict[str, Any] | None = None
         self._epoch_unix_s = time.time()
+        #: the address the run's intents name as their USS (``skyrelay serve`` sets its own)
+        self.uss_base_url = DEFAULT_USS_BASE_URL
         self._spots = Spots(world, instance, instance.table(), options.pad_spacing_m)
 
     @classmethod
@@ -194,8 +197,19 @@ class Dispatcher(Inbox):
         if self.core is None or self.core.slots is None:
             return None
         if self._loop_thread is None or threading.get_ident() == self._loop_thread or self._stop.is_set():
-            return self.core.slots.geojson(self._epoch_unix_s)
+            return self._intents_document()
         return self._ask("intents", None, 10.0)  # the loop changes the reservations: read them there
+
+    def _intents_document(self) -> dict[str, Any]:
+        """:meth:`intents_geojson` where the reservations may be read (the loop's thread, or no loop)."""
+        return self.core.slots.geojson(self._epoch_unix_s, run_id=self.core.store.run_id(),
+                                       uss_base_url=self.uss_base_url)
+
+    @property
+    def epoch_unix_s(self) -> float:
+        """The Unix time at which the vehicles' clock read 0 (set when :meth:`run` starts): the times the
+        run publishes (intents, Remote ID) are this plus the vehicles' clock."""
+        return self._epoch_unix_s
 
     def summary(self) -> dict[str, Any]:
         """The run's report (:func:`fleet.dispatch.report.build_report`), from the store alone."""

@@ -3,7 +3,7 @@ zones, status), queued and carried out by the loop between its turns.
 
 :class:`Inbox` is a base class of :class:`~fleet.dispatch.driver.Dispatcher`; it needs the driver's
 ``_inbox`` (a :class:`queue.Queue`), ``core``, ``links``, ``_execute``, ``_loop_thread`` and
-``_epoch_unix_s``. Every request carries a :class:`~concurrent.futures.Future` that the loop completes
+``_intents_document``. Every request carries a :class:`~concurrent.futures.Future` that the loop completes
 with the answer or the core's error, so a caller in another thread (the HTTP service) waits on its own
 request only.
 """
@@ -103,7 +103,7 @@ class Inbox:
                 fut.set_result(self.core.status())
                 return
             if kind == "intents":
-                fut.set_result(self.core.slots.geojson(self._epoch_unix_s))
+                fut.set_result(self._intents_document())
                 return
             event = {"order": NewOrder, "cancel": CancelOrder, "no-fly": NoFly,
                      "no-fly-lifted": lambda z: NoFly(z, lifted=True)}[kind](payload)

@@ -7,7 +7,8 @@ what had happened, and :meth:`DispatchStore.open` on it resumes from there.
 Tables:
 
 * ``meta(key, value)``: the run's inputs as JSON (instance, schedule, vehicles, options), ``kind``
-  (``"skyrelay-dispatch"``: how a file is known to be ours) and ``finished`` (the run ended).
+  (``"skyrelay-dispatch"``: how a file is known to be ours), ``run_id`` (a UUID: the namespace of the
+  ids the run publishes) and ``finished`` (the run ended).
 * ``jobs(id, status, handoffs, delivered_at_s, lost_x, lost_y, lost_z)``: status ``pending``,
   ``in_transit``, ``delivered``, ``lost`` or ``cancelled`` (withdrawn while still at its pickup).
 * ``operations(job, idx, drone, status, attempt, started_at_s, ended_at_s, rank, leg)``: status
@@ -34,6 +35,7 @@ from __future__ import annotations
 
 import json
 import sqlite3
+import uuid
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -105,7 +107,7 @@ class DispatchStore:
         store = cls._connect(path)
         with store._tx() as c:
             c.executemany("INSERT INTO meta VALUES (?, ?)",
-                          [(k, json.dumps(v)) for k, v in {"kind": KIND, **meta}.items()])
+                          [(k, json.dumps(v)) for k, v in {"kind": KIND, "run_id": str(uuid.uuid4()), **meta}.items()])
             c.executemany("INSERT INTO jobs (id) VALUES (?)", [(j,) for j in jobs])
             c.executemany("INSERT INTO operations (job, idx, drone, rank) VALUES (?, ?, ?, ?)", operations)
             c.executemany("INSERT INTO vehicles (id) VALUES (?)", [(v,) for v in vehicles])
@@ -170,6 +172,13 @@ class DispatchStore:
                   (t_s, kind, vehicle, job, json.dumps(data)))
 
     # ---- reading ----------------------------------------------------------------------------------
+    def run_id(self) -> str:
+        """The run's id: a UUID written when the run was created (the namespace of the ids the run
+        publishes, :func:`fleet.airspace.entity_uuid`); for a file written before it was, the file's
+        resolved path, which a resume keeps."""
+        r = self._conn.execute("SELECT value FROM meta WHERE key = 'run_id'").fetchone()
+        return json.loads(r[0]) if r is not None else str(Path(self.path).resolve())
+
     def meta(self) -> dict[str, Any]:
         return {k: json.loads(v) for k, v in self._conn.execute("SELECT key, value FROM meta")}
 

@@ -111,6 +111,7 @@ class Service:
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         sock.bind((self.host, self.port))
         self.port = sock.getsockname()[1]
+        self.d.uss_base_url = self.url  # the USS the run's intents name (F3548 uss_base_url)
         config = uvicorn.Config(create_app(self.ops, self.token, self.ws_period_s), log_level="warning",
                                 access_log=False, lifespan="on", ws="websockets-sansio")
         self._server = uvicorn.Server(config)

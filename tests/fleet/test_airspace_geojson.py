@@ -1,4 +1,5 @@
-"""intents.geojson: the F3548 field names, and lon/lat that convert back through planner.geo."""
+"""intents.geojson: the F3548 field names, and lon/lat that convert back through planner.geo (the schema
+itself: test_intents_f3548.py)."""
 
 from __future__ import annotations
 
@@ -41,11 +42,13 @@ def _altitude(a):
 def test_f3548_shape(air):
     doc = json.loads(json.dumps(air.to_geojson(EPOCH)))          # plain JSON all the way down
     assert doc["type"] == "FeatureCollection" and len(doc["features"]) == 2
-    states = {f["properties"]["reference"]["state"] for f in doc["features"]}
+    states = {f["properties"]["state"] for f in doc["features"]}
     assert states == {"Activated", "Ended"}
     for f in doc["features"]:
         ref, details = f["properties"]["reference"], f["properties"]["details"]
-        assert {"id", "manager", "version", "ovn", "state", "time_start", "time_end", "uss_availability"} <= set(ref)
+        assert {"id", "manager", "version", "ovn", "state", "time_start", "time_end", "uss_availability",
+                "uss_base_url", "subscription_id"} <= set(ref)
+        assert f["properties"]["intent"] == f["id"] and f["properties"]["vehicle"] == f["id"].split("-")[0]
         assert set(details) == {"volumes", "off_nominal_volumes", "priority"}
         assert f["geometry"]["type"] == "MultiPolygon"
         assert len(f["geometry"]["coordinates"]) == len(details["volumes"]) > 0

@@ -9,6 +9,7 @@ import subprocess
 import sys
 import textwrap
 import time
+import uuid
 
 import pytest
 
@@ -67,7 +68,10 @@ def test_reopen_and_bad_files(tmp_path):
     s = _new(tmp_path)
     s.close()
     again = DispatchStore.open(tmp_path / "run.sqlite")
-    assert again.meta() == {"kind": "skyrelay-dispatch", "instance": {"jobs": 2}}
+    meta = again.meta()
+    run_id = meta.pop("run_id")
+    assert meta == {"kind": "skyrelay-dispatch", "instance": {"jobs": 2}}
+    assert str(uuid.UUID(run_id)) == run_id == again.run_id()  # the namespace of the ids the run publishes
     with pytest.raises(StoreError, match="no such dispatch database"):
         DispatchStore.open(tmp_path / "missing.sqlite")
     junk = tmp_path / "junk.sqlite"

@@ -20,6 +20,7 @@ from fleet.dispatch import Dispatcher, DispatchOptions
 from fleet.dispatch.store import DispatchStore
 from fleet.telemetry import VehicleSpec
 from skyrelay.sim_process import SimProcess
+from tests.openapi_schemas import F3548, errors
 
 SPEEDUP = 60.0
 pytestmark = pytest.mark.timeout(420)
@@ -62,6 +63,7 @@ def test_every_parcel_relayed_and_delivered(tmp_path):
             _place_parcels(sim, d)
             report = d.run()
             tracks = d.store.tracks()
+            intents = d.intents_geojson()  # what `dispatch` writes as intents.geojson
         finally:
             d.close()
         custody = custody_by_parcel(sim.request("custody"))
@@ -86,6 +88,11 @@ def test_every_parcel_relayed_and_delivered(tmp_path):
     assert report["energy_source"] == "energy_consumed"
     # kept apart by the airspace, by the vehicles' own tracks
     assert report["separation"]["losses"] == 0 and report["intents"] == sum(legs.values())
+    # each intent an ASTM F3548-21 OperationalIntent (the vendored InterUSS schema), ended as it landed
+    assert len(intents["features"]) == report["intents"]
+    for f in intents["features"]:
+        assert errors(F3548, "OperationalIntent", f["properties"]) == [], f["id"]
+        assert f["properties"]["state"] == "Ended" and f["properties"]["reference"]["state"] == "Activated"
 
 
 def test_motor_failure_mid_leg_is_recovered(tmp_path):

@@ -75,7 +75,7 @@ async function drawIntents() {
   const fc = await api("GET", "/intents");
   $("intents").replaceChildren();
   for (const f of fc.features || []) {
-    if ((((f.properties || {}).reference) || {}).state === "Ended") continue;  // active intents only
+    if ((f.properties || {}).state === "Ended") continue;  // active intents only (ours: F3548 has no Ended)
     const g = f.geometry || {};
     const polys = g.type === "Polygon" ? [g.coordinates] : g.type === "MultiPolygon" ? g.coordinates : [];
     for (const p of polys) el("polygon", {class: "intent", points: pts(p[0].map(toLocal))}, $("intents"));
