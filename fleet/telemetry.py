@@ -3,7 +3,7 @@
 :class:`VehicleLinks` opens one :class:`missions.client.MissionClient` per network (several vehicles
 may share a port, as all simulated vehicles do on the GCS port 14550) and keeps a :class:`VehicleState`
 per (network, system id), updated in the connection's reader thread from HEARTBEAT,
-GLOBAL_POSITION_INT (position, vertical speed), SYS_STATUS / BATTERY_STATUS (percentage, energy
+GLOBAL_POSITION_INT (position, velocity), SYS_STATUS / BATTERY_STATUS (percentage, energy
 consumed), EXTENDED_SYS_STATE and STATUSTEXT.
 
 The vehicles' clock: ``time_boot_ms`` of GLOBAL_POSITION_INT. Against the simulator every vehicle boots
@@ -24,11 +24,12 @@ second, whichever comes first, so a long flight stays small.
 
 from __future__ import annotations
 
+import bisect
 import math
 import threading
 import time
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from missions.client import MissionClient
 from missions.modes import decode_mode
@@ -60,8 +61,9 @@ class VehicleSpec:
 
 @dataclass
 class VehicleState:
-    """The latest telemetry of one vehicle; positions degrees and metres AMSL, battery percent, energy
-    joules; ``mode`` is the meaning of its flight mode (:class:`missions.modes.Meaning` value)."""
+    """The latest telemetry of one vehicle; positions degrees and metres AMSL, velocities m/s (``climb``
+    up, ``north``, ``east``), battery percent, energy joules; ``mode`` is the meaning of its flight mode
+    (:class:`missions.modes.Meaning` value)."""
 
     sysid: int
     heard_wall_s: float = 0.0
@@ -71,6 +73,8 @@ class VehicleState:
     alt_m: float | None = None
     rel_alt_m: float | None = None
     climb_mps: float = 0.0
+    north_mps: float = 0.0
+    east_mps: float = 0.0
     battery_pct: float | None = None
     energy_j: float | None = None
     armed: bool = False
@@ -133,9 +137,7 @@ class VehicleLinks:
         spec = self.specs[vehicle]
         with self._lock:
             s = self._states[(spec.network, spec.sysid)]
-            return VehicleState(s.sysid, s.heard_wall_s, s.time_s, s.lat, s.lon, s.alt_m, s.rel_alt_m,
-                                s.climb_mps, s.battery_pct, s.energy_j, s.armed, s.mode, s.landed_state,
-                                s.system_status)
+            return replace(s, texts=[], track=[])
 
     def texts_since(self, vehicle: str, index: int) -> list[tuple[float | None, str]]:
         spec = self.specs[vehicle]
@@ -146,6 +148,13 @@ class VehicleLinks:
         spec = self.specs[vehicle]
         with self._lock:
             return list(self._states[(spec.network, spec.sysid)].track)
+
+    def track_since(self, vehicle: str, t_s: float) -> list[tuple[float, float, float, float]]:
+        """The samples of :meth:`track` from ``t_s`` (vehicles' clock, s) on: a copy of the tail only."""
+        spec = self.specs[vehicle]
+        with self._lock:
+            track = self._states[(spec.network, spec.sysid)].track
+            return track[bisect.bisect_left(track, t_s, key=lambda sample: sample[0]):]
 
     def clock_s(self) -> float:
         """The vehicles' clock (see the module docstring), seconds."""
@@ -187,6 +196,7 @@ class VehicleLinks:
             s.lat, s.lon = msg.lat / 1e7, msg.lon / 1e7
             s.alt_m, s.rel_alt_m = msg.alt / 1000.0, msg.relative_alt / 1000.0
             s.climb_mps = -msg.vz / 100.0  # vz is cm/s, NED (down positive)
+            s.north_mps, s.east_mps = msg.vx / 100.0, msg.vy / 100.0  # cm/s, NED
             self._sample(s)
         elif kind == "BATTERY_STATUS":
             if msg.battery_remaining >= 0:

@@ -29,11 +29,13 @@ from dataclasses import dataclass
 
 import numpy as np
 import pymap3d
+import pymap3d.vincenty
 
 __all__ = [
     "Origin",
     "enu_to_geodetic",
     "geodetic_to_enu",
+    "geodesic_distance_m",
     "to_e7",
     "from_e7",
     "plan_coordinate",
@@ -63,6 +65,13 @@ def enu_to_geodetic(x, y, z, origin: Origin):
 def geodetic_to_enu(lat, lon, alt, origin: Origin):
     """(lat deg, lon deg, alt m AMSL) -> local ENU metres (x east, y north, z up)."""
     return pymap3d.geodetic2enu(lat, lon, alt, origin.lat, origin.lon, origin.alt)
+
+
+def geodesic_distance_m(lat1: float, lon1: float, lat2: float, lon2: float) -> float:
+    """The distance between two points on the WGS84 ellipsoid, metres (Vincenty's inverse formula,
+    :func:`pymap3d.vincenty.vdist`); degrees in."""
+    distance_m, _azimuth = pymap3d.vincenty.vdist(lat1, lon1, lat2, lon2)
+    return float(distance_m)
 
 
 def to_e7(deg):

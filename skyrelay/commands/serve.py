@@ -107,6 +107,7 @@ def _serve(args: argparse.Namespace) -> int:
         def place(oid: str, enu: list[float]) -> None:
             with ControlClient(args.sim_control) as c:
                 c.request("add_parcel", parcel=oid, enu=enu)
-    serve_until_interrupted(Service(dispatcher, token, args.host, args.port, place), token, generated,
-                            args.token_file)
+    # --sim-control names a simulator's control port: the vehicles are simulated (Remote ID says so)
+    service = Service(dispatcher, token, args.host, args.port, place, simulated=args.sim_control is not None)
+    serve_until_interrupted(service, token, generated, args.token_file)
     return 0

@@ -8,6 +8,10 @@ token as the second of the subprotocols ``["bearer", T]``. The page's static she
 navigates; the page reads the token from the address's ``#token=`` fragment, which never leaves the
 browser. No CORS headers are sent: other origins cannot call the API from a browser.
 
+Network Remote ID (ASTM F3411-22a display queries, :mod:`skyrelay.service.remote_id`) is under
+``/rid/v2/uss/flights``, behind the same token; its refusals are F3411's ``ErrorResponse``
+(``{"message": "..."}``: 400, 401, 404, 413).
+
 Errors are JSON ``{"detail": "..."}``: 422 names the field (``destination.lat: ...``), 404 an unknown
 order, 409 a cancel too late, 429/503 with a reason and ``Retry-After`` on overload, and an unexpected
 error is a 500 whose detail is one line, never a traceback (:class:`_OneLineErrors`). What a body
@@ -31,10 +35,20 @@ from fastapi.staticfiles import StaticFiles
 from skyrelay.service.live import LiveFeed
 from skyrelay.service.models import NoFlyIn, OrderIn
 from skyrelay.service.operations import Conflict, NotFound, Operations, Overloaded
+from skyrelay.service.remote_id import (
+    RemoteIdRefusal,
+    flight_details,
+    parse_recent_positions_duration,
+    parse_view,
+    search_flights,
+)
 
-__all__ = ["create_app", "STATIC"]
+__all__ = ["create_app", "STATIC", "REMOTE_ID_BASE"]
 
 STATIC = Path(__file__).resolve().parent / "static"
+#: where the F3411 Remote ID endpoints live: ``{base}/uss/flights`` as F3411's v2 API appends to a
+#: Service Provider's base URL (the InterUSS DSS's v2 base URLs end in ``/rid/v2``)
+REMOTE_ID_BASE = "/rid/v2"
 
 
 class _Unauthorized(Exception):
@@ -146,6 +160,11 @@ def create_app(ops: Operations, token: str, ws_period_s: float = 0.5) -> FastAPI
         if not authorized(request.headers.get("authorization")):
             raise _Unauthorized()
 
+    async def remote_id_auth(request: Request) -> None:
+        """The same token; refused in F3411's ``ErrorResponse`` shape."""
+        if not authorized(request.headers.get("authorization")):
+            raise RemoteIdRefusal(401, "missing or wrong bearer token (Authorization: Bearer T)")
+
     app = FastAPI(title="skyrelay serve", version="1", lifespan=lifespan, docs_url=None, redoc_url=None,
                   openapi_url=None, description=__doc__.split("\n\n")[0])
     deps = [Depends(auth)]
@@ -172,6 +191,11 @@ def create_app(ops: Operations, token: str, ws_period_s: float = 0.5) -> FastAPI
     @app.exception_handler(Conflict)
     async def _409(request: Request, exc: Conflict):
         return JSONResponse({"detail": str(exc)}, 409)
+
+    @app.exception_handler(RemoteIdRefusal)
+    async def _remote_id(request: Request, exc: RemoteIdRefusal):
+        headers = {"WWW-Authenticate": "Bearer"} if exc.status == 401 else None
+        return JSONResponse(exc.body(), exc.status, headers=headers)
 
     @app.exception_handler(Overloaded)
     async def _busy(request: Request, exc: Overloaded):
@@ -231,6 +255,22 @@ def create_app(ops: Operations, token: str, ws_period_s: float = 0.5) -> FastAPI
     @app.get("/world", dependencies=deps, summary="What the live page draws (ENU metres)")
     def get_world() -> dict[str, Any]:
         return ops.world()
+
+    # ---- network Remote ID (ASTM F3411-22a Service Provider, skyrelay.service.remote_id) -------------
+    rid = [Depends(remote_id_auth)]
+
+    @app.get(f"{REMOTE_ID_BASE}/uss/flights", dependencies=rid, summary="Remote ID: the flights in a view (F3411)")
+    def get_remote_id_flights(view: str | None = None, recent_positions_duration: str | None = None) -> dict[str, Any]:
+        """F3411 ``GetFlightsResponse`` for ``view=lat1,lng1,lat2,lng2`` (degrees; diagonal at most 7 km,
+        else 413) with the positions of the last ``recent_positions_duration`` seconds (0..60)."""
+        asked = parse_view(view)
+        duration_s = parse_recent_positions_duration(recent_positions_duration)
+        return search_flights(ops.remote_id_snapshot(), asked, duration_s)
+
+    @app.get(f"{REMOTE_ID_BASE}/uss/flights/{{flight_id}}/details", dependencies=rid,
+             summary="Remote ID: one flight's details (F3411)")
+    def get_remote_id_flight_details(flight_id: str) -> dict[str, Any]:
+        return flight_details(ops.remote_id_snapshot(), flight_id)
 
     limited: dict[str, Any] = {}
 

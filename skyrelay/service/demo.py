@@ -43,5 +43,6 @@ def serve_demo(jobs: int = 12, k: int = 1, seed: int = 1, speedup: float = 16.0,
         with sim.control() as control:
             for j in range(len(instance.jobs)):
                 control.request("add_parcel", parcel=instance.jobs[j].id, enu=list(d.depot_spot(j)))
-        service = Service(d, token, host, port, lambda oid, enu: sim.request("add_parcel", parcel=oid, enu=enu))
+        service = Service(d, token, host, port, lambda oid, enu: sim.request("add_parcel", parcel=oid, enu=enu),
+                          simulated=True)
         serve_until_interrupted(service, token, generated, token_file, print_fn)

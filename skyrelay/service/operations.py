@@ -23,18 +23,27 @@ import threading
 import time
 from typing import Any
 
+import numpy as np
+from pymavlink.dialects.v20 import common as mavlink
+
 from fleet.dispatch import Dispatcher, DispatchError, DispatchStore
 from fleet.dispatch.report import build_report
 from planner import Prism
+from planner.geo import geodetic_to_enu
 from planner.world_io import parse_outline, within_bounds
 from skyrelay.service.intake import Intake, Overloaded
 from skyrelay.service.nofly import NoFlyWindows
+from skyrelay.service.remote_id import NET_MAX_NEAR_REAL_TIME_DATA_PERIOD_S, FlightState, Snapshot
 
 __all__ = ["Operations", "Overloaded", "NotFound", "Conflict", "ALERT_KINDS"]
 
 #: store events the live page lists as alerts
 ALERT_KINDS = frozenset({"failure", "parcel-lost", "hold", "airspace-full", "replan-failed", "operation-failed",
                          "separation-loss"})
+
+
+#: the vehicle's MAV_STATE when it is in trouble (Remote ID's "Emergency")
+_EMERGENCY_STATES = frozenset({mavlink.MAV_STATE_CRITICAL, mavlink.MAV_STATE_EMERGENCY})
 
 
 class NotFound(Exception):
@@ -50,7 +59,7 @@ class Operations:
     in SQLite at once, scheduled after)."""
 
     def __init__(self, dispatcher: Dispatcher, intake: Intake, nofly: NoFlyWindows,
-                 submit_timeout_s: float = 20.0) -> None:
+                 submit_timeout_s: float = 20.0, simulated: bool = False) -> None:
         self.d, self.intake, self.nofly = dispatcher, intake, nofly
         self.store = DispatchStore.open(dispatcher.db_path)
         self._db = threading.Lock()
@@ -59,6 +68,8 @@ class Operations:
         self._vlock = threading.Lock()
         self._vehicles: tuple[float, list[dict[str, Any]]] | None = None  # (monotonic s, the last read)
         self.vehicles_s = 0.2
+        #: the vehicles are a simulator's (Remote ID marks their flights ``simulated``)
+        self.simulated = simulated
 
     def close(self) -> None:
         with self._db:
@@ -182,8 +193,10 @@ class Operations:
     # ---- vehicles, airspace, world ------------------------------------------------------------------
     def vehicles(self) -> list[dict[str, Any]]:
         """Each vehicle: position (degrees and ENU m), heading (degrees from north, from its last move),
-        mode, battery, the parcel it holds and its current leg. Read at most every ``vehicles_s``
-        (0.2 s): the page's feed and every client share one read."""
+        the telemetry's time (``time_s``, vehicles' clock) and velocity (``velocity_mps``: east, north,
+        up), ``in_air``, ``emergency`` (MAV_STATE critical or emergency), mode, battery, the parcel it
+        holds and its current leg. Read at most every ``vehicles_s`` (0.2 s): the page's feed, Remote ID
+        and every client share one read."""
         with self._vlock:
             if self._vehicles is not None and time.monotonic() - self._vehicles[0] < self.vehicles_s:
                 return self._vehicles[1]
@@ -207,7 +220,10 @@ class Operations:
             op, c = active.get(spec.id), holding.get(spec.id)
             out.append({"id": spec.id, "station": spec.station, "status": rows.get(spec.id, {}).get("status"),
                         "lat": s.lat, "lon": s.lon, "alt_m": s.alt_m, "x": x, "y": y, "z": z,
-                        "heading_deg": heading, "mode": s.mode, "armed": s.armed, "battery_pct": s.battery_pct,
+                        "heading_deg": heading, "time_s": s.time_s,
+                        "velocity_mps": [round(s.east_mps, 2), round(s.north_mps, 2), round(s.climb_mps, 2)],
+                        "in_air": s.in_air, "emergency": s.system_status in _EMERGENCY_STATES,
+                        "mode": s.mode, "armed": s.armed, "battery_pct": s.battery_pct,
                         "parcel": op["job"] if op and c and c.kind == "drone" and c.holder == spec.id else None,
                         "leg": None if op is None else {"order": op["job"], "index": op["index"],
                                                         "started_at_s": op["started_at_s"],
@@ -225,6 +241,33 @@ class Operations:
             if last is None or heading != last[2] or math.hypot(x - last[0], y - last[1]) > 0.5:
                 self._last_xy[vid] = (x, y, heading)
             return heading
+
+    def remote_id_snapshot(self) -> Snapshot:
+        """The flights Remote ID shows (:mod:`skyrelay.service.remote_id`): the vehicles of :meth:`vehicles`
+        (the one cached read the live feed and ``GET /vehicles`` share: the links' thread-safe copies and
+        the store's active operations) flying a leg, with their track of the last minute from the links
+        (:meth:`~fleet.telemetry.VehicleLinks.track_since`, a copy of the tail), in ENU metres. Nothing of
+        the core's live state is read but the world's origin, which no change of the world alters."""
+        origin = self.d.core.world.origin
+        now_s = self.now_s()
+        flights = []
+        for v in self.vehicles():
+            if v["leg"] is None or v["x"] is None:
+                continue
+            track = self.d.links.track_since(v["id"], now_s - NET_MAX_NEAR_REAL_TIME_DATA_PERIOD_S)
+            recent: tuple[tuple[float, float, float, float], ...] = ()
+            if track:
+                t, lat, lon, alt = (np.array(column, dtype=float) for column in zip(*track, strict=True))
+                x, y, z = geodetic_to_enu(lat, lon, alt, origin)
+                recent = tuple(zip(t.tolist(), x.tolist(), y.tolist(), z.tolist(), strict=True))
+            flights.append(FlightState(v["id"], v["leg"]["order"], int(v["leg"]["index"]),
+                                       v["time_s"] if v["time_s"] is not None else now_s, (v["x"], v["y"], v["z"]),
+                                       tuple(v["velocity_mps"]), v["in_air"], v["emergency"], recent))
+        with self._db:
+            run_id = self.store.run_id()
+        xmin, ymin, _zmin, xmax, ymax, _zmax = self.bounds()
+        return Snapshot(now_s, self.d.epoch_unix_s, origin, run_id, tuple(flights), self.simulated,
+                        (xmin, ymin, xmax, ymax))
 
     def intents(self) -> dict[str, Any]:
         try:

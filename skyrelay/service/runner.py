@@ -59,11 +59,13 @@ class Service:
     """The dispatcher and the HTTP API on ``host:port`` (port 0: a free one)."""
 
     def __init__(self, dispatcher: Dispatcher, token: str, host: str = "127.0.0.1", port: int = 8080,
-                 place_parcel: Callable[[str, list[float]], None] | None = None, ws_period_s: float = 0.5) -> None:
+                 place_parcel: Callable[[str, list[float]], None] | None = None, ws_period_s: float = 0.5,
+                 simulated: bool = False) -> None:
         if not dispatcher.options.serve:
             raise ValueError("the service needs a dispatcher built with DispatchOptions(serve=True)")
         self.d, self.token, self.host, self.port = dispatcher, token, host, port
         self.place_parcel, self.ws_period_s = place_parcel, ws_period_s
+        self.simulated = simulated  # the vehicles are a simulator's: Remote ID says so of their flights
         self.ops: Operations | None = None
         self.intake: Intake | None = None
         self.nofly: NoFlyWindows | None = None
@@ -106,7 +108,7 @@ class Service:
         self.intake.start()
         self.nofly = NoFlyWindows(self.d, self.d.links.clock_s)
         self.nofly.start()
-        self.ops = Operations(self.d, self.intake, self.nofly)
+        self.ops = Operations(self.d, self.intake, self.nofly, simulated=self.simulated)
         sock = socket.socket(socket.AF_INET6 if ":" in self.host else socket.AF_INET, socket.SOCK_STREAM)
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         sock.bind((self.host, self.port))

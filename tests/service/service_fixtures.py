@@ -36,7 +36,7 @@ def running_service(tmp_path: Path, speedup: float = 30.0, started: bool = True)
         d = Dispatcher(world, instance, specs, tmp_path / "run.sqlite", DispatchOptions(algorithm="fjf", serve=True))
         d.plan_schedule()
         svc = Service(d, TOKEN, port=0,
-                      place_parcel=lambda oid, enu: sim.request("add_parcel", parcel=oid, enu=enu))
+                      place_parcel=lambda oid, enu: sim.request("add_parcel", parcel=oid, enu=enu), simulated=True)
         if started:
             svc.start()
         try:
