@@ -248,9 +248,9 @@ class _Geodetic:
 
     def position(self, i: int) -> dict:
         """F3411 ``RIDAircraftPosition`` of position ``i`` (0: the current one)."""
+        height_m = round(float(self.height[i]), 1) + 0.0  # + 0.0: no "-0.0" on the ground
         return {"lat": round(float(self.lat[i]), 7), "lng": round(float(self.lng[i]), 7),
-                "alt": round(float(self.alt[i]), 1), "height": {"distance": round(float(self.height[i]), 1),
-                                                                "reference": "GroundLevel"}}
+                "alt": round(float(self.alt[i]), 1), "height": {"distance": height_m, "reference": "GroundLevel"}}
 
     def recent_positions(self, view: View, snapshot: Snapshot, duration_s: float) -> list[dict]:
         """F3411 ``RIDRecentAircraftPosition`` list, oldest first (module docstring, "Recent positions")."""
