@@ -8,7 +8,8 @@ Modules by concern (imports flow down this list):
 * :mod:`~skyrelay.service.live` - the WebSocket's feed (vehicles at 2 Hz, store events, alerts);
 * :mod:`~skyrelay.service.models` - request bodies;
 * :mod:`~skyrelay.service.operations` - reads from the run's store and the links, changes through the
-  dispatcher's inbox.
+  dispatcher's inbox;
+* :mod:`~skyrelay.service.remote_id` - network Remote ID (ASTM F3411-22a display answers), pure.
 
 The live page is ``static/`` (plain SVG drawn by ``live.js``: no library, no tiles, nothing from the
 internet).
