@@ -1,6 +1,7 @@
 """The live page in a real browser (Debian's chromium through selenium and chromedriver) against a real
 service and simulator: the map draws the vehicles, an order submitted through the page's form is
-flown, a vehicle marker moves, and the order's row reaches "delivered". The screenshot goes to
+flown, a vehicle marker moves, the Remote ID layer (fed by ``/rid/v2/uss/flights``) shows the flight, and
+the order's row reaches "delivered". The screenshot goes to
 ``$SKYRELAY_SCREENSHOT`` if set (README's ``docs/live-page.png`` was made so), else the test's folder."""
 
 from __future__ import annotations
@@ -68,7 +69,7 @@ def test_an_order_from_the_page_is_flown_and_shown_delivered(tmp_path, browser):
         browser.find_element(By.ID, "order-submit").click()
         oid = _wait(lambda: browser.find_element(By.ID, "order-result").get_attribute("data-id"), 30)
         assert oid, browser.find_element(By.ID, "order-result").text
-        moved = shot = False
+        moved = shot = rid_seen = False
         status = ""
         end = time.monotonic() + 150
         while time.monotonic() < end and status != "delivered":
@@ -76,6 +77,7 @@ def test_an_order_from_the_page_is_flown_and_shown_delivered(tmp_path, browser):
             moved |= any(math.dist(now[k], before[k]) > 5.0 for k in before if k in now)
             rows = browser.find_elements(By.CSS_SELECTOR, f'#orders tr[data-id="{oid}"] td.status')
             status = rows[0].text if rows else ""
+            rid_seen |= bool(browser.find_elements(By.CSS_SELECTOR, "#remote-id circle.rid"))  # F3411's view
             if not shot and any(g.get_attribute("data-parcel") for g in
                                 browser.find_elements(By.CSS_SELECTOR, "#vehicles g.vehicle")):
                 shot = browser.save_screenshot(os.environ.get("SKYRELAY_SCREENSHOT") or str(tmp_path / "live.png"))
@@ -83,4 +85,5 @@ def test_an_order_from_the_page_is_flown_and_shown_delivered(tmp_path, browser):
         assert moved, "no vehicle marker moved"
         assert status == "delivered"
         assert shot, "no marker was ever shown carrying the parcel"
+        assert rid_seen, "the Remote ID layer never showed the flight"
         assert not [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]

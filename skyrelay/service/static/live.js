@@ -82,6 +82,29 @@ async function drawIntents() {
   }
 }
 
+// ---- network Remote ID (F3411): what a display provider would see, from /rid/v2/uss/flights ----------
+function fromLocal(x, y) {
+  const o = world.origin, k = Math.PI / 180;
+  return [o.lat + y / (k * 6378137), o.lon + x / (k * 6378137 * Math.cos(o.lat * k))];
+}
+async function drawRemoteId() {
+  // the world's bounds, at most 4.9 km square about their centre (F3411 refuses a view over 7 km across)
+  const [x0, y0, x1, y1] = world.bounds, cx = (x0 + x1) / 2, cy = (y0 + y1) / 2, h = 2450;
+  const [lat0, lng0] = fromLocal(Math.max(x0, cx - h), Math.max(y0, cy - h));
+  const [lat1, lng1] = fromLocal(Math.min(x1, cx + h), Math.min(y1, cy + h));
+  const view = [lat0, lng0, lat1, lng1].map((v) => v.toFixed(7)).join(",");
+  const answer = await api("GET", `/rid/v2/uss/flights?view=${view}`);
+  $("remote-id").replaceChildren();
+  const r = 0.012 * scale();
+  for (const f of answer.flights || []) {
+    const p = f.current_state.position;
+    const [x, y] = toLocal([p.lng, p.lat]);
+    el("title", {}, el("circle", {class: "rid", cx: x, cy: -y, r}, $("remote-id"))).textContent =
+      `Remote ID ${f.id}: ${f.current_state.operational_status}, ${p.alt.toFixed(0)} m WGS84, ` +
+      `${p.height.distance.toFixed(0)} m above ground, ${f.current_state.speed} m/s`;
+  }
+}
+
 // ---- vehicles -----------------------------------------------------------------------------------------
 function drawVehicles(vehicles) {
   const s = 0.02 * scale();
@@ -222,5 +245,6 @@ async function start() {
   connect();
   setInterval(() => refreshOrders().catch(() => {}), 2000);
   setInterval(() => drawIntents().catch(() => {}), 2000);
+  setInterval(() => drawRemoteId().catch(() => {}), 2000);
 }
 start().catch((e) => alertLine(`start: ${e.message}`));
