@@ -50,12 +50,14 @@ from fleet.airspace.volumes import (
     VolumeTable,
     corridor,
     knots,
+    outlines_enu,
 )
 
 __all__ = [
     "Airspace", "AirspaceError", "DEFAULT_LAYERS_M", "DEFAULT_MAX_HOLD_S",
     "Conflict", "IntentState", "OperationalIntent", "Reservation",
     "SeparationMinima", "TimeUncertainty", "Volume4D", "VolumeTable", "FlightTimelineLike", "corridor", "knots",
+    "outlines_enu",
     "DEFAULT_PIECE_S", "DEFAULT_MINIMA",
     "SpaceTimeIndex", "segment_distances_2d",
     "heading_deg", "layers_for_heading", "first_free_shift", "as_no_fly",

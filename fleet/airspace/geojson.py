@@ -51,7 +51,7 @@ from datetime import UTC, datetime
 import numpy as np
 
 from fleet.airspace.intents import IntentState, OperationalIntent
-from fleet.airspace.volumes import Volume4D
+from fleet.airspace.volumes import Volume4D, outlines_enu
 from planner.geo import Origin, enu_to_geodetic, geojson_coordinate
 
 __all__ = ["intents_geojson", "rfc3339", "entity_uuid", "MANAGER", "DEFAULT_USS_BASE_URL"]
@@ -85,23 +85,35 @@ def _altitude(value_m: float) -> dict:
     return {"value": round(float(value_m), 2), "reference": "W84", "units": "M"}
 
 
-def _volume4d(v: Volume4D, origin: Origin, epoch_unix_s: float) -> tuple[dict, list[list[float]]]:
-    xy = v.outline_enu()
+def _volumes4d(volumes: Sequence[Volume4D], origin: Origin, epoch_unix_s: float) -> list[tuple[dict, list]]:
+    """Each volume's F3548 ``Volume4D`` and its closed GeoJSON ring; the outlines and the altitudes of
+    all of them are converted in one call each (pymap3d's cost is per call: one call per volume made a
+    document of 3,000 volumes take seconds in the dispatcher's loop)."""
+    if not volumes:
+        return []
+    outlines = outlines_enu(volumes)
+    xy = np.concatenate(outlines)
     lat, lon, _ = enu_to_geodetic(xy[:, 0], xy[:, 1], np.zeros(len(xy)), origin)
-    _, _, lower = enu_to_geodetic(0.0, 0.0, v.alt_lower_m, origin)
-    _, _, upper = enu_to_geodetic(0.0, 0.0, v.alt_upper_m, origin)
-    vertices = [{"lat": float(a), "lng": float(o)} for a, o in zip(lat, lon, strict=True)]
-    volume = {
-        "volume": {
-            "outline_polygon": {"vertices": vertices},
-            "altitude_lower": _altitude(lower),
-            "altitude_upper": _altitude(upper),
-        },
-        "time_start": rfc3339(epoch_unix_s + v.time_start_s),
-        "time_end": rfc3339(epoch_unix_s + v.time_end_s),
-    }
-    ring = [geojson_coordinate(float(a), float(o)) for a, o in zip(lat, lon, strict=True)]
-    return volume, ring + ring[:1]
+    heights = np.array([[v.alt_lower_m, v.alt_upper_m] for v in volumes], dtype=float).ravel()
+    _, _, alt = enu_to_geodetic(np.zeros(len(heights)), np.zeros(len(heights)), heights, origin)
+    alt = np.asarray(alt).reshape(-1, 2)
+    out, start = [], 0
+    for k, (v, outline) in enumerate(zip(volumes, outlines, strict=True)):
+        end = start + len(outline)
+        vertices = [{"lat": float(a), "lng": float(o)} for a, o in zip(lat[start:end], lon[start:end], strict=True)]
+        volume = {
+            "volume": {
+                "outline_polygon": {"vertices": vertices},
+                "altitude_lower": _altitude(alt[k, 0]),
+                "altitude_upper": _altitude(alt[k, 1]),
+            },
+            "time_start": rfc3339(epoch_unix_s + v.time_start_s),
+            "time_end": rfc3339(epoch_unix_s + v.time_end_s),
+        }
+        ring = [geojson_coordinate(p["lat"], p["lng"]) for p in vertices]
+        out.append((volume, ring + ring[:1]))
+        start = end
+    return out
 
 
 def _listed(intent: OperationalIntent) -> tuple[Volume4D, ...]:
@@ -128,7 +140,7 @@ class _Publisher:
 
     def feature(self, intent: OperationalIntent) -> dict:
         listed = _listed(intent)
-        pairs = [_volume4d(v, self.origin, self.epoch_unix_s) for v in listed]
+        pairs = _volumes4d(listed, self.origin, self.epoch_unix_s)
         t0 = min((v.time_start_s for v in listed), default=intent.start_s)
         t1 = max((v.time_end_s for v in listed), default=intent.start_s)
         uid = entity_uuid(self.run_id, intent.intent_id)

@@ -33,6 +33,7 @@ __all__ = [
     "TimeUncertainty",
     "Volume4D",
     "VolumeTable",
+    "outlines_enu",
     "corridor",
     "knots",
     "DEFAULT_PIECE_S",
@@ -109,6 +110,23 @@ class Volume4D:
         """The same volume ``dt_s`` seconds later."""
         return Volume4D(self.a, self.b, self.half_width_m, self.alt_lower_m, self.alt_upper_m,
                         self.time_start_s + dt_s, self.time_end_s + dt_s, self.nominal_end_s + dt_s)
+
+
+def outlines_enu(volumes: Sequence[Volume4D], quad_segs: int = 4) -> list[np.ndarray]:
+    """:meth:`Volume4D.outline_enu` of each volume (the same vertices, ENU metres), buffered in one
+    vectorised shapely call: a corridor's volumes share a call instead of one each."""
+    if not volumes:
+        return []
+    ends = np.array([[v.a[0], v.a[1], v.b[0], v.b[1]] for v in volumes], dtype=float)
+    still = (ends[:, 0] == ends[:, 2]) & (ends[:, 1] == ends[:, 3])
+    shapes = np.empty(len(volumes), dtype=object)
+    shapes[still] = shapely.points(ends[still, :2])
+    shapes[~still] = shapely.linestrings(ends[~still].reshape(-1, 2, 2))
+    widths = np.array([v.half_width_m for v in volumes], dtype=float)
+    rings = shapely.get_exterior_ring(shapely.orient_polygons(shapely.buffer(shapes, widths, quad_segs=quad_segs)))
+    coords, owner = shapely.get_coordinates(rings, return_index=True)
+    starts = np.searchsorted(owner, np.arange(len(volumes) + 1))
+    return [coords[starts[k]:starts[k + 1] - 1] for k in range(len(volumes))]  # not closed
 
 
 @dataclass(frozen=True)

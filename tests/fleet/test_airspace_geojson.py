@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import shapely
 
-from fleet.airspace import Airspace, AirspaceError
+from fleet.airspace import Airspace, AirspaceError, outlines_enu
 from planner.geo import Origin, from_geojson_coordinate, geodetic_to_enu
 from tests.fleet.airspace_legs import leg
 
@@ -97,3 +97,13 @@ def test_lon_lat_convert_back_to_the_enu_corridor(air):
 def test_geojson_needs_the_origin():
     with pytest.raises(AirspaceError, match="needs the world's origin"):
         Airspace().to_geojson(EPOCH)
+
+
+def test_the_vectorised_outlines_are_each_volumes_own(air):
+    """intents.geojson buffers all of an intent's volumes in one call: the same vertices as each
+    volume's own outline, for level pieces and the vertical ones (a == b in plan) alike."""
+    volumes = [v for i in air.intents() for v in i.volumes]
+    assert any(v.a[:2] == v.b[:2] for v in volumes) and any(v.a[:2] != v.b[:2] for v in volumes)
+    for mine, own in zip(outlines_enu(volumes), (v.outline_enu() for v in volumes), strict=True):
+        assert np.array_equal(mine, own)
+    assert outlines_enu([]) == []
