@@ -35,9 +35,10 @@
   makespan less the drone's flight time, ``flights`` ``[[start_s, end_s, "job.index"]]``; ``handoffs``:
   total; ``operations_flown``.
 
-Other files: ``intents.geojson`` (the operational intents the run reserved, ASTM F3548 shape: each a
-list of Volume4D extents with outline polygon in lon/lat, altitudes in metres WGS84, ISO 8601 times,
-and its state Accepted / Activated / Ended), ``tracks.geojson`` (one LineString per vehicle of
+Other files: ``intents.geojson`` (the operational intents the run reserved, each Feature's properties
+an ASTM F3548-21 ``OperationalIntent``: Volume4D extents with outline polygons in lat/lng, altitudes in
+metres WGS84, RFC 3339 times; and our lifecycle state Accepted / Activated / Ended, see
+:mod:`fleet.airspace.geojson`), ``tracks.geojson`` (one LineString per vehicle of
 ``[lon, lat, alt m AMSL]`` from its own telemetry), ``world.json`` (the world flown in, with any no-fly
 zone added on the way), ``gantt.png`` (the schedule, planned and flown side by side), ``map.png`` and
 ``map.html`` (buildings, cells, stations, tracks, failures and lost parcels; the page opens offline).
