@@ -32,8 +32,9 @@ What a flight is and what it shows (choices where F3411 leaves them to the provi
 * **Recent positions**: the vehicle's track samples of the last ``recent_positions_duration`` seconds,
   at least 1 s apart (F3411's minimum refresh rate is 1 Hz), those in the view and, at an entry or exit,
   the sample just outside it (F3411 allows positions outside the view "transitionally").
-* **Status**: ``Emergency`` when the vehicle reports MAV_STATE_CRITICAL or EMERGENCY, else ``Airborne`` in
-  the air, ``Ground`` on it. ``aircraft_type`` is ``Helicopter`` (which F3411 says includes multirotors).
+* **Status**: ``Emergency`` when the vehicle reports MAV_STATE_CRITICAL or EMERGENCY (HEARTBEAT), else
+  ``Airborne`` in the air and ``Ground`` on it (EXTENDED_SYS_STATE's landed state; a vehicle that does not
+  send it shows ``Ground``). ``aircraft_type`` is ``Helicopter`` (which F3411 says includes multirotors).
 * **Details**: ``uas_id.utm_id`` is a UUIDv4 of the run and the flight (:func:`fleet.airspace.entity_uuid`);
   no serial number or registration is known to the dispatcher.
 * **View limits**: a view whose diagonal exceeds ``NetMaxDisplayAreaDiagonal`` (7 km) is refused with
