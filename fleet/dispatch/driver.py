@@ -30,6 +30,7 @@ from typing import Any
 
 from pymavlink.dialects.v20 import common as mavlink
 
+from fleet.airspace import DEFAULT_USS_BASE_URL
 from fleet.dispatch.core import DispatchCore
 from fleet.dispatch.events import (
     Action,
@@ -106,6 +107,8 @@ class Dispatcher(Inbox):
         self._spots = Spots(self._start_world, instance, instance.table(), options.pad_spacing_m)
         self._operator: OperatorBroadcast | None = None  # the ground's Remote ID messages (run)
         self._basic_id_asked: dict[str, float] = {}  # vehicle -> when BASIC_ID was last asked for (vehicles' clock)
+        #: the address the run's intents name as their USS (``skyrelay serve`` sets its own)
+        self.uss_base_url = DEFAULT_USS_BASE_URL
 
     @classmethod
     def resume(cls, db_path: str | Path, on_event: Callable[[str, dict[str, Any]], None] | None = None,
@@ -212,8 +215,19 @@ class Dispatcher(Inbox):
         if self.core is None or self.core.slots is None:
             return None
         if self._loop_thread is None or threading.get_ident() == self._loop_thread or self._stop.is_set():
-            return self.core.slots.geojson(self._epoch_unix_s)
+            return self._intents_document()
         return self._ask("intents", None, 10.0)  # the loop changes the reservations: read them there
+
+    def _intents_document(self) -> dict[str, Any]:
+        """:meth:`intents_geojson` where the reservations may be read (the loop's thread, or no loop)."""
+        return self.core.slots.geojson(self._epoch_unix_s, run_id=self.core.store.run_id(),
+                                       uss_base_url=self.uss_base_url)
+
+    @property
+    def epoch_unix_s(self) -> float:
+        """The Unix time at which the vehicles' clock read 0 (set when :meth:`run` starts): the times the
+        run publishes (intents, Remote ID) are this plus the vehicles' clock."""
+        return self._epoch_unix_s
 
     def summary(self) -> dict[str, Any]:
         """The run's report (:func:`fleet.dispatch.report.build_report`), from the store alone."""

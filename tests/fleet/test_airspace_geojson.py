@@ -1,4 +1,5 @@
-"""intents.geojson: the F3548 field names, and lon/lat that convert back through planner.geo."""
+"""intents.geojson: the F3548 field names, and lon/lat that convert back through planner.geo (the schema
+itself: test_intents_f3548.py)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ import numpy as np
 import pytest
 import shapely
 
-from fleet.airspace import Airspace, AirspaceError
+from fleet.airspace import Airspace, AirspaceError, outlines_enu
 from planner.geo import Origin, from_geojson_coordinate, geodetic_to_enu
 from tests.fleet.airspace_legs import leg
 
@@ -41,11 +42,13 @@ def _altitude(a):
 def test_f3548_shape(air):
     doc = json.loads(json.dumps(air.to_geojson(EPOCH)))          # plain JSON all the way down
     assert doc["type"] == "FeatureCollection" and len(doc["features"]) == 2
-    states = {f["properties"]["reference"]["state"] for f in doc["features"]}
+    states = {f["properties"]["state"] for f in doc["features"]}
     assert states == {"Activated", "Ended"}
     for f in doc["features"]:
         ref, details = f["properties"]["reference"], f["properties"]["details"]
-        assert {"id", "manager", "version", "ovn", "state", "time_start", "time_end", "uss_availability"} <= set(ref)
+        assert {"id", "manager", "version", "ovn", "state", "time_start", "time_end", "uss_availability",
+                "uss_base_url", "subscription_id"} <= set(ref)
+        assert f["properties"]["intent"] == f["id"] and f["properties"]["vehicle"] == f["id"].split("-")[0]
         assert set(details) == {"volumes", "off_nominal_volumes", "priority"}
         assert f["geometry"]["type"] == "MultiPolygon"
         assert len(f["geometry"]["coordinates"]) == len(details["volumes"]) > 0
@@ -94,3 +97,13 @@ def test_lon_lat_convert_back_to_the_enu_corridor(air):
 def test_geojson_needs_the_origin():
     with pytest.raises(AirspaceError, match="needs the world's origin"):
         Airspace().to_geojson(EPOCH)
+
+
+def test_the_vectorised_outlines_are_each_volumes_own(air):
+    """intents.geojson buffers all of an intent's volumes in one call: the same vertices as each
+    volume's own outline, for level pieces and the vertical ones (a == b in plan) alike."""
+    volumes = [v for i in air.intents() for v in i.volumes]
+    assert any(v.a[:2] == v.b[:2] for v in volumes) and any(v.a[:2] != v.b[:2] for v in volumes)
+    for mine, own in zip(outlines_enu(volumes), (v.outline_enu() for v in volumes), strict=True):
+        assert np.array_equal(mine, own)
+    assert outlines_enu([]) == []
