@@ -247,8 +247,9 @@ class Operations:
         """The flights Remote ID shows (:mod:`skyrelay.service.remote_id`): the vehicles of :meth:`vehicles`
         (the one cached read the live feed and ``GET /vehicles`` share: the links' thread-safe copies and
         the store's active operations) flying a leg, with their track of the last minute from the links
-        (:meth:`~fleet.telemetry.VehicleLinks.track_since`, a copy of the tail), in ENU metres. Nothing of
-        the core's live state is read but the world's origin, which no change of the world alters."""
+        (:meth:`~fleet.telemetry.VehicleLinks.track_since`, a copy of the tail), in ENU metres, and the
+        serial number each vehicle's Remote ID broadcasts (a copy of its state). Nothing of the core's live
+        state is read but the world's origin, which no change of the world alters, and its options (frozen)."""
         origin = self.d.core.world.origin
         now_s = self.now_s()
         flights = []
@@ -261,14 +262,16 @@ class Operations:
                 t, lat, lon, alt = (np.array(column, dtype=float) for column in zip(*track, strict=True))
                 x, y, z = geodetic_to_enu(lat, lon, alt, origin)
                 recent = tuple(zip(t.tolist(), x.tolist(), y.tolist(), z.tolist(), strict=True))
+            serial = self.d.links.state(v["id"]).remote_id.basic_id
             flights.append(FlightState(v["id"], v["leg"]["order"], int(v["leg"]["index"]),
                                        v["time_s"] if v["time_s"] is not None else now_s, (v["x"], v["y"], v["z"]),
-                                       tuple(v["velocity_mps"]), v["in_air"], v["emergency"], recent))
+                                       tuple(v["velocity_mps"]), v["in_air"], v["emergency"], recent, serial))
         with self._db:
             run_id = self.store.run_id()
         xmin, ymin, _zmin, xmax, ymax, _zmax = self.bounds()
+        operator_id = self.d.core.options.operator_id if self.d.core.options.require_remote_id else None
         return Snapshot(now_s, self.d.epoch_unix_s, origin, run_id, tuple(flights), self.simulated,
-                        (xmin, ymin, xmax, ymax))
+                        (xmin, ymin, xmax, ymax), operator_id)
 
     def intents(self) -> dict[str, Any]:
         try:

@@ -36,7 +36,10 @@ What a flight is and what it shows (choices where F3411 leaves them to the provi
   ``Airborne`` in the air and ``Ground`` on it (EXTENDED_SYS_STATE's landed state; a vehicle that does not
   send it shows ``Ground``). ``aircraft_type`` is ``Helicopter`` (which F3411 says includes multirotors).
 * **Details**: ``uas_id.utm_id`` is a UUIDv4 of the run and the flight (:func:`fleet.airspace.entity_uuid`);
-  no serial number or registration is known to the dispatcher.
+  ``uas_id.serial_number`` the serial the vehicle's own Remote ID broadcasts (its last
+  OPEN_DRONE_ID_BASIC_ID, where one was heard), ``operator_id`` the one the operation broadcasts
+  (OPEN_DRONE_ID_OPERATOR_ID, :class:`fleet.dispatch.DispatchOptions` ``operator_id``); no CAA
+  registration is known to the dispatcher.
 * **View limits**: a view whose diagonal exceeds ``NetMaxDisplayAreaDiagonal`` (7 km) is refused with
   413, a view that does not parse (four finite numbers, latitudes in [-90, 90], longitudes in
   [-180, 180]) or a ``recent_positions_duration`` outside [0, 60] with 400. The box is the smallest one
@@ -103,6 +106,8 @@ class FlightState:
     in_air: bool
     emergency: bool = False
     recent: tuple[tuple[float, float, float, float], ...] = ()
+    #: the ANSI/CTA-2063 serial number of the vehicle's last OPEN_DRONE_ID_BASIC_ID (None: not heard)
+    serial_number: str | None = None
 
     @property
     def flight_id(self) -> str:
@@ -123,6 +128,8 @@ class Snapshot:
     flights: tuple[FlightState, ...] = ()
     simulated: bool = False
     area_m: tuple[float, float, float, float] | None = field(default=None)
+    #: the operator id the operation broadcasts in OPEN_DRONE_ID_OPERATOR_ID (None: none)
+    operator_id: str | None = None
 
 
 @dataclass(frozen=True)
@@ -222,12 +229,15 @@ def flight_details(snapshot: Snapshot, wanted: str) -> dict:
     not flying now."""
     for f in snapshot.flights:
         if f.flight_id == wanted:
-            return {"details": {
-                "id": f.flight_id,
-                "uas_id": {"utm_id": entity_uuid(snapshot.run_id, f"rid:{f.flight_id}")},
-                "operation_description": f"skyrelay parcel delivery: order {f.order}, leg {f.leg}, "
-                                         f"vehicle {f.vehicle}",
-            }}
+            uas_id = {"utm_id": entity_uuid(snapshot.run_id, f"rid:{f.flight_id}")}
+            if f.serial_number:
+                uas_id["serial_number"] = f.serial_number
+            details = {"id": f.flight_id, "uas_id": uas_id,
+                       "operation_description": f"skyrelay parcel delivery: order {f.order}, leg {f.leg}, "
+                                                f"vehicle {f.vehicle}"}
+            if snapshot.operator_id:
+                details["operator_id"] = snapshot.operator_id
+            return {"details": details}
     raise RemoteIdRefusal(404, f"no flight {wanted} is flying now")
 
 

@@ -80,6 +80,8 @@ def test_flights_details_and_intents_while_an_order_is_flown(http, origin):
     assert details.status_code == 200, details.text
     d = _valid(F3411, "GetFlightDetailsResponse", details.json())["details"]
     assert d["id"] == mine[0]["id"] and d["uas_id"]["utm_id"]
+    # the serial the vehicle's Remote ID broadcasts (BASIC_ID) and the operator id the operation sends
+    assert d["uas_id"]["serial_number"].startswith("SKYR") and d["operator_id"] == "SKYRELAY-OPERATOR"
     # a view outside the world: no flight, and no area this provider serves
     away = f"{origin.lat + 0.02},{origin.lon + 0.04},{origin.lat + 0.03},{origin.lon + 0.05}"
     far = _valid(F3411, "GetFlightsResponse", http.get(FLIGHTS, params={"view": away}, headers=AUTH).json())
