@@ -39,6 +39,7 @@ import socket
 import subprocess
 import tempfile
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -109,10 +110,17 @@ class SitlProcess:
 
     @classmethod
     def start(cls, family: str, instance: int, home: tuple[float, float, float], *, speedup: float = 1.0,
-              heading_deg: float = 0.0) -> SitlProcess:
+              heading_deg: float = 0.0, params: Mapping[str, float] | None = None) -> SitlProcess:
         """Start instance ``instance`` of ``family`` with its home at ``home`` (lat, lon degrees, alt m
         AMSL; PX4 keeps its SIH's own ground height). ``speedup``: ArduCopter only (PX4's SIH flies in
-        real time). Raises :class:`SitlMissing` without the binary."""
+        real time). ``params``: ArduCopter only, parameters in force from its boot (a second defaults file
+        after the first: ``--defaults`` takes a comma-separated list, the later file winning); PX4 reads
+        its own from its airframe and its ``parameters.bson``, and a module its parameters start (such as
+        the payload deliverer, ``PD_GRIPPER_EN``) only at boot, so a PX4 ``params`` is refused (ValueError)
+        rather than set too late. Raises :class:`SitlMissing` without the binary."""
+        if params and family == "px4":
+            raise ValueError("PX4 SITL: parameters at boot are not supported (its rcS starts modules from "
+                             "the parameters saved before the boot)")
         binary = sitl_binary(family)
         work = tempfile.TemporaryDirectory(prefix=f"skyrelay-{family}-{instance}-")
         log_path = Path(work.name) / "console.log"
@@ -129,6 +137,10 @@ class SitlProcess:
             defaults = os.environ.get("SKYRELAY_ARDUPILOT_DEFAULTS",
                                       str(tree / "Tools" / "autotest" / "default_params" / "copter.parm"))
             env = dict(os.environ)
+            if params:
+                extra = Path(work.name) / "extra.parm"
+                extra.write_text("".join(f"{name} {value:g}\n" for name, value in params.items()))
+                defaults = f"{defaults},{extra}"
             args = [str(binary), "--model", "+", "--speedup", f"{speedup:g}", "-I", str(instance),
                     "--defaults", defaults, "--home", f"{lat:.8f},{lon:.8f},{alt:.2f},{heading_deg:g}"]
             sysid, connection = 1, f"tcp:127.0.0.1:{5760 + 10 * instance}"
