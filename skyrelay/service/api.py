@@ -29,6 +29,7 @@ from fastapi.responses import FileResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
 
 from skyrelay.service.live import LiveFeed
+from skyrelay.service.metrics import CONTENT_TYPE_LATEST, RequestMetrics, exposition, service_registry
 from skyrelay.service.models import NoFlyIn, OrderIn
 from skyrelay.service.operations import Conflict, NotFound, Operations, Overloaded
 
@@ -178,6 +179,8 @@ def create_app(ops: Operations, token: str, ws_period_s: float = 0.5) -> FastAPI
         return JSONResponse({"detail": str(exc)}, exc.status, headers={"Retry-After": "1"})
 
     app.add_middleware(_OneLineErrors)
+    registry = service_registry(ops)
+    app.add_middleware(RequestMetrics, registry=registry)
 
     # ---- the API ------------------------------------------------------------------------------------
     @app.post("/orders", status_code=201, dependencies=deps, summary="Place an order")
@@ -231,6 +234,12 @@ def create_app(ops: Operations, token: str, ws_period_s: float = 0.5) -> FastAPI
     @app.get("/world", dependencies=deps, summary="What the live page draws (ENU metres)")
     def get_world() -> dict[str, Any]:
         return ops.world()
+
+    @app.get("/metrics", dependencies=deps, summary="The run's counters, Prometheus text format")
+    def get_metrics() -> Response:
+        """``GET /report``'s totals, orders by status, vehicles and the API's request latency (see
+        ``skyrelay.service.metrics``)."""
+        return Response(exposition(registry), media_type=CONTENT_TYPE_LATEST)
 
     limited: dict[str, Any] = {}
 

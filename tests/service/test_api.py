@@ -18,7 +18,7 @@ from websockets.sync.client import connect
 pytestmark = pytest.mark.timeout(240)
 AUTH = {"Authorization": f"Bearer {TOKEN}"}
 ENDPOINTS = [("POST", "/orders"), ("GET", "/orders"), ("GET", "/orders/o1"), ("DELETE", "/orders/o1"),
-             ("GET", "/vehicles"), ("GET", "/intents"), ("POST", "/no-fly"), ("GET", "/report"), ("GET", "/world"),
+             ("GET", "/vehicles"), ("GET", "/intents"), ("POST", "/no-fly"), ("GET", "/report"), ("GET", "/world"), ("GET", "/metrics"),
              ("GET", "/openapi.json")]
 
 
