@@ -18,7 +18,8 @@ from websockets.sync.client import connect
 pytestmark = pytest.mark.timeout(240)
 AUTH = {"Authorization": f"Bearer {TOKEN}"}
 ENDPOINTS = [("POST", "/orders"), ("GET", "/orders"), ("GET", "/orders/o1"), ("DELETE", "/orders/o1"),
-             ("GET", "/vehicles"), ("GET", "/intents"), ("POST", "/no-fly"), ("GET", "/report"), ("GET", "/world"), ("GET", "/metrics"),
+             ("GET", "/vehicles"), ("GET", "/intents"), ("POST", "/no-fly"), ("GET", "/report"), ("GET", "/world"),
+             ("GET", "/metrics"),
              ("GET", "/openapi.json")]
 
 
@@ -203,7 +204,10 @@ def test_the_websocket_wants_the_token_and_streams_vehicles(service):
         while time.monotonic() < t_end:
             frames.append(json.loads(ws.recv(timeout=3.0)))
     ticks = [f for f in frames if f["type"] == "vehicles"]
-    assert len(ticks) >= 3 and len(ticks[-1]["vehicles"]) == 18  # >= 1 Hz over 3 s
+    assert len(ticks) >= 3  # >= 1 Hz over 3 s
+    # the fleet in full first, then only what changed: a vehicle at rest is not resent
+    assert ticks[0]["full"] and len(ticks[0]["vehicles"]) == 18
+    assert all(not t["full"] and len(t["vehicles"]) < 18 and t["removed"] == [] for t in ticks[1:])
     with connect(url, additional_headers=AUTH, open_timeout=5) as ws:
         assert json.loads(ws.recv(timeout=3.0))["type"] in ("vehicles", "event", "alert")
 

@@ -1,6 +1,8 @@
 """The live page in a real browser (Debian's chromium through selenium and chromedriver) against a real
 service and simulator: the map draws the vehicles, an order submitted through the page's form is
-flown, a vehicle marker moves, and the order's row reaches "delivered". The screenshot goes to
+flown, a vehicle marker moves, and the order's row reaches "delivered". The map is a canvas: what it
+drew is read from the page's ``window.skyrelayLive`` (the counts and positions its draw loop recorded in
+its last frame), and a drawn vehicle's pixel is checked to be a drone's colour. The screenshot goes to
 ``$SKYRELAY_SCREENSHOT`` if set (README's ``docs/live-page.png`` was made so), else the test's folder."""
 
 from __future__ import annotations
@@ -39,9 +41,24 @@ def browser():
 
 
 def _positions(driver) -> dict[str, tuple[float, float]]:
-    return driver.execute_script(
-        "const o = {}; for (const g of document.querySelectorAll('#vehicles g.vehicle'))"
-        " o[g.id] = [Number(g.dataset.x), Number(g.dataset.y)]; return o;")
+    return driver.execute_script("return window.skyrelayLive.positions();")
+
+
+def _drawn(driver) -> dict[str, int]:
+    return driver.execute_script("return window.skyrelayLive.drawn;")
+
+
+#: the colours of a drone on the map (on the ground, in the air, its parcel), RGB
+DRONE_RGB = ((0x22, 0x44, 0x66), (0x00, 0x77, 0xff), (0xdd, 0x66, 0x00))
+
+
+def drones_on_canvas(driver) -> tuple[int, int]:
+    """(vehicles the last frame drew, how many of them show a drone's colour at their centre on the
+    canvas); read in one script, so that no frame is drawn in between."""
+    drawn = driver.execute_script(
+        "const L = window.skyrelayLive, p = L.positions();"
+        " return Object.values(p).map(([x, y]) => L.pixelAt(x, y));")
+    return len(drawn), sum(1 for r, g, b, _a in drawn if (r, g, b) in DRONE_RGB)
 
 
 def _wait(predicate, timeout_s: float, step_s: float = 0.25):
@@ -60,8 +77,9 @@ def test_an_order_from_the_page_is_flown_and_shown_delivered(tmp_path, browser):
     with running_service(tmp_path) as (svc, _sim):
         browser.get(f"{svc.url}/#token={TOKEN}")
         assert _wait(lambda: len(_positions(browser)) == 18, 20), "the page drew no vehicles"
-        assert browser.find_elements(By.CSS_SELECTOR, "#buildings polygon") and \
-            browser.find_elements(By.CSS_SELECTOR, "#cells polygon")
+        assert drones_on_canvas(browser) == (18, 18)
+        drawn = _drawn(browser)
+        assert drawn["buildings"] > 0 and drawn["cells"] > 0 and drawn["stations"] > 0, drawn
         before = _positions(browser)
         browser.find_element(By.ID, "order-x").send_keys(str(NEAR[3][0]))
         browser.find_element(By.ID, "order-y").send_keys(str(NEAR[3][1]))
@@ -76,8 +94,7 @@ def test_an_order_from_the_page_is_flown_and_shown_delivered(tmp_path, browser):
             moved |= any(math.dist(now[k], before[k]) > 5.0 for k in before if k in now)
             rows = browser.find_elements(By.CSS_SELECTOR, f'#orders tr[data-id="{oid}"] td.status')
             status = rows[0].text if rows else ""
-            if not shot and any(g.get_attribute("data-parcel") for g in
-                                browser.find_elements(By.CSS_SELECTOR, "#vehicles g.vehicle")):
+            if not shot and browser.execute_script("return window.skyrelayLive.carrying().length"):
                 shot = browser.save_screenshot(os.environ.get("SKYRELAY_SCREENSHOT") or str(tmp_path / "live.png"))
             time.sleep(0.25)
         assert moved, "no vehicle marker moved"

@@ -1,7 +1,15 @@
-// The live page of skyrelay serve: plain SVG in the world's local ENU frame (metres; y up, so the map
-// flips y), no library, nothing loaded from the internet. The token comes from the address's
-// #token=... fragment (never sent to the server) or the form in the header; the API gets it as
+// The live page of skyrelay serve. The map is one <canvas> in the world's local ENU frame (metres; y up,
+// so the map flips y) drawn by one requestAnimationFrame loop: the world (cells, buildings, no-fly
+// zones, stations, depots) is drawn once into an off-screen canvas and copied each frame, then the
+// active intents, the destinations and the vehicles are drawn over it, each vehicle moved smoothly from
+// where it was drawn to its last reported position over one feed period. The timeline is a small SVG.
+// No library, nothing loaded from the internet. The token comes from the address's #token=...
+// fragment (never sent to the server) or the form in the header; the API gets it as
 // "Authorization: Bearer", the WebSocket as its second subprotocol ("bearer", token).
+//
+// The WebSocket sends a full frame of the fleet first, then only the vehicles that changed (each with
+// the fields that changed) and the ids removed (skyrelay/service/live.py); `fleet` below is the page's
+// copy they are merged into.
 "use strict";
 
 const NS = "http://www.w3.org/2000/svg";
@@ -11,13 +19,36 @@ let world = null;
 let nowS = 0;
 const orders = new Map();
 
+const COLOURS = {cell: "#9bc", building: "#888", buildingEdge: "#555", nofly: "rgba(220, 30, 30, 0.25)",
+  noflyEdge: "#c00", intent: "rgba(255, 170, 0, 0.12)", intentEdge: "#e90", station: "#2a7", depot: "#a2a",
+  dest: "#36c", ground: "#246", air: "#07f", parcel: "#d60", vehicleEdge: "#fff"};
+
+// What the page holds and drew, for the tests and the benchmark (read through window.skyrelayLive).
+const fleet = new Map();  // id -> vehicle as last reported, plus where it is drawn from/to
+const live = {
+  fleet,
+  drawn: {frames: 0, vehicles: 0, loaded: 0, air: 0, cells: 0, buildings: 0, nofly: 0, stations: 0, depots: 0,
+    intents: 0, destinations: 0},
+  stats: {drawMs: [], frameIntervalMs: [], messages: []},  // the last 600 frames and 200 vehicle frames
+  positions() {  // id -> [x, y] where each vehicle was drawn in the last frame (ENU m)
+    const out = {};
+    for (const [id, v] of fleet) if (v.drawnAt) out[id] = v.drawnAt;
+    return out;
+  },
+  pixelAt(x, y) {  // [r, g, b, a] the map shows at ENU (x, y) m
+    return [...ctx.getImageData(Math.floor(px(x) * view.dpr), Math.floor(py(y) * view.dpr), 1, 1).data];
+  },
+  carrying() { return [...fleet.values()].filter((v) => v.drawnAt && v.parcel).map((v) => v.id); },
+};
+window.skyrelayLive = live;
+const keep = (list, value, n) => { list.push(value); if (list.length > n) list.shift(); };
+
 function el(tag, attrs, parent) {
   const e = document.createElementNS(NS, tag);
   for (const [k, v] of Object.entries(attrs || {})) e.setAttribute(k, v);
   if (parent) parent.appendChild(e);
   return e;
 }
-const pts = (ring) => ring.map(([x, y]) => `${x.toFixed(1)},${(-y).toFixed(1)}`).join(" ");
 
 async function api(method, path, body) {
   const r = await fetch(path, {method, headers: {"Authorization": `Bearer ${token}`,
@@ -39,30 +70,75 @@ $("token-form").addEventListener("submit", (ev) => {
   location.reload();
 });
 
-// ---- the world --------------------------------------------------------------------------------------
-function drawWorld() {
-  const [x0, y0, x1, y1] = world.bounds;
-  const pad = 0.03 * Math.max(x1 - x0, y1 - y0);
-  $("map").setAttribute("viewBox", `${x0 - pad} ${-y1 - pad} ${x1 - x0 + 2 * pad} ${y1 - y0 + 2 * pad}`);
-  for (const g of ["cells", "buildings", "nofly", "stations"]) $(g).replaceChildren();
-  for (const c of world.cells) el("polygon", {class: "cell", points: pts(c)}, $("cells"));
-  for (const b of world.buildings) {
-    el("title", {}, el("polygon", {class: "building", points: pts(b.footprint)}, $("buildings"))).textContent =
-      `${b.id || "building"} ${b.height_m.toFixed(0)} m`;
-  }
-  drawNoFly();
-  const r = 0.006 * Math.max(x1 - x0, y1 - y0);
-  for (const [x, y] of world.stations) el("rect", {class: "station", x: x - r, y: -y - r, width: 2 * r, height: 2 * r},
-    $("stations"));
-  for (const d of world.depots) el("circle", {class: "depot", cx: d.x, cy: -d.y, r: 1.6 * r}, $("stations"));
-}
-function drawNoFly() {
-  $("nofly").replaceChildren();
-  for (const z of world.no_fly) el("polygon", {class: "nofly", points: pts(z.footprint)}, $("nofly"));
-}
+// ---- the map's frame: world metres <-> canvas pixels ---------------------------------------------------
+const canvas = $("map");
+const ctx = canvas.getContext("2d");
+const background = document.createElement("canvas");
+const view = {k: 1, ox: 0, oy: 0, dpr: 1, w: 0, h: 0};
+let backgroundStale = true;
+
 function scale() {
-  const [x0, , x1] = world.bounds;
-  return Math.max(x1 - x0, world.bounds[3] - world.bounds[1]);
+  const [x0, y0, x1, y1] = world.bounds;
+  return Math.max(x1 - x0, y1 - y0);
+}
+function fitView() {
+  const dpr = window.devicePixelRatio || 1;
+  const w = canvas.clientWidth, h = canvas.clientHeight;
+  if (w === view.w && h === view.h && dpr === view.dpr && !backgroundStale) return;
+  canvas.width = background.width = Math.max(1, Math.round(w * dpr));
+  canvas.height = background.height = Math.max(1, Math.round(h * dpr));
+  const [x0, y0, x1, y1] = world.bounds;
+  const pad = 0.03 * scale();
+  const k = Math.min(w / (x1 - x0 + 2 * pad), h / (y1 - y0 + 2 * pad));
+  Object.assign(view, {k, dpr, w, h, ox: (w - k * (x1 + x0)) / 2, oy: (h + k * (y1 + y0)) / 2});
+  drawBackground();
+}
+const px = (x) => view.ox + view.k * x;
+const py = (y) => view.oy - view.k * y;
+function toWorld(clientX, clientY) {
+  const r = canvas.getBoundingClientRect();
+  return [(clientX - r.left - view.ox) / view.k, (view.oy - (clientY - r.top)) / view.k];
+}
+
+function ring(c, points) {
+  points.forEach(([x, y], i) => (i ? c.lineTo(px(x), py(y)) : c.moveTo(px(x), py(y))));
+  c.closePath();
+}
+
+// ---- the world (into the off-screen canvas, again when it changes or the map is resized) ------------
+function drawBackground() {
+  const c = background.getContext("2d");
+  c.setTransform(view.dpr, 0, 0, view.dpr, 0, 0);
+  c.clearRect(0, 0, view.w, view.h);
+  c.lineWidth = 1;
+  c.strokeStyle = COLOURS.cell;
+  c.beginPath();
+  for (const cell of world.cells) ring(c, cell);
+  c.stroke();
+  c.fillStyle = COLOURS.building;
+  c.strokeStyle = COLOURS.buildingEdge;
+  c.lineWidth = 0.5;
+  c.beginPath();
+  for (const b of world.buildings) ring(c, b.footprint);
+  c.fill();
+  c.stroke();
+  c.fillStyle = COLOURS.nofly;
+  c.strokeStyle = COLOURS.noflyEdge;
+  c.lineWidth = 1.5;
+  c.beginPath();
+  for (const z of world.no_fly) ring(c, z.footprint);
+  c.fill();
+  c.stroke();
+  const r = 0.006 * scale() * view.k;
+  c.fillStyle = COLOURS.station;
+  for (const [x, y] of world.stations) c.fillRect(px(x) - r, py(y) - r, 2 * r, 2 * r);
+  c.fillStyle = COLOURS.depot;
+  c.beginPath();
+  for (const d of world.depots) { c.moveTo(px(d.x) + 1.6 * r, py(d.y)); c.arc(px(d.x), py(d.y), 1.6 * r, 0, 2 * Math.PI); }
+  c.fill();
+  Object.assign(live.drawn, {cells: world.cells.length, buildings: world.buildings.length, nofly: world.no_fly.length,
+    stations: world.stations.length, depots: world.depots.length});
+  backgroundStale = false;
 }
 
 // lon/lat (the intents' GeoJSON) to the local frame: equirectangular about the origin, good to well
@@ -71,39 +147,145 @@ function toLocal([lon, lat]) {
   const o = world.origin, k = Math.PI / 180;
   return [(lon - o.lon) * k * 6378137 * Math.cos(o.lat * k), (lat - o.lat) * k * 6378137];
 }
-async function drawIntents() {
+let intents = [];  // active intents' outlines, ENU m
+async function refreshIntents() {
   const fc = await api("GET", "/intents");
-  $("intents").replaceChildren();
+  const out = [];
   for (const f of fc.features || []) {
     if ((((f.properties || {}).reference) || {}).state === "Ended") continue;  // active intents only
     const g = f.geometry || {};
     const polys = g.type === "Polygon" ? [g.coordinates] : g.type === "MultiPolygon" ? g.coordinates : [];
-    for (const p of polys) el("polygon", {class: "intent", points: pts(p[0].map(toLocal))}, $("intents"));
+    for (const p of polys) out.push(p[0].map(toLocal));
+  }
+  intents = out;
+}
+let destinations = [];  // [x, y] of the orders not yet done, ENU m
+
+// ---- vehicles: the feed's frames merged into `fleet` ---------------------------------------------------
+let feedPeriodMs = 500, lastVehiclesAt = null;
+function applyVehicles(f, bytes) {
+  const t = performance.now();
+  if (lastVehiclesAt !== null) feedPeriodMs = 0.8 * feedPeriodMs + 0.2 * Math.min(2000, t - lastVehiclesAt);
+  lastVehiclesAt = t;
+  keep(live.stats.messages, {full: !!f.full, bytes, vehicles: f.vehicles.length}, 200);
+  if (f.full) {
+    const ids = new Set(f.vehicles.map((v) => v.id));
+    for (const id of [...fleet.keys()]) if (!ids.has(id)) fleet.delete(id);
+  }
+  for (const id of f.removed || []) fleet.delete(id);
+  for (const change of f.vehicles) {
+    const v = fleet.get(change.id) || {id: change.id};
+    const moved = "x" in change || "y" in change;
+    if (moved) {
+      const [x, y] = v.drawnAt || [change.x ?? v.x, change.y ?? v.y];
+      Object.assign(v, {fromX: x, fromY: y, movedAt: t});
+    }
+    Object.assign(v, change);
+    fleet.set(v.id, v);
   }
 }
 
-// ---- vehicles -----------------------------------------------------------------------------------------
-function drawVehicles(vehicles) {
-  const s = 0.02 * scale();
-  for (const v of vehicles) {
-    if (v.x === null) continue;
-    let g = $(`v-${v.id}`);
-    if (!g) {
-      g = el("g", {id: `v-${v.id}`, class: "vehicle"}, $("vehicles"));
-      el("polygon", {class: "body", points: `0,${-s} ${0.6 * s},${0.7 * s} 0,${0.35 * s} ${-0.6 * s},${0.7 * s}`}, g);
-      el("rect", {class: "parcel", x: -0.3 * s, y: -0.3 * s, width: 0.6 * s, height: 0.6 * s}, g);
-      el("title", {}, g);
-    }
-    g.setAttribute("transform", `translate(${v.x},${-v.y}) rotate(${v.heading_deg || 0})`);
-    g.dataset.x = v.x;
-    g.dataset.y = v.y;
-    g.dataset.parcel = v.parcel || "";
-    g.classList.toggle("air", v.z !== null && v.armed);
-    g.classList.toggle("loaded", !!v.parcel);
-    g.querySelector("title").textContent = `${v.id} ${v.mode} ${v.battery_pct ?? "?"}%` +
-      (v.parcel ? ` carrying ${v.parcel}` : "") + (v.leg ? ` leg ${v.leg.order}/${v.leg.index}` : "");
+// one arrow a vehicle (pointing along its heading, from north clockwise), batched by colour
+const ARROW = [[0, -1], [0.6, 0.7], [0, 0.35], [-0.6, 0.7]];
+function drawVehicles(t) {
+  const s = 0.02 * scale() * view.k;
+  const ground = new Path2D(), air = new Path2D(), parcels = new Path2D();
+  let n = 0, loaded = 0, flying = 0;
+  for (const v of fleet.values()) {
+    if (v.x === null || v.x === undefined) { v.drawnAt = null; continue; }
+    const a = v.movedAt === undefined ? 1 : Math.min(1, (t - v.movedAt) / feedPeriodMs);
+    const x = v.fromX === null || v.fromX === undefined ? v.x : v.fromX + a * (v.x - v.fromX);
+    const y = v.fromY === null || v.fromY === undefined ? v.y : v.fromY + a * (v.y - v.fromY);
+    v.drawnAt = [x, y];
+    const sx = px(x), sy = py(y);
+    const h = (v.heading_deg || 0) * Math.PI / 180, cos = Math.cos(h), sin = Math.sin(h);
+    const inAir = v.z !== null && v.armed;
+    const path = inAir ? air : ground;
+    ARROW.forEach(([ax, ay], i) => {
+      const qx = sx + s * (ax * cos - ay * sin), qy = sy + s * (ax * sin + ay * cos);
+      if (i) path.lineTo(qx, qy); else path.moveTo(qx, qy);
+    });
+    path.closePath();
+    if (v.parcel) { parcels.rect(sx - 0.3 * s, sy - 0.3 * s, 0.6 * s, 0.6 * s); loaded += 1; }
+    flying += inAir ? 1 : 0;
+    n += 1;
   }
+  ctx.lineWidth = 0.8;
+  ctx.strokeStyle = COLOURS.vehicleEdge;
+  for (const [path, colour] of [[ground, COLOURS.ground], [air, COLOURS.air]]) {
+    ctx.fillStyle = colour;
+    ctx.fill(path);
+    ctx.stroke(path);
+  }
+  ctx.fillStyle = COLOURS.parcel;
+  ctx.fill(parcels);
+  Object.assign(live.drawn, {vehicles: n, loaded, air: flying});
 }
+
+function drawOverlays() {
+  ctx.lineWidth = 1;
+  ctx.fillStyle = COLOURS.intent;
+  ctx.strokeStyle = COLOURS.intentEdge;
+  ctx.beginPath();
+  for (const p of intents) ring(ctx, p);
+  ctx.fill();
+  ctx.stroke();
+  const r = 0.008 * scale() * view.k;
+  ctx.lineWidth = 1.5;
+  ctx.strokeStyle = COLOURS.dest;
+  ctx.beginPath();
+  for (const [x, y] of destinations) { ctx.moveTo(px(x) + r, py(y)); ctx.arc(px(x), py(y), r, 0, 2 * Math.PI); }
+  ctx.stroke();
+  Object.assign(live.drawn, {intents: intents.length, destinations: destinations.length});
+}
+
+// the one animation loop
+let lastFrameAt = null;
+function frame(t) {
+  requestAnimationFrame(frame);
+  if (lastFrameAt !== null) keep(live.stats.frameIntervalMs, t - lastFrameAt, 600);
+  lastFrameAt = t;
+  if (!world) return;
+  const t0 = performance.now();
+  fitView();
+  ctx.setTransform(view.dpr, 0, 0, view.dpr, 0, 0);
+  ctx.clearRect(0, 0, view.w, view.h);
+  ctx.setTransform(1, 0, 0, 1, 0, 0);
+  ctx.drawImage(background, 0, 0);
+  ctx.setTransform(view.dpr, 0, 0, view.dpr, 0, 0);
+  drawOverlays();
+  drawVehicles(t0);
+  live.drawn.frames += 1;
+  keep(live.stats.drawMs, performance.now() - t0, 600);
+}
+requestAnimationFrame(frame);
+
+// the tooltip: the vehicle (or else the building) under the pointer
+function inside([x, y], points) {
+  let odd = false;
+  for (let i = 0, j = points.length - 1; i < points.length; j = i++) {
+    const [xi, yi] = points[i], [xj, yj] = points[j];
+    if ((yi > y) !== (yj > y) && x < xi + (y - yi) * (xj - xi) / (yj - yi)) odd = !odd;
+  }
+  return odd;
+}
+canvas.addEventListener("mousemove", (ev) => {
+  if (!world) return;
+  const p = toWorld(ev.clientX, ev.clientY), reach = 0.02 * scale();
+  let best = null, bestD = reach;
+  for (const v of fleet.values()) {
+    if (!v.drawnAt) continue;
+    const d = Math.hypot(v.drawnAt[0] - p[0], v.drawnAt[1] - p[1]);
+    if (d < bestD) { best = v; bestD = d; }
+  }
+  if (best) {
+    canvas.title = `${best.id} ${best.mode} ${best.battery_pct ?? "?"}%` + (best.parcel ? ` carrying ${best.parcel}` : "") +
+      (best.leg ? ` leg ${best.leg.order}/${best.leg.index}` : "");
+    return;
+  }
+  const b = world.buildings.find((w) => inside(p, w.footprint));
+  canvas.title = b ? `${b.id || "building"} ${b.height_m.toFixed(0)} m` : "";
+});
 
 // ---- orders, alerts, timeline -------------------------------------------------------------------------
 async function refreshOrders() {
@@ -111,8 +293,7 @@ async function refreshOrders() {
   nowS = data.now_s;
   $("clock").textContent = `t = ${nowS.toFixed(0)} s`;
   const body = $("orders").querySelector("tbody");
-  $("destinations").replaceChildren();
-  const r = 0.008 * scale();
+  const open = [];
   for (const o of data.orders) {
     orders.set(o.id, o);
     let tr = body.querySelector(`tr[data-id="${o.id}"]`);
@@ -131,10 +312,9 @@ async function refreshOrders() {
     tr.querySelector(".eta").textContent = o.eta_s === null ? "-" : o.eta_s.toFixed(0);
     tr.querySelector(".handoffs").textContent = o.handoffs;
     tr.querySelector(".cancel").disabled = !["pending", "scheduled"].includes(o.status);
-    if (o.destination && !["delivered", "cancelled", "lost"].includes(o.status)) {
-      el("circle", {class: "dest", cx: o.destination[0], cy: -o.destination[1], r}, $("destinations"));
-    }
+    if (o.destination && !["delivered", "cancelled", "lost"].includes(o.status)) open.push(o.destination);
   }
+  destinations = open;
   drawTimeline(data.orders);
 }
 
@@ -170,13 +350,11 @@ function alertLine(text) {
 }
 
 // ---- the order form -------------------------------------------------------------------------------------
-$("map").addEventListener("click", (ev) => {
-  const p = $("map").createSVGPoint();
-  p.x = ev.clientX;
-  p.y = ev.clientY;
-  const q = p.matrixTransform($("map").getScreenCTM().inverse());
-  $("order-x").value = q.x.toFixed(1);
-  $("order-y").value = (-q.y).toFixed(1);
+canvas.addEventListener("click", (ev) => {
+  if (!world) return;
+  const [x, y] = toWorld(ev.clientX, ev.clientY);
+  $("order-x").value = x.toFixed(1);
+  $("order-y").value = y.toFixed(1);
 });
 $("order-form").addEventListener("submit", async (ev) => {
   ev.preventDefault();
@@ -201,15 +379,15 @@ function connect() {
   ws.onmessage = (m) => {
     const f = JSON.parse(m.data);
     if (f.type === "vehicles") {
-      nowS = f.t_s;
-      drawVehicles(f.vehicles);
+      if (f.t_s !== null && f.t_s !== undefined) nowS = f.t_s;
+      applyVehicles(f, m.data.length);
       return;
     }
     if (f.type === "alert") {
       alertLine(`t=${(f.t_s || 0).toFixed(0)} ${f.kind} ${f.vehicle || ""} ${f.job || ""} ` +
         `${f.reason || f.failure || f.detail || ""}`);
     }
-    if (f.kind === "no-fly-added") api("GET", "/world").then((w) => { world = w; drawNoFly(); });
+    if (f.kind === "no-fly-added") api("GET", "/world").then((w) => { world = w; backgroundStale = true; });
     if (!pending) pending = setTimeout(() => { pending = null; refreshOrders(); }, 300);
   };
 }
@@ -217,10 +395,9 @@ function connect() {
 async function start() {
   if (!token) { askToken(); return; }
   world = await api("GET", "/world");
-  drawWorld();
   await refreshOrders();
   connect();
   setInterval(() => refreshOrders().catch(() => {}), 2000);
-  setInterval(() => drawIntents().catch(() => {}), 2000);
+  setInterval(() => refreshIntents().catch(() => {}), 2000);
 }
 start().catch((e) => alertLine(`start: ${e.message}`));
