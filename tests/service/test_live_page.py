@@ -101,3 +101,55 @@ def test_an_order_from_the_page_is_flown_and_shown_delivered(tmp_path, browser):
         assert status == "delivered"
         assert shot, "no marker was ever shown carrying the parcel"
         assert not [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
+
+
+def _p95(values: list[float]) -> float:
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, int(0.95 * len(ordered)))]
+
+
+def test_the_page_draws_500_moving_vehicles_from_the_feeds_changes(browser, capsys):
+    """500 vehicles flying circles through the real live-page server code: the real app
+    (``create_app``: routes, :class:`~skyrelay.service.live.LiveFeed`, uvicorn's WebSocket on 127.0.0.1)
+    and the real page in Chromium; only the source of the vehicle states is a formula
+    (``synthetic_fleet.SyntheticFleet``, standing in for ``Operations``: no 500-vehicle simulator). The
+    page draws all 500 (its draw loop's count, and a drone's colour on the canvas at each one's centre),
+    and the feed's frames after the first are changes: with 10 of the 500 moving, each is a fraction of
+    the full frame. The frame time is printed, not asserted (``bench/live_page.py`` measures it)."""
+    import json
+
+    from synthetic_fleet import SyntheticFleet, serving
+    from websockets.sync.client import connect
+
+    fleet = SyntheticFleet(500)
+    with serving(fleet, TOKEN) as url:
+        browser.get(f"{url}/#token={TOKEN}")
+        assert _wait(lambda: _drawn(browser)["vehicles"] == 500, 30), _drawn(browser)
+        start = _drawn(browser)["frames"]
+        assert _wait(lambda: _drawn(browser)["frames"] >= start + 120, 60), "the draw loop stalled"
+        drawn, coloured = drones_on_canvas(browser)
+        stats = browser.execute_script("return window.skyrelayLive.stats;")
+        assert drawn == 500 and coloured >= 490, (drawn, coloured)
+        moving = [m for m in stats["messages"][1:] if not m["full"]]
+        assert stats["messages"][0]["full"] and stats["messages"][0]["vehicles"] == 500
+        assert moving and all(m["vehicles"] == 500 for m in moving)  # every one moved, so every one is sent
+        with capsys.disabled():
+            print(f"\nlive page, 500 moving vehicles: draw p95 {_p95(stats['drawMs']):.2f} ms, "
+                  f"frame interval p95 {_p95(stats['frameIntervalMs']):.1f} ms over {len(stats['drawMs'])} frames; "
+                  f"full frame {stats['messages'][0]['bytes']} B, a frame of changes {moving[-1]['bytes']} B")
+
+        fleet.set_moving(10)
+        frames: list[tuple[dict, int]] = []
+        with connect(url.replace("http://", "ws://") + "/ws", subprotocols=["bearer", TOKEN], open_timeout=5) as ws:
+            while len(frames) < 5:
+                text = ws.recv(timeout=5.0)
+                frames.append((json.loads(text), len(text)))
+        first, first_bytes = frames[0]
+        assert first["full"] and len(first["vehicles"]) == 500
+        later = frames[2:]  # the one after the snapshot may still carry the stop of the 490
+        assert all(not f["full"] and len(f["vehicles"]) <= 10 and f["removed"] == [] for f, _n in later)
+        assert all(n < first_bytes / 20 for _f, n in later), [n for _f, n in later]
+        assert _wait(lambda: browser.execute_script(
+            "const m = window.skyrelayLive.stats.messages; return m[m.length - 1].vehicles;") <= 10, 10)
+        assert _drawn(browser)["vehicles"] == 500  # the ones not resent are still drawn
+    assert not [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
