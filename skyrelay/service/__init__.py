@@ -5,13 +5,14 @@ Modules by concern (imports flow down this list):
 * :mod:`~skyrelay.service.runner` - :class:`Service`, the dispatcher's loop and uvicorn in their threads;
   :func:`load_token`;
 * :mod:`~skyrelay.service.api` - the FastAPI app: routes, the bearer token, errors, the page's shell;
-* :mod:`~skyrelay.service.live` - the WebSocket's feed (vehicles at 2 Hz, store events, alerts);
+* :mod:`~skyrelay.service.live` - the WebSocket's feed (vehicles at 2 Hz as changes, store events, alerts);
+* :mod:`~skyrelay.service.metrics` - ``GET /metrics``: the report's counters for Prometheus;
 * :mod:`~skyrelay.service.models` - request bodies;
 * :mod:`~skyrelay.service.operations` - reads from the run's store and the links, changes through the
   dispatcher's inbox.
 
-The live page is ``static/`` (plain SVG drawn by ``live.js``: no library, no tiles, nothing from the
-internet).
+The live page is ``static/`` (a canvas drawn by ``live.js`` in one animation loop: no library, no tiles,
+nothing from the internet).
 """
 
 from skyrelay.service.api import create_app
