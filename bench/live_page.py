@@ -9,7 +9,10 @@ chromium through selenium and, for ``--seconds`` wall seconds, records in the pa
 * the intervals between ``requestAnimationFrame`` callbacks (any page: what the user sees; the SVG page
   this replaced spent its time in the DOM, style and layout between frames, which only these show);
 * the draw time (``performance.now()`` around the canvas draw, from ``window.skyrelayLive`` where the
-  page has it).
+  page has it);
+* the renderer's main-thread time per wall second, from Chromium's DevTools ``Performance.getMetrics``
+  (``TaskDuration`` in all, and its ``ScriptDuration``, ``RecalcStyleDuration``, ``LayoutDuration``):
+  what any page costs, also where both keep 60 frames a second.
 
 A WebSocket client of its own then reads ``--frames`` frames with every vehicle moving and again with
 only ``--few`` moving, and prints their sizes (the first is the full frame of a new subscriber). Run it
@@ -93,8 +96,11 @@ def measure_page(url: str, vehicles: int, seconds: float) -> dict:
         while time.monotonic() < end and driver.execute_script(DRAWN) < vehicles:
             time.sleep(0.25)
         drawn = driver.execute_script(DRAWN)
+        driver.execute_cdp_cmd("Performance.enable", {})
+        before = cdp_metrics(driver)
         driver.execute_script(RAF_PROBE)
         time.sleep(seconds)
+        after = cdp_metrics(driver)
         intervals = driver.execute_script("return window.__benchIntervals;")
         draw = driver.execute_script("return window.skyrelayLive ? window.skyrelayLive.stats.drawMs : [];")
     finally:
@@ -102,7 +108,18 @@ def measure_page(url: str, vehicles: int, seconds: float) -> dict:
     return {"drawn": drawn, "frames": len(intervals), "frame_interval_ms_p50": percentile(intervals, 0.5),
             "frame_interval_ms_p95": percentile(intervals, 0.95), "frame_interval_ms_max": percentile(intervals, 1.0),
             "fps": round(len(intervals) / seconds, 1), "draw_ms_p50": percentile(draw, 0.5),
-            "draw_ms_p95": percentile(draw, 0.95)}
+            "draw_ms_p95": percentile(draw, 0.95),
+            **{f"main_thread_{name}_ms_per_s": round(1000.0 * (after[key] - before[key]) / seconds, 1)
+               for name, key in CDP_DURATIONS.items()}}
+
+
+#: the DevTools metrics (seconds, cumulative) the benchmark reports, by the name it gives them
+CDP_DURATIONS = {"busy": "TaskDuration", "script": "ScriptDuration", "style": "RecalcStyleDuration",
+                 "layout": "LayoutDuration"}
+
+
+def cdp_metrics(driver) -> dict[str, float]:
+    return {m["name"]: m["value"] for m in driver.execute_cdp_cmd("Performance.getMetrics", {})["metrics"]}
 
 
 def main() -> None:
@@ -130,6 +147,8 @@ def main() -> None:
     print(f"  frame interval p50 / p95 / max: {page['frame_interval_ms_p50']} / {page['frame_interval_ms_p95']} / "
           f"{page['frame_interval_ms_max']} ms")
     print(f"  draw p50 / p95: {page['draw_ms_p50']} / {page['draw_ms_p95']} ms (canvas page only)")
+    print("  renderer main thread, ms per s: " + ", ".join(f"{name} {page[f'main_thread_{name}_ms_per_s']}"
+                                                       for name in CDP_DURATIONS))
     print("WebSocket frames (bytes; full, vehicles):")
     print(f"  all moving: {all_moving}")
     print(f"  {args.few} moving: {few_moving}")

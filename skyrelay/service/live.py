@@ -16,9 +16,13 @@ subscriber's queue. Frames (JSON):
 
 What counts as a change is judged on the values rounded as sent (:func:`rounded`): positions to 0.1 m
 (ENU ``x``, ``y``, ``z``; ``alt_m``) and 1e-6 degree (``lat``, ``lon``: 0.11 m), heading to 1 degree,
-battery to 1 %. Finer than the page can draw at city scale, coarse enough that a drone at rest (whose
-telemetry still jitters in the last digits) is not resent. A subscriber that does not keep up loses
-its oldest frames, never the service's time; it then gets a full frame instead of the changes.
+battery to 1 %, velocity to 0.1 m/s. Finer than the page can draw at city scale, coarse enough that a
+drone at rest (whose telemetry still jitters in the last digits) is not resent. The telemetry's own
+time (``time_s``, :data:`VOLATILE`) moves with every report, so it alone is no change: it is sent
+with a vehicle's other changes (and in every full frame), else the frame's ``t_s`` stands for it.
+
+A subscriber that does not keep up loses its oldest frames, never the service's time; it then gets a
+full frame instead of the changes.
 """
 
 from __future__ import annotations
@@ -32,7 +36,10 @@ from skyrelay.service.operations import ALERT_KINDS
 __all__ = ["LiveFeed", "rounded", "vehicle_changes"]
 
 #: decimals each numeric field of a vehicle is sent with (see the module docstring)
-DECIMALS = {"x": 1, "y": 1, "z": 1, "alt_m": 1, "lat": 6, "lon": 6, "heading_deg": 0, "battery_pct": 0}
+DECIMALS = {"x": 1, "y": 1, "z": 1, "alt_m": 1, "lat": 6, "lon": 6, "heading_deg": 0, "battery_pct": 0,
+            "velocity_mps": 1}
+#: fields that change with every report: sent with a vehicle's other changes, never a change alone
+VOLATILE = frozenset({"time_s"})
 
 
 def rounded(vehicle: dict[str, Any]) -> dict[str, Any]:
@@ -41,14 +48,21 @@ def rounded(vehicle: dict[str, Any]) -> dict[str, Any]:
     for field, decimals in DECIMALS.items():
         value = out.get(field)
         if isinstance(value, float):
-            out[field] = round(value, decimals) if decimals else float(round(value))
+            out[field] = _round(value, decimals)
+        elif isinstance(value, list):
+            out[field] = [_round(v, decimals) if isinstance(v, float) else v for v in value]
     return out
+
+
+def _round(value: float, decimals: int) -> float:
+    return round(value, decimals) if decimals else float(round(value))
 
 
 def vehicle_changes(before: dict[str, dict[str, Any]], after: dict[str, dict[str, Any]]
                     ) -> tuple[list[dict[str, Any]], list[str]]:
     """(changed, removed) from ``before`` to ``after`` (id -> rounded vehicle): each changed vehicle as
-    ``{"id", <the fields that differ>}`` (a new vehicle with all its fields), and the ids gone.
+    ``{"id", <the fields that differ>}`` (a new vehicle with all its fields), and the ids gone. A
+    vehicle whose only differences are in :data:`VOLATILE` fields is unchanged.
 
     >>> vehicle_changes({"d1": {"id": "d1", "x": 1.0, "y": 2.0}}, {"d1": {"id": "d1", "x": 1.5, "y": 2.0}})
     ([{'id': 'd1', 'x': 1.5}], [])
@@ -60,7 +74,7 @@ def vehicle_changes(before: dict[str, dict[str, Any]], after: dict[str, dict[str
             changed.append(v)
             continue
         diff = {k: value for k, value in v.items() if k not in old or old[k] != value}
-        if diff:
+        if diff.keys() - VOLATILE:
             changed.append({"id": vid, **diff})
     return changed, [vid for vid in before if vid not in after]
 

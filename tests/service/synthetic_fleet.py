@@ -2,7 +2,8 @@
 
 :class:`SyntheticFleet` answers the reads the live page's server code makes of
 :class:`skyrelay.service.operations.Operations` (``now_s``, ``vehicles``, ``events_after`` for the
-WebSocket's feed; ``world``, ``orders``, ``intents`` for the page's HTTP calls) from a formula: vehicle
+WebSocket's feed; ``world``, ``orders``, ``intents``, ``remote_id_snapshot`` for the page's HTTP calls) from
+a formula: vehicle
 ``i`` flies a circle of 40 m radius at 12 m/s about its own home on a grid over a 3 km square, with
 its fields as ``Operations.vehicles`` gives them. :func:`serving` puts it behind the real app
 (:func:`skyrelay.service.api.create_app`: the real routes, the real :class:`~skyrelay.service.live.LiveFeed`,
@@ -23,7 +24,9 @@ from typing import Any
 
 import uvicorn
 
+from planner.geo import Origin
 from skyrelay.service.api import create_app
+from skyrelay.service.remote_id import FlightState, Snapshot
 
 __all__ = ["SyntheticFleet", "serving"]
 
@@ -76,12 +79,16 @@ class SyntheticFleet:
         hx, hy = self.homes[i]
         x, y = round(hx + RADIUS_M * math.cos(phase), 2), round(hy + RADIUS_M * math.sin(phase), 2)
         heading = round(math.degrees(math.atan2(-math.sin(phase), math.cos(phase))) % 360.0, 1)  # counter-clockwise
+        moving = i not in self._frozen
+        east = -SPEED_MPS * math.sin(phase) if moving else 0.0
+        north = SPEED_MPS * math.cos(phase) if moving else 0.0
         lat = ORIGIN["lat"] + y / M_PER_DEG_LAT
         lon = ORIGIN["lon"] + x / (M_PER_DEG_LAT * math.cos(math.radians(ORIGIN["lat"])))
         parcel = f"o{i}" if i % 5 == 0 else None
         return {"id": f"drone{i + 1}", "station": i, "status": "flying", "lat": lat, "lon": lon, "alt_m": 40.0,
-                "x": x, "y": y, "z": 40.0, "heading_deg": heading, "mode": "AUTO.MISSION", "armed": True,
-                "battery_pct": 80.0, "parcel": parcel,
+                "x": x, "y": y, "z": 40.0, "heading_deg": heading, "time_s": t,
+                "velocity_mps": [round(east, 2), round(north, 2), 0.0], "in_air": True, "emergency": False,
+                "mode": "AUTO.MISSION", "armed": True, "battery_pct": 80.0, "parcel": parcel,
                 "leg": {"order": parcel, "index": 0, "started_at_s": 0.0, "planned_s": 300.0} if parcel else None}
 
     def events_after(self, seq: int) -> list[dict[str, Any]]:
@@ -103,6 +110,13 @@ class SyntheticFleet:
 
     def intents(self) -> dict[str, Any]:
         return {"type": "FeatureCollection", "features": []}
+
+    def remote_id_snapshot(self) -> Snapshot:
+        """What Remote ID shows: the vehicles flying a leg (each fifth), as ``Operations`` builds it."""
+        flights = tuple(FlightState(v["id"], v["leg"]["order"], 0, v["time_s"], (v["x"], v["y"], v["z"]),
+                                    tuple(v["velocity_mps"]), True) for v in self.vehicles() if v["leg"])
+        return Snapshot(self.now_s(), 1.8e9, Origin(ORIGIN["lat"], ORIGIN["lon"], ORIGIN["alt"]), "synthetic",
+                        flights, True, (0.0, 0.0, SIDE_M, SIDE_M))
 
 
 @contextmanager

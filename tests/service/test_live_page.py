@@ -1,8 +1,9 @@
 """The live page in a real browser (Debian's chromium through selenium and chromedriver) against a real
 service and simulator: the map draws the vehicles, an order submitted through the page's form is
-flown, a vehicle marker moves, and the order's row reaches "delivered". The map is a canvas: what it
-drew is read from the page's ``window.skyrelayLive`` (the counts and positions its draw loop recorded in
-its last frame), and a drawn vehicle's pixel is checked to be a drone's colour. The screenshot goes to
+flown, a vehicle marker moves, the Remote ID layer (fed by ``/rid/v2/uss/flights``) shows the flight, and
+the order's row reaches "delivered". The map is a canvas: what it drew is read from the page's
+``window.skyrelayLive`` (the counts and positions its draw loop recorded in its last drawing), and a
+drawn vehicle's pixel is checked to be a drone's colour. The screenshot goes to
 ``$SKYRELAY_SCREENSHOT`` if set (README's ``docs/live-page.png`` was made so), else the test's folder."""
 
 from __future__ import annotations
@@ -86,7 +87,7 @@ def test_an_order_from_the_page_is_flown_and_shown_delivered(tmp_path, browser):
         browser.find_element(By.ID, "order-submit").click()
         oid = _wait(lambda: browser.find_element(By.ID, "order-result").get_attribute("data-id"), 30)
         assert oid, browser.find_element(By.ID, "order-result").text
-        moved = shot = False
+        moved = shot = rid_seen = False
         status = ""
         end = time.monotonic() + 150
         while time.monotonic() < end and status != "delivered":
@@ -94,12 +95,14 @@ def test_an_order_from_the_page_is_flown_and_shown_delivered(tmp_path, browser):
             moved |= any(math.dist(now[k], before[k]) > 5.0 for k in before if k in now)
             rows = browser.find_elements(By.CSS_SELECTOR, f'#orders tr[data-id="{oid}"] td.status')
             status = rows[0].text if rows else ""
+            rid_seen |= _drawn(browser)["remoteId"] > 0  # F3411's view
             if not shot and browser.execute_script("return window.skyrelayLive.carrying().length"):
                 shot = browser.save_screenshot(os.environ.get("SKYRELAY_SCREENSHOT") or str(tmp_path / "live.png"))
             time.sleep(0.25)
         assert moved, "no vehicle marker moved"
         assert status == "delivered"
         assert shot, "no marker was ever shown carrying the parcel"
+        assert rid_seen, "the Remote ID layer never showed the flight"
         assert not [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
 
 
@@ -125,8 +128,9 @@ def test_the_page_draws_500_moving_vehicles_from_the_feeds_changes(browser, caps
     with serving(fleet, TOKEN) as url:
         browser.get(f"{url}/#token={TOKEN}")
         assert _wait(lambda: _drawn(browser)["vehicles"] == 500, 30), _drawn(browser)
-        start = _drawn(browser)["frames"]
-        assert _wait(lambda: _drawn(browser)["frames"] >= start + 120, 60), "the draw loop stalled"
+        start = _drawn(browser)
+        assert _wait(lambda: _drawn(browser)["frames"] >= start["frames"] + 120 and
+                     _drawn(browser)["draws"] >= start["draws"] + 8, 60), "the draw loop stalled"
         drawn, coloured = drones_on_canvas(browser)
         stats = browser.execute_script("return window.skyrelayLive.stats;")
         assert drawn == 500 and coloured >= 490, (drawn, coloured)
@@ -135,7 +139,8 @@ def test_the_page_draws_500_moving_vehicles_from_the_feeds_changes(browser, caps
         assert moving and all(m["vehicles"] == 500 for m in moving)  # every one moved, so every one is sent
         with capsys.disabled():
             print(f"\nlive page, 500 moving vehicles: draw p95 {_p95(stats['drawMs']):.2f} ms, "
-                  f"frame interval p95 {_p95(stats['frameIntervalMs']):.1f} ms over {len(stats['drawMs'])} frames; "
+                  f"frame interval p95 {_p95(stats['frameIntervalMs']):.1f} ms ({len(stats['drawMs'])} drawings, "
+                  f"{len(stats['frameIntervalMs'])} frames); "
                   f"full frame {stats['messages'][0]['bytes']} B, a frame of changes {moving[-1]['bytes']} B")
 
         fleet.set_moving(10)

@@ -1,8 +1,9 @@
-// The live page of skyrelay serve. The map is one <canvas> in the world's local ENU frame (metres; y up,
-// so the map flips y) drawn by one requestAnimationFrame loop: the world (cells, buildings, no-fly
-// zones, stations, depots) is drawn once into an off-screen canvas and copied each frame, then the
-// active intents, the destinations and the vehicles are drawn over it, each vehicle moved smoothly from
-// where it was drawn to its last reported position over one feed period. The timeline is a small SVG.
+// The live page of skyrelay serve. The map is two stacked <canvas> in the world's local ENU frame (metres;
+// y up, so the map flips y), drawn by one requestAnimationFrame loop: the world (cells, buildings,
+// no-fly zones, stations, depots) on the lower one, again only when it changes or the map is resized;
+// the active intents, the destinations, the Remote ID view and the vehicles (batched into one path a
+// colour) on the upper one, again in the first frame after any of them changed: as the feed reports
+// (2 Hz), not every frame. The timeline is a small SVG.
 // No library, nothing loaded from the internet. The token comes from the address's #token=...
 // fragment (never sent to the server) or the form in the header; the API gets it as
 // "Authorization: Bearer", the WebSocket as its second subprotocol ("bearer", token).
@@ -21,16 +22,17 @@ const orders = new Map();
 
 const COLOURS = {cell: "#9bc", building: "#888", buildingEdge: "#555", nofly: "rgba(220, 30, 30, 0.25)",
   noflyEdge: "#c00", intent: "rgba(255, 170, 0, 0.12)", intentEdge: "#e90", station: "#2a7", depot: "#a2a",
-  dest: "#36c", ground: "#246", air: "#07f", parcel: "#d60", vehicleEdge: "#fff"};
+  dest: "#36c", rid: "#0a8", ground: "#246", air: "#07f", parcel: "#d60", vehicleEdge: "#fff"};
 
 // What the page holds and drew, for the tests and the benchmark (read through window.skyrelayLive).
 const fleet = new Map();  // id -> vehicle as last reported, plus where it is drawn from/to
 const live = {
   fleet,
-  drawn: {frames: 0, vehicles: 0, loaded: 0, air: 0, cells: 0, buildings: 0, nofly: 0, stations: 0, depots: 0,
-    intents: 0, destinations: 0},
-  stats: {drawMs: [], frameIntervalMs: [], messages: []},  // the last 600 frames and 200 vehicle frames
-  positions() {  // id -> [x, y] where each vehicle was drawn in the last frame (ENU m)
+  drawn: {frames: 0, draws: 0, vehicles: 0, loaded: 0, air: 0, cells: 0, buildings: 0, nofly: 0, stations: 0,
+    depots: 0, intents: 0, destinations: 0, remoteId: 0},
+  // the last 600 animation frames' intervals, the last 600 drawings' times, the last 200 vehicle frames
+  stats: {drawMs: [], frameIntervalMs: [], messages: []},
+  positions() {  // id -> [x, y] where each vehicle was drawn last (ENU m)
     const out = {};
     for (const [id, v] of fleet) if (v.drawnAt) out[id] = v.drawnAt;
     return out;
@@ -73,9 +75,10 @@ $("token-form").addEventListener("submit", (ev) => {
 // ---- the map's frame: world metres <-> canvas pixels ---------------------------------------------------
 const canvas = $("map");
 const ctx = canvas.getContext("2d");
-const background = document.createElement("canvas");
+const background = $("map-world");
 const view = {k: 1, ox: 0, oy: 0, dpr: 1, w: 0, h: 0};
 let backgroundStale = true;
+let dirty = true;  // something on the upper canvas changed since it was drawn
 
 function scale() {
   const [x0, y0, x1, y1] = world.bounds;
@@ -92,6 +95,7 @@ function fitView() {
   const k = Math.min(w / (x1 - x0 + 2 * pad), h / (y1 - y0 + 2 * pad));
   Object.assign(view, {k, dpr, w, h, ox: (w - k * (x1 + x0)) / 2, oy: (h + k * (y1 + y0)) / 2});
   drawBackground();
+  dirty = true;
 }
 const px = (x) => view.ox + view.k * x;
 const py = (y) => view.oy - view.k * y;
@@ -152,21 +156,40 @@ async function refreshIntents() {
   const fc = await api("GET", "/intents");
   const out = [];
   for (const f of fc.features || []) {
-    if ((((f.properties || {}).reference) || {}).state === "Ended") continue;  // active intents only
+    if ((f.properties || {}).state === "Ended") continue;  // active intents only (ours: F3548 has no Ended)
     const g = f.geometry || {};
     const polys = g.type === "Polygon" ? [g.coordinates] : g.type === "MultiPolygon" ? g.coordinates : [];
     for (const p of polys) out.push(p[0].map(toLocal));
   }
   intents = out;
+  dirty = true;
+}
+
+// ---- network Remote ID (F3411): what a display provider would see, from /rid/v2/uss/flights ----------
+function fromLocal(x, y) {
+  const o = world.origin, k = Math.PI / 180;
+  return [o.lat + y / (k * 6378137), o.lon + x / (k * 6378137 * Math.cos(o.lat * k))];
+}
+let remoteId = [];  // {x, y, text} of each flight in the view, ENU m
+async function refreshRemoteId() {
+  // the world's bounds, at most 4.9 km square about their centre (F3411 refuses a view over 7 km across)
+  const [x0, y0, x1, y1] = world.bounds, cx = (x0 + x1) / 2, cy = (y0 + y1) / 2, h = 2450;
+  const [lat0, lng0] = fromLocal(Math.max(x0, cx - h), Math.max(y0, cy - h));
+  const [lat1, lng1] = fromLocal(Math.min(x1, cx + h), Math.min(y1, cy + h));
+  const box = [lat0, lng0, lat1, lng1].map((v) => v.toFixed(7)).join(",");
+  const answer = await api("GET", `/rid/v2/uss/flights?view=${box}`);
+  remoteId = (answer.flights || []).map((f) => {
+    const p = f.current_state.position;
+    const [x, y] = toLocal([p.lng, p.lat]);
+    return {x, y, text: `Remote ID ${f.id}: ${f.current_state.operational_status}, ${p.alt.toFixed(0)} m WGS84, ` +
+      `${p.height.distance.toFixed(0)} m above ground, ${f.current_state.speed} m/s`};
+  });
+  dirty = true;
 }
 let destinations = [];  // [x, y] of the orders not yet done, ENU m
 
 // ---- vehicles: the feed's frames merged into `fleet` ---------------------------------------------------
-let feedPeriodMs = 500, lastVehiclesAt = null;
 function applyVehicles(f, bytes) {
-  const t = performance.now();
-  if (lastVehiclesAt !== null) feedPeriodMs = 0.8 * feedPeriodMs + 0.2 * Math.min(2000, t - lastVehiclesAt);
-  lastVehiclesAt = t;
   keep(live.stats.messages, {full: !!f.full, bytes, vehicles: f.vehicles.length}, 200);
   if (f.full) {
     const ids = new Set(f.vehicles.map((v) => v.id));
@@ -175,27 +198,21 @@ function applyVehicles(f, bytes) {
   for (const id of f.removed || []) fleet.delete(id);
   for (const change of f.vehicles) {
     const v = fleet.get(change.id) || {id: change.id};
-    const moved = "x" in change || "y" in change;
-    if (moved) {
-      const [x, y] = v.drawnAt || [change.x ?? v.x, change.y ?? v.y];
-      Object.assign(v, {fromX: x, fromY: y, movedAt: t});
-    }
     Object.assign(v, change);
     fleet.set(v.id, v);
   }
+  dirty = true;
 }
 
 // one arrow a vehicle (pointing along its heading, from north clockwise), batched by colour
 const ARROW = [[0, -1], [0.6, 0.7], [0, 0.35], [-0.6, 0.7]];
-function drawVehicles(t) {
+function drawVehicles() {
   const s = 0.02 * scale() * view.k;
   const ground = new Path2D(), air = new Path2D(), parcels = new Path2D();
   let n = 0, loaded = 0, flying = 0;
   for (const v of fleet.values()) {
     if (v.x === null || v.x === undefined) { v.drawnAt = null; continue; }
-    const a = v.movedAt === undefined ? 1 : Math.min(1, (t - v.movedAt) / feedPeriodMs);
-    const x = v.fromX === null || v.fromX === undefined ? v.x : v.fromX + a * (v.x - v.fromX);
-    const y = v.fromY === null || v.fromY === undefined ? v.y : v.fromY + a * (v.y - v.fromY);
+    const x = v.x, y = v.y;
     v.drawnAt = [x, y];
     const sx = px(x), sy = py(y);
     const h = (v.heading_deg || 0) * Math.PI / 180, cos = Math.cos(h), sin = Math.sin(h);
@@ -236,7 +253,12 @@ function drawOverlays() {
   ctx.beginPath();
   for (const [x, y] of destinations) { ctx.moveTo(px(x) + r, py(y)); ctx.arc(px(x), py(y), r, 0, 2 * Math.PI); }
   ctx.stroke();
-  Object.assign(live.drawn, {intents: intents.length, destinations: destinations.length});
+  const q = 0.012 * scale() * view.k;
+  ctx.strokeStyle = COLOURS.rid;
+  ctx.beginPath();
+  for (const f of remoteId) { ctx.moveTo(px(f.x) + q, py(f.y)); ctx.arc(px(f.x), py(f.y), q, 0, 2 * Math.PI); }
+  ctx.stroke();
+  Object.assign(live.drawn, {intents: intents.length, destinations: destinations.length, remoteId: remoteId.length});
 }
 
 // the one animation loop
@@ -245,17 +267,17 @@ function frame(t) {
   requestAnimationFrame(frame);
   if (lastFrameAt !== null) keep(live.stats.frameIntervalMs, t - lastFrameAt, 600);
   lastFrameAt = t;
+  live.drawn.frames += 1;
   if (!world) return;
   const t0 = performance.now();
   fitView();
+  if (!dirty) return;
+  dirty = false;
   ctx.setTransform(view.dpr, 0, 0, view.dpr, 0, 0);
   ctx.clearRect(0, 0, view.w, view.h);
-  ctx.setTransform(1, 0, 0, 1, 0, 0);
-  ctx.drawImage(background, 0, 0);
-  ctx.setTransform(view.dpr, 0, 0, view.dpr, 0, 0);
   drawOverlays();
-  drawVehicles(t0);
-  live.drawn.frames += 1;
+  drawVehicles();
+  live.drawn.draws += 1;
   keep(live.stats.drawMs, performance.now() - t0, 600);
 }
 requestAnimationFrame(frame);
@@ -278,11 +300,13 @@ canvas.addEventListener("mousemove", (ev) => {
     const d = Math.hypot(v.drawnAt[0] - p[0], v.drawnAt[1] - p[1]);
     if (d < bestD) { best = v; bestD = d; }
   }
+  const rid = remoteId.find((f) => Math.hypot(f.x - p[0], f.y - p[1]) < 0.012 * scale());
   if (best) {
     canvas.title = `${best.id} ${best.mode} ${best.battery_pct ?? "?"}%` + (best.parcel ? ` carrying ${best.parcel}` : "") +
       (best.leg ? ` leg ${best.leg.order}/${best.leg.index}` : "");
     return;
   }
+  if (rid) { canvas.title = rid.text; return; }
   const b = world.buildings.find((w) => inside(p, w.footprint));
   canvas.title = b ? `${b.id || "building"} ${b.height_m.toFixed(0)} m` : "";
 });
@@ -315,6 +339,7 @@ async function refreshOrders() {
     if (o.destination && !["delivered", "cancelled", "lost"].includes(o.status)) open.push(o.destination);
   }
   destinations = open;
+  dirty = true;
   drawTimeline(data.orders);
 }
 
@@ -399,5 +424,6 @@ async function start() {
   connect();
   setInterval(() => refreshOrders().catch(() => {}), 2000);
   setInterval(() => refreshIntents().catch(() => {}), 2000);
+  setInterval(() => refreshRemoteId().catch(() => {}), 2000);
 }
 start().catch((e) => alertLine(`start: ${e.message}`));
