@@ -129,6 +129,10 @@ def main() -> None:
     ap.add_argument("--frames", type=int, default=6, help="WebSocket frames read in each state")
     ap.add_argument("--few", type=int, default=10, help="vehicles moving in the second WebSocket reading")
     args = ap.parse_args()
+    if shutil.which("chromium") is None or shutil.which("chromedriver") is None:
+        print("no browser: chromium and chromium-driver are not installed (apt-get install chromium chromium-driver)")
+        print(json.dumps({"vehicles": args.vehicles, "skipped": "no chromium"}))
+        return
     fleet = SyntheticFleet(args.vehicles)
     with serving(fleet, TOKEN) as url:
         page = measure_page(url, args.vehicles, args.seconds)
