@@ -5,10 +5,13 @@ global one: several services in one process, as in the tests, would clash on the
 things are in it:
 
 * :class:`ReportCollector` reads the run at scrape time: ``GET /report``'s totals (parcels delivered,
-  lost, hand-offs, operations flown, failures by kind with crashes among them, separation losses,
-  intents reserved, hold and energy totals), the orders by API status and the vehicles by state. So the
-  figures are the report's own, never a second count that could drift from it; a scrape costs one
-  report (the report's reads of the store, as ``GET /report``).
+  hand-offs, operations flown, failures by kind with crashes among them, separation losses, intents
+  reserved, hold and energy totals), the orders by API status and the vehicles by state. So the figures
+  are the report's own, never a second count that could drift from it; a scrape costs one report (the
+  report's reads of the store, as ``GET /report``). One exception: parcels lost are the orders whose
+  status is ``lost``. The report is written for a run that has ended and counts every parcel not
+  delivered as lost (``skyrelay serve``'s ``GET /report`` so far says 12 lost while 12 are on their
+  way); a Prometheus counter must never go down, and that one would as they are delivered.
 * :class:`RequestMetrics`, ASGI middleware counting the API's HTTP requests and their latency by
   method, route template (``/orders/{order_id}``, so ids do not make new series) and status.
 
@@ -31,7 +34,6 @@ __all__ = ["ReportCollector", "RequestMetrics", "service_registry", "exposition"
 #: the report's totals exposed as counters: (report field, metric name without ``_total``, help)
 REPORT_COUNTERS = (
     ("delivered", "skyrelay_parcels_delivered", "Parcels delivered"),
-    ("lost", "skyrelay_parcels_lost", "Parcels lost"),
     ("handoffs", "skyrelay_handoffs", "Parcel hand-offs between drones at stations"),
     ("operations_flown", "skyrelay_operations_flown", "Legs flown"),
     ("intents", "skyrelay_intents_reserved", "Operational intents reserved (one per leg)"),
@@ -69,6 +71,8 @@ class ReportCollector(Collector):
 
     def _orders(self):
         by_status = Counter(o["status"] for o in self.ops.orders())
+        yield CounterMetricFamily("skyrelay_parcels_lost", "Parcels lost (orders whose status is lost)",
+                                  value=float(by_status.get("lost", 0)))
         orders = GaugeMetricFamily("skyrelay_orders", "Orders by status now", labels=["status"])
         for status in ORDER_STATUSES:
             orders.add_metric([status], float(by_status.get(status, 0)))

@@ -28,9 +28,14 @@ def test_metrics_are_the_reports_counters_after_a_delivery(tmp_path):
         assert before[("skyrelay_vehicles", ())] == 18.0
         order = http.post("/orders", headers=AUTH, json={"destination": {"x": NEAR[0][0], "y": NEAR[0][1]}}).json()
         end = time.monotonic() + 150
-        while time.monotonic() < end and http.get(f"/orders/{order['id']}", headers=AUTH).json()["status"] != \
-                "delivered":
+        status, on_its_way = "", None
+        while time.monotonic() < end and status != "delivered":
+            status = http.get(f"/orders/{order['id']}", headers=AUTH).json()["status"]
+            if status == "in_flight" and on_its_way is None:
+                on_its_way = _samples(http.get("/metrics", headers=AUTH).text)
             time.sleep(0.5)
+        # on its way, not lost (the report so far counts it lost)
+        assert on_its_way is not None and on_its_way[("skyrelay_parcels_lost_total", ())] == 0.0
         answer = http.get("/metrics", headers=AUTH)
         report = http.get("/report", headers=AUTH).json()
         orders = http.get("/orders", headers=AUTH).json()["orders"]
@@ -38,7 +43,8 @@ def test_metrics_are_the_reports_counters_after_a_delivery(tmp_path):
     now = _samples(answer.text)
     assert report["delivered"] == 1
     assert now[("skyrelay_parcels_delivered_total", ())] == report["delivered"]
-    assert now[("skyrelay_parcels_lost_total", ())] == report["lost"]
+    # lost: the orders lost (the report counts every parcel not delivered yet as lost)
+    assert now[("skyrelay_parcels_lost_total", ())] == sum(o["status"] == "lost" for o in orders) == report["lost"]
     assert now[("skyrelay_operations_flown_total", ())] == report["operations_flown"]
     assert now[("skyrelay_hold_seconds_total", ())] == pytest.approx(report["holds_s"])
     assert now[("skyrelay_handoffs_total", ())] == report["handoffs"]
