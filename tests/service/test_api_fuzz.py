@@ -73,7 +73,9 @@ def test_no_request_gets_a_5xx_and_the_run_still_serves_and_resumes(tmp_path):
         assert svc.error is None and svc._run_thread.is_alive()
         with httpx.Client(base_url=svc.url, headers=AUTH, timeout=30.0) as http:
             assert http.get("/vehicles").status_code == 200
-            assert http.post("/orders", json={"destination": {"x": 85.0, "y": 95.0}}).status_code == 201
+            # "snap": a zone the fuzzing added may cover the point; the order is then delivered beside it
+            taken = http.post("/orders", json={"destination": {"x": 85.0, "y": 95.0}, "snap": True})
+            assert taken.status_code == 201, taken.text
             accepted = {o["id"] for o in http.get("/orders").json()["orders"]}
         svc.stop()
         con = sqlite3.connect(svc.d.db_path)
