@@ -89,10 +89,14 @@ def test_every_parcel_relayed_and_delivered(tmp_path):
     # kept apart by the airspace, by the vehicles' own tracks
     assert report["separation"]["losses"] == 0 and report["intents"] == sum(legs.values())
     # each intent an ASTM F3548-21 OperationalIntent (the vendored InterUSS schema), ended as it landed
-    assert len(intents["features"]) == report["intents"]
+    # (a reservation the timetable re-made before its take-off, as a late turn-round makes it under load,
+    # is in the record too: shared as Accepted, never Activated)
+    flown = [f for f in intents["features"] if f["properties"]["reference"]["state"] == "Activated"]
+    assert len(flown) == report["intents"]
     for f in intents["features"]:
         assert errors(F3548, "OperationalIntent", f["properties"]) == [], f["id"]
-        assert f["properties"]["state"] == "Ended" and f["properties"]["reference"]["state"] == "Activated"
+        assert f["properties"]["state"] == "Ended"
+        assert f["properties"]["reference"]["state"] in ("Activated", "Accepted")
 
 
 def test_motor_failure_mid_leg_is_recovered(tmp_path):
