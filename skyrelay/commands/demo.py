@@ -8,9 +8,11 @@ from skyrelay.argtypes import SEED, float_in, int_in
 
 __all__ = ["register"]
 
+SUMMARY = "deliver parcels across Helsinki with simulated drones, end to end"
+
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("demo", help="deliver parcels across Helsinki with simulated drones, end to end",
+    p = subparsers.add_parser("demo", help=SUMMARY,
                               description="Generates cells and stations over the real Helsinki buildings, "
                               "starts the simulator with one vehicle per drone, dispatches a batch of parcels "
                               "relayed across stations, injects one motor failure, and writes the report.")

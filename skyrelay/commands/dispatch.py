@@ -17,9 +17,11 @@ from typing import Any
 
 __all__ = ["register"]
 
+SUMMARY = "fly a delivery instance on MAVLink vehicles (or resume a run)"
+
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("dispatch", help="fly a delivery instance on MAVLink vehicles (or resume a run)",
+    p = subparsers.add_parser("dispatch", help=SUMMARY,
                               description=__doc__.split("\n\n")[1].replace("\n", " "))
     p.add_argument("--world", metavar="W", help="world JSON")
     p.add_argument("--stations", metavar="S", help="instance file or cells JSON")

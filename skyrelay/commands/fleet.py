@@ -18,16 +18,15 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import numpy as np
-
-from fleet import Instance, thesis_instance, world_instance
-from fleet.errors import InstanceError
-from fleet.input_fields import MAX_JOBS
 from skyrelay.argtypes import SEED, float_in, int_in
+
+SUMMARY = "delivery instances: cells, stations, drones and jobs"
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("fleet", help="delivery instances: cells, stations, drones and jobs",
+    from fleet.input_fields import MAX_JOBS
+
+    p = sub.add_parser("fleet", help=SUMMARY,
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     group = p.add_subparsers(dest="fleet_command", metavar="COMMAND")
     g = group.add_parser("generate", help="write a delivery instance (thesis layout or over a world)")
@@ -80,6 +79,11 @@ def _pads(args: argparse.Namespace) -> int:
 
 
 def _generate(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from fleet import Instance, thesis_instance, world_instance
+    from fleet.errors import InstanceError
+
     if args.jobs < 0 or args.k < 1:
         raise InstanceError(f"--jobs must be >= 0 and --k >= 1, got {args.jobs} and {args.k}")
     if not 0 <= args.express <= 1:

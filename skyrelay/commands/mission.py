@@ -16,14 +16,13 @@ import math
 import sys
 import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from missions.builder import ENDINGS, FlightSettings, delivery_mission, path_to_mission, planner_paths
-from missions.client import MissionClient, MissionProgress
-from missions.errors import MissionError, MissionFileError, MissionFileWarning
-from missions.fence import fence_from_world, rally_items
-from missions.plan_file import MissionPlan, read_plan, write_plan
-from missions.track_geojson import read_mission_geojson, write_mission_geojson
-from missions.wpl_file import WaypointFile, read_wpl, write_wpl
+if TYPE_CHECKING:
+    from missions.client import MissionClient, MissionProgress
+    from missions.plan_file import MissionPlan
+
+SUMMARY = "build MAVLink missions from paths; upload, download, clear, fly them"
 
 DEFAULT_CONNECT = "udpin:0.0.0.0:14540"
 WPL_SUFFIXES = (".waypoints", ".wpl", ".txt")
@@ -31,7 +30,9 @@ TYPE_NAMES = {"mission": 0, "fence": 1, "rally": 2, "all": 255}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    m = sub.add_parser("mission", help="build MAVLink missions from paths; upload, download, clear, fly them",
+    from missions.builder import ENDINGS
+
+    m = sub.add_parser("mission", help=SUMMARY,
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     msub = m.add_subparsers(dest="mission_command", metavar="ACTION", required=True)
 
@@ -101,6 +102,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _check_connection_options(args: argparse.Namespace) -> None:
     """One error line (exit 2) for option values argparse lets through: durations must be finite and
     > 0 (``--timeout nan`` would wait forever), a system id is 1..255."""
+    from missions.errors import MissionError
+
     for option, value in (("--timeout", args.timeout), ("--max-time", getattr(args, "max_time", 1.0))):
         if not (math.isfinite(value) and value > 0):
             raise MissionError(f"{option}: must be a finite number of seconds > 0, got {value}")
@@ -121,6 +124,11 @@ def _xyz(text: str) -> tuple[float, ...]:
 # -- files ------------------------------------------------------------------------------------------
 def read_mission_file(path: Path) -> MissionPlan:
     """A mission file of any supported format, as a MissionPlan."""
+    from missions.errors import MissionFileError
+    from missions.plan_file import MissionPlan, read_plan
+    from missions.track_geojson import read_mission_geojson
+    from missions.wpl_file import read_wpl
+
     suffix = path.suffix.lower()
     if suffix == ".plan":
         return read_plan(path)
@@ -133,6 +141,11 @@ def read_mission_file(path: Path) -> MissionPlan:
 
 
 def write_mission_file(plan: MissionPlan, path: Path) -> None:
+    from missions.errors import MissionFileError, MissionFileWarning
+    from missions.plan_file import write_plan
+    from missions.track_geojson import write_mission_geojson
+    from missions.wpl_file import WaypointFile, write_wpl
+
     suffix = path.suffix.lower()
     if suffix == ".plan":
         write_plan(plan, path)
@@ -150,6 +163,10 @@ def write_mission_file(plan: MissionPlan, path: Path) -> None:
 
 # -- handlers ---------------------------------------------------------------------------------------
 def _build(args: argparse.Namespace) -> int:
+    from missions.builder import FlightSettings, delivery_mission, path_to_mission, planner_paths
+    from missions.errors import MissionFileError
+    from missions.fence import fence_from_world, rally_items
+    from missions.plan_file import MissionPlan
     from planner import World
 
     world = World.load(args.world)
@@ -183,6 +200,8 @@ def _build(args: argparse.Namespace) -> int:
 
 
 def _open(args: argparse.Namespace) -> tuple[MissionClient, int]:
+    from missions.client import MissionClient
+
     _check_connection_options(args)
     key = None
     if args.signing_key:

@@ -18,18 +18,23 @@ import json
 import math
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from planner import Budget, EnergyCost, NoPathError, PlanningError, World, WorldError, plan
-from planner.geo import geojson_coordinate
-from planner.plan import planner_names
-from planner.problem import DEFAULT_CLEARANCE_M, DEFAULT_DRONE_RADIUS_M, PlanResult
+if TYPE_CHECKING:
+    from planner import World
+    from planner.problem import PlanResult
+
+SUMMARY = "plan an energy-efficient collision-free path between two points"
 
 SAME_POINT_M = 1e-3
 """Start and goal closer than this (1 mm) are one point: exit 2 rather than a 0 m path (see module)."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("plan", help="plan an energy-efficient collision-free path between two points",
+    from planner.cost import EnergyCost
+    from planner.problem import DEFAULT_CLEARANCE_M, DEFAULT_DRONE_RADIUS_M
+
+    p = sub.add_parser("plan", help=SUMMARY,
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("world", help="world JSON (version 1)")
     p.add_argument("--start", type=_xyz, required=True, metavar="X,Y,Z",
@@ -70,6 +75,8 @@ def _xyz(text: str) -> tuple[float, float, float]:
 
 def _check_margin(world: World, clearance: float, radius: float) -> None:
     """--clearance and --drone-radius: finite metres >= 0 that, together, fit in the world."""
+    from planner import PlanningError
+
     for flag, what, v in (("--clearance", "clearance", clearance), ("--drone-radius", "drone radius", radius)):
         if not (math.isfinite(v) and v >= 0):
             raise PlanningError(f"{flag}: {what} must be a finite number of metres >= 0, got {v:g}")
@@ -85,6 +92,9 @@ def _show(p: tuple[float, float, float]) -> str:
 
 
 def _plan(args: argparse.Namespace) -> int:
+    from planner import Budget, EnergyCost, NoPathError, PlanningError, World, WorldError, plan
+    from planner.plan import planner_names
+
     try:
         world = World.load(args.world)
         try:
@@ -126,6 +136,8 @@ def _plan(args: argparse.Namespace) -> int:
 
 
 def _write(path: Path, result: PlanResult, world: World) -> None:
+    from planner.geo import geojson_coordinate
+
     geo = world.to_geodetic(result.path)
     if path.suffix.lower() == ".geojson":
         data = {"type": "FeatureCollection", "features": [{

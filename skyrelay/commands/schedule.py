@@ -12,12 +12,15 @@ import argparse
 import json
 from pathlib import Path
 
-from fleet import ALGORITHMS, Instance, solve
 from skyrelay.argtypes import SEED, int_in
+
+SUMMARY = "schedule the jobs of a delivery instance over the drone network"
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("schedule", help="schedule the jobs of a delivery instance over the drone network",
+    from fleet import ALGORITHMS
+
+    p = sub.add_parser("schedule", help=SUMMARY,
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("instance", type=Path, help="instance JSON (skyrelay fleet generate writes one)")
     p.add_argument("--algorithm", choices=ALGORITHMS, default="ga",
@@ -37,6 +40,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _schedule(args: argparse.Namespace) -> int:
+    from fleet import Instance, solve
+
     inst = Instance.load(args.instance)
     if args.handoff:
         inst.handoff = args.handoff

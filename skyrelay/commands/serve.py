@@ -19,9 +19,11 @@ from skyrelay.argtypes import int_in
 
 __all__ = ["register", "serve_until_interrupted"]
 
+SUMMARY = "run the dispatcher as a service: HTTP API, live map, orders any time"
+
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("serve", help="run the dispatcher as a service: HTTP API, live map, orders any time",
+    p = subparsers.add_parser("serve", help=SUMMARY,
                               description=__doc__.split("\n\n")[1].replace("\n", " "))
     p.add_argument("--world", metavar="W", help="world JSON")
     p.add_argument("--stations", metavar="S", help="instance file or cells JSON")

@@ -29,10 +29,12 @@ __all__ = ["register"]
 
 _PARSER: argparse.ArgumentParser | None = None  # kept to pass a sharded run's options on to its children
 
+SUMMARY = "run simulated PX4 vehicles (MAVLink over UDP, PX4 SITL ports)"
+
 
 def register(subparsers) -> None:
     global _PARSER
-    p = _PARSER = subparsers.add_parser("sim", help="run simulated PX4 vehicles (MAVLink over UDP, PX4 SITL ports)",
+    p = _PARSER = subparsers.add_parser("sim", help=SUMMARY,
                               description="Run simulated PX4 vehicles (PX4 SITL's ports, modes and mission "
                                           "protocol) until interrupted, one line per vehicle event. More than "
                                           "--per-network (254) vehicles are sharded over MAVLink networks, each "

@@ -13,9 +13,11 @@ import argparse
 import sys
 from pathlib import Path
 
+SUMMARY = "fleet-sizing study over a grid of k, cell side, charging, parcels, ..."
+
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("study", help="fleet-sizing study over a grid of k, cell side, charging, parcels, ...",
+    p = sub.add_parser("study", help=SUMMARY,
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("spec", type=Path, help="study file, YAML or JSON (examples/study.yaml)")
     p.add_argument("--out", type=Path, default=Path("study-out"), metavar="DIR",

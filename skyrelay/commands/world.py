@@ -6,14 +6,18 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from planner import Origin, World
-from planner.importers import world_from_geojson, world_from_osm, world_to_geojson
 from skyrelay.argtypes import float_in
+
+if TYPE_CHECKING:
+    from planner import Origin, World
+
+SUMMARY = "inspect, validate, import and export world files"
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    world = sub.add_parser("world", help="inspect, validate, import and export world files")
+    world = sub.add_parser("world", help=SUMMARY)
     wsub = world.add_subparsers(dest="world_command", metavar="ACTION", required=True)
 
     p = wsub.add_parser("info", help="summary of a world: bounds, counts, footprint area, tallest obstacle")
@@ -56,6 +60,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _origin(text: str) -> Origin:
+    from planner import Origin
+
     try:
         parts = [float(v) for v in text.split(",")]
     except ValueError:
@@ -66,6 +72,8 @@ def _origin(text: str) -> Origin:
 
 
 def _info(args: argparse.Namespace) -> int:
+    from planner import World
+
     s = World.load(args.file).summary()
     if args.json:
         print(json.dumps(s))
@@ -86,17 +94,23 @@ def _info(args: argparse.Namespace) -> int:
 
 
 def _validate(args: argparse.Namespace) -> int:
+    from planner import World
+
     w = World.load(args.file)
     print(f"{args.file}: ok ({len(w.obstacles)} obstacles, {len(w.no_fly)} no-fly zones)")
     return 0
 
 
 def _import_osm(args: argparse.Namespace) -> int:
+    from planner.importers import world_from_osm
+
     w = world_from_osm(args.file, default_height=args.default_height, origin=args.origin, margin_m=args.margin)
     return _write(w, args.output)
 
 
 def _import_geojson(args: argparse.Namespace) -> int:
+    from planner.importers import world_from_geojson
+
     w = world_from_geojson(args.file, origin=args.origin, default_height=args.default_height,
                            margin_m=args.margin)
     return _write(w, args.output)
@@ -109,6 +123,9 @@ def _write(w: World, output: str) -> int:
 
 
 def _export_geojson(args: argparse.Namespace) -> int:
+    from planner import World
+    from planner.importers import world_to_geojson
+
     w = World.load(args.file)
     data = world_to_geojson(w)
     Path(args.output).write_text(json.dumps(data) + "\n", encoding="utf-8")
@@ -132,7 +149,7 @@ def _register_roadmap(wsub: argparse._SubParsersAction) -> None:
 
 
 def _roadmap(args: argparse.Namespace) -> int:
-    from planner import PlanningError
+    from planner import PlanningError, World
     from planner.roadmap_cache import cache_path, context
 
     for name in ("clearance", "drone_radius"):
