@@ -40,9 +40,9 @@ import os
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from planner.collision import CollisionChecker
 from planner.layered_graph import TOP_FACTOR, _hull, _planes
@@ -57,6 +57,9 @@ from planner.roadmap_graph import (
     _unique_pairs,
     unique_sorted,
 )
+
+if TYPE_CHECKING:  # scipy.spatial is imported where a tree is made: a "no path" proof needs none (0.1-0.3 s)
+    from scipy.spatial import cKDTree
 
 __all__ = ["Roadmap", "RoadmapSettings", "FORMAT", "unique_sorted"]
 
@@ -184,6 +187,8 @@ class Roadmap:
         """A k-d tree over the x, y of plane ``k``'s vertices and their global indices."""
         hit = self._trees.get(k)
         if hit is None:
+            from scipy.spatial import cKDTree  # see the imports above
+
             ids = np.nonzero(self.layer == k)[0]
             hit = (cKDTree(self.V[ids, :2]) if len(ids) else None, ids)
             self._trees[k] = hit
@@ -275,6 +280,8 @@ def _plane(checker: CollisionChecker, table: np.ndarray, h: float, settings: Roa
     if len(P) < 2:
         return P, np.zeros((0, 2), dtype=np.int64), None
     xy = P[:, :2]
+    from scipy.spatial import cKDTree  # see the imports above
+
     radius = _radius(xy, settings.neighbours) if settings.neighbours > 0 and len(xy) > 2 else 0.0
     tree = cKDTree(xy)
     E = plane_edges(checker, xy, h, t[:, 3:5], t[:, 5:7], radius, _extra_pairs(xy, settings.knn, tree))
@@ -284,6 +291,8 @@ def _plane(checker: CollisionChecker, table: np.ndarray, h: float, settings: Roa
 def _candidates(xy: np.ndarray, prev: np.ndarray, nxt: np.ndarray, knn: int, neighbours: int) -> np.ndarray:
     """Unique pairs (i < j): Delaunay edges, k nearest neighbours, and the bitangent pairs within the
     radius that holds about ``neighbours`` vertices around each."""
+    from scipy.spatial import cKDTree  # see the imports above
+
     pairs = []
     if neighbours > 0 and len(xy) > 2:
         pairs.append(bitangent_pairs(xy, prev, nxt, _radius(xy, neighbours)))
@@ -312,6 +321,8 @@ def _between(checker: CollisionChecker, V: np.ndarray, layer: np.ndarray, a: int
              m: int, trees: dict | None = None, ids: dict | None = None) -> np.ndarray:
     """Free 3D edges between planes ``a`` and ``b``: each vertex to its ``m`` nearest on the other
     (``trees``/``ids``: the planes' k-d trees and vertex ids, when known)."""
+    from scipy.spatial import cKDTree  # see the imports above
+
     ia = ids[a] if ids is not None else np.nonzero(layer == a)[0]
     ib = ids[b] if ids is not None else np.nonzero(layer == b)[0]
     if not len(ia) or not len(ib):

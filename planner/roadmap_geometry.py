@@ -12,7 +12,6 @@ import math
 import numba
 import numpy as np
 import shapely
-from scipy.spatial import Delaunay, QhullError
 
 from planner.collision import CollisionChecker
 from planner.collision_kernels import Grid, segment_status
@@ -141,6 +140,8 @@ def delaunay_edges(xy: np.ndarray) -> np.ndarray:
         idx = order[pos]
         if np.array_equal(key[idx], ck):
             return idx.reshape(-1, 2).astype(np.int64)
+    from scipy.spatial import Delaunay, QhullError  # here: importing scipy.spatial costs 0.1-0.3 s
+
     try:
         s = Delaunay(xy).simplices
     except QhullError:  # collinear or degenerate points: no triangulation

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-from scipy.sparse.csgraph import connected_components
 
 __all__ = ["unique_sorted"]
 
@@ -99,7 +98,8 @@ def _grown_components(comp: np.ndarray, added: np.ndarray, n: int) -> np.ndarray
 
 
 def _components_of_pairs(E: np.ndarray, n: int) -> np.ndarray:
-    from scipy.sparse import csr_matrix
+    from scipy.sparse import csr_matrix  # scipy where it is used: a "no path" proof needs none
+    from scipy.sparse.csgraph import connected_components
 
     E = np.asarray(E, dtype=np.int64).reshape(-1, 2)
     m = csr_matrix((np.ones(len(E), dtype=np.int8), (E[:, 0], E[:, 1])), shape=(n, n))
@@ -117,6 +117,7 @@ def _components(indptr: np.ndarray, indices: np.ndarray, n: int) -> np.ndarray:
     if n == 0:
         return np.zeros(0, dtype=np.int32)
     from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
 
     m = csr_matrix((np.ones(len(indices), dtype=np.int8), indices, indptr), shape=(n, n))
     _, labels = connected_components(m, directed=False)

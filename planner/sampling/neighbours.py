@@ -12,8 +12,12 @@ Units: whatever the points are in (metres here).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-from scipy.spatial import cKDTree
+
+if TYPE_CHECKING:  # imported where a tree is built: registering the sampling planners needs no scipy
+    from scipy.spatial import cKDTree
 
 __all__ = ["NearIndex"]
 
@@ -58,6 +62,8 @@ class NearIndex:
         return self.n - 1
 
     def _rebuild(self) -> None:
+        from scipy.spatial import cKDTree
+
         self._tree = cKDTree(self._pts[: self.n].copy())
         self._k = self.n
         self.rebuilds += 1

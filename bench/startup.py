@@ -1,0 +1,184 @@
+"""Benchmark of start-up: how long ``skyrelay`` takes before and while it answers (issue 25 item 3).
+
+Each figure is the median of ``--runs`` (default 3) fresh interpreters, after one warm-up run that is
+not counted (it writes the bytecode and, for ``plan``, checks the compiled kernels' cache and the
+roadmap cache beside the world are there):
+
+* wall time of ``skyrelay --version``, ``skyrelay --help``, ``skyrelay plan`` on Helsinki with its
+  roadmap cached (``data/helsinki.json.roadmap-*.npz``, the diagonal of ``bench/planner.py``), and
+  ``skyrelay plan`` to a walled goal (a generated world: 1,000 boxes and a goal enclosed by four walls
+  from the floor to the ceiling; exit 3 from the enclosure proof, no search);
+* for the same commands, the imports ``python -X importtime`` reports (the sum of the top-level
+  imports' cumulative times, so an import nested in another is counted once) and whether numpy, numba,
+  scipy or our packages were imported at all;
+* the import time of each top-level package (``import planner``, ...), from ``-X importtime``.
+
+The children run the console script's two lines (``from skyrelay.cli import main; sys.exit(main())``)
+with ``PYTHONPATH`` set to the tree timed, and with bytecode written (``PYTHONDONTWRITEBYTECODE`` is
+dropped from their environment: a user's interpreter caches the bytecode, and compiling our 200
+modules on every start would be timed otherwise). ``--baseline DIR`` times a second tree (e.g. an
+export of an older commit with the roadmap cache copied into its ``data/``) in the same run, so the
+two columns share the machine's load.
+
+Targets (issue 25): ``--version`` and ``--help`` under 0.2 s, ``plan`` on a cached roadmap and the
+walled goal's exit 3 under 0.5 s. Prints a table and ends with one JSON line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import random
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+MAIN = "import sys; from skyrelay.cli import main; sys.exit(main())"
+PACKAGES = ("skyrelay.cli", "planner", "missions", "fleet", "sim")
+HEAVY = ("numpy", "scipy", "numba", "shapely", "pymavlink", "matplotlib", "planner", "missions", "fleet", "sim")
+HELSINKI_DIAGONAL = ("--start=-500,-800,10", "--goal=500,800,10")
+TIMEOUT_S = 300.0
+TARGETS_S = {"version": 0.2, "help": 0.2, "plan-helsinki": 0.5, "plan-walled": 0.5}
+_IMPORT_LINE = re.compile(r"import time:\s+(\d+) \|\s+(\d+) \|( *)(\S+)")
+
+
+def walled_world(path: Path, boxes: int = 1000, seed: int = 3) -> Path:
+    """A 1 km square world, 100 m high: ``boxes`` random boxes in its south-west and a goal at (800, 800)
+    inside four walls (10 m thick, up to 120 m: above the ceiling) from the floor; written to ``path``."""
+    rng = random.Random(seed)
+    walls = [[700, 700, 0, 900, 710, 120], [700, 890, 0, 900, 900, 120],
+             [700, 700, 0, 710, 900, 120], [890, 700, 0, 900, 900, 120]]
+    obstacles = [{"box": box, "id": f"wall{i}"} for i, box in enumerate(walls)]
+    for i in range(boxes):
+        x, y = rng.uniform(0, 650), rng.uniform(0, 650)
+        w, d, h = rng.uniform(5, 20), rng.uniform(5, 20), rng.uniform(10, 90)
+        obstacles.append({"box": [x, y, 0, x + w, y + d, h], "id": f"b{i}"})
+    world = {"version": 1, "origin": {"lat": 60.17, "lon": 24.94, "alt": 0.0}, "bounds": [0, 0, 0, 1000, 1000, 100],
+             "obstacles": obstacles}
+    path.write_text(json.dumps(world), encoding="utf-8")
+    return path
+
+
+def commands(walled: Path) -> dict[str, tuple[list[str], int]]:
+    """name -> (skyrelay's arguments, the exit code it must end with)."""
+    return {
+        "version": (["--version"], 0),
+        "help": (["--help"], 0),
+        "plan-helsinki": (["plan", "data/helsinki.json", *HELSINKI_DIAGONAL, "--json"], 0),
+        "plan-walled": (["plan", str(walled), "--start=20,980,20", "--goal=800,800,20", "--json"], 3),
+    }
+
+
+def child_env(tree: Path) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["PYTHONPATH"] = str(tree)
+    return env
+
+
+def run(tree: Path, argv: list[str], flags: tuple[str, ...] = ()) -> tuple[float, subprocess.CompletedProcess]:
+    """One fresh interpreter running ``argv`` in ``tree``: (wall seconds, the finished process)."""
+    t0 = time.perf_counter()
+    done = subprocess.run([sys.executable, *flags, *argv], cwd=tree, env=child_env(tree), capture_output=True,
+                          text=True, timeout=TIMEOUT_S)
+    return time.perf_counter() - t0, done
+
+
+def import_report(stderr: str) -> tuple[float, set[str], dict[str, float]]:
+    """From ``-X importtime`` output: the seconds of the top-level imports (summed), the root packages
+    imported, and each module's cumulative seconds."""
+    top_us, roots, cumulative = 0, set(), {}
+    for line in stderr.splitlines():
+        m = _IMPORT_LINE.match(line)
+        if m is None:
+            continue
+        cum_us, depth, name = int(m[2]), len(m[3]), m[4]
+        if depth == 1:
+            top_us += cum_us
+        roots.add(name.split(".")[0])
+        cumulative[name] = cum_us / 1e6
+    return top_us / 1e6, roots, cumulative
+
+
+def time_command(tree: Path, argv: list[str], code: int, runs: int) -> dict:
+    cli = ["-c", MAIN, *argv]
+    _, warm = run(tree, cli)  # bytecode, the kernels' cache, the roadmap cache: not timed
+    if warm.returncode != code:
+        raise SystemExit(f"bench/startup.py: skyrelay {' '.join(argv)} in {tree} exited {warm.returncode}, not "
+                         f"{code}: {warm.stderr.strip()[-400:]}")
+    walls = [run(tree, cli)[0] for _ in range(runs)]
+    imports, heavy = [], set()
+    for _ in range(runs):
+        _, done = run(tree, cli, ("-X", "importtime"))
+        seconds, roots, _ = import_report(done.stderr)
+        imports.append(seconds)
+        heavy |= roots & set(HEAVY)
+    return {"wall_s": statistics.median(walls), "walls_s": walls, "imports_s": statistics.median(imports),
+            "imported": sorted(heavy)}
+
+
+def time_package(tree: Path, package: str, runs: int) -> float:
+    seconds = []
+    for _ in range(runs + 1):
+        _, done = run(tree, ["-c", f"import {package}"], ("-X", "importtime"))
+        if done.returncode != 0:
+            raise SystemExit(f"bench/startup.py: import {package} failed in {tree}: {done.stderr.strip()[-400:]}")
+        seconds.append(import_report(done.stderr)[2].get(package, 0.0))
+    return statistics.median(seconds[1:])  # the first run wrote the bytecode
+
+
+def measure(tree: Path, walled: Path, runs: int) -> dict:
+    out = {"tree": str(tree), "commands": {}, "packages_s": {}}
+    for name, (argv, code) in commands(walled).items():
+        out["commands"][name] = time_command(tree, argv, code, runs)
+    for package in PACKAGES:
+        out["packages_s"][package] = time_package(tree, package, runs)
+    return out
+
+
+def show(results: list[dict]) -> None:
+    head = "".join(f" | {Path(r['tree']).name or r['tree']:>22}" for r in results)
+    print(f"| {'command (median wall s; imports s)':38}{head} | target |")
+    print("|" + "-" * 40 + "|" + "|".join("-" * 24 for _ in results) + "|--------|")
+    for name in results[0]["commands"]:
+        cells = "".join(f" | {r['commands'][name]['wall_s']:8.3f} ({r['commands'][name]['imports_s']:6.3f})       "
+                        for r in results)
+        print(f"| {name:38}{cells} | < {TARGETS_S[name]:g} |")
+    for package in PACKAGES:
+        cells = "".join(f" | {r['packages_s'][package]:8.3f}               " for r in results)
+        print(f"| {'import ' + package:38}{cells} |        |")
+    for r in results:
+        print(f"{r['tree']}:")
+        for name, c in r["commands"].items():
+            print(f"  {name}: imported {', '.join(c['imported']) or 'none of ' + '/'.join(HEAVY)}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--runs", type=int, default=3, help="timed runs per figure, median quoted (default 3, 1..20)")
+    ap.add_argument("--tree", type=Path, default=ROOT, help="source tree timed (default this checkout)")
+    ap.add_argument("--baseline", type=Path, help="a second tree timed in the same run (e.g. an older commit)")
+    args = ap.parse_args()
+    if not 1 <= args.runs <= 20:
+        ap.error("--runs must be 1..20")
+    trees = [args.tree.resolve()] + ([args.baseline.resolve()] if args.baseline else [])
+    for tree in trees:
+        if not any((tree / "data").glob("helsinki.json.roadmap-*.npz")):
+            print(f"{tree}: no roadmap cached beside data/helsinki.json; the warm-up run builds it", file=sys.stderr)
+    with tempfile.TemporaryDirectory() as tmp:
+        walled = walled_world(Path(tmp) / "walled.json")
+        results = [measure(tree, walled, args.runs) for tree in trees]
+    show(results)
+    mine = results[0]["commands"]
+    met = {name: mine[name]["wall_s"] < target for name, target in TARGETS_S.items()}
+    print(json.dumps({"bench": "startup", "runs": args.runs, "targets_s": TARGETS_S, "met": met,
+                      "results": results}))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,84 @@
+"""Issue 25 item 3: every ``skyrelay`` command imports only what it uses.
+
+``skyrelay --version`` once took 1.4 s, all of it importing the fleet, the planner's compiled kernels
+and scipy before the version was printed. These tests run the command line in a fresh interpreter and
+read ``sys.modules`` afterwards, so an eager import coming back fails here (what the imports cost is
+``bench/startup.py``'s business; no test here times anything).
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from skyrelay.cli import build_parser
+
+ROOT = Path(__file__).resolve().parents[2]
+HEAVY = {"numpy", "scipy", "numba", "shapely", "pymavlink", "matplotlib", "planner", "missions", "fleet", "sim"}
+
+_PROBE = """
+import contextlib, io, json, sys
+from skyrelay.cli import main
+out = io.StringIO()
+with contextlib.redirect_stdout(out):
+    try:
+        code = main(sys.argv[1:])
+    except SystemExit as exc:
+        code = exc.code
+roots = sorted({name.split(".")[0] for name in sys.modules})
+print(json.dumps({"code": code, "stdout": out.getvalue(), "roots": roots}))
+"""
+
+
+def _run_cli(*argv: str) -> dict:
+    """``skyrelay ARGV`` in a fresh interpreter of this checkout: its exit code, its stdout and the root
+    names of every module it imported."""
+    done = subprocess.run([sys.executable, "-c", _PROBE, *argv], cwd=ROOT, env={"PYTHONPATH": str(ROOT)},
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout.splitlines()[-1])
+
+
+def test_version_imports_nothing_heavy():
+    r = _run_cli("--version")
+    assert r["code"] == 0
+    assert r["stdout"].startswith("skyrelay ")
+    assert not HEAVY & set(r["roots"]), sorted(HEAVY & set(r["roots"]))
+
+
+@pytest.mark.parametrize("argv", [["--help"], []])
+def test_the_command_list_imports_nothing_heavy(argv):
+    r = _run_cli(*argv)
+    assert r["code"] == (0 if argv else 2)
+    for command in ("plan", "world", "mission", "fleet", "schedule", "sim", "dispatch", "serve", "demo", "study"):
+        assert f"    {command} " in r["stdout"], command
+    assert not HEAVY & set(r["roots"]), sorted(HEAVY & set(r["roots"]))
+
+
+def test_plan_imports_the_planner_but_not_the_fleet_missions_or_simulator():
+    r = _run_cli("plan", "--help")
+    assert r["code"] == 0 and "--drone-radius" in r["stdout"]
+    roots = set(r["roots"])
+    assert "planner" in roots  # its defaults are the planner's own
+    assert not {"fleet", "missions", "sim", "pymavlink", "matplotlib"} & roots
+
+
+def test_sim_help_imports_nothing_heavy():
+    r = _run_cli("sim", "--help")
+    assert r["code"] == 0 and "--vehicles" in r["stdout"]
+    assert not HEAVY & set(r["roots"]), sorted(HEAVY & set(r["roots"]))
+
+
+def test_the_listing_says_what_each_command_parser_says():
+    """The short listing (``SUMMARY``) and each command's full parser give the same one-line help."""
+    def lines(parser):
+        action = next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction")
+        return {c.dest: c.help for c in action._choices_actions}
+
+    listed, full = lines(build_parser(full=())), lines(build_parser())
+    assert listed == full
+    assert len(listed) >= 10
