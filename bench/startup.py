@@ -8,9 +8,11 @@ roadmap cache beside the world are there):
   roadmap cached (``data/helsinki.json.roadmap-*.npz``, the diagonal of ``bench/planner.py``), and
   ``skyrelay plan`` to a walled goal (a generated world: 1,000 boxes and a goal enclosed by four walls
   from the floor to the ceiling; exit 3 from the enclosure proof, no search);
-* for the same commands, the imports ``python -X importtime`` reports (the sum of the top-level
-  imports' cumulative times, so an import nested in another is counted once) and whether numpy, numba,
-  scipy or our packages were imported at all;
+* the CPU time (user + system) of the same runs, which moves less than the wall time with the load of
+  a shared machine;
+* for the same commands, from one more run, the imports ``python -X importtime`` reports (the sum of
+  the top-level imports' cumulative times, so an import nested in another is counted once) and whether
+  numpy, numba, scipy or our packages were imported at all;
 * the import time of each top-level package (``import planner``, ...), from ``-X importtime``.
 
 The children run the console script's two lines (``from skyrelay.cli import main; sys.exit(main())``)
@@ -31,6 +33,7 @@ import json
 import os
 import random
 import re
+import resource
 import statistics
 import subprocess
 import sys
@@ -81,12 +84,16 @@ def child_env(tree: Path) -> dict[str, str]:
     return env
 
 
-def run(tree: Path, argv: list[str], flags: tuple[str, ...] = ()) -> tuple[float, subprocess.CompletedProcess]:
-    """One fresh interpreter running ``argv`` in ``tree``: (wall seconds, the finished process)."""
+def run(tree: Path, argv: list[str], flags: tuple[str, ...] = ()) -> tuple[float, float, subprocess.CompletedProcess]:
+    """One fresh interpreter running ``argv`` in ``tree``: (wall seconds, CPU seconds (user + system) of
+    the child, the finished process). On a shared machine the CPU time moves less with the load."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     done = subprocess.run([sys.executable, *flags, *argv], cwd=tree, env=child_env(tree), capture_output=True,
                           text=True, timeout=TIMEOUT_S)
-    return time.perf_counter() - t0, done
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), done
 
 
 def import_report(stderr: str) -> tuple[float, set[str], dict[str, float]]:
@@ -107,25 +114,22 @@ def import_report(stderr: str) -> tuple[float, set[str], dict[str, float]]:
 
 def time_command(tree: Path, argv: list[str], code: int, runs: int) -> dict:
     cli = ["-c", MAIN, *argv]
-    _, warm = run(tree, cli)  # bytecode, the kernels' cache, the roadmap cache: not timed
+    *_, warm = run(tree, cli)  # bytecode, the kernels' cache, the roadmap cache: not timed
     if warm.returncode != code:
         raise SystemExit(f"bench/startup.py: skyrelay {' '.join(argv)} in {tree} exited {warm.returncode}, not "
                          f"{code}: {warm.stderr.strip()[-400:]}")
-    walls = [run(tree, cli)[0] for _ in range(runs)]
-    imports, heavy = [], set()
-    for _ in range(runs):
-        _, done = run(tree, cli, ("-X", "importtime"))
-        seconds, roots, _ = import_report(done.stderr)
-        imports.append(seconds)
-        heavy |= roots & set(HEAVY)
-    return {"wall_s": statistics.median(walls), "walls_s": walls, "imports_s": statistics.median(imports),
-            "imported": sorted(heavy)}
+    timed = [run(tree, cli)[:2] for _ in range(runs)]
+    walls, cpus = [w for w, _ in timed], [c for _, c in timed]
+    *_, done = run(tree, cli, ("-X", "importtime"))  # once: the wall figures are the medians
+    imports, roots, _ = import_report(done.stderr)
+    return {"wall_s": statistics.median(walls), "walls_s": walls, "cpu_s": statistics.median(cpus),
+            "imports_s": imports, "imported": sorted(roots & set(HEAVY))}
 
 
 def time_package(tree: Path, package: str, runs: int) -> float:
     seconds = []
     for _ in range(runs + 1):
-        _, done = run(tree, ["-c", f"import {package}"], ("-X", "importtime"))
+        *_, done = run(tree, ["-c", f"import {package}"], ("-X", "importtime"))
         if done.returncode != 0:
             raise SystemExit(f"bench/startup.py: import {package} failed in {tree}: {done.stderr.strip()[-400:]}")
         seconds.append(import_report(done.stderr)[2].get(package, 0.0))
@@ -142,16 +146,16 @@ def measure(tree: Path, walled: Path, runs: int) -> dict:
 
 
 def show(results: list[dict]) -> None:
-    head = "".join(f" | {Path(r['tree']).name or r['tree']:>22}" for r in results)
-    print(f"| {'command (median wall s; imports s)':38}{head} | target |")
-    print("|" + "-" * 40 + "|" + "|".join("-" * 24 for _ in results) + "|--------|")
+    head = "".join(f" | {Path(r['tree']).name or r['tree']:>24}" for r in results)
+    print(f"| {'median s: wall, CPU, (imports)':32}{head} | target wall |")
+    print("|" + "-" * 34 + "|" + "|".join("-" * 26 for _ in results) + "|-------------|")
     for name in results[0]["commands"]:
-        cells = "".join(f" | {r['commands'][name]['wall_s']:8.3f} ({r['commands'][name]['imports_s']:6.3f})       "
-                        for r in results)
-        print(f"| {name:38}{cells} | < {TARGETS_S[name]:g} |")
+        cells = "".join(f" | {c['wall_s']:7.3f} {c['cpu_s']:7.3f} ({c['imports_s']:6.3f})"
+                        for c in (r["commands"][name] for r in results))
+        print(f"| {name:32}{cells} | < {TARGETS_S[name]:<9g} |")
     for package in PACKAGES:
-        cells = "".join(f" | {r['packages_s'][package]:8.3f}               " for r in results)
-        print(f"| {'import ' + package:38}{cells} |        |")
+        cells = "".join(f" | {'':15} ({r['packages_s'][package]:6.3f})" for r in results)
+        print(f"| {'import ' + package:32}{cells} |             |")
     for r in results:
         print(f"{r['tree']}:")
         for name, c in r["commands"].items():
