@@ -13,7 +13,8 @@ roadmap cache beside the world are there):
 * for the same commands, from one more run, the imports ``python -X importtime`` reports (the sum of
   the top-level imports' cumulative times, so an import nested in another is counted once) and whether
   numpy, numba, scipy or our packages were imported at all;
-* the import time of each top-level package (``import planner``, ...), from ``-X importtime``.
+* the import time of each top-level package (``import planner``, ...), from ``-X importtime``, and the
+  CPU time of the interpreter that imported it.
 
 The children run the console script's two lines (``from skyrelay.cli import main; sys.exit(main())``)
 with ``PYTHONPATH`` set to the tree timed, and with bytecode written (``PYTHONDONTWRITEBYTECODE`` is
@@ -126,22 +127,26 @@ def time_command(tree: Path, argv: list[str], code: int, runs: int) -> dict:
             "imports_s": imports, "imported": sorted(roots & set(HEAVY))}
 
 
-def time_package(tree: Path, package: str, runs: int) -> float:
-    seconds = []
-    for _ in range(runs + 1):
-        *_, done = run(tree, ["-c", f"import {package}"], ("-X", "importtime"))
+def time_package(tree: Path, package: str, runs: int) -> dict:
+    """The median of ``-X importtime``'s cumulative seconds for ``import package`` and of the CPU seconds
+    of the interpreter that ran it (start-up included)."""
+    seconds, cpus = [], []
+    for i in range(runs + 1):
+        _, cpu, done = run(tree, ["-c", f"import {package}"], ("-X", "importtime"))
         if done.returncode != 0:
             raise SystemExit(f"bench/startup.py: import {package} failed in {tree}: {done.stderr.strip()[-400:]}")
-        seconds.append(import_report(done.stderr)[2].get(package, 0.0))
-    return statistics.median(seconds[1:])  # the first run wrote the bytecode
+        if i:  # the first run wrote the bytecode
+            seconds.append(import_report(done.stderr)[2].get(package, 0.0))
+            cpus.append(cpu)
+    return {"import_s": statistics.median(seconds), "cpu_s": statistics.median(cpus)}
 
 
 def measure(tree: Path, walled: Path, runs: int) -> dict:
-    out = {"tree": str(tree), "commands": {}, "packages_s": {}}
+    out = {"tree": str(tree), "commands": {}, "packages": {}}
     for name, (argv, code) in commands(walled).items():
         out["commands"][name] = time_command(tree, argv, code, runs)
     for package in PACKAGES:
-        out["packages_s"][package] = time_package(tree, package, runs)
+        out["packages"][package] = time_package(tree, package, runs)
     return out
 
 
@@ -154,7 +159,8 @@ def show(results: list[dict]) -> None:
                         for c in (r["commands"][name] for r in results))
         print(f"| {name:32}{cells} | < {TARGETS_S[name]:<9g} |")
     for package in PACKAGES:
-        cells = "".join(f" | {'':15} ({r['packages_s'][package]:6.3f})" for r in results)
+        cells = "".join(f" | {'':7} {r['packages'][package]['cpu_s']:7.3f} ({r['packages'][package]['import_s']:6.3f})"
+                        for r in results)
         print(f"| {'import ' + package:32}{cells} |             |")
     for r in results:
         print(f"{r['tree']}:")
