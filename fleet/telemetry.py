@@ -3,8 +3,9 @@
 :class:`VehicleLinks` opens one :class:`missions.client.MissionClient` per network (several vehicles
 may share a port, as all simulated vehicles do on the GCS port 14550) and keeps a :class:`VehicleState`
 per (network, system id), updated in the connection's reader thread from HEARTBEAT,
-GLOBAL_POSITION_INT (position, vertical speed), SYS_STATUS / BATTERY_STATUS (percentage, energy
-consumed), EXTENDED_SYS_STATE and STATUSTEXT.
+GLOBAL_POSITION_INT (position, velocity), SYS_STATUS / BATTERY_STATUS (percentage, energy
+consumed), EXTENDED_SYS_STATE, STATUSTEXT and the vehicle's Remote ID (OPEN_DRONE_ID_LOCATION, BASIC_ID, and
+the broadcast module's ARM_STATUS from whichever component of the system sends it; :mod:`fleet.remote_id`).
 
 The vehicles' clock: ``time_boot_ms`` of GLOBAL_POSITION_INT. Against the simulator every vehicle boots
 at once, so it is one clock for the whole fleet, running at the simulator's speed-up; against real
@@ -24,12 +25,14 @@ second, whichever comes first, so a long flight stays small.
 
 from __future__ import annotations
 
+import bisect
 import math
 import threading
 import time
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
+from fleet.remote_id import REMOTE_ID_MESSAGES, RemoteIdSeen
 from missions.client import MissionClient
 from missions.modes import decode_mode
 from planner.geo import Origin, geodetic_to_enu
@@ -60,8 +63,9 @@ class VehicleSpec:
 
 @dataclass
 class VehicleState:
-    """The latest telemetry of one vehicle; positions degrees and metres AMSL, battery percent, energy
-    joules; ``mode`` is the meaning of its flight mode (:class:`missions.modes.Meaning` value)."""
+    """The latest telemetry of one vehicle; positions degrees and metres AMSL, velocities m/s (``climb``
+    up, ``north``, ``east``), battery percent, energy joules; ``mode`` is the meaning of its flight mode
+    (:class:`missions.modes.Meaning` value)."""
 
     sysid: int
     heard_wall_s: float = 0.0
@@ -71,6 +75,8 @@ class VehicleState:
     alt_m: float | None = None
     rel_alt_m: float | None = None
     climb_mps: float = 0.0
+    north_mps: float = 0.0
+    east_mps: float = 0.0
     battery_pct: float | None = None
     energy_j: float | None = None
     armed: bool = False
@@ -78,6 +84,7 @@ class VehicleState:
     landed_state: int = 0
     system_status: int = 0
     texts: list[tuple[float | None, str]] = field(default_factory=list)
+    remote_id: RemoteIdSeen = field(default_factory=RemoteIdSeen)
     track: list[tuple[float, float, float, float]] = field(default_factory=list)
 
     @property
@@ -133,9 +140,7 @@ class VehicleLinks:
         spec = self.specs[vehicle]
         with self._lock:
             s = self._states[(spec.network, spec.sysid)]
-            return VehicleState(s.sysid, s.heard_wall_s, s.time_s, s.lat, s.lon, s.alt_m, s.rel_alt_m,
-                                s.climb_mps, s.battery_pct, s.energy_j, s.armed, s.mode, s.landed_state,
-                                s.system_status)
+            return replace(s, texts=[], track=[], remote_id=s.remote_id.copy())
 
     def texts_since(self, vehicle: str, index: int) -> list[tuple[float | None, str]]:
         spec = self.specs[vehicle]
@@ -146,6 +151,13 @@ class VehicleLinks:
         spec = self.specs[vehicle]
         with self._lock:
             return list(self._states[(spec.network, spec.sysid)].track)
+
+    def track_since(self, vehicle: str, t_s: float) -> list[tuple[float, float, float, float]]:
+        """The samples of :meth:`track` from ``t_s`` (vehicles' clock, s) on: a copy of the tail only."""
+        spec = self.specs[vehicle]
+        with self._lock:
+            track = self._states[(spec.network, spec.sysid)].track
+            return track[bisect.bisect_left(track, t_s, key=lambda sample: sample[0]):]
 
     def clock_s(self) -> float:
         """The vehicles' clock (see the module docstring), seconds."""
@@ -169,7 +181,7 @@ class VehicleLinks:
         def on_message(msg, now_s: float) -> None:
             sysid = msg.get_srcSystem()
             state = self._states.get((network, sysid))
-            if state is None or msg.get_srcComponent() != 1:
+            if state is None or (msg.get_srcComponent() != 1 and msg.get_type() not in REMOTE_ID_MESSAGES):
                 return
             with self._lock:
                 self._update(state, msg, now_s)
@@ -187,6 +199,7 @@ class VehicleLinks:
             s.lat, s.lon = msg.lat / 1e7, msg.lon / 1e7
             s.alt_m, s.rel_alt_m = msg.alt / 1000.0, msg.relative_alt / 1000.0
             s.climb_mps = -msg.vz / 100.0  # vz is cm/s, NED (down positive)
+            s.north_mps, s.east_mps = msg.vx / 100.0, msg.vy / 100.0  # cm/s, NED
             self._sample(s)
         elif kind == "BATTERY_STATUS":
             if msg.battery_remaining >= 0:
@@ -197,6 +210,8 @@ class VehicleLinks:
             s.battery_pct = float(msg.battery_remaining)
         elif kind == "EXTENDED_SYS_STATE":
             s.landed_state = msg.landed_state
+        elif kind in REMOTE_ID_MESSAGES:
+            s.remote_id.update(msg, s.time_s)
         elif kind == "STATUSTEXT":
             text = msg.text if isinstance(msg.text, str) else msg.text.decode(errors="replace")
             s.texts.append((s.time_s, text.rstrip("\x00")))
