@@ -20,8 +20,8 @@ The children run the console script's two lines (``from skyrelay.cli import main
 with ``PYTHONPATH`` set to the tree timed, and with bytecode written (``PYTHONDONTWRITEBYTECODE`` is
 dropped from their environment: a user's interpreter caches the bytecode, and compiling our 200
 modules on every start would be timed otherwise). ``--baseline DIR`` times a second tree (e.g. an
-export of an older commit with the roadmap cache copied into its ``data/``) in the same run, so the
-two columns share the machine's load.
+export of an older commit with the roadmap cache copied into its ``data/``) in the same run, the two
+trees taking turns run by run, so both columns see the same load of a shared machine.
 
 Targets (issue 25): ``--version`` and ``--help`` under 0.2 s, ``plan`` on a cached roadmap and the
 walled goal's exit 3 under 0.5 s. Prints a table and ends with one JSON line.
@@ -113,40 +113,53 @@ def import_report(stderr: str) -> tuple[float, set[str], dict[str, float]]:
     return top_us / 1e6, roots, cumulative
 
 
-def time_command(tree: Path, argv: list[str], code: int, runs: int) -> dict:
+def time_command(trees: list[Path], argv: list[str], code: int, runs: int) -> list[dict]:
+    """``skyrelay ARGV`` timed in each tree, the trees taking turns run by run (so a change in the
+    machine's load falls on all of them alike); one result per tree."""
     cli = ["-c", MAIN, *argv]
-    *_, warm = run(tree, cli)  # bytecode, the kernels' cache, the roadmap cache: not timed
-    if warm.returncode != code:
-        raise SystemExit(f"bench/startup.py: skyrelay {' '.join(argv)} in {tree} exited {warm.returncode}, not "
-                         f"{code}: {warm.stderr.strip()[-400:]}")
-    timed = [run(tree, cli)[:2] for _ in range(runs)]
-    walls, cpus = [w for w, _ in timed], [c for _, c in timed]
-    *_, done = run(tree, cli, ("-X", "importtime"))  # once: the wall figures are the medians
-    imports, roots, _ = import_report(done.stderr)
-    return {"wall_s": statistics.median(walls), "walls_s": walls, "cpu_s": statistics.median(cpus),
-            "imports_s": imports, "imported": sorted(roots & set(HEAVY))}
+    for tree in trees:
+        *_, warm = run(tree, cli)  # bytecode, the kernels' cache, the roadmap cache: not timed
+        if warm.returncode != code:
+            raise SystemExit(f"bench/startup.py: skyrelay {' '.join(argv)} in {tree} exited {warm.returncode}, "
+                             f"not {code}: {warm.stderr.strip()[-400:]}")
+    timed = {tree: [] for tree in trees}
+    for _ in range(runs):
+        for tree in trees:
+            timed[tree].append(run(tree, cli)[:2])
+    out = []
+    for tree in trees:
+        walls, cpus = [w for w, _ in timed[tree]], [c for _, c in timed[tree]]
+        *_, done = run(tree, cli, ("-X", "importtime"))  # once: the wall figures are the medians
+        imports, roots, _ = import_report(done.stderr)
+        out.append({"wall_s": statistics.median(walls), "walls_s": walls, "cpu_s": statistics.median(cpus),
+                    "imports_s": imports, "imported": sorted(roots & set(HEAVY))})
+    return out
 
 
-def time_package(tree: Path, package: str, runs: int) -> dict:
-    """The median of ``-X importtime``'s cumulative seconds for ``import package`` and of the CPU seconds
-    of the interpreter that ran it (start-up included)."""
-    seconds, cpus = [], []
+def time_package(trees: list[Path], package: str, runs: int) -> list[dict]:
+    """Per tree, the median of ``-X importtime``'s cumulative seconds for ``import package`` and of the
+    CPU seconds of the interpreter that ran it (start-up included); the trees take turns."""
+    seconds = {tree: [] for tree in trees}
+    cpus = {tree: [] for tree in trees}
     for i in range(runs + 1):
-        _, cpu, done = run(tree, ["-c", f"import {package}"], ("-X", "importtime"))
-        if done.returncode != 0:
-            raise SystemExit(f"bench/startup.py: import {package} failed in {tree}: {done.stderr.strip()[-400:]}")
-        if i:  # the first run wrote the bytecode
-            seconds.append(import_report(done.stderr)[2].get(package, 0.0))
-            cpus.append(cpu)
-    return {"import_s": statistics.median(seconds), "cpu_s": statistics.median(cpus)}
+        for tree in trees:
+            _, cpu, done = run(tree, ["-c", f"import {package}"], ("-X", "importtime"))
+            if done.returncode != 0:
+                raise SystemExit(f"bench/startup.py: import {package} failed in {tree}: {done.stderr.strip()[-400:]}")
+            if i:  # the first run wrote the bytecode
+                seconds[tree].append(import_report(done.stderr)[2].get(package, 0.0))
+                cpus[tree].append(cpu)
+    return [{"import_s": statistics.median(seconds[t]), "cpu_s": statistics.median(cpus[t])} for t in trees]
 
 
-def measure(tree: Path, walled: Path, runs: int) -> dict:
-    out = {"tree": str(tree), "commands": {}, "packages": {}}
+def measure(trees: list[Path], walled: Path, runs: int) -> list[dict]:
+    out = [{"tree": str(tree), "commands": {}, "packages": {}} for tree in trees]
     for name, (argv, code) in commands(walled).items():
-        out["commands"][name] = time_command(tree, argv, code, runs)
+        for result, figures in zip(out, time_command(trees, argv, code, runs), strict=True):
+            result["commands"][name] = figures
     for package in PACKAGES:
-        out["packages"][package] = time_package(tree, package, runs)
+        for result, figures in zip(out, time_package(trees, package, runs), strict=True):
+            result["packages"][package] = figures
     return out
 
 
@@ -182,7 +195,7 @@ def main() -> None:
             print(f"{tree}: no roadmap cached beside data/helsinki.json; the warm-up run builds it", file=sys.stderr)
     with tempfile.TemporaryDirectory() as tmp:
         walled = walled_world(Path(tmp) / "walled.json")
-        results = [measure(tree, walled, args.runs) for tree in trees]
+        results = measure(trees, walled, args.runs)
     show(results)
     mine = results[0]["commands"]
     met = {name: mine[name]["wall_s"] < target for name, target in TARGETS_S.items()}
