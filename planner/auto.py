@@ -42,7 +42,6 @@ from planner.errors import NoPathError
 from planner.layered import solve_layered
 from planner.problem import Budget, PeakMemory, PlanningProblem, PlanResult
 from planner.roadmap_planner import solve_roadmap
-from planner.roadmap_query import RoadmapMiss
 from planner.sampling.birrt_star_ab import BiRRTStarAB
 
 __all__ = ["solve_auto", "layered_budget", "DEFAULTS"]
@@ -83,6 +82,8 @@ def _is_budget_failure(err: NoPathError) -> str | None:
 
 def solve_auto(problem: PlanningProblem, budget: Budget | None = None) -> PlanResult:
     """Layered graph within its budget, else BiRRT*-AB (see the module docstring)."""
+    from planner.roadmap_query import RoadmapMiss  # with the query it names (numba), as solve_roadmap
+
     budget = budget or Budget()
     t0 = time.perf_counter()
     miss = None

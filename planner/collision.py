@@ -30,7 +30,9 @@ Semantics (the choices, and why):
   a seam this closes slightly more than the prism (a face-grazing path across the seam of two prisms of
   different heights, above the lower one, is refused there), which errs on the safe side.
 
-Method: compiled (numba, :mod:`planner.collision_kernels`). A uniform grid of cells over the shapes'
+Method: compiled (numba, :mod:`planner.collision_kernels`, imported at the first segment or point query
+rather than with this module, so that building a checker and proving "no path" on it need no numba;
+the tables it reads are :mod:`planner.collision_grid`'s). A uniform grid of cells over the shapes'
 envelopes is the broad phase (a segment visits the cells along its ground track, column by column);
 the narrow phase is a slab test over x, y, z for boxes (it decides them) and z for the other prisms,
 whose remaining 2D sub-segment is tested against the rings of the shrunk (contact-closed) shape with
@@ -53,7 +55,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from planner.collision_kernels import Grid, PolygonRings, points_status, segments_status
+from planner.collision_grid import Grid, PolygonRings
 from planner.collision_shapes import contacts, pack_geometries, shrunk_shape, unpack_geometries
 from planner.world import Bounds, World
 
@@ -214,6 +216,8 @@ class CollisionChecker:
         self.stats.point_queries += len(P)
         free = self._in_bounds(P)
         if self._tree is not None and len(P):
+            from planner.collision_kernels import points_status  # see "Method" above
+
             lo3, hi3, *rest = self._kernel_args
             st = points_status(np.ascontiguousarray(P), free, self._zlo, self._zhi, lo3, hi3, *rest)
             free &= st != 1
@@ -244,6 +248,8 @@ class CollisionChecker:
         if self._tree is None or m == 0:
             self.stats.collisions += int((~free).sum())
             return free
+        from planner.collision_kernels import segments_status  # see "Method" above
+
         st, tested = segments_status(np.ascontiguousarray(A), np.ascontiguousarray(B), free, *self._kernel_args)
         self.stats.obstacles_tested += int(tested)
         free &= st != 1

@@ -17,7 +17,6 @@ import numpy as np
 
 from planner.collision import CollisionChecker
 from planner.cost import EnergyCost
-from planner.prune_kernels import shortcut_compiled, tighten_compiled
 
 __all__ = ["shortcut", "refine", "tighten", "prune"]
 
@@ -28,6 +27,8 @@ def shortcut(path: np.ndarray, checker: CollisionChecker, cost: EnergyCost, max_
     """Remove vertices while a straight, collision-free shortcut does not raise the cost (compiled,
     :mod:`planner.prune_kernels`: a segment the checker's compiled test is not certain about counts as
     blocked)."""
+    from planner.prune_kernels import shortcut_compiled  # numba on first use, not at import
+
     return shortcut_compiled(path, checker, cost, max_passes)
 
 
@@ -62,6 +63,8 @@ def tighten(path: np.ndarray, checker: CollisionChecker, cost: EnergyCost, sweep
     Compiled (:mod:`planner.prune_kernels`) on the checker's compiled segment test: a segment that test
     is not certain about (grazing a polygon) counts as blocked, so moves stay provably free.
     """
+    from planner.prune_kernels import tighten_compiled  # numba on first use, not at import
+
     return tighten_compiled(path, checker, cost, sweeps, rel_tol)
 
 

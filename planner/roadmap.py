@@ -34,12 +34,9 @@ Choices (and why):
 
 from __future__ import annotations
 
-import hashlib
-import json
 import os
 import time
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -57,13 +54,13 @@ from planner.roadmap_graph import (
     _unique_pairs,
     unique_sorted,
 )
+from planner.roadmap_settings import FORMAT, RoadmapSettings
 
 if TYPE_CHECKING:  # scipy.spatial is imported where a tree is made: a "no path" proof needs none (0.1-0.3 s)
     from scipy.spatial import cKDTree
 
 __all__ = ["Roadmap", "RoadmapSettings", "FORMAT", "unique_sorted"]
 
-FORMAT = 1
 #: a query height this close to a plane (metres) uses that plane instead of adding one
 LAYER_SNAP_M = 0.5
 #: threads building the planes (``SKYRELAY_BUILD_THREADS``; default: 2, at most the CPU count)
@@ -71,23 +68,6 @@ BUILD_THREADS = max(1, int(os.environ.get("SKYRELAY_BUILD_THREADS", min(2, os.cp
 #: worlds with more corners than this build one plane at a time: two planes at once hold twice the
 #: temporary arrays (10,000 boxes: a peak of about 340 MB resident against 260 MB)
 THREADED_MAX_CORNERS = 20_000
-
-
-@dataclass(frozen=True)
-class RoadmapSettings:
-    """What a roadmap depends on besides the world: margins (metres), planes and edge densities."""
-
-    clearance_m: float
-    drone_radius_m: float
-    layers: tuple[float, ...] | None = None
-    max_layers: int = 8
-    knn: int = 8
-    neighbours: int = 128
-    up_links: int = 4
-
-    def digest(self, world_digest: str) -> str:
-        d = {"format": FORMAT, "world": world_digest, **asdict(self)}
-        return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
 
 
 class Roadmap:

@@ -26,13 +26,17 @@ import weakref
 from collections import OrderedDict
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from planner.collision import CollisionChecker
 from planner.reachability import Enclosures
-from planner.roadmap import FORMAT, Roadmap, RoadmapSettings
+from planner.roadmap_settings import FORMAT, RoadmapSettings
 from planner.world import World
+
+if TYPE_CHECKING:  # planner.roadmap (and its compiled builders, numba) is imported where a roadmap is made
+    from planner.roadmap import Roadmap
 
 __all__ = ["Context", "context", "adopt", "RoadmapCacheWarning", "cache_path", "load_or_build", "world_digest",
            "MAX_CONTEXTS", "clear"]
@@ -174,6 +178,8 @@ def cache_path(world: World, settings: RoadmapSettings) -> Path | None:
 def load_or_build(world: World, checker: CollisionChecker, settings: RoadmapSettings,
                   disk: bool = True) -> tuple[Roadmap, str | None]:
     """The roadmap from the cache file when it is valid for this world, else built (and saved)."""
+    from planner.roadmap import Roadmap
+
     path = cache_path(world, settings) if disk else None
     digest = world_digest(world) if path is not None else ""
     if path is not None and path.exists():

@@ -21,7 +21,6 @@ import time
 from planner.errors import NoPathError
 from planner.problem import Budget, PeakMemory, PlanningProblem, PlanResult
 from planner.roadmap_cache import Context, context
-from planner.roadmap_query import DEFAULT_CONNECT_K, query
 from planner.world import World
 
 __all__ = ["solve_roadmap", "problem_context", "options_context", "prove_no_path"]
@@ -49,6 +48,10 @@ def prove_no_path(problem: PlanningProblem, ctx: Context | None = None) -> None:
 
 def solve_roadmap(problem: PlanningProblem, budget: Budget) -> PlanResult:
     """Plan on the shared roadmap (see the module docstring)."""
+    # the query (and the roadmap's compiled kernels, numba) is imported here: a proof of "no path"
+    # (prove_no_path, plan()'s first step) needs neither
+    from planner.roadmap_query import DEFAULT_CONNECT_K, query
+
     t0 = time.perf_counter()
     ctx = problem_context(problem)
     prove_no_path(problem, ctx)

@@ -34,6 +34,17 @@ print(json.dumps({"code": code, "stdout": out.getvalue(), "roots": roots}))
 """
 
 
+def _walled_world(path: Path) -> Path:
+    """A world whose goal (800, 800) four walls from the floor to above the ceiling enclose."""
+    walls = [[700, 700, 0, 900, 710, 120], [700, 890, 0, 900, 900, 120], [700, 700, 0, 710, 900, 120],
+             [890, 700, 0, 900, 900, 120]]
+    world = {"version": 1, "origin": {"lat": 60.17, "lon": 24.94, "alt": 0.0}, "bounds": [0, 0, 0, 1000, 1000, 100],
+             "obstacles": [{"box": box, "id": f"wall{i}"} for i, box in enumerate(walls)]
+             + [{"box": [100, 100, 0, 120, 130, 40], "id": "b0"}]}
+    path.write_text(json.dumps(world))
+    return path
+
+
 def _run_cli(*argv: str) -> dict:
     """``skyrelay ARGV`` in a fresh interpreter of this checkout: its exit code, its stdout and the root
     names of every module it imported."""
@@ -82,3 +93,21 @@ def test_the_listing_says_what_each_command_parser_says():
     listed, full = lines(build_parser(full=())), lines(build_parser())
     assert listed == full
     assert len(listed) >= 10
+
+
+def test_a_proof_of_no_path_imports_neither_numba_nor_scipy(tmp_path):
+    """The walled goal is answered by the enclosure proof before any search: exit 3 with the compiled
+    kernels (numba) and scipy's trees never imported."""
+    world = _walled_world(tmp_path / "walled.json")
+    r = _run_cli("plan", str(world), "--start=20,980,20", "--goal=800,800,20", "--json")
+    assert r["code"] == 3
+    assert json.loads(r["stdout"])["status"] == "no_path"
+    assert not {"numba", "scipy", "fleet", "missions", "sim"} & set(r["roots"]), r["roots"]
+
+
+def test_world_validate_imports_the_world_model_only(tmp_path):
+    world = _walled_world(tmp_path / "walled.json")
+    r = _run_cli("world", "validate", str(world))
+    assert r["code"] == 0 and "ok (5 obstacles" in r["stdout"]
+    assert "planner" in r["roots"]
+    assert not {"numba", "scipy", "fleet", "missions", "sim", "pymavlink"} & set(r["roots"]), r["roots"]
