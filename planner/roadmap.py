@@ -34,15 +34,12 @@ Choices (and why):
 
 from __future__ import annotations
 
-import hashlib
-import json
 import os
 import time
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from planner.collision import CollisionChecker
 from planner.layered_graph import TOP_FACTOR, _hull, _planes
@@ -57,10 +54,13 @@ from planner.roadmap_graph import (
     _unique_pairs,
     unique_sorted,
 )
+from planner.roadmap_settings import FORMAT, RoadmapSettings
+
+if TYPE_CHECKING:  # scipy.spatial is imported where a tree is made: a "no path" proof needs none (0.1-0.3 s)
+    from scipy.spatial import cKDTree
 
 __all__ = ["Roadmap", "RoadmapSettings", "FORMAT", "unique_sorted"]
 
-FORMAT = 1
 #: a query height this close to a plane (metres) uses that plane instead of adding one
 LAYER_SNAP_M = 0.5
 #: threads building the planes (``SKYRELAY_BUILD_THREADS``; default: 2, at most the CPU count)
@@ -68,23 +68,6 @@ BUILD_THREADS = max(1, int(os.environ.get("SKYRELAY_BUILD_THREADS", min(2, os.cp
 #: worlds with more corners than this build one plane at a time: two planes at once hold twice the
 #: temporary arrays (10,000 boxes: a peak of about 340 MB resident against 260 MB)
 THREADED_MAX_CORNERS = 20_000
-
-
-@dataclass(frozen=True)
-class RoadmapSettings:
-    """What a roadmap depends on besides the world: margins (metres), planes and edge densities."""
-
-    clearance_m: float
-    drone_radius_m: float
-    layers: tuple[float, ...] | None = None
-    max_layers: int = 8
-    knn: int = 8
-    neighbours: int = 128
-    up_links: int = 4
-
-    def digest(self, world_digest: str) -> str:
-        d = {"format": FORMAT, "world": world_digest, **asdict(self)}
-        return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
 
 
 class Roadmap:
@@ -184,6 +167,8 @@ class Roadmap:
         """A k-d tree over the x, y of plane ``k``'s vertices and their global indices."""
         hit = self._trees.get(k)
         if hit is None:
+            from scipy.spatial import cKDTree  # see the imports above
+
             ids = np.nonzero(self.layer == k)[0]
             hit = (cKDTree(self.V[ids, :2]) if len(ids) else None, ids)
             self._trees[k] = hit
@@ -275,6 +260,8 @@ def _plane(checker: CollisionChecker, table: np.ndarray, h: float, settings: Roa
     if len(P) < 2:
         return P, np.zeros((0, 2), dtype=np.int64), None
     xy = P[:, :2]
+    from scipy.spatial import cKDTree  # see the imports above
+
     radius = _radius(xy, settings.neighbours) if settings.neighbours > 0 and len(xy) > 2 else 0.0
     tree = cKDTree(xy)
     E = plane_edges(checker, xy, h, t[:, 3:5], t[:, 5:7], radius, _extra_pairs(xy, settings.knn, tree))
@@ -284,6 +271,8 @@ def _plane(checker: CollisionChecker, table: np.ndarray, h: float, settings: Roa
 def _candidates(xy: np.ndarray, prev: np.ndarray, nxt: np.ndarray, knn: int, neighbours: int) -> np.ndarray:
     """Unique pairs (i < j): Delaunay edges, k nearest neighbours, and the bitangent pairs within the
     radius that holds about ``neighbours`` vertices around each."""
+    from scipy.spatial import cKDTree  # see the imports above
+
     pairs = []
     if neighbours > 0 and len(xy) > 2:
         pairs.append(bitangent_pairs(xy, prev, nxt, _radius(xy, neighbours)))
@@ -312,6 +301,8 @@ def _between(checker: CollisionChecker, V: np.ndarray, layer: np.ndarray, a: int
              m: int, trees: dict | None = None, ids: dict | None = None) -> np.ndarray:
     """Free 3D edges between planes ``a`` and ``b``: each vertex to its ``m`` nearest on the other
     (``trees``/``ids``: the planes' k-d trees and vertex ids, when known)."""
+    from scipy.spatial import cKDTree  # see the imports above
+
     ia = ids[a] if ids is not None else np.nonzero(layer == a)[0]
     ib = ids[b] if ids is not None else np.nonzero(layer == b)[0]
     if not len(ia) or not len(ib):
