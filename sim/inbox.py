@@ -42,35 +42,12 @@ class Inbox:
             if msg.target_system in (0, self.sysid) and msg.target_component in (0, 1):
                 handle_command(self, msg, link, addr)
         elif kind.startswith("MISSION_"):
-            self._peers[src] = (link, addr)
-            refusal = self.personality.mission_refusal(self) if kind == "MISSION_COUNT" else None
-            if refusal is not None:  # not ready yet (ArduPilot while its storage boots)
-                self.reply(link, addr, mavlink.MAVLink_mission_ack_message(src[0], src[1], MAV_MISSION_NO_SPACE,
-                                                                           msg.mission_type))
-                self.event(refusal, "warning")
-                return
-            try:
-                step = self.missions.handle(msg, self.host.wall_s())
-            except (ValueError, OverflowError):  # an item whose x/y (a NaN, an infinity) is no position
-                self.reply(link, addr, mavlink.MAVLink_mission_ack_message(
-                    src[0], src[1], MAV_MISSION_INVALID, getattr(msg, "mission_type", 0)))
-                return
-            self._route(step, link, addr)
+            self._mission_message(kind, msg, src, link, addr)
         elif kind.startswith("OPEN_DRONE_ID_"):  # the ground's SYSTEM / OPERATOR_ID for the Remote ID
             if getattr(msg, "target_system", 0) in (0, self.sysid):
                 self.remote_id.handle(msg, self.host.t)
-        elif kind == "PARAM_REQUEST_LIST":
-            if msg.target_system in (0, self.sysid):
-                for name in self.wire_params:
-                    self.reply(link, addr, self.param_value(name))
-        elif kind == "PARAM_REQUEST_READ":
-            if msg.target_system in (0, self.sysid):
-                name = msg.param_id if msg.param_index < 0 else self.wire_params.by_index(msg.param_index)
-                if name in self.wire_params:
-                    self.reply(link, addr, self.param_value(name))
-        elif kind == "PARAM_SET":
-            if msg.target_system in (0, self.sysid) and msg.param_id in self.wire_params:
-                self._param_set(msg.param_id, msg.param_value)
+        elif kind in ("PARAM_REQUEST_LIST", "PARAM_REQUEST_READ", "PARAM_SET"):
+            self._param_message(kind, msg, link, addr)
         elif kind == "PING":
             if msg.target_system == 0:
                 self.reply(link, addr, mavlink.MAVLink_ping_message(msg.time_usec, msg.seq, src[0], src[1]))
@@ -81,6 +58,38 @@ class Inbox:
         elif kind in ("SET_POSITION_TARGET_LOCAL_NED", "SET_POSITION_TARGET_GLOBAL_INT"):
             if msg.target_system in (0, self.sysid):
                 self.offboard_setpoint(msg)
+
+    def _mission_message(self, kind: str, msg, src: tuple[int, int], link, addr) -> None:
+        """A MISSION_* message: to the mission server, unless the personality refuses the upload first."""
+        self._peers[src] = (link, addr)
+        refusal = self.personality.mission_refusal(self) if kind == "MISSION_COUNT" else None
+        if refusal is not None:  # not ready yet (ArduPilot while its storage boots)
+            self.reply(link, addr, mavlink.MAVLink_mission_ack_message(src[0], src[1], MAV_MISSION_NO_SPACE,
+                                                                       msg.mission_type))
+            self.event(refusal, "warning")
+            return
+        try:
+            step = self.missions.handle(msg, self.host.wall_s())
+        except (ValueError, OverflowError):  # an item whose x/y (a NaN, an infinity) is no position
+            self.reply(link, addr, mavlink.MAVLink_mission_ack_message(
+                src[0], src[1], MAV_MISSION_INVALID, getattr(msg, "mission_type", 0)))
+            return
+        self._route(step, link, addr)
+
+    def _param_message(self, kind: str, msg, link, addr) -> None:
+        """PARAM_REQUEST_LIST / PARAM_REQUEST_READ / PARAM_SET addressed to this vehicle (or to all)."""
+        if msg.target_system not in (0, self.sysid):
+            return
+        if kind == "PARAM_REQUEST_LIST":
+            for name in self.wire_params:
+                self.reply(link, addr, self.param_value(name))
+        elif kind == "PARAM_REQUEST_READ":
+            name = msg.param_id if msg.param_index < 0 else self.wire_params.by_index(msg.param_index)
+            if name in self.wire_params:
+                self.reply(link, addr, self.param_value(name))
+        elif kind == "PARAM_SET":
+            if msg.param_id in self.wire_params:
+                self._param_set(msg.param_id, msg.param_value)
 
     def _param_set(self, name: str, field: float) -> None:
         """PARAM_SET: store the value if it is in range, and answer PARAM_VALUE with what is stored

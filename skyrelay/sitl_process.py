@@ -28,7 +28,11 @@ judges it: a HEARTBEAT with system_status STANDBY, a 3D GPS fix, a position, and
 *present* (``px4-v1.15.4-sitl-wire.md``), so only the health mask is read. ArduCopter sets that bit
 seconds before its EKF uses the GPS, and refuses to arm until then ("Arm: Need Position Estimate", seen on
 its SITL): for it EKF_STATUS_REPORT must also show an absolute horizontal position, not the constant
-position mode.
+position mode. While it waits it sends a ground station's HEARTBEAT once a second, as a ground station
+does: once a ground station has been heard, PX4 v1.15.4 sets ``gcs_connection_lost`` when none is heard
+for ``COM_DL_LOSS_T`` (10 s; "Connection to ground station lost" on its console) and reports "No
+connection to the ground control station" as a health check (``rcAndDataLinkCheck.cpp``; it blocks
+arming only with ``NAV_DLL_ACT`` > 0), so a silent wait is not what an operator's station does.
 """
 
 from __future__ import annotations
@@ -169,11 +173,17 @@ class SitlProcess:
         link = self._connect(deadline)
         seen: dict[str, float] = {}
         needed = {"standby", "gps", "position", "prearm"} | ({"ekf"} if self.family == "ardupilot" else set())
+        next_heartbeat = 0.0
         try:
             while time.monotonic() < deadline:
                 if self.process.poll() is not None:
                     raise RuntimeError(f"{self.family} SITL {self.instance} exited ({self.process.returncode}):\n"
                                        f"{self.console()}")
+                now_wall = time.monotonic()
+                if now_wall >= next_heartbeat:
+                    link.mav.heartbeat_send(mavutil.mavlink.MAV_TYPE_GCS, mavutil.mavlink.MAV_AUTOPILOT_INVALID,
+                                            0, 0, mavutil.mavlink.MAV_STATE_ACTIVE)
+                    next_heartbeat = now_wall + 1.0
                 msg = link.recv_match(blocking=True, timeout=0.5)
                 if msg is None or msg.get_srcSystem() != self.sysid:
                     continue
