@@ -154,10 +154,8 @@ def import_zones(world: World, source: str | Path, *, include_conditional: bool 
             raise WorldError(f"{name}: {key} must be a string, got {show(data[key])}")
     if ed318 and not isinstance(data.get("metadata", {}), dict):
         raise WorldError(f"{name}: metadata must be an object")
-    unknown = set(data) - ({"type", "name", "metadata", "title", "bbox", "features"} if ed318 else
-                           {"title", "description", "features"})
-    if unknown:
-        raise WorldError(f"{name}: unknown field(s) {show(sorted(unknown))}")
+    _only(data, ({"type", "name", "metadata", "title", "bbox", "features"} if ed318 else
+                 {"title", "description", "features"}), name)
     zones = [(i, reader.ed318_zone(f, i) if ed318 else reader.ed269_zone(f, i)) for i, f in enumerate(data["features"])]
     return reader.assemble(zones, include_conditional)
 
@@ -181,9 +179,7 @@ class _Reader:
             raise WorldError(f"{where}: a zone is an object (UASZoneVersion), got {show(f)}")
         ident = _text(f.get("identifier"), f"{where}: identifier", required=True)
         where += f" (identifier {show(ident)})"
-        unknown = set(f) - _ED269_KEYS
-        if unknown:
-            raise WorldError(f"{where}: unknown field(s) {show(sorted(unknown))}")
+        _only(f, _ED269_KEYS, where)
         country = _country(f.get("country"), where)
         name = _text(f.get("name"), f"{where}: name")
         _choice(f.get("type"), ("COMMON", "CUSTOMIZED"), f"{where}: type")
@@ -209,9 +205,7 @@ class _Reader:
     def _ed269_volume(self, v: Any, where: str) -> dict[str, Any]:
         if not isinstance(v, dict):
             raise WorldError(f"{where} must be an object (UASZoneAirspaceVolume), got {show(v)}")
-        unknown = set(v) - _VOLUME_KEYS
-        if unknown:
-            raise WorldError(f"{where}: unknown field(s) {show(sorted(unknown))}")
+        _only(v, _VOLUME_KEYS, where)
         unit = _unit(v.get("uomDimensions"), f"{where}.uomDimensions")
         zmin, zmax = self._heights(v.get("lowerLimit"), v.get("lowerVerticalReference"), v.get("upperLimit"),
                                    v.get("upperVerticalReference"), unit, where,
@@ -222,15 +216,11 @@ class _Reader:
             raise WorldError(f"{at} must be an object, got {show(hp)}")
         kind = _choice(hp.get("type"), ("Polygon", "Circle"), f"{at}.type")
         if kind == "Circle":
-            unknown = set(hp) - {"type", "center", "radius"}
-            if unknown:
-                raise WorldError(f"{at}: unknown field(s) {show(sorted(unknown))}")
+            _only(hp, {"type", "center", "radius"}, at)
             lon, lat = _position(hp.get("center"), f"{at}.center")
             radius = _positive(hp.get("radius"), f"{at}.radius") * unit
             return {"ring": None, "circle": (lon, lat, radius), "zmin": zmin, "zmax": zmax, "where": where}
-        unknown = set(hp) - {"type", "coordinates"}
-        if unknown:
-            raise WorldError(f"{at}: unknown field(s) {show(sorted(unknown))}")
+        _only(hp, {"type", "coordinates"}, at)
         return {"ring": _polygon(hp.get("coordinates"), f"{at}.coordinates"), "circle": None, "zmin": zmin,
                 "zmax": zmax, "where": where, "ring_where": f"{at}.coordinates"}
 
@@ -239,17 +229,13 @@ class _Reader:
         where = f"{self.name}: features[{i}]"
         if not isinstance(f, dict) or f.get("type") != "Feature":
             raise WorldError(f"{where}: a zone is a GeoJSON Feature, got {show(f)}")
-        unknown = set(f) - {"type", "id", "properties", "geometry", "bbox"}
-        if unknown:
-            raise WorldError(f"{where}: unknown field(s) {show(sorted(unknown))}")
+        _only(f, {"type", "id", "properties", "geometry", "bbox"}, where)
         p = f.get("properties")
         if not isinstance(p, dict):
             raise WorldError(f"{where}: properties must be an object (UASZone), got {show(p)}")
         ident = _text(p.get("identifier"), f"{where}: properties.identifier", required=True)
         where += f" (identifier {show(ident)})"
-        unknown = set(p) - _ED318_KEYS
-        if unknown:
-            raise WorldError(f"{where}: properties: unknown field(s) {show(sorted(unknown))}")
+        _only(p, _ED318_KEYS, f"{where}: properties")
         country = _country(p.get("country"), f"{where}: properties")
         names = _texts(p.get("name"), f"{where}: properties.name")
         for key in ("otherReasonInfo", "message"):
@@ -276,16 +262,12 @@ class _Reader:
         if not isinstance(g, dict):
             raise WorldError(f"{where} must be a GeoJSON geometry object, got {show(g)}")
         kind = _choice(g.get("type"), ("Polygon", "MultiPolygon", "Point"), f"{where}.type")
-        unknown = set(g) - {"type", "coordinates", "layer", "bbox", "extent"}
-        if unknown:
-            raise WorldError(f"{where}: unknown field(s) {show(sorted(unknown))}")
+        _only(g, {"type", "coordinates", "layer", "bbox", "extent"}, where)
         layer = g.get("layer")
         if not isinstance(layer, dict):
             raise WorldError(f"{where}.layer must be an object with lower, upper, their references and uom, "
                              f"got {show(layer)}")
-        unknown = set(layer) - {"upper", "upperReference", "lower", "lowerReference", "uom"}
-        if unknown:
-            raise WorldError(f"{where}.layer: unknown field(s) {show(sorted(unknown))}")
+        _only(layer, {"upper", "upperReference", "lower", "lowerReference", "uom"}, f"{where}.layer")
         unit = _unit(layer.get("uom"), f"{where}.layer.uom")
         zmin, zmax = self._heights(layer.get("lower"), layer.get("lowerReference"), layer.get("upper"),
                                    layer.get("upperReference"), unit, f"{where}.layer",
@@ -341,9 +323,7 @@ class _Reader:
         if not isinstance(p, dict):
             raise WorldError(f"{where} must be an object, got {show(p)}")
         keys = {"startDateTime", "endDateTime", "schedule"} | (set() if ed318 else {"permanent"})
-        unknown = set(p) - keys
-        if unknown:
-            raise WorldError(f"{where}: unknown field(s) {show(sorted(unknown))}")
+        _only(p, keys, where)
         if not ed318:
             permanent = _choice(p.get("permanent"), ("YES", "NO"), f"{where}.permanent")
             if permanent == "YES":
@@ -436,6 +416,13 @@ class _Reader:
 
 
 # ---- field checks -------------------------------------------------------------------------------------
+
+def _only(obj: dict, allowed: set[str] | frozenset[str], where: str) -> None:
+    """Raise :class:`WorldError` naming the fields of ``obj`` that are not in ``allowed``."""
+    unknown = set(obj) - allowed
+    if unknown:
+        raise WorldError(f"{where}: unknown field(s) {show(sorted(unknown))}")
+
 def _text(value: Any, where: str, required: bool = False, limit: int = 200) -> str | None:
     if value is None and not required:
         return None
@@ -545,10 +532,8 @@ def _polygon(value: Any, where: str) -> np.ndarray:
 def _daily(d: Any, where: str, ed318: bool) -> DailyPeriod:
     if not isinstance(d, dict):
         raise WorldError(f"{where} must be an object with day, startTime and endTime, got {show(d)}")
-    unknown = set(d) - ({"day", "startTime", "endTime", "startEvent", "endEvent"} if ed318 else
-                        {"day", "startTime", "endTime"})
-    if unknown:
-        raise WorldError(f"{where}: unknown field(s) {show(sorted(unknown))}")
+    _only(d, ({"day", "startTime", "endTime", "startEvent", "endEvent"} if ed318 else
+              {"day", "startTime", "endTime"}), where)
     for event in ("startEvent", "endEvent"):
         if d.get(event) is not None:
             raise WorldError(f"{where}.{event}: daylight events (sunrise, sunset, twilight) are not supported; "
