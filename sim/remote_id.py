@@ -261,10 +261,11 @@ class RemoteId:
             direction = min(35999, 100 * (round(math.degrees(math.atan2(east, north))) % 360))
             speed_h = min(int(math.hypot(east, north) * 100), 25425)
             speed_v = max(-6200, min(6200, round(up * 100)))
-            speed_acc = _speed_accuracy(_SPEED_ACC_MPS)
+            speed_acc = _accuracy_class(_SPEED_ACC_MPS, _SPEED_CLASSES)
             lat, lon = int(round(state.lat * 1e7)), int(round(state.lon * 1e7))
             alt_geo = float(round(state.alt_m)) if px4 else float(state.alt_m)
-            h_acc, v_acc = _horizontal_accuracy(_GPS_EPH_M), _vertical_accuracy(_GPS_EPV_M)
+            h_acc = _accuracy_class(_GPS_EPH_M, _HORIZONTAL_CLASSES)
+            v_acc = _accuracy_class(_GPS_EPV_M, _VERTICAL_CLASSES)
             timestamp = (state.utc_s * 1000 % 3_600_000) / 1000.0
             t_acc = mavlink.MAV_ODID_TIME_ACC_0_1_SECOND if px4 else mavlink.MAV_ODID_TIME_ACC_1_0_SECOND
         height = state.alt_m - state.home_alt_m if (px4 or state.armed) else 0.0
@@ -325,30 +326,25 @@ class RemoteId:
         return None
 
 
-def _horizontal_accuracy(metres: float) -> int:
-    """``create_enum_horizontal_accuracy`` (ArduPilot): the first ASTM F3411 bound above ``metres``."""
-    for bound, enum in ((1.0, mavlink.MAV_ODID_HOR_ACC_1_METER), (3.0, mavlink.MAV_ODID_HOR_ACC_3_METER),
-                        (10.0, mavlink.MAV_ODID_HOR_ACC_10_METER), (30.0, mavlink.MAV_ODID_HOR_ACC_30_METER)):
-        if 0 <= metres < bound:
+#: ArduPilot's ``create_enum_horizontal_accuracy`` / ``_vertical_accuracy`` / ``_speed_accuracy``: the
+#: ASTM F3411 classes, each (the bound it is below, metres or m/s; its enum), and the class for beyond
+_HORIZONTAL_CLASSES = (((1.0, mavlink.MAV_ODID_HOR_ACC_1_METER), (3.0, mavlink.MAV_ODID_HOR_ACC_3_METER),
+                        (10.0, mavlink.MAV_ODID_HOR_ACC_10_METER), (30.0, mavlink.MAV_ODID_HOR_ACC_30_METER)),
+                       mavlink.MAV_ODID_HOR_ACC_UNKNOWN)
+_VERTICAL_CLASSES = (((1.0, mavlink.MAV_ODID_VER_ACC_1_METER), (3.0, mavlink.MAV_ODID_VER_ACC_3_METER),
+                      (10.0, mavlink.MAV_ODID_VER_ACC_10_METER), (25.0, mavlink.MAV_ODID_VER_ACC_25_METER)),
+                     mavlink.MAV_ODID_VER_ACC_UNKNOWN)
+_SPEED_CLASSES = (((0.3, mavlink.MAV_ODID_SPEED_ACC_0_3_METERS_PER_SECOND),
+                   (1.0, mavlink.MAV_ODID_SPEED_ACC_1_METERS_PER_SECOND),
+                   (3.0, mavlink.MAV_ODID_SPEED_ACC_3_METERS_PER_SECOND),
+                   (10.0, mavlink.MAV_ODID_SPEED_ACC_10_METERS_PER_SECOND)),
+                  mavlink.MAV_ODID_SPEED_ACC_UNKNOWN)
+
+
+def _accuracy_class(value: float, classes: tuple) -> int:
+    """The enum of the first class whose bound is above ``value`` (>= 0), else the one for beyond."""
+    bounds, beyond = classes
+    for bound, enum in bounds:
+        if 0 <= value < bound:
             return enum
-    return mavlink.MAV_ODID_HOR_ACC_UNKNOWN
-
-
-def _vertical_accuracy(metres: float) -> int:
-    """``create_enum_vertical_accuracy`` (ArduPilot), the bounds up to 25 m."""
-    for bound, enum in ((1.0, mavlink.MAV_ODID_VER_ACC_1_METER), (3.0, mavlink.MAV_ODID_VER_ACC_3_METER),
-                        (10.0, mavlink.MAV_ODID_VER_ACC_10_METER), (25.0, mavlink.MAV_ODID_VER_ACC_25_METER)):
-        if 0 <= metres < bound:
-            return enum
-    return mavlink.MAV_ODID_VER_ACC_UNKNOWN
-
-
-def _speed_accuracy(mps: float) -> int:
-    """``create_enum_speed_accuracy`` (ArduPilot)."""
-    for bound, enum in ((0.3, mavlink.MAV_ODID_SPEED_ACC_0_3_METERS_PER_SECOND),
-                        (1.0, mavlink.MAV_ODID_SPEED_ACC_1_METERS_PER_SECOND),
-                        (3.0, mavlink.MAV_ODID_SPEED_ACC_3_METERS_PER_SECOND),
-                        (10.0, mavlink.MAV_ODID_SPEED_ACC_10_METERS_PER_SECOND)):
-        if 0 <= mps < bound:
-            return enum
-    return mavlink.MAV_ODID_SPEED_ACC_UNKNOWN
+    return beyond
