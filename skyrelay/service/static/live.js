@@ -104,6 +104,17 @@ function toWorld(clientX, clientY) {
   return [(clientX - r.left - view.ox) / view.k, (view.oy - (clientY - r.top)) / view.k];
 }
 
+// Footprints as one path: filled and edged at once (one draw call for all of them).
+function fillRings(c, footprints, fill, edge, width) {
+  c.fillStyle = fill;
+  c.strokeStyle = edge;
+  c.lineWidth = width;
+  c.beginPath();
+  for (const footprint of footprints) ring(c, footprint);
+  c.fill();
+  c.stroke();
+}
+
 function ring(c, points) {
   points.forEach(([x, y], i) => (i ? c.lineTo(px(x), py(y)) : c.moveTo(px(x), py(y))));
   c.closePath();
@@ -119,20 +130,8 @@ function drawBackground() {
   c.beginPath();
   for (const cell of world.cells) ring(c, cell);
   c.stroke();
-  c.fillStyle = COLOURS.building;
-  c.strokeStyle = COLOURS.buildingEdge;
-  c.lineWidth = 0.5;
-  c.beginPath();
-  for (const b of world.buildings) ring(c, b.footprint);
-  c.fill();
-  c.stroke();
-  c.fillStyle = COLOURS.nofly;
-  c.strokeStyle = COLOURS.noflyEdge;
-  c.lineWidth = 1.5;
-  c.beginPath();
-  for (const z of world.no_fly) ring(c, z.footprint);
-  c.fill();
-  c.stroke();
+  fillRings(c, world.buildings.map((b) => b.footprint), COLOURS.building, COLOURS.buildingEdge, 0.5);
+  fillRings(c, world.no_fly.map((z) => z.footprint), COLOURS.nofly, COLOURS.noflyEdge, 1.5);
   const r = 0.006 * scale() * view.k;
   c.fillStyle = COLOURS.station;
   for (const [x, y] of world.stations) c.fillRect(px(x) - r, py(y) - r, 2 * r, 2 * r);
