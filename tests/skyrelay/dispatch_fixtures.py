@@ -32,6 +32,14 @@ def small_city(tmp_path: Path):
     return world, path, instance, homes, specs
 
 
+def place_parcels(d, sim) -> None:
+    """Each job's parcel on its spot at the depot (``d.depot_spot``), through the simulator's control
+    channel: what a depot worker does before the run flies."""
+    with sim.control() as c:
+        for j, job in enumerate(d.table.jobs):
+            c.request("add_parcel", parcel=job.id, enu=list(d.depot_spot(j)))
+
+
 def write_inputs(tmp_path: Path, instance: Instance, specs, gcs_port: int) -> dict[str, Path]:
     """The instance and vehicles files of ``skyrelay dispatch``."""
     inst = tmp_path / "instance.json"

@@ -7,7 +7,7 @@ parcel delivered, checked against the simulator's own custody record."""
 from __future__ import annotations
 
 import pytest
-from dispatch_fixtures import custody_by_parcel, small_city
+from dispatch_fixtures import custody_by_parcel, place_parcels, small_city
 from test_dispatch_e2e import _check_chain
 
 from fleet.dispatch import Dispatcher, DispatchOptions
@@ -28,9 +28,7 @@ def test_every_parcel_relayed_and_delivered_on_arducopter(tmp_path):
         d = Dispatcher(world, instance, specs, tmp_path / "run.sqlite", DispatchOptions(algorithm="fjf"))
         try:
             d.plan_schedule()
-            with sim.control() as c:
-                for j, job in enumerate(d.table.jobs):
-                    c.request("add_parcel", parcel=job.id, enu=list(d.depot_spot(j)))
+            place_parcels(d, sim)
             report = d.run()
             assert {d.links.client(s.id).profile(s.sysid).name for s in specs} == {"ArduPilot"}
         finally:

@@ -8,7 +8,7 @@ import threading
 
 import numpy as np
 import pytest
-from dispatch_fixtures import small_city
+from dispatch_fixtures import place_parcels, small_city
 from shapely.geometry import LineString, Point
 
 from fleet.dispatch import Dispatcher, DispatchOptions
@@ -50,9 +50,7 @@ def test_new_no_fly_zone_replans_the_flight_under_way(tmp_path, autopilot):
         holder["d"] = d
         try:
             d.plan_schedule()
-            with sim.control() as c:
-                for j, job in enumerate(d.table.jobs):
-                    c.request("add_parcel", parcel=job.id, enu=list(d.depot_spot(j)))
+            place_parcels(d, sim)
             report = d.run()
             tracks = d.store.tracks()
             replans = d.store.events("replanned")

@@ -5,7 +5,7 @@ others fly, and every vehicle heard the operation's OPEN_DRONE_ID_SYSTEM and OPE
 from __future__ import annotations
 
 import pytest
-from dispatch_fixtures import small_city
+from dispatch_fixtures import place_parcels, small_city
 
 from fleet.dispatch import Dispatcher, DispatchOptions
 from fleet.dispatch.options import assign_vehicles
@@ -29,9 +29,7 @@ def test_a_vehicle_with_remote_id_failed_is_refused_its_leg(tmp_path):
             first = next(so for so in d.schedule.operations if d.table.jobs[so.job].id == "p1" and so.index == 0)
             failed = assign_vehicles(instance, specs)[first.drone]
             sim.request("faults", vehicle=failed.sysid - 1, remote_id_failure=True)
-            with sim.control() as c:
-                for j, job in enumerate(d.table.jobs):
-                    c.request("add_parcel", parcel=job.id, enu=list(d.depot_spot(j)))
+            place_parcels(d, sim)
             report = d.run()
         finally:
             d.close()

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from dispatch_fixtures import WORLD
+from dispatch_fixtures import WORLD, place_parcels
 from shapely.geometry import LineString, Point
 
 from fleet import CellModel, Instance, Job
@@ -66,9 +66,7 @@ def test_dispatch_flies_around_the_imported_zones_in_force(tmp_path, capsys):
                        DispatchOptions(algorithm="fjf", start_unix_s=start))
         try:
             d.plan_schedule()
-            with sim.control() as c:
-                for j, job in enumerate(d.table.jobs):
-                    c.request("add_parcel", parcel=job.id, enu=list(d.depot_spot(j)))
+            place_parcels(d, sim)
             report = d.run()
             tracks = d.store.tracks()
             added = d.store.events("no-fly-added")
