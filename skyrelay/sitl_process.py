@@ -117,14 +117,19 @@ class SitlProcess:
               heading_deg: float = 0.0, params: Mapping[str, float] | None = None) -> SitlProcess:
         """Start instance ``instance`` of ``family`` with its home at ``home`` (lat, lon degrees, alt m
         AMSL; PX4 keeps its SIH's own ground height). ``speedup``: ArduCopter only (PX4's SIH flies in
-        real time). ``params``: ArduCopter only, parameters in force from its boot (a second defaults file
-        after the first: ``--defaults`` takes a comma-separated list, the later file winning); PX4 reads
-        its own from its airframe and its ``parameters.bson``, and a module its parameters start (such as
-        the payload deliverer, ``PD_GRIPPER_EN``) only at boot, so a PX4 ``params`` is refused (ValueError)
-        rather than set too late. Raises :class:`SitlMissing` without the binary."""
-        if params and family == "px4":
-            raise ValueError("PX4 SITL: parameters at boot are not supported (its rcS starts modules from "
-                             "the parameters saved before the boot)")
+        real time). ``params``: parameters in force from the boot, before any module starts:
+
+        - ArduCopter: a second defaults file after the first (``--defaults`` takes a comma-separated list,
+          the later file winning).
+        - PX4: a ``px4-rc.params`` of ``param set`` lines in the instance's folder, put first on PATH.
+          v1.15.4's ``init.d-posix/rcS`` sources ``px4-rc.params`` by a PATH search ("user defined params
+          for instances can be in PATH"; its own, empty but for comments, is in ``etc/init.d-posix``, which
+          rcS appends to PATH) after the airframe's defaults and before it starts the modules, so a module
+          that reads a parameter only at its start (the payload deliverer's ``PD_GRIPPER_EN``,
+          ``reboot_required`` in its ``module.yaml``) starts with ours. Seen on its SITL: the console
+          prints ``PD_GRIPPER_EN: curr: 0 -> new: 1`` and PARAM_VALUE reads 1.
+
+        Raises :class:`SitlMissing` without the binary."""
         binary = sitl_binary(family)
         work = tempfile.TemporaryDirectory(prefix=f"skyrelay-{family}-{instance}-")
         log_path = Path(work.name) / "console.log"
@@ -134,6 +139,10 @@ class SitlProcess:
             env = {**os.environ, "PX4_SYS_AUTOSTART": "10040", "PX4_SIMULATOR": "sihsim",
                    "PX4_SIM_MODEL": "sihsim_quadx", "PX4_HOME_LAT": str(round(lat * 1e7)),
                    "PX4_HOME_LON": str(round(lon * 1e7))}
+            if params:
+                (Path(work.name) / "px4-rc.params").write_text(
+                    "#!/bin/sh\n" + "".join(f"param set {name} {value:g}\n" for name, value in params.items()))
+                env["PATH"] = f"{work.name}{os.pathsep}{env.get('PATH', '')}"
             args = [str(binary), "-i", str(instance), "-d", str(etc)]
             sysid, connection = instance + 1, f"udpin:127.0.0.1:{14540 + instance}"
         else:

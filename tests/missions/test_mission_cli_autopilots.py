@@ -10,7 +10,9 @@ reads a target only through MAVLink, so the same assertions hold for ours and fo
 from __future__ import annotations
 
 import math
+import re
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 
 import pytest
@@ -19,9 +21,11 @@ from missions_fixtures import mission_plan
 from pymavlink import mavutil
 
 from missions.client import MissionClient
+from missions.fence import circle_items
 from missions.items import MissionItem, items_match, renumber
 from missions.modes import Meaning
 from missions.plan_file import MissionPlan, read_plan, write_plan
+from planner.geo import to_e7
 from skyrelay.cli import main
 
 MAV_CMD_NAV_WAYPOINT, MAV_CMD_NAV_TAKEOFF, MAV_CMD_NAV_LAND = 16, 22, 21
@@ -35,14 +39,15 @@ def target(request):
     t.stop()
 
 
-def wait_landed_and_disarmed(url: str, timeout_s: float) -> bool:
-    """A HEARTBEAT from the vehicle's autopilot saying disarmed and STANDBY (on the ground)."""
+def wait_landed_and_disarmed(url: str, timeout_s: float, standby: bool = True) -> bool:
+    """A HEARTBEAT from the vehicle's autopilot saying disarmed and (``standby``) STANDBY: on the ground
+    and ready to arm again. Without ``standby``, disarmed alone (PX4 disarms only on the ground)."""
     link = mavutil.mavlink_connection(url, source_system=254, autoreconnect=False)
     try:
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
             hb = link.recv_match(type="HEARTBEAT", blocking=True, timeout=1.0)
-            if (hb is not None and hb.get_srcComponent() == 1 and hb.system_status == 3
+            if (hb is not None and hb.get_srcComponent() == 1 and (hb.system_status == 3 or not standby)
                     and not hb.base_mode & mavutil.mavlink.MAV_MODE_FLAG_SAFETY_ARMED):
                 return True
         return False
@@ -73,6 +78,14 @@ def test_upload_verify_download_clear_fly(target, tmp_path, capsys, n):
         assert main(["mission", "upload", str(too_many), "--connect", target.url]) == 4
         assert f"Only {target.mission_cap} items are supported" in capsys.readouterr().err
         return
+    # as an operator waits for "ready to arm" after the last case's landing (a real PX4 refuses for a few
+    # seconds after one: "Preflight Fail: vertical velocity unstable"). Here, not after the clear below:
+    # PX4 v1.15.4 checks arming for the mode it is in, and a PX4 that landed in Mission mode and then had
+    # its mission cleared reports system_status UNINIT and the pre-arm bit unhealthy until it has a mission
+    # again (``pre_flight_checks_pass`` in ``mavlink/streams/HEARTBEAT.hpp``; seen on its SITL after the
+    # 100-item flight: custom mode AUTO.MISSION, status 0 for minutes, STANDBY again on a switch to Hold).
+    # ``mission fly`` uploads its mission first, so that state does not stop it.
+    target.wait_ready()
     full = tmp_path / "full.plan"
     fences, rallies = min(n, target.fence_cap or n), min(n, target.rally_cap or n)  # what the target stores
     # the exclusion circles 1.1 km north of home: one around home makes a real PX4 call its geofence
@@ -96,7 +109,6 @@ def test_upload_verify_download_clear_fly(target, tmp_path, capsys, n):
     assert (cleared.mission, cleared.fence, cleared.rally) == ((), (), ())
     fly = tmp_path / "fly.plan"
     write_plan(MissionPlan(mission=tuple(flyable(target.home, n))), fly)
-    target.wait_ready()  # as an operator waits for "ready to arm" after the last landing
     max_time = "300" if target.real else "120"
     assert main(["mission", "fly", str(fly), "--connect", target.url, "--max-time", max_time]) == 0, target.console()
     assert "mission finished" in capsys.readouterr().out
@@ -106,3 +118,78 @@ def test_upload_verify_download_clear_fly(target, tmp_path, capsys, n):
             c.wait_vehicle()
             c.set_mode(Meaning.LAND)
     assert wait_landed_and_disarmed(target.url, timeout_s=120 if target.real else 30)
+
+
+def test_a_fence_breach_on_the_way_ends_mission_fly_with_exit_4(target, tmp_path, capsys):
+    """A mission east from home crosses an exclusion circle lying between its two waypoints (neither
+    waypoint inside: PX4 refuses a mission with one, "Geofence violation for waypoint"); each autopilot
+    acts on the breach as it is configured (PX4 v1.15.4: ``GF_ACTION`` 2, Hold, its default in
+    ``geofence_params.c``; ArduCopter 4.5.7: ``FENCE_ACTION`` 1, RTL, with ``FENCE_ENABLE`` 1 for this
+    flight, ``autopilot_targets.ARDUCOPTER_FENCE``; our simulator as its personality's parameters say)
+    and ``mission fly`` ends at once with exit 4 naming the breach, not at ``--max-time``. The vehicle
+    is then landed where it is and, once disarmed, the fence cleared for the next test (PX4 reports
+    itself not ready, status UNINIT, while the breach it stopped at stands)."""
+    target.wait_ready()
+    lat, lon = target.position()  # the last case landed it away from home: start where it is
+    metre_lon = 1.0 / (111_320.0 * math.cos(math.radians(lat)))
+    items = [MissionItem.at(0, MAV_CMD_NAV_TAKEOFF, lat, lon, 10.0, params=(0, 0, 0, math.nan))]
+    items += [MissionItem.at(0, MAV_CMD_NAV_WAYPOINT, lat, lon + east * metre_lon, 10.0, params=(0, 0, 0, math.nan))
+              for east in (5.0, 110.0)]
+    items.append(MissionItem.at(0, MAV_CMD_NAV_LAND, lat, lon + 110.0 * metre_lon, 0.0, params=(0, 0, 0, math.nan)))
+    fence = circle_items((to_e7(lat), to_e7(lon + 55.0 * metre_lon)), 12.0, inclusion=False)
+    path = tmp_path / "breach.plan"
+    write_plan(MissionPlan(mission=renumber(items, 0), fence=renumber(fence, 1)), path)
+    max_time = "240" if target.real else "60"
+    target.enable_fence(True)
+    try:
+        assert main(["mission", "fly", str(path), "--connect", target.url, "--max-time", max_time]) == 4, \
+            target.console()
+        err = capsys.readouterr().err
+        # ArduCopter switches to RTL in the loop that finds the breach, and its HEARTBEAT may say so
+        # before its FENCE_STATUS does: then the report is the failsafe's, and its own count the proof
+        assert ("breached its geofence" in err
+                or "switched to RTL by itself (a failsafe" in err and (target.fence_breaches() or 0) > 0), err
+        assert not target.crashed()
+    finally:
+        with MissionClient(target.url) as c:
+            c.wait_vehicle()
+            c.set_mode(Meaning.LAND)
+        assert wait_landed_and_disarmed(target.url, timeout_s=180 if target.real else 30, standby=False)
+        assert main(["mission", "clear", "--connect", target.url]) == 0
+        target.enable_fence(False)
+
+
+def test_a_low_battery_failsafe_ends_mission_fly_with_exit_4(target, tmp_path, capsys):
+    """A mission out and back 100 m east, twice (about 80 s at 5 m/s), with the battery made to run low
+    in flight by what each target offers (``autopilot_targets.LowBattery``): the autopilot takes the
+    vehicle out of the mission by itself (PX4: Hold for ``COM_FAIL_ACT_T``, then Land; ArduCopter: RTL;
+    ours: Land) and ``mission fly`` ends at once with exit 4 saying so. Last in the module: ArduCopter's
+    battery failsafe stays latched."""
+    target.wait_ready()
+    lat, lon = target.position()
+    metre_lon = 1.0 / (111_320.0 * math.cos(math.radians(lat)))
+    items = [MissionItem.at(0, MAV_CMD_NAV_TAKEOFF, lat, lon, 10.0, params=(0, 0, 0, math.nan))]
+    items += [MissionItem.at(0, MAV_CMD_NAV_WAYPOINT, lat, lon + east * metre_lon, 10.0, params=(0, 0, 0, math.nan))
+              for east in (100.0, 2.0, 100.0, 2.0)]
+    items.append(MissionItem.at(0, MAV_CMD_NAV_LAND, lat, lon + 2.0 * metre_lon, 0.0, params=(0, 0, 0, math.nan)))
+    path = tmp_path / "long.plan"
+    write_plan(MissionPlan(mission=renumber(items, 0)), path)
+    argv = ["mission", "fly", str(path), "--connect", target.url, "--max-time", "240" if target.real else "60"]
+    target.low_battery.arrange()
+    try:
+        with ThreadPoolExecutor(1) as pool:
+            flown = pool.submit(main, argv)
+            target.low_battery.in_flight()
+            assert flown.result(timeout=300) == 4, target.console()
+        err = capsys.readouterr().err
+        # the first sign each gives: a mode of its own choosing, or PX4's failsafe flag (system_status
+        # CRITICAL while armed: ``mavlink/streams/HEARTBEAT.hpp``) before its Hold
+        assert re.search(r"switched to \w+ by itself|reports MAV_STATE_CRITICAL", err), err
+        assert not target.crashed()
+    finally:
+        target.low_battery.restore()
+        with MissionClient(target.url) as c:
+            c.wait_vehicle()
+            c.set_mode(Meaning.LAND)
+        # disarmed is enough: a battery failsafe leaves ArduCopter reporting CRITICAL until a reboot
+        assert wait_landed_and_disarmed(target.url, timeout_s=180 if target.real else 30, standby=False)

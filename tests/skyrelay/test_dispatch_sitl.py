@@ -9,9 +9,11 @@ the dispatcher's ``grabbed`` / ``handed-off`` / ``delivered`` come from MISSION_
 gripper items of the uploaded mission (:class:`fleet.dispatch.operation.LegWatch`), as against our
 simulator. ArduCopter flies with its gripper on and its SITL servo gripper, the parameters of its own
 autotest's ``PayloadPlaceMission`` (``Tools/autotest/arducopter.py``: GRIP_ENABLE 1, GRIP_TYPE 1
-servo, SIM_GRPS_ENABLE 1, SIM_GRPS_PIN 8, SERVO8_FUNCTION 28). PX4's payload deliverer starts only at
-boot when PD_GRIPPER_EN was already saved (``init.d-posix/rcS``); a fresh SITL has it off, so PX4's
-navigator passes its DO_GRIPPER items with no gripper to drive.
+servo, SIM_GRPS_ENABLE 1, SIM_GRPS_PIN 8, SERVO8_FUNCTION 28). PX4 flies with its payload deliverer's
+gripper on (``PD_GRIPPER_EN`` 1, a servo gripper, set before its modules start: ``SitlProcess.start``):
+v1.15.4's navigator publishes each DO_GRIPPER item as a vehicle command to the payload deliverer, which
+drives the gripper, and holds at the item until the deliverer's acknowledgement or ``MIS_PD_TO`` (5 s)
+(``navigator/mission_block.cpp``: ``issue_command``, ``is_mission_item_reached_or_completed``).
 
 Neither SITL carries a Remote ID module (no OPEN_DRONE_ID message on either recording), so the run is
 configured as one exempt from it (``require_remote_id=False``); with it on, every leg would wait and be
@@ -38,6 +40,9 @@ ORIGIN = {"lat": 47.397742, "lon": 8.545594, "alt": 488.0}
 #: ArduCopter's servo gripper as its autotest sets it up (module docstring)
 ARDUCOPTER_GRIPPER = {"GRIP_ENABLE": 1, "GRIP_TYPE": 1, "SIM_GRPS_ENABLE": 1, "SIM_GRPS_PIN": 8,
                       "SERVO8_FUNCTION": 28}
+#: PX4's payload deliverer with its servo gripper (``payload_deliverer/module.yaml``: ``PD_GRIPPER_EN``,
+#: reboot required; ``PD_GRIPPER_TYPE`` 0 servo is its default)
+PX4_GRIPPER = {"PD_GRIPPER_EN": 1}
 ARDUPILOT_SPEEDUP = 4.0
 
 
@@ -73,7 +78,7 @@ def test_a_relay_is_flown_on_three_real_autopilots(tmp_path, family):
         for i, home in enumerate(homes):
             try:
                 sitls.append(SitlProcess.start(family, first + i, home, speedup=ARDUPILOT_SPEEDUP,
-                                               params=ARDUCOPTER_GRIPPER if family == "ardupilot" else None))
+                                               params=ARDUCOPTER_GRIPPER if family == "ardupilot" else PX4_GRIPPER))
             except SitlMissing as missing:
                 pytest.skip(f"real {family} SITL: {missing}")
         for s in sitls:
@@ -91,6 +96,9 @@ def test_a_relay_is_flown_on_three_real_autopilots(tmp_path, family):
             d.close()
     finally:
         consoles = "\n".join(s.console(1500) for s in sitls)  # for a failure's message
+        # PX4's payload deliverer warns for each DO_GRIPPER it gets without a valid gripper
+        # ("Gripper instance not valid but DO_GRIPPER vehicle command was received. Gripper won't work!")
+        gripperless = [s.instance for s in sitls if "Gripper won't work" in s.console(10**7)]
         for s in sitls:
             s.stop()
     print(family, {k: report[k] for k in ("delivered", "lost", "handoffs", "makespan_planned_s", "makespan_flown_s")},
@@ -101,3 +109,4 @@ def test_a_relay_is_flown_on_three_real_autopilots(tmp_path, family):
     assert sorted(e["at"] for e in delivered) == [["destination", "p1"], ["destination", "p2"]]
     assert report["separation"]["losses"] == 0, report["separation"]
     assert all(leg["flown_s"] > 0 for leg in report["legs"])
+    assert not gripperless, f"{family} instances {gripperless} flew DO_GRIPPER items without a gripper"
