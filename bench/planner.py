@@ -39,7 +39,7 @@ from planner import LENGTH_ONLY, PlanningProblem, World, plan  # noqa: E402
 from planner.environments import TABLE7, THESIS_COUNTS, dense_city, maze, thesis_boxes  # noqa: E402
 from planner.problem import PeakMemory  # noqa: E402
 from planner.reference import reference_path  # noqa: E402
-from planner.roadmap_cache import context  # noqa: E402
+from planner.roadmap import context  # noqa: E402
 
 RADIUS_M, CLEARANCE_M = 0.5, 0.5
 HELSINKI = ROOT / "data" / "helsinki.json"

@@ -1,7 +1,7 @@
 """The planning context a leg matrix shares with its workers: one roadmap per world, built once, here.
 
 ``planner.plan`` keeps a world's inflated copy, collision checker, enclosure proof and roadmap per
-:class:`~planner.world.World` *object* (:mod:`planner.roadmap_cache`). A copy of a
+:class:`~planner.world.World` *object* (:mod:`planner.roadmap.cache`). A copy of a
 :class:`~fleet.legs.PlannedLegs` sent to a worker holds a new World object, so every worker would build
 all of that again; on the 50,000-building city that is ~14 CPU-s for the checker and ~190 CPU-s and
 1.6 GB for the roadmap (675,560 vertices, 6.4 million edges), against tens of milliseconds a leg.
@@ -17,7 +17,7 @@ store once, each worker deserialises it once (about 120 MB pickled for the 50,00
 world, the collision checker and the enclosure proof pack their polygons as arrays and WKB blobs,
 which took the dump from 1.9 s to 0.45 s and the load from 2.0 s to 0.6 s, see their ``__getstate__``).
 
-:func:`adopt` registers it with ``planner.roadmap_cache.adopt``; should ``plan()`` still not find it,
+:func:`adopt` registers it with ``planner.roadmap.cache.adopt``; should ``plan()`` still not find it,
 the worker warns and builds its own context, which gives the same answers, only slower.
 """
 
@@ -36,7 +36,7 @@ Point3 = tuple[float, float, float]
 
 
 class SharedLegs:
-    """A leg source and its planning context (a ``planner.roadmap_cache.Context`` or None), pickled
+    """A leg source and its planning context (a ``planner.roadmap.cache.Context`` or None), pickled
     together; unpickling registers the context for the source's world (module docstring)."""
 
     def __init__(self, source: CachedLegSource, context: Any = None) -> None:
@@ -73,7 +73,7 @@ def prepare(source: CachedLegSource, pairs: Sequence[tuple[Point3, Point3]]) -> 
     if not isinstance(source, PlannedLegs):
         return None
     from planner.problem import DEFAULT_CLEARANCE_M, DEFAULT_DRONE_RADIUS_M
-    from planner.roadmap_planner import options_context
+    from planner.roadmap import options_context
     from planner.world import World
 
     opts = source.plan_options
@@ -94,9 +94,9 @@ def prepare(source: CachedLegSource, pairs: Sequence[tuple[Point3, Point3]]) -> 
 
 def adopt(ctx: Any) -> bool:
     """Register ``ctx`` as the planning context of ``ctx.world`` in this process
-    (``planner.roadmap_cache.adopt``); whether ``plan()`` now finds it."""
-    from planner import roadmap_cache
+    (``planner.roadmap.cache.adopt``); whether ``plan()`` now finds it."""
+    from planner import roadmap
 
-    roadmap_cache.adopt(ctx)
+    roadmap.adopt(ctx)
     s = ctx.settings
-    return roadmap_cache.context(ctx.world, s.clearance_m, s.drone_radius_m, s.layers, ctx.disk) is ctx
+    return roadmap.context(ctx.world, s.clearance_m, s.drone_radius_m, s.layers, ctx.disk) is ctx

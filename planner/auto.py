@@ -1,6 +1,6 @@
 """``algorithm="auto"``: the roadmap, then the layered graph, then BiRRT*-AB when that exceeds its budget.
 
-First the roadmap planner (:mod:`planner.roadmap_planner`): the layered graph built once per world and
+First the roadmap planner (:mod:`planner.roadmap.solver`): the layered graph built once per world and
 reused by every call on the same world; it answers a leg in milliseconds, and proves "no path" for an
 enclosed start or goal. Only when the roadmap holds no path (it is sparse, so that proves nothing) does
 the lazily built layered graph of :mod:`planner.layered` search, as below. ``roadmap=False`` in the
@@ -41,7 +41,7 @@ from typing import Any
 from planner.errors import NoPathError
 from planner.layered import solve_layered
 from planner.problem import Budget, PeakMemory, PlanningProblem, PlanResult
-from planner.roadmap_planner import solve_roadmap
+from planner.roadmap import solve_roadmap
 from planner.sampling.birrt_star_ab import BiRRTStarAB
 
 __all__ = ["solve_auto", "layered_budget", "DEFAULTS"]
@@ -82,7 +82,7 @@ def _is_budget_failure(err: NoPathError) -> str | None:
 
 def solve_auto(problem: PlanningProblem, budget: Budget | None = None) -> PlanResult:
     """Layered graph within its budget, else BiRRT*-AB (see the module docstring)."""
-    from planner.roadmap_query import RoadmapMiss  # with the query it names (numba), as solve_roadmap
+    from planner.roadmap import RoadmapMiss  # with the query it names (numba), as solve_roadmap
 
     budget = budget or Budget()
     t0 = time.perf_counter()

@@ -23,7 +23,7 @@ import shapely
 from shapely.ops import nearest_points
 
 from planner.problem import DEFAULT_DRONE_RADIUS_M
-from planner.roadmap_cache import context
+from planner.roadmap import context
 from planner.world import World
 
 __all__ = ["track_defect", "ground_defect", "nearest_free_ground", "GroundDefect"]

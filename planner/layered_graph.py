@@ -37,7 +37,7 @@ import shapely
 from planner.collision import CollisionChecker
 from planner.search_region import Region
 
-__all__ = ["LayeredGraph", "DEFAULT_MAX_PLANES", "TOP_FACTOR"]
+__all__ = ["LayeredGraph", "DEFAULT_MAX_PLANES", "TOP_FACTOR", "choose_planes", "footprint_hull"]
 
 DEFAULT_MAX_PLANES = 12
 TOP_FACTOR = 1.2
@@ -68,7 +68,7 @@ class LayeredGraph:
         xs = [np.array([region.xmin, region.xmax, start[0], goal[0]])]
         ys = [np.array([region.ymin, region.ymax, start[1], goal[1]])]
         for p in prisms:
-            corners = p.footprint if p.is_box else _hull(p.footprint)
+            corners = p.footprint if p.is_box else footprint_hull(p.footprint)
             xs.append(corners[:, 0])
             ys.append(corners[:, 1])
         x = np.concatenate(xs)
@@ -83,7 +83,7 @@ class LayeredGraph:
                 heights.append(p.zmax)
         top = min(TOP_FACTOR * max(heights), b.zmax)
         self.distinct_heights = len(np.unique(np.array(heights + [top])))
-        self.H = _planes(np.array(heights + [top]), (start[2], goal[2], top), max_planes)
+        self.H = choose_planes(np.array(heights + [top]), (start[2], goal[2], top), max_planes)
         self.nx, self.ny, self.nh = len(self.X), len(self.Y), len(self.H)
         self.obstacles_in_region = len(prisms)
         self.start_id = self.node_id(_index(self.X, start[0]), _index(self.Y, start[1]), _index(self.H, start[2]))
@@ -142,7 +142,7 @@ class LayeredGraph:
                     or ("ymin" in s and j[0] == 0) or ("ymax" in s and j[0] == self.ny - 1))
 
 
-def _hull(xy: np.ndarray) -> np.ndarray:
+def footprint_hull(xy: np.ndarray) -> np.ndarray:
     """Vertices of the convex hull of a footprint (a shortest path does not bend at the others)."""
     return np.asarray(shapely.convex_hull(shapely.multipoints(xy)).exterior.coords)[:-1] if len(xy) > 2 else xy
 
@@ -162,7 +162,10 @@ def _lines(v: np.ndarray, keep: tuple[float, ...]) -> np.ndarray:
     return np.array(out)
 
 
-def _planes(h: np.ndarray, mandatory: tuple[float, ...], max_planes: int) -> np.ndarray:
+def choose_planes(h: np.ndarray, mandatory: tuple[float, ...], max_planes: int) -> np.ndarray:
+    """Plane heights (metres, sorted) from the candidate heights ``h``: all of them (merged within
+    ``_MERGE_M``) when at most ``max_planes``, else the lowest, the highest, the ``mandatory`` ones and
+    evenly spaced ones of the rest (thesis 8.1's cap)."""
     h = _lines(h, mandatory)
     if len(h) <= max_planes:
         return h

@@ -30,7 +30,7 @@ from planner.problem import (
     PlanningProblem,
     PlanResult,
 )
-from planner.roadmap_planner import options_context, prove_no_path, solve_roadmap
+from planner.roadmap import options_context, prove_no_path, solve_roadmap
 from planner.world import World
 
 __all__ = ["plan", "PLANNERS", "ALIASES", "register_planner", "register_alias", "planner_names", "Solver"]

@@ -1,6 +1,6 @@
 """Compiled (numba) :func:`planner.prune.tighten` and :func:`planner.prune.shortcut`: the same sweeps,
 candidates, order and acceptance rules, on the collision checker's compiled segment test
-(:func:`planner.collision_kernels.segment_status`).
+(:func:`planner.collision.kernels.segment_status`).
 
 A segment the compiled test is not certain about (it grazes a polygon's vertex or edge; the checker
 would ask GEOS) counts as blocked here: a move is only made onto segments proven free, so the path stays
@@ -14,7 +14,7 @@ import math
 import numba
 import numpy as np
 
-from planner.collision_kernels import segment_status
+from planner.collision import segment_status
 
 __all__ = ["tighten_compiled", "shortcut_compiled"]
 

@@ -19,8 +19,7 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
-from planner.collision import CollisionChecker
-from planner.collision_shapes import pack_geometries, unpack_geometries
+from planner.collision import CollisionChecker, pack_geometries, unpack_geometries
 
 __all__ = ["Enclosures"]
 
@@ -42,7 +41,7 @@ class Enclosures:
             self._wall_tree = shapely.STRtree(np.array(shapes, dtype=object))
 
     def __getstate__(self) -> dict:
-        """The faces and the walls' footprints as WKB blobs (:func:`~planner.collision_shapes.pack_geometries`,
+        """The faces and the walls' footprints as WKB blobs (:func:`~planner.collision.shapes.pack_geometries`,
         why there); the walls' STRtree is rebuilt on load over the same shapes in the same order."""
         state = {"checker": self.checker, "walls": self.walls, "faces": pack_geometries(np.array(self._faces,
                                                                                                dtype=object))}

@@ -104,7 +104,7 @@ class World:
         """The prisms packed into a few arrays (:func:`planner.prism.pack_prisms`: 50,000 prisms one by
         one took 0.50 s to dump and 0.57 s to load, packed 0.10 s and 0.13 s). Two World objects that
         share a tuple of prisms (the dispatcher's world grown by a no-fly zone) come back from one
-        pickle with equal, not identical, prisms; :mod:`planner.roadmap_cache` then builds the grown
+        pickle with equal, not identical, prisms; :mod:`planner.roadmap.cache` then builds the grown
         world's roadmap instead of deriving it, which gives the same answers."""
         return {"origin": self.origin, "bounds": self.bounds, "obstacles": pack_prisms(self.obstacles),
                 "no_fly": pack_prisms(self.no_fly), "source": self.source}

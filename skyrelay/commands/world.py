@@ -199,7 +199,7 @@ def _register_roadmap(wsub: argparse._SubParsersAction) -> None:
 
 def _roadmap(args: argparse.Namespace) -> int:
     from planner import PlanningError, World
-    from planner.roadmap_cache import cache_path, context
+    from planner.roadmap import cache_path, context
 
     for name in ("clearance", "drone_radius"):
         v = getattr(args, name)

@@ -12,7 +12,7 @@ import pytest
 from fleet import PlannedLegs, needed_legs, plan_legs, world_instance
 from fleet.leg_matrix import plan_chunk
 from fleet.leg_matrix_context import SharedLegs, leg_heights, prepare
-from planner import World, roadmap_cache
+from planner import World, roadmap
 from planner.citygen import generate_city
 from planner.citygen_files import city_world_dict
 from planner.roadmap import LAYER_SNAP_M
@@ -40,7 +40,7 @@ def test_prepare_adds_the_legs_planes_once_and_plan_uses_that_context(world_and_
     heights = ctx.roadmap.heights
     for h in (30.0, 37.0):
         assert np.min(np.abs(heights - h)) <= LAYER_SNAP_M
-    assert roadmap_cache.context(world, 2.0, 0.5) is ctx
+    assert roadmap.context(world, 2.0, 0.5) is ctx
     n = ctx.roadmap.n_vertices
     report = plan_legs(source, pairs)
     assert report.planned == len(pairs) and not report.failures
@@ -54,7 +54,7 @@ def test_an_unpickled_copy_plans_on_the_shipped_roadmap_with_the_same_answers(wo
     here = plan_chunk(source, pairs)
     copy = pickle.loads(pickle.dumps(SharedLegs(source, ctx)))
     assert copy.source.world is not world and copy.context.world is copy.source.world
-    assert roadmap_cache.context(copy.source.world, 2.0, 0.5) is copy.context, "the copy's context is not registered"
+    assert roadmap.context(copy.source.world, 2.0, 0.5) is copy.context, "the copy's context is not registered"
     assert copy.context.roadmap.n_vertices == ctx.roadmap.n_vertices
     assert plan_chunk(copy, pairs) == here
     assert all(not isinstance(x[0], str) for x in here)

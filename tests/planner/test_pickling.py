@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from planner_fixtures import city_world, make_world, walled_goal_world
 
-from planner import World, plan, roadmap_cache
+from planner import World, plan, roadmap
 from planner.citygen import generate_city
 from planner.citygen_files import city_world_dict
 from planner.collision import CollisionChecker
@@ -117,8 +117,8 @@ def test_an_enclosure_proof_copy_gives_the_same_proofs():
 
 
 def test_a_roadmap_context_copy_plans_the_same_legs(town):
-    roadmap_cache.clear()
-    ctx = roadmap_cache.context(town, 2.0, 0.5)
+    roadmap.clear()
+    ctx = roadmap.context(town, 2.0, 0.5)
     ctx.enclosures  # noqa: B018 - shipped built, as fleet.leg_matrix_context does
     ctx.roadmap.add_layer(30.0)
     b = town.bounds
@@ -127,9 +127,9 @@ def test_a_roadmap_context_copy_plans_the_same_legs(town):
     here = [plan(town, a, g, algorithm="roadmap").path for a, g in legs]
     copy = _copy(ctx)
     assert copy.world is not town and copy.checker.world is not ctx.checker.world
-    roadmap_cache.adopt(copy)
-    assert roadmap_cache.context(copy.world, 2.0, 0.5) is copy
+    roadmap.adopt(copy)
+    assert roadmap.context(copy.world, 2.0, 0.5) is copy
     there = [plan(copy.world, a, g, algorithm="roadmap").path for a, g in legs]
     assert all(np.array_equal(p, q) for p, q in zip(here, there, strict=True))
     assert copy.roadmap.n_vertices == ctx.roadmap.n_vertices
-    roadmap_cache.clear()
+    roadmap.clear()

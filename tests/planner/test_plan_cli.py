@@ -101,7 +101,7 @@ def test_no_path_exit_3(capsys, tmp_path):
 
 
 def test_world_roadmap_builds_ahead_and_plan_reuses_it(capsys, city_file):
-    from planner.roadmap_cache import clear
+    from planner.roadmap import clear
 
     clear()
     code, out, _ = run(capsys, "world", "roadmap", city_file, "--json")

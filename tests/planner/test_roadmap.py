@@ -14,7 +14,7 @@ from planner import LENGTH_ONLY, NoPathError, World, plan
 from planner.collision import CollisionChecker
 from planner.plan import planner_names
 from planner.problem import PlanningProblem
-from planner.roadmap_cache import RoadmapCacheWarning, cache_path, clear, context
+from planner.roadmap import RoadmapCacheWarning, cache_path, clear, context
 from planner.world import Prism
 
 KW = {"clearance": 1.0, "drone_radius": 0.5}
@@ -161,7 +161,7 @@ def test_every_planners_path_passes_the_exact_checker(city, algorithm):
 def test_compiled_build_tests_agree_with_the_checker():
     # the roadmap's numba slab tests over a grid must answer exactly what the checker answers
     from planner.environments import thesis_boxes
-    from planner.roadmap_geometry import free3, level_free
+    from planner.roadmap import free3, level_free
 
     for world in (thesis_boxes(300, size=600.0, seed=3).world.inflated(1.0), city_world().inflated(1.0),
                   _corridor_world()):
@@ -183,7 +183,7 @@ def test_compiled_build_tests_agree_with_the_checker():
 def test_a_new_no_fly_zone_derives_the_roadmap_instead_of_rebuilding(city):
     from dataclasses import replace
 
-    from planner.roadmap import _edges_of
+    from planner.roadmap.adjacency import _edges_of  # white-box: the derived graph equals a rebuilt one
 
     start, goal = (5, 100, 10), (190, 100, 10)
     plan(city, start, goal, algorithm="roadmap", **KW)

@@ -14,8 +14,8 @@ import pytest
 from planner import World
 from planner.citygen import generate_city
 from planner.citygen_files import city_world_dict
-from planner.roadmap_cache import context
-from planner.roadmap_query import _STAMP_MAX, _astar, _scratch, _scratch_arrays
+from planner.roadmap import context
+from planner.roadmap.search import _STAMP_MAX, _astar, _scratch, _scratch_arrays
 
 W = (1.0, 3.0, 0.5)   # length, climb and descent weights
 

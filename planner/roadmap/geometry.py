@@ -2,7 +2,7 @@
 
 The edge tests are the checker's own (:meth:`CollisionChecker.segments_free`, compiled over a grid);
 here are the bitangent filter of candidate edges and a slab test of segments against arbitrary boxes
-(envelopes of new prisms, :mod:`planner.roadmap_derive`). ENU metres.
+(envelopes of new prisms, :mod:`planner.roadmap.derivation`). ENU metres.
 """
 
 from __future__ import annotations
@@ -13,8 +13,7 @@ import numba
 import numpy as np
 import shapely
 
-from planner.collision import CollisionChecker
-from planner.collision_kernels import Grid, segment_status
+from planner.collision import CollisionChecker, Grid, segment_status
 
 __all__ = ["level_free", "free3", "bitangent", "bitangent_pairs", "delaunay_edges", "plane_edges"]
 
@@ -22,7 +21,7 @@ __all__ = ["level_free", "free3", "bitangent", "bitangent_pairs", "delaunay_edge
 def level_free(checker: CollisionChecker, blocking: np.ndarray, P: np.ndarray, E: np.ndarray) -> np.ndarray:
     """Which level edges (e, 2) between vertices ``P`` (at one height, inside the bounds) are free of the
     prisms that block that height: the checker's own answer (its compiled test, see
-    :mod:`planner.collision_kernels`); ``blocking`` is implied by the height and kept for callers."""
+    :mod:`planner.collision.kernels`); ``blocking`` is implied by the height and kept for callers."""
     if not len(E):
         return np.ones(0, dtype=bool)
     return checker.segments_free(P[E[:, 0]], P[E[:, 1]])

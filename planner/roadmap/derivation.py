@@ -16,9 +16,9 @@ import numpy as np
 import shapely
 
 from planner.collision import CollisionChecker
-from planner.roadmap import Roadmap, _corner_rows
-from planner.roadmap_geometry import _rectangles_hit, free3, level_free
-from planner.roadmap_graph import _csr, _edges_of, _unique_pairs
+from planner.roadmap.adjacency import _csr, _edges_of, _unique_pairs
+from planner.roadmap.build import Roadmap, _corner_rows
+from planner.roadmap.geometry import _rectangles_hit, free3, level_free
 
 __all__ = ["derive"]
 

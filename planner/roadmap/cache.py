@@ -5,7 +5,7 @@ In the process, :func:`context` keeps the inflated world, its collision checker,
 margins, layer settings), keyed on the identity of the :class:`~planner.world.World` object (hashing a
 city per call would cost more than a query; a world is immutable, and a changed one is a new object).
 A world that is a live one plus no-fly zones (the dispatcher's, after ``add_no_fly``: same obstacles
-object, the old zones first) gets its roadmap derived from that one (:mod:`planner.roadmap_derive`)
+object, the old zones first) gets its roadmap derived from that one (:mod:`planner.roadmap.derivation`)
 instead of a new build, and is not written to disk.
 
 On disk: ``<world file>.roadmap-<settings digest>.npz`` next to the world file the :class:`World` was
@@ -32,11 +32,11 @@ import numpy as np
 
 from planner.collision import CollisionChecker
 from planner.reachability import Enclosures
-from planner.roadmap_settings import FORMAT, RoadmapSettings
+from planner.roadmap.settings import FORMAT, RoadmapSettings
 from planner.world import World
 
-if TYPE_CHECKING:  # planner.roadmap (and its compiled builders, numba) is imported where a roadmap is made
-    from planner.roadmap import Roadmap
+if TYPE_CHECKING:  # planner.roadmap.build (its compiled builders, numba) is imported where a roadmap is made
+    from planner.roadmap.build import Roadmap
 
 __all__ = ["Context", "context", "adopt", "RoadmapCacheWarning", "cache_path", "load_or_build", "world_digest",
            "MAX_CONTEXTS", "clear"]
@@ -74,7 +74,7 @@ class Context:
     def roadmap(self) -> Roadmap:
         if self._roadmap is None:
             if self.parent is not None and self.parent._roadmap is not None:
-                from planner.roadmap_derive import derive
+                from planner.roadmap.derivation import derive
 
                 self._roadmap = derive(self.parent._roadmap, self.checker, self.parent_prisms)
                 self.loaded_from = "derived"
@@ -178,7 +178,7 @@ def cache_path(world: World, settings: RoadmapSettings) -> Path | None:
 def load_or_build(world: World, checker: CollisionChecker, settings: RoadmapSettings,
                   disk: bool = True) -> tuple[Roadmap, str | None]:
     """The roadmap from the cache file when it is valid for this world, else built (and saved)."""
-    from planner.roadmap import Roadmap
+    from planner.roadmap.build import Roadmap
 
     path = cache_path(world, settings) if disk else None
     digest = world_digest(world) if path is not None else ""

@@ -41,7 +41,7 @@ import numpy as np
 from planner.cost import EnergyCost
 from planner.errors import NoPathError
 from planner.prune import prune, shortcut, tighten
-from planner.roadmap import Roadmap
+from planner.roadmap.build import Roadmap
 
 __all__ = ["query", "anchors", "anchor_geometry", "links", "RoadmapMiss", "DEFAULT_CONNECT_K",
            "DEFAULT_VERTICAL_WEIGHTS"]

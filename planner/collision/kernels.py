@@ -13,7 +13,7 @@ kernel gives up on that query (status 2) and the checker answers it with GEOS as
 answers are those of GEOS's exact predicates. A collection left by a boolean operation (a polygon and
 a sliver of line) is its polygons' rings plus its lines as open chains (touching them is a hit, as in
 GEOS). ENU metres. The tables the kernels read (:class:`Grid`, :class:`PolygonRings`) are built in
-:mod:`planner.collision_grid`, which needs no numba.
+:mod:`planner.collision.grid`, which needs no numba.
 """
 
 from __future__ import annotations
@@ -23,9 +23,9 @@ import math
 import numba
 import numpy as np
 
-from planner.collision_grid import KIND_BOX, KIND_RINGS, Grid, PolygonRings
+from planner.collision.grid import KIND_BOX, KIND_RINGS
 
-__all__ = ["Grid", "PolygonRings", "segments_status", "segment_status", "points_status"]
+__all__ = ["segments_status", "segment_status", "points_status"]
 
 #: relative error bound of an orientation determinant (Shewchuk's ccwerrboundA is 3.3e-16; widened)
 _ORIENT_ERR = 1e-14

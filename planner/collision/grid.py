@@ -1,5 +1,5 @@
 """The tables the compiled phases of :class:`~planner.collision.CollisionChecker` read
-(:mod:`planner.collision_kernels`): the uniform grid over the shapes' envelopes and the shapes' rings as
+(:mod:`planner.collision.kernels`): the uniform grid over the shapes' envelopes and the shapes' rings as
 flat arrays. numpy and shapely only, so a checker is built (and a proof of "no path" made on it)
 without importing numba; the kernels are imported at the checker's first segment or point query. ENU
 metres.

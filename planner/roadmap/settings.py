@@ -1,7 +1,7 @@
 """What a roadmap (:mod:`planner.roadmap`) depends on besides the world, and the cache format's version.
 
 Apart from the roadmap's module (which imports its compiled builders, hence numba), so that the shared
-planning context (:mod:`planner.roadmap_cache`) is made, and a proof of "no path" given, without
+planning context (:mod:`planner.roadmap.cache`) is made, and a proof of "no path" given, without
 importing numba; :mod:`planner.roadmap` re-exports both names.
 """
 

@@ -3,12 +3,12 @@
 The layers of thesis chapter 6 over the inflated world: horizontal planes at chosen heights; on each,
 the vertices are the corners of the prisms that block that height (and the roof corners of those whose
 top is at it), and the edges join corners that see each other on the plane; consecutive planes are joined
-by straight 3D edges. :mod:`planner.roadmap_query` answers a query on it; :mod:`planner.roadmap_cache`
+by straight 3D edges. :mod:`planner.roadmap.search` answers a query on it; :mod:`planner.roadmap.cache`
 keeps it on disk and in the process.
 
 Frame and units: ENU metres. Every edge is checked exactly (no sampling) by the collision checker's
-own compiled test (:mod:`planner.collision_kernels`; GEOS where it is not certain): on a plane, one
-compiled pass (:func:`planner.roadmap_geometry.plane_edges`) walks each vertex's candidates and tests
+own compiled test (:mod:`planner.collision.kernels`; GEOS where it is not certain): on a plane, one
+compiled pass (:func:`planner.roadmap.geometry.plane_edges`) walks each vertex's candidates and tests
 each once; an edge between planes with :meth:`CollisionChecker.segments_free`. The planes are
 independent and built on ``BUILD_THREADS`` (2) threads (the compiled passes, GEOS and the k-d trees
 release the GIL), one at a time above ``THREADED_MAX_CORNERS`` corners (peak memory). The CSR
@@ -18,7 +18,7 @@ Choices (and why):
 
 * Layer heights (``layers=None``): the distinct heights of the inflated prisms' bottoms (above the floor)
   and tops (under the ceiling) and a top plane 20 % above the highest (clipped to the ceiling), capped at
-  ``max_layers`` (default 8) by the rule of :func:`planner.layered_graph._planes` (lowest, top and evenly
+  ``max_layers`` (default 8) by the rule of :func:`planner.layered_graph.choose_planes` (lowest, top and evenly
   spaced quantiles). A query at a height with no plane within ``0.5 m`` adds one there
   (:meth:`Roadmap.add_layer`): stations share a cruise altitude, so a fleet adds one plane, once.
 * Candidate edges on a plane: the pairs of vertices within the radius that holds about ``neighbours``
@@ -42,24 +42,22 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from planner.collision import CollisionChecker
-from planner.layered_graph import TOP_FACTOR, _hull, _planes
-from planner.roadmap_geometry import bitangent_pairs, delaunay_edges, free3, plane_edges
-from planner.roadmap_graph import (
+from planner.layered_graph import TOP_FACTOR, choose_planes, footprint_hull
+from planner.roadmap.adjacency import (
     _components,
     _csr,
     _csr_add,
-    _edges_of,  # noqa: F401 - kept importable from here (tests, callers of the old module)
     _first_of_each,
     _grown_components,
     _unique_pairs,
-    unique_sorted,
 )
-from planner.roadmap_settings import FORMAT, RoadmapSettings
+from planner.roadmap.geometry import bitangent_pairs, delaunay_edges, free3, plane_edges
+from planner.roadmap.settings import RoadmapSettings
 
 if TYPE_CHECKING:  # scipy.spatial is imported where a tree is made: a "no path" proof needs none (0.1-0.3 s)
     from scipy.spatial import cKDTree
 
-__all__ = ["Roadmap", "RoadmapSettings", "FORMAT", "unique_sorted"]
+__all__ = ["Roadmap", "LAYER_SNAP_M", "default_heights"]
 
 #: a query height this close to a plane (metres) uses that plane instead of adding one
 LAYER_SNAP_M = 0.5
@@ -214,7 +212,7 @@ def default_heights(checker: CollisionChecker, max_layers: int) -> np.ndarray:
     if not hs:
         return np.array([min(b.zmin + 10.0, b.zmax)])
     top = min(TOP_FACTOR * max(hs), b.zmax)
-    return _planes(np.array(hs + [top]), (top,), max(max_layers, 2))
+    return choose_planes(np.array(hs + [top]), (top,), max(max_layers, 2))
 
 
 def _corner_table(checker: CollisionChecker) -> np.ndarray:
@@ -225,7 +223,7 @@ def _corner_table(checker: CollisionChecker) -> np.ndarray:
 
 def _corner_rows(prisms, first_index: int) -> np.ndarray:
     """The rows of :func:`_corner_table` for ``prisms``, numbered from ``first_index``."""
-    rings = [p.footprint if p.is_box else _hull(p.footprint) for p in prisms]
+    rings = [p.footprint if p.is_box else footprint_hull(p.footprint) for p in prisms]
     if not rings:
         return np.zeros((0, 7))
     counts = np.array([len(c) for c in rings], dtype=np.int64)

@@ -30,9 +30,9 @@ Semantics (the choices, and why):
   a seam this closes slightly more than the prism (a face-grazing path across the seam of two prisms of
   different heights, above the lower one, is refused there), which errs on the safe side.
 
-Method: compiled (numba, :mod:`planner.collision_kernels`, imported at the first segment or point query
+Method: compiled (numba, :mod:`planner.collision.kernels`, imported at the first segment or point query
 rather than with this module, so that building a checker and proving "no path" on it need no numba;
-the tables it reads are :mod:`planner.collision_grid`'s). A uniform grid of cells over the shapes'
+the tables it reads are :mod:`planner.collision.grid`'s). A uniform grid of cells over the shapes'
 envelopes is the broad phase (a segment visits the cells along its ground track, column by column);
 the narrow phase is a slab test over x, y, z for boxes (it decides them) and z for the other prisms,
 whose remaining 2D sub-segment is tested against the rings of the shrunk (contact-closed) shape with
@@ -55,8 +55,8 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from planner.collision_grid import Grid, PolygonRings
-from planner.collision_shapes import contacts, pack_geometries, shrunk_shape, unpack_geometries
+from planner.collision.grid import Grid, PolygonRings
+from planner.collision.shapes import contacts, pack_geometries, shrunk_shape, unpack_geometries
 from planner.world import Bounds, World
 
 __all__ = ["CollisionChecker", "CollisionStats", "DEFAULT_TOLERANCE_M"]
@@ -145,7 +145,7 @@ class CollisionChecker:
     def __getstate__(self) -> dict:
         """Pickled without what :meth:`__setstate__` rebuilds fast: the prisms (``world.prisms``), the
         STRtree and the kernels' argument tuple; the footprints and shapes go as one WKB blob each
-        (:func:`planner.collision_shapes.pack_geometries`). The 50,000-building city's checker, its
+        (:func:`planner.collision.shapes.pack_geometries`). The 50,000-building city's checker, its
         inflated world included, took 1.35 s to dump and 1.36 s to load with the polygons pickled one
         by one (the shapes twice: the STRtree pickles its own), 0.20 s and 0.59 s so (a load of 0.28 s
         with Python's cyclic collector paused; in a fresh Ray worker pausing it gained only ~0.05 s of
@@ -191,7 +191,7 @@ class CollisionChecker:
         self._compile()
 
     def _compile(self) -> None:
-        """The compiled phases' tables (:mod:`planner.collision_kernels`): a grid over the envelopes of
+        """The compiled phases' tables (:mod:`planner.collision.kernels`): a grid over the envelopes of
         the shapes, and the polygons' rings."""
         env = shapely.bounds(self._shapes).reshape(-1, 4) if len(self._shapes) else np.zeros((0, 4))
         box = self._is_box[:, None]
@@ -216,7 +216,7 @@ class CollisionChecker:
         self.stats.point_queries += len(P)
         free = self._in_bounds(P)
         if self._tree is not None and len(P):
-            from planner.collision_kernels import points_status  # see "Method" above
+            from planner.collision.kernels import points_status  # see "Method" above
 
             lo3, hi3, *rest = self._kernel_args
             st = points_status(np.ascontiguousarray(P), free, self._zlo, self._zhi, lo3, hi3, *rest)
@@ -248,12 +248,12 @@ class CollisionChecker:
         if self._tree is None or m == 0:
             self.stats.collisions += int((~free).sum())
             return free
-        from planner.collision_kernels import segments_status  # see "Method" above
+        from planner.collision.kernels import segments_status  # see "Method" above
 
         st, tested = segments_status(np.ascontiguousarray(A), np.ascontiguousarray(B), free, *self._kernel_args)
         self.stats.obstacles_tested += int(tested)
         free &= st != 1
-        # what the compiled test could not decide for certain (see planner.collision_kernels): GEOS
+        # what the compiled test could not decide for certain (see planner.collision.kernels): GEOS
         qi, oj = self._candidates(A, B, np.nonzero(st == 2)[0])
         if len(qi):
             hit = self._narrow(A[qi], B[qi], oj)

@@ -1,12 +1,12 @@
 """The roadmap planner (``algorithm="roadmap"``, and the first stage of ``"auto"``): the layered graph
-built once per world (:mod:`planner.roadmap`), queried per leg (:mod:`planner.roadmap_query`).
+built once per world (:mod:`planner.roadmap`), queried per leg (:mod:`planner.roadmap.search`).
 
-``solve_roadmap(problem, budget)`` takes the shared :class:`~planner.roadmap_cache.Context` of the
+``solve_roadmap(problem, budget)`` takes the shared :class:`~planner.roadmap.cache.Context` of the
 problem's world and margins (built, or loaded from the cache file beside the world, on first use), proves
 "no path" where the enclosure test can (:mod:`planner.reachability`), and otherwise answers from the
 roadmap. Options (``problem.options``): ``roadmap_layers`` (plane heights, metres; default: from the
 world), ``roadmap_cache`` (default True: use the file beside the world), ``refine_rounds`` (default 12),
-``connect_k`` (default 24). It raises :class:`~planner.roadmap_query.RoadmapMiss` when the roadmap holds
+``connect_k`` (default 24). It raises :class:`~planner.roadmap.search.RoadmapMiss` when the roadmap holds
 no path: the roadmap is sparse, so that is not a proof, and ``"auto"`` then asks the layered planner.
 
 ``stats``: ``time_s``, ``expanded``, ``collision_queries``, ``peak_mem_mb``, ``roadmap`` (vertices, edges,
@@ -20,7 +20,7 @@ import time
 
 from planner.errors import NoPathError
 from planner.problem import Budget, PeakMemory, PlanningProblem, PlanResult
-from planner.roadmap_cache import Context, context
+from planner.roadmap.cache import Context, context
 from planner.world import World
 
 __all__ = ["solve_roadmap", "problem_context", "options_context", "prove_no_path"]
@@ -50,7 +50,7 @@ def solve_roadmap(problem: PlanningProblem, budget: Budget) -> PlanResult:
     """Plan on the shared roadmap (see the module docstring)."""
     # the query (and the roadmap's compiled kernels, numba) is imported here: a proof of "no path"
     # (prove_no_path, plan()'s first step) needs neither
-    from planner.roadmap_query import DEFAULT_CONNECT_K, query
+    from planner.roadmap.search import DEFAULT_CONNECT_K, query
 
     t0 = time.perf_counter()
     ctx = problem_context(problem)
