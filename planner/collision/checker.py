@@ -49,6 +49,7 @@ new no-fly zones) working out only the new prisms and those they touch.
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -64,6 +65,13 @@ __all__ = ["CollisionChecker", "CollisionStats", "DEFAULT_TOLERANCE_M"]
 DEFAULT_TOLERANCE_M = 1e-6
 #: what a pickled checker leaves out and rebuilds on load (:meth:`CollisionChecker.__setstate__`)
 _REBUILT = frozenset({"prisms", "_tree", "_kernel_args"})
+#: GEOS's prepared geometries are not thread-safe (libgeos/geos issue 825, open: their indexes are built
+#: lazily at the first predicate, unguarded): the roadmap builds two planes at once, and two threads in
+#: ``intersects`` on the same prepared shape crashed the process (thesis-2000, a segmentation fault in
+#: ``_narrow``, about one build in three). The exact phase on the shared shapes is therefore one thread
+#: at a time (and the tree's predicate queries over them); it runs only where the compiled test is not
+#: certain, so the lock is rarely waited on.
+_PREPARED_LOCK = threading.Lock()
 
 
 @dataclass
@@ -224,7 +232,8 @@ class CollisionChecker:
             idx = np.nonzero(st == 2)[0]
             if len(idx):
                 pts = shapely.points(P[idx, :2])
-                qi, oj = self._tree.query(pts, predicate="intersects")
+                with _PREPARED_LOCK:
+                    qi, oj = self._tree.query(pts, predicate="intersects")
                 z = P[idx[qi], 2]
                 hit = (z >= self._zlo[oj]) & (z <= self._zhi[oj])
                 self.stats.obstacles_tested += len(qi)
@@ -284,7 +293,8 @@ class CollisionChecker:
         P = np.asarray(p, dtype=float).reshape(1, 3)
         if self._tree is None:
             return []
-        _, oj = self._tree.query(shapely.points(P[:, :2]), predicate="intersects")
+        with _PREPARED_LOCK:
+            _, oj = self._tree.query(shapely.points(P[:, :2]), predicate="intersects")
         z = P[0, 2]
         return sorted(int(j) for j in oj[(z >= self._zlo[oj]) & (z <= self._zhi[oj])])
 
@@ -353,7 +363,8 @@ class CollisionChecker:
             degenerate = np.all(np.abs(p1 - p0) < 1e-12, axis=1)
             if degenerate.any():
                 lines[degenerate] = shapely.points(p0[degenerate])
-            hit[k] = shapely.intersects(self._shapes[oj[k]], lines)
+            with _PREPARED_LOCK:
+                hit[k] = shapely.intersects(self._shapes[oj[k]], lines)
         return hit
 
 
