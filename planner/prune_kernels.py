@@ -16,7 +16,7 @@ import numpy as np
 
 from planner.collision import segment_status
 
-__all__ = ["tighten_compiled", "shortcut_compiled"]
+__all__ = ["tighten_compiled", "shortcut_compiled", "certainly_free"]
 
 _EPS = 1e-9
 _EPS_LEN = 1e-9
@@ -66,7 +66,7 @@ def _path_cost(p, w):
 
 
 @numba.njit(cache=True)
-def _free(a, b, box_lo, box_hi, state, stamp, k):
+def certainly_free(a, b, box_lo, box_hi, state, stamp, k):
     """Whether the segment a -> b is inside the bounds and certainly free (``state[0]``: the stamp mark,
     ``state[1]``: segments asked)."""
     state[1] += 1
@@ -122,7 +122,8 @@ def _tighten_vertex(p, i, w, box_lo, box_hi, state, stamp, k):
     for o in order:
         if not costs[o] < base - _EPS:
             break
-        if _free(a, cand[o], box_lo, box_hi, state, stamp, k) and _free(cand[o], b, box_lo, box_hi, state, stamp, k):
+        if (certainly_free(a, cand[o], box_lo, box_hi, state, stamp, k)
+                and certainly_free(cand[o], b, box_lo, box_hi, state, stamp, k)):
             p[i] = cand[o]
             return
 
@@ -155,7 +156,7 @@ def _shortcut(path, w, box_lo, box_hi, state, stamp, k, max_passes):
         while i < len(p) - 2:
             base = _path_cost(p, w) if w[3] > 0.0 else 0.0
             for j in range(len(p) - 1, i + 1, -1):
-                if not _free(p[i], p[j], box_lo, box_hi, state, stamp, k):
+                if not certainly_free(p[i], p[j], box_lo, box_hi, state, stamp, k):
                     continue
                 q = np.concatenate((p[:i + 1], p[j:]))
                 if w[3] <= 0.0 or _path_cost(q, w) <= base + _EPS:

@@ -52,6 +52,7 @@ _LAZY = {
     "RoadmapMiss": "planner.roadmap.search",
     "DEFAULT_CONNECT_K": "planner.roadmap.search",
     "DEFAULT_VERTICAL_WEIGHTS": "planner.roadmap.search",
+    "DEFAULT_ANY_ANGLE": "planner.roadmap.search",
 }
 
 

@@ -19,8 +19,13 @@
    edge's *length* (climb and descent weights count whole): the planes are joined by short, steep edges,
    so a path that climbs over a block is a staircase on the graph, which pruning turns into one gentle
    diagonal; at full weight the search refuses every climb the final path would gain by, at 0.3 it
-   climbs where going round is better. Both paths are shortcut and tightened (two sweeps): the cheaper
-   is the first answer; then each is pruned in full while time is left, and the cheapest result kept.
+   climbs where going round is better. Each weight is searched twice (``any_angle``): by Lazy Theta*
+   (:func:`_astar`: a vertex takes its parent's parent where that line of sight is free, so a
+   corridor is judged by its straightened cost, not by its zig-zag between the corners the candidate
+   edges reach) and by plain A* (Lazy Theta* is not optimal either: on thesis-1000 seed 3 its path
+   pruned to 0.085 % over the reference where A*'s pruned to 0.040 %). The distinct paths are shortcut
+   and tightened (two sweeps): the cheapest is the first answer; then each is pruned in full while time
+   is left, and the cheapest result kept.
 5. Prune (anytime): a first path at once (above); then, while time is left, the full
    :func:`planner.prune.prune` (shortcut, tighten, refine, tighten), which slides the bends off the
    corners and between planes as the cost model allows.
@@ -41,13 +46,16 @@ import numpy as np
 from planner.cost import EnergyCost
 from planner.errors import NoPathError
 from planner.prune import prune, shortcut, tighten
+from planner.prune_kernels import certainly_free
 from planner.roadmap.build import Roadmap
 
 __all__ = ["query", "anchors", "anchor_geometry", "links", "RoadmapMiss", "DEFAULT_CONNECT_K",
-           "DEFAULT_VERTICAL_WEIGHTS"]
+           "DEFAULT_VERTICAL_WEIGHTS", "DEFAULT_ANY_ANGLE"]
 
 DEFAULT_CONNECT_K = 24
 DEFAULT_VERTICAL_WEIGHTS = (1.0, 0.3)
+#: per vertical weight, Lazy Theta* and plain A* (see :func:`_astar` and "Choices" in the module docstring)
+DEFAULT_ANY_ANGLE = (True, False)
 #: tightening stops when a sweep gains less than this share of the cost (the default 1e-7 of
 #: :func:`planner.prune.prune` spends most of a query on gains under a centimetre per kilometre)
 PRUNE_REL_TOL = 1e-5
@@ -93,14 +101,25 @@ def _move(dx, dy, dz, wl, wc, wd, lam):
 
 @numba.njit(cache=True)
 def _astar(indptr, indices, V, src, src_cost, goal_ids, goal_costs, goal, wl, wc, wd, lam, g, parent, seen, closed,
-           goalc, goal_seen, gen):
+           goalc, goal_seen, gen, lazy, any_angle, box_lo, box_hi, los_state, los_stamp, kernel_args):
     """A* from the virtual start (links ``src`` at ``src_cost``) to the virtual goal (links ``goal_ids``
     at ``goal_costs``). Returns (cost, last vertex, expansions); the path is in ``parent``.
 
-    ``g``, ``parent`` and ``goalc`` are a thread's scratch arrays (:func:`_scratch_arrays`), valid at a
-    vertex only where its stamp (``seen``, ``goal_seen``) is ``gen``; ``closed[v] == gen`` marks it
-    expanded. A vertex without this search's stamp reads as unreached (cost inf), so the search is the
-    one over freshly filled arrays, without filling them."""
+    ``g``, ``parent``, ``goalc`` and ``lazy`` are a thread's scratch arrays (:func:`_scratch_arrays`),
+    valid at a vertex only where its stamp (``seen``, ``goal_seen``) is ``gen``; ``closed[v] == gen``
+    marks it expanded. A vertex without this search's stamp reads as unreached (cost inf), so the search
+    is the one over freshly filled arrays, without filling them.
+
+    ``any_angle``: Lazy Theta* (Nash, Koenig and Tovey, "Lazy Theta*: Any-Angle Path Planning and Path
+    Length Analysis in 3D", AAAI 2010): a vertex ``v`` reached from ``u`` takes ``u``'s parent as its
+    own, at the cost of the straight move from it, and that line of sight is checked (the collision
+    checker's compiled test, :func:`planner.prune_kernels.certainly_free`; not certain counts as blocked)
+    only when ``v`` is expanded; where it is blocked, ``v`` takes its best expanded graph neighbour as
+    before. Why: the roadmap's candidate edges reach only about 128 neighbours, so the graph's cost of a
+    corridor is its zig-zag between corners, and on thesis-2000 the plain search chose the corridor whose
+    zig-zag was cheaper, not the one whose straightened path was (0.11 % longer after pruning). The
+    straight moves satisfy the triangle inequality (length plus positive climb and descent parts), so the
+    heuristic stays consistent and every parent link of an expanded vertex is a free segment."""
     for i in range(len(goal_ids)):
         goalc[goal_ids[i]] = goal_costs[i]
         goal_seen[goal_ids[i]] = gen
@@ -113,6 +132,7 @@ def _astar(indptr, indices, V, src, src_cost, goal_ids, goal_costs, goal, wl, wc
             g[v] = src_cost[i]
             seen[v] = gen
             parent[v] = -2
+            lazy[v] = 0
             h = _move(goal[0] - V[v, 0], goal[1] - V[v, 1], goal[2] - V[v, 2], wl, wc, wd, lam)
             heapq.heappush(heap, (g[v] + h, np.int64(v)))
     best = np.inf
@@ -126,21 +146,43 @@ def _astar(indptr, indices, V, src, src_cost, goal_ids, goal_costs, goal, wl, wc
             break
         closed[u] = gen
         expanded += 1
+        if lazy[u] == 1 and not certainly_free(V[parent[u]], V[u], box_lo, box_hi, los_state, los_stamp,
+                                               kernel_args):
+            # the line of sight from the grandparent is blocked: the best expanded graph neighbour
+            gbest = np.inf
+            pbest = -1
+            for e in range(indptr[u], indptr[u + 1]):
+                w = indices[e]
+                if closed[w] == gen and w != u:
+                    c = g[w] + _move(V[u, 0] - V[w, 0], V[u, 1] - V[w, 1], V[u, 2] - V[w, 2], wl, wc, wd, lam)
+                    if c < gbest:
+                        gbest = c
+                        pbest = w
+            g[u] = gbest
+            parent[u] = pbest
+        lazy[u] = 0
         gu = g[u]
         gcu = goalc[u] if goal_seen[u] == gen else np.inf
         if gu + gcu < best:
             best = gu + gcu
             last = u
+        pu = parent[u]
         for e in range(indptr[u], indptr[u + 1]):
             v = indices[e]
             if closed[v] == gen:
                 continue
-            c = gu + _move(V[v, 0] - V[u, 0], V[v, 1] - V[u, 1], V[v, 2] - V[u, 2], wl, wc, wd, lam)
+            if any_angle and pu >= 0:
+                c = g[pu] + _move(V[v, 0] - V[pu, 0], V[v, 1] - V[pu, 1], V[v, 2] - V[pu, 2], wl, wc, wd, lam)
+                via = pu
+            else:
+                c = gu + _move(V[v, 0] - V[u, 0], V[v, 1] - V[u, 1], V[v, 2] - V[u, 2], wl, wc, wd, lam)
+                via = u
             gv = g[v] if seen[v] == gen else np.inf
             if c < gv:
                 g[v] = c
                 seen[v] = gen
-                parent[v] = u
+                parent[v] = via
+                lazy[v] = 1 if via != u else 0
                 h = _move(goal[0] - V[v, 0], goal[1] - V[v, 1], goal[2] - V[v, 2], wl, wc, wd, lam)
                 heapq.heappush(heap, (c + h, np.int64(v)))
     return best, last, expanded
@@ -170,6 +212,7 @@ def _scratch_arrays(n: int) -> _Scratch:
         s.n, s.gen = n, 0
         s.g, s.goalc = np.empty(n), np.empty(n)
         s.parent = np.empty(n, dtype=np.int64)
+        s.lazy = np.empty(n, dtype=np.int8)
         s.seen, s.closed, s.goal_seen = (np.zeros(n, dtype=np.int32) for _ in range(3))
     s.gen += 1
     if s.gen > _STAMP_MAX:
@@ -242,8 +285,11 @@ def anchors(roadmap: Roadmap, p: np.ndarray, cost: EnergyCost, lam: float, geome
 
 def query(roadmap: Roadmap, start: np.ndarray, goal: np.ndarray, cost: EnergyCost, deadline: float,
           refine_rounds: int = 12, connect_k: int = DEFAULT_CONNECT_K,
-          vertical_weights: tuple[float, ...] = DEFAULT_VERTICAL_WEIGHTS) -> tuple[np.ndarray, dict]:
-    """The pruned path (n, 3) and figures; raises :class:`RoadmapMiss` when the graph has no path."""
+          vertical_weights: tuple[float, ...] = DEFAULT_VERTICAL_WEIGHTS,
+          any_angle: tuple[bool, ...] = DEFAULT_ANY_ANGLE) -> tuple[np.ndarray, dict]:
+    """The pruned path (n, 3) and figures; raises :class:`RoadmapMiss` when the graph has no path.
+    ``any_angle``: per vertical weight, one search per entry, Lazy Theta* for True (see :func:`_astar`)
+    and plain A* for False; a search that returns a path already found adds no candidate."""
     checker = roadmap.checker
     stats: dict = {"expanded": 0}
     if checker.segment_free(start, goal):
@@ -254,10 +300,11 @@ def query(roadmap: Roadmap, start: np.ndarray, goal: np.ndarray, cost: EnergyCos
     found = []
     geo = (anchor_geometry(roadmap, start, connect_k), anchor_geometry(roadmap, goal, connect_k))
     for lam in vertical_weights:
-        path, graph_cost, expanded, miss = _search(roadmap, start, goal, cost, float(lam), geo)
-        stats["expanded"] += expanded
-        if path is not None:
-            found.append((path, graph_cost))
+        for mode in any_angle:
+            path, graph_cost, expanded, miss = _search(roadmap, start, goal, cost, float(lam), geo, bool(mode))
+            stats["expanded"] += expanded
+            if path is not None and not any(np.array_equal(path, p) for p, _ in found):
+                found.append((path, graph_cost))
     if not found:
         raise RoadmapMiss(miss)
     stats["search_s"] = time.perf_counter() - t0
@@ -282,7 +329,7 @@ def query(roadmap: Roadmap, start: np.ndarray, goal: np.ndarray, cost: EnergyCos
 
 
 def _search(roadmap: Roadmap, start: np.ndarray, goal: np.ndarray, cost: EnergyCost, lam: float,
-            geo: tuple) -> tuple[np.ndarray | None, float, int, str]:
+            geo: tuple, any_angle: bool) -> tuple[np.ndarray | None, float, int, str]:
     """One graph search with vertical weight ``lam``: (path or None, its search cost, expansions, why not)."""
     checker = roadmap.checker
     ls, sc, s_via, s_lift = anchors(roadmap, start, cost, lam, geo[0], to_point=False)
@@ -292,9 +339,14 @@ def _search(roadmap: Roadmap, start: np.ndarray, goal: np.ndarray, cost: EnergyC
     best, path, expanded = math.inf, None, 0
     if len(ls) and len(lg) and np.intersect1d(roadmap.comp[ls], roadmap.comp[lg]).size:
         w = _scratch_arrays(len(V))
+        los_state = np.zeros(2, dtype=np.int64)
+        los_stamp = np.full(max(len(checker.prisms), 1), -1, dtype=np.int64)
         best, last, expanded = _astar(roadmap.indptr, roadmap.indices, V, ls, sc, lg, gcl,
                                       np.asarray(goal, dtype=float), cost.w_length, cost.w_climb, cost.w_descent,
-                                      lam, w.g, w.parent, w.seen, w.closed, w.goalc, w.goal_seen, w.gen)
+                                      lam, w.g, w.parent, w.seen, w.closed, w.goalc, w.goal_seen, w.gen, w.lazy,
+                                      any_angle, checker._box_lo, checker._box_hi, los_state, los_stamp,
+                                      checker._kernel_args)
+        checker.stats.segment_queries += int(los_state[1])
         parent = w.parent
         if last >= 0:
             chain = [last]

@@ -6,8 +6,10 @@ problem's world and margins (built, or loaded from the cache file beside the wor
 "no path" where the enclosure test can (:mod:`planner.reachability`), and otherwise answers from the
 roadmap. Options (``problem.options``): ``roadmap_layers`` (plane heights, metres; default: from the
 world), ``roadmap_cache`` (default True: use the file beside the world), ``refine_rounds`` (default 12),
-``connect_k`` (default 24). It raises :class:`~planner.roadmap.search.RoadmapMiss` when the roadmap holds
-no path: the roadmap is sparse, so that is not a proof, and ``"auto"`` then asks the layered planner.
+``connect_k`` (default 24), ``any_angle`` (default ``(True, False)``: per vertical weight a Lazy Theta*
+and a plain A* search, :func:`planner.roadmap.search.query`). It raises
+:class:`~planner.roadmap.search.RoadmapMiss` when the roadmap holds no path: the roadmap is sparse, so
+that is not a proof, and ``"auto"`` then asks the layered planner.
 
 ``stats``: ``time_s``, ``expanded``, ``collision_queries``, ``peak_mem_mb``, ``roadmap`` (vertices, edges,
 planes, components, MB, build seconds, ``loaded_from``), ``first_cost``/``first_s`` (the shortcut-only
@@ -50,7 +52,7 @@ def solve_roadmap(problem: PlanningProblem, budget: Budget) -> PlanResult:
     """Plan on the shared roadmap (see the module docstring)."""
     # the query (and the roadmap's compiled kernels, numba) is imported here: a proof of "no path"
     # (prove_no_path, plan()'s first step) needs neither
-    from planner.roadmap.search import DEFAULT_CONNECT_K, query
+    from planner.roadmap.search import DEFAULT_ANY_ANGLE, DEFAULT_CONNECT_K, query
 
     t0 = time.perf_counter()
     ctx = problem_context(problem)
@@ -61,7 +63,8 @@ def solve_roadmap(problem: PlanningProblem, budget: Budget) -> PlanResult:
     with PeakMemory() as mem:
         roadmap = ctx.roadmap
         path, stats = query(roadmap, problem.start, problem.goal, problem.cost, budget.deadline(t0),
-                            int(opts.get("refine_rounds", 12)), int(opts.get("connect_k", DEFAULT_CONNECT_K)))
+                            int(opts.get("refine_rounds", 12)), int(opts.get("connect_k", DEFAULT_CONNECT_K)),
+                            any_angle=tuple(opts.get("any_angle", DEFAULT_ANY_ANGLE)))
     ctx.save_if_grown()
     stats.update(checker.stats.as_dict())
     stats["collision_queries"] = stats["segment_queries"]

@@ -196,3 +196,21 @@ def test_a_new_no_fly_zone_derives_the_roadmap_instead_of_rebuilding(city):
     E = _edges_of(ctx.roadmap.indptr, ctx.roadmap.indices)
     assert ctx.checker.segments_free(ctx.roadmap.V[E[:, 0]], ctx.roadmap.V[E[:, 1]]).all()
     assert not CollisionChecker(ctx.checker.world).segment_free((140, 102, 10), (170, 102, 10))
+
+
+def test_any_angle_search_keeps_a_thesis_world_within_the_gap_target():
+    """Issue 25 item 2: on the five-height thesis world (1,000 boxes, no margins, length only) the plain
+    A* chose the corridor whose zig-zag over the roadmap's edges was cheaper and pruned to 0.237 % over
+    the visibility-graph reference; with Lazy Theta* beside it the roadmap stays within 0.2 %."""
+    from planner.environments import thesis_boxes
+    from planner.reference import reference_path
+
+    env = thesis_boxes(1000, seed=0, five_heights=True)
+    kw = {"cost": LENGTH_ONLY, "clearance": 0.0, "drone_radius": 0.0, "roadmap_cache": False}
+    r = plan(env.world, env.start, env.goal, algorithm="roadmap", **kw)
+    plain = plan(env.world, env.start, env.goal, algorithm="roadmap", any_angle=(False,), **kw)
+    problem = PlanningProblem.create(env.world, env.start, env.goal, LENGTH_ONLY, 0.0, 0.0)
+    ref = reference_path(problem, upper_bound=r.cost, time_limit_s=120)
+    assert r.cost <= plain.cost
+    assert 100 * (r.cost / ref.cost - 1) <= 0.2
+    assert_path_safe(env.world, r.path, 0.0)

@@ -80,11 +80,15 @@ def _queries(r, n, seed):
     return out
 
 
-def _stamped(r, q):
+def _stamped(r, q, any_angle=False):
     src, sc, lg, gcl, goal, lam = q
     w = _scratch_arrays(len(r.V))
+    c = r.checker
+    los_state = np.zeros(2, dtype=np.int64)
+    los_stamp = np.full(max(len(c.prisms), 1), -1, dtype=np.int64)
     best, last, expanded = _astar(r.indptr, r.indices, r.V, src, sc, lg, gcl, goal, *W, lam, w.g, w.parent, w.seen,
-                                  w.closed, w.goalc, w.goal_seen, w.gen)
+                                  w.closed, w.goalc, w.goal_seen, w.gen, w.lazy, any_angle, c._box_lo, c._box_hi,
+                                  los_state, los_stamp, c._kernel_args)
     return best, last, expanded, _chain(w.parent, last)
 
 
@@ -119,3 +123,36 @@ def test_threads_have_their_own_scratch(roadmap):
         t.join()
     for k, res in got.items():
         assert res == (want if k % 2 else want[::-1])
+
+
+def _chain_cost(r, q, chain):
+    """The cost of the path a search returned: start link, straight moves between its vertices, goal link."""
+    src, sc, lg, gcl, goal, lam = q
+    path = chain[::-1]
+    c = float(sc[np.searchsorted(src, path[0])]) + float(gcl[np.searchsorted(lg, path[-1])])
+    return c + sum(_move(r.V[b] - r.V[a], lam) for a, b in zip(path[:-1], path[1:], strict=False))
+
+
+def test_any_angle_search_returns_a_free_path_of_its_cost_and_straightens(roadmap):
+    """Lazy Theta*: each parent link of the returned path is a free segment (maybe not a graph edge),
+    the cost reported is that path's, and over the queries the paths are shorter than plain A*'s."""
+    qs = _queries(roadmap, 12, 4)
+    plain_total = any_total = 0.0
+    shortcuts = 0
+    edges = set(zip(np.repeat(np.arange(len(roadmap.V)), np.diff(roadmap.indptr)).tolist(),
+                    roadmap.indices.tolist(), strict=True))
+    for q in qs:
+        best, last, _, chain = _stamped(roadmap, q, any_angle=True)
+        plain = _stamped(roadmap, q)[0]
+        if last < 0:
+            assert plain == math.inf
+            continue
+        path = chain[::-1]
+        a, b = roadmap.V[path[:-1]], roadmap.V[path[1:]]
+        assert roadmap.checker.segments_free(a, b).all()
+        assert best == pytest.approx(_chain_cost(roadmap, q, chain), rel=1e-12)
+        shortcuts += sum((u, v) not in edges for u, v in zip(path[:-1], path[1:], strict=False))
+        plain_total += plain
+        any_total += best
+    assert shortcuts > 0, "no link of the any-angle paths left the graph's edges"
+    assert any_total < plain_total
