@@ -10,6 +10,8 @@ world, an in-flight re-plan under a new no-fly zone, the walled goal's time to e
                                                  #   Helsinki; 3 s OMPL budgets (a few minutes)
     .venv/bin/python bench/planner.py --quick    # 4 cases, 1 s OMPL budgets (about a minute)
     .venv/bin/python bench/planner.py --full     # every thesis count, Table 7 sizes, 3 seeds, 30 s OMPL
+    .venv/bin/python bench/planner.py --hidden   # issue 25's worlds, no margins: per world our time and
+                                                 #   gap against OMPL's best median time to that gap
 
 For each case, in one process: our time, peak memory (resident, above the level at the call), nodes
 expanded and cost gap to the reference (planner.reference); then OMPL's RRT*, InformedRRT* and BIT* on
@@ -18,6 +20,16 @@ a discrete one), as the time to reach our cost (a cost threshold on OMPL's path-
 or ">budget" when they do not within the budget, which is at least 3x our time on that case. All
 planners minimise path length here (OMPL's objective;
 the thesis' figures are lengths). Prints a table and ends with one JSON line.
+
+``--hidden``: the worlds of issue 25 (thesis boxes at 1,000 and 2,000 in 1,500 m and 10,000 in 5,500 m,
+five heights, the dense floor, the maze, the walled goal), seeded by ``--seed`` (default 1: not the
+seed the tests and the other modes use), at zero clearance and drone radius as ``skyrelay plan
+--clearance 0 --drone-radius 0`` was measured there, the roadmap built before the query (as when it is
+cached: the query's plane added by a first query, the second timed). Per world: our query time and gap
+to the reference, and for each of RRT*, InformedRRT* and BIT* the median over ``--ompl-runs`` seeded
+runs (default 3) of its time to reach our cost (a run that does not counts as infinite), the best of
+the three medians and our time over it. Without OMPL installed the OMPL columns say so and no ratio is
+given.
 """
 
 from __future__ import annotations
@@ -94,7 +106,9 @@ class ExactMotionValidator(ob.MotionValidator if OMPL else object):
         return self.checker.segment_free((s1[0], s1[1], s1[2]), (s2[0], s2[1], s2[2]))
 
 
-def run_ompl(name: str, problem: PlanningProblem, target: float, budget_s: float) -> dict:
+def ompl_setup(name: str, problem: PlanningProblem, target: float):
+    """OMPL planner ``name`` on the problem's inflated obstacles with the exact motion validator, its
+    problem definition and its path-length objective with cost threshold ``target`` (metres)."""
     checker = problem.checker
     b = problem.world.bounds
     space = ob.RealVectorStateSpace(3)
@@ -119,25 +133,62 @@ def run_ompl(name: str, problem: PlanningProblem, target: float, budget_s: float
     planner = {"RRT*": og.RRTstar, "InformedRRT*": og.InformedRRTstar, "BIT*": og.BITstar}[name](si)
     planner.setProblemDefinition(pdef)
     planner.setup()
+    # the space information and the validator are kept alive with the planner (nanobind)
+    return planner, pdef, obj, (si, mv)
+
+
+def ompl_cost(pdef) -> float | None:
+    """Length (metres) of the problem definition's exact solution, None without one."""
+    if not pdef.hasExactSolution():
+        return None
+    path = pdef.getSolutionPath()
+    pts = np.array([[path.getState(i)[k] for k in range(3)] for i in range(path.getStateCount())])
+    return float(LENGTH_ONLY.cost(pts))
+
+
+def run_ompl(name: str, problem: PlanningProblem, target: float, budget_s: float) -> dict:
+    checker = problem.checker
+    planner, pdef, _, keep = ompl_setup(name, problem, target)
     checker.reset_stats()
     with PeakMemory() as mem:
         t0 = time.perf_counter()
         planner.solve(budget_s)
         dt = time.perf_counter() - t0
-    cost = None
-    if pdef.hasExactSolution():
-        path = pdef.getSolutionPath()
-        pts = np.array([[path.getState(i)[k] for k in range(3)] for i in range(path.getStateCount())])
-        cost = float(LENGTH_ONLY.cost(pts))
+    cost = ompl_cost(pdef)
     reached = cost is not None and cost <= target * (1 + 1e-9)
     return {"planner": name, "time_s": dt, "cost": cost, "reached": reached,
             "time_to_gap_s": dt if reached else None, "peak_mem_mb": mem.peak_mb,
             "motion_checks": checker.stats.segment_queries}
 
 
-def build_roadmap(world) -> dict:
-    """Build the roadmap of ``world`` from scratch (in memory) and time it."""
-    ctx = context(world, CLEARANCE_M, RADIUS_M, disk=False)
+def run_ompl_levels(name: str, problem: PlanningProblem, targets: list[float], budget_s: float,
+                    seed: int) -> dict:
+    """One seeded OMPL run that meets the cost ``targets`` (metres) loosest first, continuing its tree
+    after each (``solve`` again with the next threshold): the time each was reached (None: not within
+    ``budget_s`` in all) and the final cost."""
+    ou.RNG.setSeed(seed)
+    targets = sorted(targets, reverse=True)
+    planner, pdef, obj, keep = ompl_setup(name, problem, targets[0])
+    used, times, cost = 0.0, [], None
+    for target in targets:
+        obj.setCostThreshold(ob.Cost(target))
+        left = budget_s - used
+        if left > 0:
+            t0 = time.perf_counter()
+            planner.solve(left)
+            used += time.perf_counter() - t0
+        cost = ompl_cost(pdef)
+        reached = cost is not None and cost <= target * (1 + 1e-9)
+        times.append(used if reached else None)
+        if not reached:
+            times += [None] * (len(targets) - len(times))
+            break
+    return {"targets": targets, "times_s": times, "cost": cost}
+
+
+def build_roadmap(world, clearance_m: float = CLEARANCE_M, radius_m: float = RADIUS_M) -> dict:
+    """Build the roadmap of ``world`` from scratch (in memory) and time it (margins in metres)."""
+    ctx = context(world, clearance_m, radius_m, disk=False)
     t0 = time.perf_counter()
     rm = ctx.roadmap
     return {"build_s": time.perf_counter() - t0, "roadmap_mb": rm.nbytes / 1e6, "vertices": rm.n_vertices,
@@ -295,6 +346,136 @@ def extras(mode: str) -> dict:
     return out
 
 
+HIDDEN_MARGIN_M = 0.0
+#: issue 25's gap target (per cent over the reference): OMPL's time to it is the second comparison
+TARGET_GAP_PCT = 0.2
+OMPL_NAMES = ("RRT*", "InformedRRT*", "BIT*")
+
+
+def hidden_cases(seed: int):
+    """Issue 25's world families (see the module docstring), seeded."""
+    yield "thesis-1000", thesis_boxes(1000, seed=seed)
+    yield "thesis-2000", thesis_boxes(2000, size=1500.0, seed=seed)
+    yield "thesis-10000", thesis_boxes(10000, size=5500.0, seed=seed)
+    yield "thesis-5h", thesis_boxes(1000, seed=seed, five_heights=True)
+    yield "dense", dense_city(seed=seed)
+    yield "maze", maze(seed=seed)
+
+
+def ompl_to_gap(problem: PlanningProblem, levels: dict[str, float], budget_s: float, runs: int) -> dict:
+    """Per OMPL planner and cost level (name -> metres), the median over ``runs`` seeded runs of the time
+    to reach it (infinite where a run does not within ``budget_s``); per level the best median and its
+    planner; and each planner's best final cost."""
+    out: dict = {"budget_s": budget_s, "runs": runs, "levels": levels, "planners": {}, "best": {}}
+    names = sorted(levels, key=levels.get, reverse=True)
+    for name in OMPL_NAMES:
+        rs = [run_ompl_levels(name, problem, [levels[k] for k in names], budget_s, seed=1000 + i)
+              for i in range(runs)]
+        d: dict = {"best_cost": min((r["cost"] for r in rs if r["cost"] is not None), default=None)}
+        for j, level in enumerate(names):
+            ts = [r["times_s"][j] if r["times_s"][j] is not None else float("inf") for r in rs]
+            med = statistics.median(ts)
+            d[level] = None if med == float("inf") else med
+        out["planners"][name] = d
+    for level in names:
+        meds = {n: out["planners"][n][level] for n in OMPL_NAMES if out["planners"][n][level] is not None}
+        best = min(meds, key=meds.get) if meds else None
+        out["best"][level] = {"planner": best, "median_s": meds.get(best)}
+    return out
+
+
+def hidden_world(family: str, env, args) -> dict:
+    """One world of ``--hidden``: build, query, reference gap, OMPL's best median time to our cost."""
+    m = HIDDEN_MARGIN_M
+    kw = dict(cost=LENGTH_ONLY, clearance=m, drone_radius=m, roadmap_cache=False)
+    row = {"family": family, "case": env.name, "obstacles": len(env.world.obstacles)}
+    row.update(build_roadmap(env.world, m, m))
+    try:
+        # the first query adds the plane of its height to the roadmap (a cached roadmap holds it from
+        # the run that added it, as in the issue's second run); the second is the one timed
+        r0 = plan(env.world, env.start, env.goal, **kw)
+        r = plan(env.world, env.start, env.goal, **kw)
+    except Exception as exc:  # noqa: BLE001 - a failure is a figure of the benchmark
+        row.update(ok=False, error=str(exc))
+        return row
+    row.update(ok=True, first_query_s=r0.stats["time_s"], time_s=r.stats["time_s"], cost=r.cost,
+               first_s=r.stats.get("first_s"), first_cost=r.stats.get("first_cost"), turns=r.turns)
+    problem = PlanningProblem.create(env.world, env.start, env.goal, LENGTH_ONLY, m, m)
+    if not args.no_reference:
+        try:
+            ref = reference_path(problem, upper_bound=r.cost, time_limit_s=args.reference_limit)
+            row.update(ref_cost=ref.cost, ref_time_s=ref.stats["time_s"], gap_pct=100 * (r.cost / ref.cost - 1))
+        except Exception as exc:  # noqa: BLE001
+            row["ref_error"] = str(exc)
+    if OMPL and not args.no_ompl:
+        budget = min(max(args.ompl_budget, 3.0 * row["time_s"]), args.ompl_max_budget)
+        levels = {"ours": r.cost}
+        if "ref_cost" in row and row["ref_cost"] * (1 + TARGET_GAP_PCT / 100) > r.cost:
+            levels["target"] = row["ref_cost"] * (1 + TARGET_GAP_PCT / 100)
+        row["ompl"] = ompl_to_gap(problem, levels, budget, args.ompl_runs)
+        for level in levels:
+            best = row["ompl"]["best"][level]["median_s"]
+            # None: no planner's median reached it within the budget (ours is over budget / ours faster)
+            row[f"ratio_{level}"] = row["time_s"] / best if best else None
+        bc = [p["best_cost"] for p in row["ompl"]["planners"].values() if p["best_cost"] is not None]
+        if bc and "ref_cost" in row:
+            row["ompl_best_gap_pct"] = 100 * (min(bc) / row["ref_cost"] - 1)
+    else:
+        row["ompl"] = "not installed" if not OMPL else "not run (--no-ompl)"
+    return row
+
+
+def print_hidden(row: dict) -> None:
+    if not row["ok"]:
+        print(f"{row['case']:<22} {row['obstacles']:>6}  FAILED: {row['error']}", flush=True)
+        return
+    o = row["ompl"]
+    head = (f"{row['case']:<20} {row['obstacles']:>6} {row['build_s']:>7.2f} {row['time_s']:>7.3f} "
+            f"{fmt(row.get('gap_pct'), '.3f'):>7}")
+    if not isinstance(o, dict):
+        print(f"{head}  OMPL {o}", flush=True)
+        return
+    over = ">" + format(o["budget_s"], ".1f")
+    cells = []
+    for level in ("ours", "target"):
+        if level not in o["levels"]:
+            cells.append(f"{'(ours within)':>27}")
+            continue
+        b = o["best"][level]
+        ratio = row[f"ratio_{level}"]
+        cells.append(f"{fmt(b['median_s'], '.3f', over):>7} {b['planner'] or '-':>12} "
+                     f"{fmt(ratio, '.2f', '<' + format(row['time_s'] / o['budget_s'], '.2f')):>6}")
+    print(f"{head}  {cells[0]}  {cells[1]}  {fmt(row.get('ompl_best_gap_pct'), '.3f'):>7}", flush=True)
+
+
+def run_hidden(args) -> int:
+    print(f"planner benchmark (hidden-style worlds, seed {args.seed}, margins {HIDDEN_MARGIN_M:g} m); OMPL "
+          f"{'available' if OMPL else 'NOT installed: OMPL columns empty'}; OMPL: best of RRT*, InformedRRT*, "
+          f"BIT* of the median over {args.ompl_runs} seeded runs of the time to a cost (s, '>budget' if not); "
+          f"ratio = ours / that ('<x': OMPL not within the budget); last: OMPL's best gap in the budget")
+    print(f"{'':<20} {'':>6} {'':>7} {'':>7} {'':>7}  {'OMPL to our cost':<27}  "
+          f"{'OMPL to ' + format(TARGET_GAP_PCT, 'g') + ' % gap':<27}  OMPL")
+    print(f"{'case':<20} {'obst':>6} {'build_s':>7} {'query_s':>7} {'gap_%':>7}  {'best_s':>7} {'planner':>12} "
+          f"{'ratio':>6}  {'best_s':>7} {'planner':>12} {'ratio':>6}  {'gap_%':>7}")
+    warm_up()
+    rows = []
+    for family, env in hidden_cases(args.seed):
+        if args.family and family not in args.family:
+            continue
+        row = hidden_world(family, env, args)
+        rows.append(row)
+        print_hidden(row)
+    walled = walled_goal()
+    walled["ompl"] = "cannot prove that no path exists"
+    ratios = [r["ratio_ours"] for r in rows if r.get("ratio_ours") is not None]
+    print(json.dumps({"bench": "planner", "mode": "hidden", "seed": args.seed, "ompl": OMPL,
+                      "worlds": rows, "walled_goal": walled,
+                      "max_gap_pct": max((r["gap_pct"] for r in rows if "gap_pct" in r), default=None),
+                      "max_ratio": max(ratios) if ratios else None}))
+    sys.stdout.flush()
+    os._exit(0)  # as main(): skip nanobind's leak report of OMPL's Python subclasses
+
+
 def fmt(v, spec=".2f", none="-"):
     return none if v is None else format(v, spec)
 
@@ -350,17 +531,24 @@ def main() -> int:
     g = ap.add_mutually_exclusive_group()
     g.add_argument("--quick", action="store_true", help="4 cases, 1 s OMPL budgets")
     g.add_argument("--full", action="store_true", help="Table 7 sizes, 3 seeds, 30 s OMPL budgets")
+    g.add_argument("--hidden", action="store_true", help="issue 25's worlds, no margins, OMPL medians per world")
+    ap.add_argument("--seed", type=int, default=1, help="--hidden: the worlds' seed")
+    ap.add_argument("--ompl-runs", type=int, default=3, help="--hidden: seeded OMPL runs per planner and world")
     ap.add_argument("--no-ompl", action="store_true")
     ap.add_argument("--no-reference", action="store_true")
     ap.add_argument("--ompl-budget", type=float, help="seconds per OMPL run, at least (and >= 3x ours)")
-    ap.add_argument("--ompl-max-budget", type=float, default=60.0, help="seconds per OMPL run, at most")
+    ap.add_argument("--ompl-max-budget", type=float, help="seconds per OMPL run, at most (60; --hidden: 5)")
     ap.add_argument("--reference-limit", type=float, default=300.0)
     ap.add_argument("--reference-max-obstacles", type=int, default=1000)
     ap.add_argument("--family", action="append", help="only these families")
     args = ap.parse_args()
-    mode = "quick" if args.quick else "full" if args.full else "default"
+    mode = "quick" if args.quick else "full" if args.full else "hidden" if args.hidden else "default"
     if args.ompl_budget is None:
-        args.ompl_budget = {"quick": 1.0, "default": 3.0, "full": 30.0}[mode]
+        args.ompl_budget = {"quick": 1.0, "default": 3.0, "full": 30.0, "hidden": 1.0}[mode]
+    if args.ompl_max_budget is None:
+        args.ompl_max_budget = 5.0 if mode == "hidden" else 60.0   # hidden: the issue's "never within 5 s"
+    if mode == "hidden":
+        return run_hidden(args)
     args.check_determinism = True
     print(f"planner benchmark ({mode}); OMPL {'available' if OMPL else 'NOT available: columns empty'}; "
           f"OMPL cell = time to reach our cost (s, '>budget' if not) / its final gap to the reference (%)")
