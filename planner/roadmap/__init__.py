@@ -53,6 +53,7 @@ _LAZY = {
     "DEFAULT_CONNECT_K": "planner.roadmap.search",
     "DEFAULT_VERTICAL_WEIGHTS": "planner.roadmap.search",
     "DEFAULT_ANY_ANGLE": "planner.roadmap.search",
+    "DEFAULT_BOUND_GAP": "planner.roadmap.search",
 }
 
 

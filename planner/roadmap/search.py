@@ -30,6 +30,15 @@
    :func:`planner.prune.prune` (shortcut, tighten, refine, tighten), which slides the bends off the
    corners and between planes as the cost model allows.
 
+Choice: the query costs what the world makes hard. The straight segment's cost is a lower bound of
+every path's (length, climb and descent obey the triangle inequality; turns only add), so a first
+answer within ``bound_gap`` (default 0.2 %, issue 25's gap target) of it is within that of the optimum:
+it is returned after the search that found it, without the other searches or the full pruning.
+Measured (margins 0, length only, seed 1, median of 3 queries; gap to the visibility-graph reference):
+thesis-1000 0.054 s -> 0.024 s (gap 0.004 % -> 0.033 %), five heights 0.044 s -> 0.013 s (0.000 %),
+thesis-10000 in 5,500 m 0.647 s -> 0.145 s (0.010 % -> 0.029 %); no change on thesis-2000 (its first
+answer is 0.3 % over the straight line), dense and maze, where the path is a detour.
+
 Frame: ENU metres; costs in level-metre equivalents (:mod:`planner.cost`).
 """
 
@@ -50,12 +59,15 @@ from planner.prune_kernels import certainly_free
 from planner.roadmap.build import Roadmap
 
 __all__ = ["query", "anchors", "anchor_geometry", "links", "RoadmapMiss", "DEFAULT_CONNECT_K",
-           "DEFAULT_VERTICAL_WEIGHTS", "DEFAULT_ANY_ANGLE"]
+           "DEFAULT_VERTICAL_WEIGHTS", "DEFAULT_ANY_ANGLE", "DEFAULT_BOUND_GAP"]
 
 DEFAULT_CONNECT_K = 24
 DEFAULT_VERTICAL_WEIGHTS = (1.0, 0.3)
 #: per vertical weight, Lazy Theta* and plain A* (see :func:`_astar` and "Choices" in the module docstring)
 DEFAULT_ANY_ANGLE = (True, False)
+#: a first answer this close to the straight segment's cost is returned at once (see query): issue 25's
+#: gap target, 0.2 %
+DEFAULT_BOUND_GAP = 0.002
 #: tightening stops when a sweep gains less than this share of the cost (the default 1e-7 of
 #: :func:`planner.prune.prune` spends most of a query on gains under a centimetre per kilometre)
 PRUNE_REL_TOL = 1e-5
@@ -286,37 +298,47 @@ def anchors(roadmap: Roadmap, p: np.ndarray, cost: EnergyCost, lam: float, geome
 def query(roadmap: Roadmap, start: np.ndarray, goal: np.ndarray, cost: EnergyCost, deadline: float,
           refine_rounds: int = 12, connect_k: int = DEFAULT_CONNECT_K,
           vertical_weights: tuple[float, ...] = DEFAULT_VERTICAL_WEIGHTS,
-          any_angle: tuple[bool, ...] = DEFAULT_ANY_ANGLE) -> tuple[np.ndarray, dict]:
+          any_angle: tuple[bool, ...] = DEFAULT_ANY_ANGLE, bound_gap: float = DEFAULT_BOUND_GAP,
+          ) -> tuple[np.ndarray, dict]:
     """The pruned path (n, 3) and figures; raises :class:`RoadmapMiss` when the graph has no path.
+
     ``any_angle``: per vertical weight, one search per entry, Lazy Theta* for True (see :func:`_astar`)
-    and plain A* for False; a search that returns a path already found adds no candidate."""
+    and plain A* for False; a search that returns a path already found adds no candidate.
+    ``bound_gap``: a first answer (shortcut and tightened) within this share of the straight segment's
+    cost, a lower bound of every path's, is returned at once: no further search, no full pruning
+    (0: never; see "Choices" in the module docstring)."""
     checker = roadmap.checker
     stats: dict = {"expanded": 0}
     if checker.segment_free(start, goal):
         return np.array([start, goal]), stats
     t0 = time.perf_counter()
+    bound = float(cost.cost(np.array([start, goal]))) * (1.0 + bound_gap)
     roadmap.add_layer(float(start[2]))
     roadmap.add_layer(float(goal[2]))
-    found = []
+    found, firsts, costs = [], [], []
     geo = (anchor_geometry(roadmap, start, connect_k), anchor_geometry(roadmap, goal, connect_k))
-    for lam in vertical_weights:
-        for mode in any_angle:
-            path, graph_cost, expanded, miss = _search(roadmap, start, goal, cost, float(lam), geo, bool(mode))
-            stats["expanded"] += expanded
-            if path is not None and not any(np.array_equal(path, p) for p, _ in found):
-                found.append((path, graph_cost))
+    searches = [(float(lam), bool(mode)) for lam in vertical_weights for mode in any_angle]
+    for lam, mode in searches:
+        path, graph_cost, expanded, miss = _search(roadmap, start, goal, cost, lam, geo, mode)
+        stats["expanded"] += expanded
+        if path is None or any(np.array_equal(path, p) for p, _ in found):
+            continue
+        found.append((path, graph_cost))
+        # the anytime first answer: each search's path shortcut and tightened twice, the cheapest
+        firsts.append(tighten(shortcut(path, checker, cost), checker, cost, sweeps=2))
+        costs.append(cost.cost(firsts[-1]))
+        if bound_gap > 0 and costs[-1] <= bound:
+            stats["within_bound"] = True
+            break
     if not found:
         raise RoadmapMiss(miss)
     stats["search_s"] = time.perf_counter() - t0
-    # the anytime first answer: each weight's path shortcut and tightened twice, the cheapest
-    firsts = [tighten(shortcut(p, checker, cost), checker, cost, sweeps=2) for p, _ in found]
-    costs = [cost.cost(p) for p in firsts]
     k = int(np.argmin(costs))
     path = firsts[k]
     stats["graph_cost"] = float(found[k][1])
     stats["first_cost"] = costs[k]
     stats["first_s"] = time.perf_counter() - t0
-    if refine_rounds > 0:
+    if refine_rounds > 0 and not stats.get("within_bound"):
         # then every candidate pruned in full while time is left (which one prunes best is not known
         # before: a climb over a block needs many tightening sweeps to come down), the cheapest kept
         for q in sorted(range(len(firsts)), key=costs.__getitem__):

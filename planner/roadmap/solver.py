@@ -7,7 +7,8 @@ problem's world and margins (built, or loaded from the cache file beside the wor
 roadmap. Options (``problem.options``): ``roadmap_layers`` (plane heights, metres; default: from the
 world), ``roadmap_cache`` (default True: use the file beside the world), ``refine_rounds`` (default 12),
 ``connect_k`` (default 24), ``any_angle`` (default ``(True, False)``: per vertical weight a Lazy Theta*
-and a plain A* search, :func:`planner.roadmap.search.query`). It raises
+and a plain A* search), ``bound_gap`` (default 0.002: a first answer this close to the straight
+segment's cost is returned at once; both in :func:`planner.roadmap.search.query`). It raises
 :class:`~planner.roadmap.search.RoadmapMiss` when the roadmap holds no path: the roadmap is sparse, so
 that is not a proof, and ``"auto"`` then asks the layered planner.
 
@@ -52,7 +53,7 @@ def solve_roadmap(problem: PlanningProblem, budget: Budget) -> PlanResult:
     """Plan on the shared roadmap (see the module docstring)."""
     # the query (and the roadmap's compiled kernels, numba) is imported here: a proof of "no path"
     # (prove_no_path, plan()'s first step) needs neither
-    from planner.roadmap.search import DEFAULT_ANY_ANGLE, DEFAULT_CONNECT_K, query
+    from planner.roadmap.search import DEFAULT_ANY_ANGLE, DEFAULT_BOUND_GAP, DEFAULT_CONNECT_K, query
 
     t0 = time.perf_counter()
     ctx = problem_context(problem)
@@ -64,7 +65,8 @@ def solve_roadmap(problem: PlanningProblem, budget: Budget) -> PlanResult:
         roadmap = ctx.roadmap
         path, stats = query(roadmap, problem.start, problem.goal, problem.cost, budget.deadline(t0),
                             int(opts.get("refine_rounds", 12)), int(opts.get("connect_k", DEFAULT_CONNECT_K)),
-                            any_angle=tuple(opts.get("any_angle", DEFAULT_ANY_ANGLE)))
+                            any_angle=tuple(opts.get("any_angle", DEFAULT_ANY_ANGLE)),
+                            bound_gap=float(opts.get("bound_gap", DEFAULT_BOUND_GAP)))
     ctx.save_if_grown()
     stats.update(checker.stats.as_dict())
     stats["collision_queries"] = stats["segment_queries"]

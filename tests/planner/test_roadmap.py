@@ -198,19 +198,42 @@ def test_a_new_no_fly_zone_derives_the_roadmap_instead_of_rebuilding(city):
     assert not CollisionChecker(ctx.checker.world).segment_free((140, 102, 10), (170, 102, 10))
 
 
-def test_any_angle_search_keeps_a_thesis_world_within_the_gap_target():
+@pytest.fixture(scope="module")
+def five_heights():
+    from planner.environments import thesis_boxes
+
+    return thesis_boxes(1000, seed=0, five_heights=True)
+
+
+THESIS_KW = {"cost": LENGTH_ONLY, "clearance": 0.0, "drone_radius": 0.0, "roadmap_cache": False}
+
+
+def test_any_angle_search_keeps_a_thesis_world_within_the_gap_target(five_heights):
     """Issue 25 item 2: on the five-height thesis world (1,000 boxes, no margins, length only) the plain
     A* chose the corridor whose zig-zag over the roadmap's edges was cheaper and pruned to 0.237 % over
-    the visibility-graph reference; with Lazy Theta* beside it the roadmap stays within 0.2 %."""
-    from planner.environments import thesis_boxes
+    the visibility-graph reference; with Lazy Theta* beside it the roadmap stays within 0.2 % (the
+    early answer within the bound is off here: it is the search that is under test)."""
     from planner.reference import reference_path
 
-    env = thesis_boxes(1000, seed=0, five_heights=True)
-    kw = {"cost": LENGTH_ONLY, "clearance": 0.0, "drone_radius": 0.0, "roadmap_cache": False}
-    r = plan(env.world, env.start, env.goal, algorithm="roadmap", **kw)
-    plain = plan(env.world, env.start, env.goal, algorithm="roadmap", any_angle=(False,), **kw)
+    env = five_heights
+    r = plan(env.world, env.start, env.goal, algorithm="roadmap", bound_gap=0.0, **THESIS_KW)
+    plain = plan(env.world, env.start, env.goal, algorithm="roadmap", bound_gap=0.0, any_angle=(False,),
+                 **THESIS_KW)
     problem = PlanningProblem.create(env.world, env.start, env.goal, LENGTH_ONLY, 0.0, 0.0)
     ref = reference_path(problem, upper_bound=r.cost, time_limit_s=120)
     assert r.cost <= plain.cost
     assert 100 * (r.cost / ref.cost - 1) <= 0.2
     assert_path_safe(env.world, r.path, 0.0)
+
+
+def test_a_first_answer_within_the_bound_ends_the_query(five_heights):
+    """Issue 25 item 1: a first answer within ``bound_gap`` of the straight segment's cost (a lower
+    bound) is returned after the search that found it: fewer expansions, a cost within the bound."""
+    env = five_heights
+    straight = float(np.linalg.norm(np.subtract(env.goal, env.start)))
+    fast = plan(env.world, env.start, env.goal, algorithm="roadmap", **THESIS_KW)
+    full = plan(env.world, env.start, env.goal, algorithm="roadmap", bound_gap=0.0, **THESIS_KW)
+    assert fast.stats.get("within_bound") and "within_bound" not in full.stats
+    assert fast.stats["expanded"] < full.stats["expanded"]
+    assert full.cost <= fast.cost <= straight * 1.002
+    assert_path_safe(env.world, fast.path, 0.0)
