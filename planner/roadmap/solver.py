@@ -1,13 +1,16 @@
 """The roadmap planner (``algorithm="roadmap"``, and the first stage of ``"auto"``): the layered graph
-built once per world (:mod:`planner.roadmap`), queried per leg (:mod:`planner.roadmap_query`).
+built once per world (:mod:`planner.roadmap`), queried per leg (:mod:`planner.roadmap.search`).
 
-``solve_roadmap(problem, budget)`` takes the shared :class:`~planner.roadmap_cache.Context` of the
+``solve_roadmap(problem, budget)`` takes the shared :class:`~planner.roadmap.cache.Context` of the
 problem's world and margins (built, or loaded from the cache file beside the world, on first use), proves
 "no path" where the enclosure test can (:mod:`planner.reachability`), and otherwise answers from the
 roadmap. Options (``problem.options``): ``roadmap_layers`` (plane heights, metres; default: from the
 world), ``roadmap_cache`` (default True: use the file beside the world), ``refine_rounds`` (default 12),
-``connect_k`` (default 24). It raises :class:`~planner.roadmap_query.RoadmapMiss` when the roadmap holds
-no path: the roadmap is sparse, so that is not a proof, and ``"auto"`` then asks the layered planner.
+``connect_k`` (default 24), ``any_angle`` (default ``(True, False)``: per vertical weight a Lazy Theta*
+and a plain A* search), ``bound_gap`` (default 0.002: a first answer this close to the straight
+segment's cost is returned at once; both in :func:`planner.roadmap.search.query`). It raises
+:class:`~planner.roadmap.search.RoadmapMiss` when the roadmap holds no path: the roadmap is sparse, so
+that is not a proof, and ``"auto"`` then asks the layered planner.
 
 ``stats``: ``time_s``, ``expanded``, ``collision_queries``, ``peak_mem_mb``, ``roadmap`` (vertices, edges,
 planes, components, MB, build seconds, ``loaded_from``), ``first_cost``/``first_s`` (the shortcut-only
@@ -20,7 +23,7 @@ import time
 
 from planner.errors import NoPathError
 from planner.problem import Budget, PeakMemory, PlanningProblem, PlanResult
-from planner.roadmap_cache import Context, context
+from planner.roadmap.cache import Context, context
 from planner.world import World
 
 __all__ = ["solve_roadmap", "problem_context", "options_context", "prove_no_path"]
@@ -50,7 +53,7 @@ def solve_roadmap(problem: PlanningProblem, budget: Budget) -> PlanResult:
     """Plan on the shared roadmap (see the module docstring)."""
     # the query (and the roadmap's compiled kernels, numba) is imported here: a proof of "no path"
     # (prove_no_path, plan()'s first step) needs neither
-    from planner.roadmap_query import DEFAULT_CONNECT_K, query
+    from planner.roadmap.search import DEFAULT_ANY_ANGLE, DEFAULT_BOUND_GAP, DEFAULT_CONNECT_K, query
 
     t0 = time.perf_counter()
     ctx = problem_context(problem)
@@ -61,7 +64,9 @@ def solve_roadmap(problem: PlanningProblem, budget: Budget) -> PlanResult:
     with PeakMemory() as mem:
         roadmap = ctx.roadmap
         path, stats = query(roadmap, problem.start, problem.goal, problem.cost, budget.deadline(t0),
-                            int(opts.get("refine_rounds", 12)), int(opts.get("connect_k", DEFAULT_CONNECT_K)))
+                            int(opts.get("refine_rounds", 12)), int(opts.get("connect_k", DEFAULT_CONNECT_K)),
+                            any_angle=tuple(opts.get("any_angle", DEFAULT_ANY_ANGLE)),
+                            bound_gap=float(opts.get("bound_gap", DEFAULT_BOUND_GAP)))
     ctx.save_if_grown()
     stats.update(checker.stats.as_dict())
     stats["collision_queries"] = stats["segment_queries"]
