@@ -61,6 +61,7 @@ from dataclasses import replace
 
 import numpy as np
 from pymavlink import mavutil
+from pymavlink.dialects.v20 import common as mavlink
 
 from missions.items import MissionItem
 
@@ -94,8 +95,6 @@ KEPT_PARAMS: dict[int, tuple[tuple[int, str], ...]] = {
 #: Fence command -> how param1 is kept ("u8": polygon vertex count, "float": circle radius); the return
 #: point (5000) keeps none (``AC_PolyFenceItem`` holds ``vertex_count`` or ``radius``).
 FENCE_PARAM1: dict[int, str | None] = {5001: "u8", 5002: "u8", 5003: "float", 5004: "float", 5000: None}
-MAV_MISSION_TYPE_FENCE, MAV_MISSION_TYPE_RALLY = 1, 2
-MAV_CMD_NAV_RALLY_POINT = 5100
 
 _RANGES = {"u16": (0, 65535), "u8": (0, 255), "i16": (-32768, 32767)}
 #: Frame sent -> frame read back (``Location`` keeps only ``relative_alt`` and ``terrain_alt``).
@@ -150,7 +149,7 @@ def _stored_fence_item(item: MissionItem) -> MissionItem:
 
 
 def _stored_rally_item(item: MissionItem) -> MissionItem:
-    if item.command != MAV_CMD_NAV_RALLY_POINT or not math.isfinite(item.z):
+    if item.command != mavlink.MAV_CMD_NAV_RALLY_POINT or not math.isfinite(item.z):
         return item  # refused (UNSUPPORTED / INVALID_PARAM7): nothing is stored
     z = float(min(32767, max(-32768, math.trunc(float(np.float32(item.z))))))
     return replace(item, frame=3, param1=0.0, param2=0.0, param3=0.0, param4=0.0, z=z, autocontinue=0)
@@ -159,9 +158,9 @@ def _stored_rally_item(item: MissionItem) -> MissionItem:
 def stored_item(item: MissionItem) -> MissionItem:
     """The item as ArduCopter stores it and reads it back (see the module docstring for each rule);
     fence and rally items by their ``mission_type``."""
-    if item.mission_type == MAV_MISSION_TYPE_FENCE:
+    if item.mission_type == mavlink.MAV_MISSION_TYPE_FENCE:
         return _stored_fence_item(item)
-    if item.mission_type == MAV_MISSION_TYPE_RALLY:
+    if item.mission_type == mavlink.MAV_MISSION_TYPE_RALLY:
         return _stored_rally_item(item)
     kept = KEPT_PARAMS.get(item.command)
     if kept is None:

@@ -48,13 +48,13 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 
+from pymavlink.dialects.v20 import common as mavlink
+
 from missions import ardupilot_storage, modes, px4_storage
-from missions.items import MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL, MAV_MISSION_TYPE_MISSION, MissionItem, renumber
+from missions.items import MissionItem, renumber
 
 __all__ = ["AutopilotProfile", "PX4", "ARDUPILOT", "profile_for"]
 
-MAV_AUTOPILOT_ARDUPILOTMEGA = 3
-MAV_AUTOPILOT_PX4 = 12
 
 
 @dataclass(frozen=True)
@@ -81,12 +81,13 @@ class AutopilotProfile:
                    home: tuple[float, float, float] | None = None) -> tuple[MissionItem, ...]:
         """The items as this autopilot wants them uploaded (ArduPilot: a home item at seq 0;
         ``home`` is (lat deg, lon deg, alt m AMSL), the first item's position at 0 m if None)."""
-        if not (self.home_at_seq0 and mission_type == MAV_MISSION_TYPE_MISSION and items):
+        if not (self.home_at_seq0 and mission_type == mavlink.MAV_MISSION_TYPE_MISSION and items):
             return tuple(items)
         if home is None:
             first = next((i for i in items if i.is_global), items[0])
             home = (first.lat, first.lon, 0.0)
-        home_item = MissionItem.at(0, MAV_CMD_NAV_WAYPOINT, home[0], home[1], home[2], frame=MAV_FRAME_GLOBAL)
+        home_item = MissionItem.at(0, mavlink.MAV_CMD_NAV_WAYPOINT, home[0], home[1], home[2],
+                                   frame=mavlink.MAV_FRAME_GLOBAL)
         return renumber([home_item, *items], mission_type)
 
     def as_stored(self, items: Sequence[MissionItem], mission_type: int) -> tuple[MissionItem, ...]:
@@ -95,7 +96,7 @@ class AutopilotProfile:
 
     def from_vehicle(self, items: Sequence[MissionItem], mission_type: int) -> tuple[MissionItem, ...]:
         """The downloaded items as planned (ArduPilot: item 0, the home, removed)."""
-        if self.home_at_seq0 and mission_type == MAV_MISSION_TYPE_MISSION and items:
+        if self.home_at_seq0 and mission_type == mavlink.MAV_MISSION_TYPE_MISSION and items:
             return renumber(items[1:], mission_type)
         return tuple(items)
 

@@ -29,22 +29,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
+from pymavlink.dialects.v20 import common as mavlink
 
 from missions.errors import MissionBuildError
-from missions.items import (
-    MAV_CMD_DO_CHANGE_SPEED,
-    MAV_CMD_DO_GRIPPER,
-    MAV_CMD_NAV_LAND,
-    MAV_CMD_NAV_LOITER_UNLIM,
-    MAV_CMD_NAV_RETURN_TO_LAUNCH,
-    MAV_CMD_NAV_TAKEOFF,
-    MAV_CMD_NAV_WAYPOINT,
-    MAV_FRAME_MISSION,
-    MissionItem,
-    enu_item,
-    enu_items,
-    renumber,
-)
+from missions.items import MissionItem, enu_item, enu_items, renumber
 from missions.thinning import thin_path
 from planner.geo import Origin
 
@@ -93,14 +81,14 @@ def _speed_item(speed_mps: float) -> MissionItem:
     if not speed_mps > 0:
         raise MissionBuildError(f"speed must be > 0 m/s, got {speed_mps}")
     # param1 1 = ground speed, param3 -1 = throttle unchanged (common.xml)
-    return MissionItem(0, MAV_FRAME_MISSION, MAV_CMD_DO_CHANGE_SPEED, 1.0, float(speed_mps), -1.0, 0.0)
+    return MissionItem(0, mavlink.MAV_FRAME_MISSION, mavlink.MAV_CMD_DO_CHANGE_SPEED, 1.0, float(speed_mps), -1.0, 0.0)
 
 
 def waypoint_items(path, origin: Origin, settings: FlightSettings = FlightSettings(),
                    home_z_m: float = 0.0) -> list[MissionItem]:
     """One NAV_WAYPOINT per point of an (n, 3) ENU path (seq 0; renumber when assembling)."""
     params = (settings.hold_s, settings.acceptance_radius_m, 0.0, settings.yaw_deg)
-    return enu_items(MAV_CMD_NAV_WAYPOINT, _as_path(path), origin, home_z_m=home_z_m, params=params)
+    return enu_items(mavlink.MAV_CMD_NAV_WAYPOINT, _as_path(path), origin, home_z_m=home_z_m, params=params)
 
 
 def path_to_mission(
@@ -143,25 +131,25 @@ def _takeoff_item(pts: np.ndarray, origin: Origin, home_z_m: float, settings: Fl
         raise MissionBuildError(
             f"take-off altitude {z - home_z_m:.1f} m above home is below {settings.takeoff_min_alt_m} m")
     # param1 pitch 0, param4 yaw NaN (keep)
-    return enu_item(0, MAV_CMD_NAV_TAKEOFF, (pts[0, 0], pts[0, 1], z), origin, home_z_m=home_z_m,
+    return enu_item(0, mavlink.MAV_CMD_NAV_TAKEOFF, (pts[0, 0], pts[0, 1], z), origin, home_z_m=home_z_m,
                     params=(0.0, 0.0, 0.0, math.nan))
 
 
 def _ending_items(ending: str, last: np.ndarray, origin: Origin, home_z_m: float) -> list[MissionItem]:
     if ending == "land":
         ground = (last[0], last[1], home_z_m)
-        return [enu_item(0, MAV_CMD_NAV_LAND, ground, origin, home_z_m=home_z_m,
+        return [enu_item(0, mavlink.MAV_CMD_NAV_LAND, ground, origin, home_z_m=home_z_m,
                          params=(0.0, 0.0, 0.0, math.nan))]
     if ending == "loiter":
-        return [enu_item(0, MAV_CMD_NAV_LOITER_UNLIM, last, origin, home_z_m=home_z_m,
+        return [enu_item(0, mavlink.MAV_CMD_NAV_LOITER_UNLIM, last, origin, home_z_m=home_z_m,
                          params=(0.0, 0.0, 0.0, math.nan))]
     if ending == "rtl":
-        return [MissionItem(0, MAV_FRAME_MISSION, MAV_CMD_NAV_RETURN_TO_LAUNCH)]
+        return [MissionItem(0, mavlink.MAV_FRAME_MISSION, mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH)]
     return []
 
 
 def _gripper_item(action: int) -> MissionItem:
-    return MissionItem(0, MAV_FRAME_MISSION, MAV_CMD_DO_GRIPPER, 1.0, float(action))
+    return MissionItem(0, mavlink.MAV_FRAME_MISSION, mavlink.MAV_CMD_DO_GRIPPER, 1.0, float(action))
 
 
 @dataclass(frozen=True)
@@ -235,8 +223,8 @@ def _station_items(ground: np.ndarray, cruise_alt_m: float, action: int, how: st
                    hold_s: float, origin: Origin, home_z: float, settings: FlightSettings) -> list[MissionItem]:
     above = ground + np.array([0.0, 0.0, cruise_alt_m])
     if how == "land":
-        land = enu_item(0, MAV_CMD_NAV_LAND, ground, origin, home_z_m=home_z, params=(0.0, 0.0, 0.0, math.nan))
-        up = enu_item(0, MAV_CMD_NAV_TAKEOFF, above, origin, home_z_m=home_z, params=(0.0, 0.0, 0.0, math.nan))
+        land = enu_item(0, mavlink.MAV_CMD_NAV_LAND, ground, origin, home_z_m=home_z, params=(0.0, 0.0, 0.0, math.nan))
+        up = enu_item(0, mavlink.MAV_CMD_NAV_TAKEOFF, above, origin, home_z_m=home_z, params=(0.0, 0.0, 0.0, math.nan))
         return [land, _gripper_item(action), up]
     low = ground + np.array([0.0, 0.0, grab_alt_m])
     down = waypoint_items(low[None, :], origin, replace(settings, hold_s=hold_s), home_z)[0]

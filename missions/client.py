@@ -58,33 +58,17 @@ from missions.errors import (
     MissionNotReadyError,
     MissionVerifyError,
 )
-from missions.items import (
-    MAV_MISSION_TYPE_ALL,
-    MAV_MISSION_TYPE_FENCE,
-    MAV_MISSION_TYPE_MISSION,
-    MAV_MISSION_TYPE_RALLY,
-    MISSION_TYPE_NAMES,
-    MissionItem,
-    items_match,
-)
+from missions.items import MISSION_TYPE_NAMES, MissionItem, items_match
 from missions.modes import is_armed
 from missions.plan_file import MissionPlan
 from missions.progress import MissionProgress
-from missions.protocol import (
-    MAV_MISSION_OPERATION_CANCELLED,
-    FailReason,
-    Step,
-    TransferDone,
-    TransferFailed,
-    TransferProgress,
-    TransferTimeouts,
-)
+from missions.protocol import FailReason, Step, TransferDone, TransferFailed, TransferProgress, TransferTimeouts
 from missions.transfer import MissionClientTransfer
 
 __all__ = ["MissionClient", "MissionProgress"]
 
 #: what "clear all" clears, one type after the other (see MissionClient.clear_async)
-_EACH_TYPE = [MAV_MISSION_TYPE_MISSION, MAV_MISSION_TYPE_FENCE, MAV_MISSION_TYPE_RALLY]
+_EACH_TYPE = [mavlink.MAV_MISSION_TYPE_MISSION, mavlink.MAV_MISSION_TYPE_FENCE, mavlink.MAV_MISSION_TYPE_RALLY]
 
 
 _CAPACITY_TEXT = re.compile(r"Only (\d+) items are supported")
@@ -203,7 +187,7 @@ class MissionClient(FlightCommands):
             if isinstance(exc, MissionNoSpaceError) and len(wire) > 0:
                 return not_ready(exc)
             self._send(v, mavlink.MAVLink_mission_ack_message(sysid, v.transfer.target_component,
-                                                              MAV_MISSION_OPERATION_CANCELLED, mtype))
+                                                              mavlink.MAV_MISSION_OPERATION_CANCELLED, mtype))
             if not v.profile.atomic_upload and mtype == 0:
                 exc = type(exc)(f"{exc}; {v.profile.name} may now hold a mix of the old and new mission")
             outer.set_exception(exc)
@@ -260,7 +244,7 @@ class MissionClient(FlightCommands):
         geofence ("Geofence invalid, doesn't contain Home position" and every mission refused after a
         clear of all); both seen on their SITLs."""
         v = self._vehicle(self._system(system))
-        if mission_type != MAV_MISSION_TYPE_ALL:
+        if mission_type != mavlink.MAV_MISSION_TYPE_ALL:
             return self._transfer(v, lambda t, now: t.start_clear(mission_type, now), None)
         out: Future = Future()
 

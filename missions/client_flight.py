@@ -22,10 +22,6 @@ from missions.progress import MissionProgress
 
 __all__ = ["FlightCommands"]
 
-MAV_CMD_DO_SET_MODE, MAV_CMD_COMPONENT_ARM_DISARM, MAV_CMD_MISSION_START = 176, 400, 300
-MAV_CMD_SET_MESSAGE_INTERVAL, MAVLINK_MSG_ID_EXTENDED_SYS_STATE = 511, 245
-MAV_RESULT_ACCEPTED, MAV_RESULT_IN_PROGRESS = 0, 5
-MAV_RESULT_TEMPORARILY_REJECTED = mavlink.MAV_RESULT_TEMPORARILY_REJECTED
 #: seconds the STATUSTEXTs after a refusing COMMAND_ACK are still taken as its reason
 REFUSAL_TEXT_S = 0.5
 #: seconds between tries of a command the vehicle answered MAV_RESULT_TEMPORARILY_REJECTED, while its
@@ -74,10 +70,10 @@ class FlightCommands:
         return self.command_async(command, params, **kwargs).result()
 
     def arm(self, *, system: int | None = None) -> None:
-        self.command(MAV_CMD_COMPONENT_ARM_DISARM, (1,), system=system)
+        self.command(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (1,), system=system)
 
     def disarm(self, *, system: int | None = None) -> None:
-        self.command(MAV_CMD_COMPONENT_ARM_DISARM, (0,), system=system)
+        self.command(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (0,), system=system)
 
     def start_mission(self, *, system: int | None = None) -> None:
         """Switch to the autopilot's mission mode (PX4 AUTO.MISSION, ArduPilot AUTO)."""
@@ -95,9 +91,10 @@ class FlightCommands:
         cmd = mode_command(v.profile.family, mode)
         with self.conn.lock:
             if v.watch is not None:  # our own switch is no failsafe
-                autopilot = 3 if cmd.family == ARDUPILOT else 12
+                ardupilot = cmd.family == ARDUPILOT
+                autopilot = mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA if ardupilot else mavlink.MAV_AUTOPILOT_PX4
                 v.watch.expect_mode(decode(autopilot, cmd.base_mode, cmd.custom_mode).meaning)
-        self.command(MAV_CMD_DO_SET_MODE, cmd.set_mode_params, system=v.system, patience_s=patience_s)
+        self.command(mavlink.MAV_CMD_DO_SET_MODE, cmd.set_mode_params, system=v.system, patience_s=patience_s)
 
     def mode(self, system: int | None = None) -> FlightMode | None:
         """The vehicle's mode from its last HEARTBEAT (None before one arrived)."""
@@ -119,13 +116,14 @@ class FlightCommands:
             self.set_mode(Meaning.MISSION, system=sysid, patience_s=MISSION_MODE_PATIENCE_S)
             return
         try:
-            self.command(MAV_CMD_SET_MESSAGE_INTERVAL, (MAVLINK_MSG_ID_EXTENDED_SYS_STATE, 1e6), system=sysid)
+            self.command(mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, (mavlink.MAVLINK_MSG_ID_EXTENDED_SYS_STATE, 1e6),
+                         system=sysid)
         except MissionCommandError:
             pass  # the landed check then relies on HEARTBEAT system_status
         self.set_mode(Meaning.GUIDED, system=sysid)
         self.arm(system=sysid)
         self.start_mission(system=sysid)
-        self.command(MAV_CMD_MISSION_START, (0, 0), system=sysid)
+        self.command(mavlink.MAV_CMD_MISSION_START, (0, 0), system=sysid)
 
     def follow_async(self, *, system: int | None = None,
                      progress: Callable[[MissionProgress], None] | None = None) -> Future:
@@ -187,13 +185,15 @@ class FlightCommands:
         denied! No valid mission" (``px4-v1.15.4-sitl-wire.md``). The command stays pending for that
         short while, so the next command waits for it."""
         c = v.command
-        if c is None or msg.command != c["command"] or msg.result == MAV_RESULT_IN_PROGRESS or "refused" in c:
+        if (c is None or msg.command != c["command"] or msg.result == mavlink.MAV_RESULT_IN_PROGRESS
+                or "refused" in c):
             return
         now = time.monotonic()
-        if msg.result == MAV_RESULT_ACCEPTED:
+        if msg.result == mavlink.MAV_RESULT_ACCEPTED:
             v.command = None
             c["future"].set_result(msg.result)
-        elif msg.result == MAV_RESULT_TEMPORARILY_REJECTED and now + TEMPORARY_RETRY_S < c["patient_until_s"]:
+        elif (msg.result == mavlink.MAV_RESULT_TEMPORARILY_REJECTED
+              and now + TEMPORARY_RETRY_S < c["patient_until_s"]):
             c["tries"] = 0  # a new round of tries, sent by _tick_command at next_s
             c["next_s"] = now + TEMPORARY_RETRY_S
         else:

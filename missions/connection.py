@@ -39,7 +39,6 @@ from missions.errors import MissionConnectionError, MissionError
 
 __all__ = ["MavlinkConnection", "SystemSeen"]
 
-MAV_TYPE_GCS, MAV_AUTOPILOT_INVALID = 6, 8
 _UDP_MAX = 65535
 _NETWORK_PREFIXES = ("udpin:", "udpout:", "udp:", "udpbcast:", "tcp:", "tcpin:")
 _SIGNING_EPOCH_S = 1420070400  # 2015-01-01 00:00:00 UTC
@@ -231,7 +230,8 @@ class MavlinkConnection:
                 self._dispatch(msg, addr, now)
         if now >= self._next_heartbeat_s and self._heartbeat_period_s > 0:
             self._next_heartbeat_s = now + self._heartbeat_period_s
-            self.send(mavlink.MAVLink_heartbeat_message(MAV_TYPE_GCS, MAV_AUTOPILOT_INVALID, 0, 0, 4, 3))
+            self.send(mavlink.MAVLink_heartbeat_message(mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0,
+                                                        mavlink.MAV_STATE_ACTIVE, 3))
         for tick in list(self._tickers):
             tick(now)
 

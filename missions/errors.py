@@ -9,6 +9,8 @@ line). Every ``MAV_MISSION_RESULT`` a vehicle can answer has its own class, foun
 
 from __future__ import annotations
 
+from pymavlink.dialects.v20 import common as mavlink
+
 __all__ = [
     "MissionError",
     "MissionFileError",
@@ -41,25 +43,9 @@ __all__ = [
     "RESULT_NAMES",
 ]
 
-#: MAV_MISSION_RESULT values (common.xml) and their names.
-RESULT_NAMES = {
-    0: "MAV_MISSION_ACCEPTED",
-    1: "MAV_MISSION_ERROR",
-    2: "MAV_MISSION_UNSUPPORTED_FRAME",
-    3: "MAV_MISSION_UNSUPPORTED",
-    4: "MAV_MISSION_NO_SPACE",
-    5: "MAV_MISSION_INVALID",
-    6: "MAV_MISSION_INVALID_PARAM1",
-    7: "MAV_MISSION_INVALID_PARAM2",
-    8: "MAV_MISSION_INVALID_PARAM3",
-    9: "MAV_MISSION_INVALID_PARAM4",
-    10: "MAV_MISSION_INVALID_PARAM5_X",
-    11: "MAV_MISSION_INVALID_PARAM6_Y",
-    12: "MAV_MISSION_INVALID_PARAM7",
-    13: "MAV_MISSION_INVALID_SEQUENCE",
-    14: "MAV_MISSION_DENIED",
-    15: "MAV_MISSION_OPERATION_CANCELLED",
-}
+#: MAV_MISSION_RESULT values and their common.xml names: pymavlink's table, without its ``*_ENUM_END``.
+RESULT_NAMES = {code: entry.name for code, entry in mavlink.enums["MAV_MISSION_RESULT"].items()
+                if code != mavlink.MAV_MISSION_RESULT_ENUM_END}
 
 
 class MissionError(Exception):
@@ -131,7 +117,7 @@ class MissionResultError(MissionError):
     """
 
     exit_code = 4
-    result = 1
+    result = mavlink.MAV_MISSION_ERROR
 
     def __init__(self, message: str, result: int | None = None) -> None:
         super().__init__(message)
@@ -143,33 +129,35 @@ class MissionResultError(MissionError):
         return RESULT_NAMES.get(self.result, f"MAV_MISSION_RESULT({self.result})")
 
 
-def _result_class(name: str, code: int, doc: str) -> type[MissionResultError]:
+def _result_class(name: str, code: int, meaning: str = "") -> type[MissionResultError]:
+    """The exception class of one MAV_MISSION_RESULT; its docstring is the result's name and meaning."""
+    doc = RESULT_NAMES[code] + (f": {meaning}" if meaning else ".")
     return type(name, (MissionResultError,), {"result": code, "__doc__": doc})
 
 
-MissionGenericError = _result_class("MissionGenericError", 1, "MAV_MISSION_ERROR: generic error.")
+MissionGenericError = _result_class("MissionGenericError", mavlink.MAV_MISSION_ERROR, "generic error.")
 MissionUnsupportedFrameError = _result_class(
-    "MissionUnsupportedFrameError", 2, "MAV_MISSION_UNSUPPORTED_FRAME: the frame is not supported.")
+    "MissionUnsupportedFrameError", mavlink.MAV_MISSION_UNSUPPORTED_FRAME, "the frame is not supported.")
 MissionUnsupportedError = _result_class(
-    "MissionUnsupportedError", 3, "MAV_MISSION_UNSUPPORTED: a command is not supported.")
+    "MissionUnsupportedError", mavlink.MAV_MISSION_UNSUPPORTED, "a command is not supported.")
 MissionNoSpaceError = _result_class(
-    "MissionNoSpaceError", 4, "MAV_MISSION_NO_SPACE: more items than the vehicle can store.")
-MissionInvalidError = _result_class("MissionInvalidError", 5, "MAV_MISSION_INVALID: an invalid item.")
-MissionInvalidParam1Error = _result_class("MissionInvalidParam1Error", 6, "MAV_MISSION_INVALID_PARAM1.")
-MissionInvalidParam2Error = _result_class("MissionInvalidParam2Error", 7, "MAV_MISSION_INVALID_PARAM2.")
-MissionInvalidParam3Error = _result_class("MissionInvalidParam3Error", 8, "MAV_MISSION_INVALID_PARAM3.")
-MissionInvalidParam4Error = _result_class("MissionInvalidParam4Error", 9, "MAV_MISSION_INVALID_PARAM4.")
+    "MissionNoSpaceError", mavlink.MAV_MISSION_NO_SPACE, "more items than the vehicle can store.")
+MissionInvalidError = _result_class("MissionInvalidError", mavlink.MAV_MISSION_INVALID, "an invalid item.")
+MissionInvalidParam1Error = _result_class("MissionInvalidParam1Error", mavlink.MAV_MISSION_INVALID_PARAM1)
+MissionInvalidParam2Error = _result_class("MissionInvalidParam2Error", mavlink.MAV_MISSION_INVALID_PARAM2)
+MissionInvalidParam3Error = _result_class("MissionInvalidParam3Error", mavlink.MAV_MISSION_INVALID_PARAM3)
+MissionInvalidParam4Error = _result_class("MissionInvalidParam4Error", mavlink.MAV_MISSION_INVALID_PARAM4)
 MissionInvalidParam5XError = _result_class(
-    "MissionInvalidParam5XError", 10, "MAV_MISSION_INVALID_PARAM5_X: x / latitude out of range.")
+    "MissionInvalidParam5XError", mavlink.MAV_MISSION_INVALID_PARAM5_X, "x / latitude out of range.")
 MissionInvalidParam6YError = _result_class(
-    "MissionInvalidParam6YError", 11, "MAV_MISSION_INVALID_PARAM6_Y: y / longitude out of range.")
+    "MissionInvalidParam6YError", mavlink.MAV_MISSION_INVALID_PARAM6_Y, "y / longitude out of range.")
 MissionInvalidParam7Error = _result_class(
-    "MissionInvalidParam7Error", 12, "MAV_MISSION_INVALID_PARAM7: z / altitude out of range.")
+    "MissionInvalidParam7Error", mavlink.MAV_MISSION_INVALID_PARAM7, "z / altitude out of range.")
 MissionInvalidSequenceError = _result_class(
-    "MissionInvalidSequenceError", 13, "MAV_MISSION_INVALID_SEQUENCE: item out of sequence.")
-MissionDeniedError = _result_class("MissionDeniedError", 14, "MAV_MISSION_DENIED: the vehicle refused.")
+    "MissionInvalidSequenceError", mavlink.MAV_MISSION_INVALID_SEQUENCE, "item out of sequence.")
+MissionDeniedError = _result_class("MissionDeniedError", mavlink.MAV_MISSION_DENIED, "the vehicle refused.")
 MissionCancelledError = _result_class(
-    "MissionCancelledError", 15, "MAV_MISSION_OPERATION_CANCELLED: the transfer was cancelled.")
+    "MissionCancelledError", mavlink.MAV_MISSION_OPERATION_CANCELLED, "the transfer was cancelled.")
 
 _BY_CODE = {cls.result: cls for cls in (
     MissionGenericError, MissionUnsupportedFrameError, MissionUnsupportedError, MissionNoSpaceError,

@@ -29,22 +29,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
+from pymavlink.dialects.v20 import common as mavlink
 
 from missions.errors import MissionBuildError
-from missions.items import (
-    MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION,
-    MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION,
-    MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION,
-    MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION,
-    MAV_CMD_NAV_FENCE_RETURN_POINT,
-    MAV_CMD_NAV_RALLY_POINT,
-    MAV_FRAME_GLOBAL_INT,
-    MAV_FRAME_GLOBAL_RELATIVE_ALT,
-    MAV_MISSION_TYPE_FENCE,
-    MAV_MISSION_TYPE_RALLY,
-    MissionItem,
-    renumber,
-)
+from missions.items import MissionItem, renumber
 from planner.geo import Origin, enu_to_geodetic, to_e7
 
 __all__ = [
@@ -58,6 +46,10 @@ __all__ = [
     "circle_items",
     "return_point_item",
 ]
+
+#: Fence polygon vertices (inclusion, exclusion): param1 is the vertex count of their polygon.
+_VERTEX_COMMANDS = (mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION,
+                    mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION)
 
 
 @dataclass(frozen=True)
@@ -96,7 +88,7 @@ class Fence:
             out += polygon_items(poly.vertices, poly.inclusion)
         for c in self.circles:
             out += circle_items(c.center, c.radius_m, c.inclusion)
-        return renumber(out, MAV_MISSION_TYPE_FENCE)
+        return renumber(out, mavlink.MAV_MISSION_TYPE_FENCE)
 
     @classmethod
     def from_items(cls, items: Sequence[MissionItem]) -> Fence:
@@ -105,19 +97,19 @@ class Fence:
         i = 0
         while i < len(items):
             it = items[i]
-            if it.command in (MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION, MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION):
+            if it.command in _VERTEX_COMMANDS:
                 n = int(it.param1 + 0.5)
                 run = items[i:i + n]
                 if n < 3 or len(run) < n or any(v.command != it.command for v in run):
                     raise MissionBuildError(f"fence item {it.seq}: polygon of {it.param1:g} vertices is broken")
                 polys.append(FencePolygon(tuple((v.x, v.y) for v in run),
-                                          it.command == MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION))
+                                          it.command == mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION))
                 i += n
                 continue
-            if it.command in (MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION, MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION):
+            if it.command in (mavlink.MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION, mavlink.MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION):
                 circles.append(FenceCircle((it.x, it.y), it.param1,
-                                           it.command == MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION))
-            elif it.command == MAV_CMD_NAV_FENCE_RETURN_POINT:
+                                           it.command == mavlink.MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION))
+            elif it.command == mavlink.MAV_CMD_NAV_FENCE_RETURN_POINT:
                 ret = (it.x, it.y, it.z)
             else:
                 raise MissionBuildError(f"fence item {it.seq}: command {it.command} is not a fence command")
@@ -126,25 +118,26 @@ class Fence:
 
 
 def _fence_item(command: int, lat_e7: int, lon_e7: int, param1: float, z: float = 0.0) -> MissionItem:
-    return MissionItem(0, MAV_FRAME_GLOBAL_INT, command, float(param1), 0.0, 0.0, 0.0, lat_e7, lon_e7, z,
-                       autocontinue=0, mission_type=MAV_MISSION_TYPE_FENCE)
+    return MissionItem(0, mavlink.MAV_FRAME_GLOBAL_INT, command, float(param1), 0.0, 0.0, 0.0, lat_e7, lon_e7, z,
+                       autocontinue=0, mission_type=mavlink.MAV_MISSION_TYPE_FENCE)
 
 
 def polygon_items(vertices: Sequence[tuple[int, int]], inclusion: bool) -> list[MissionItem]:
     """Vertex items of one polygon ((lat_e7, lon_e7) pairs, >= 3, not closed); seq 0, renumber later."""
     if len(vertices) < 3:
         raise MissionBuildError(f"a fence polygon needs at least 3 vertices, got {len(vertices)}")
-    cmd = MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION if inclusion else MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION
+    cmd = (mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION if inclusion
+           else mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION)
     return [_fence_item(cmd, lat, lon, len(vertices)) for lat, lon in vertices]
 
 
 def circle_items(center: tuple[int, int], radius_m: float, inclusion: bool) -> list[MissionItem]:
-    cmd = MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION if inclusion else MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION
+    cmd = mavlink.MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION if inclusion else mavlink.MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION
     return [_fence_item(cmd, center[0], center[1], radius_m)]
 
 
 def return_point_item(lat_e7: int, lon_e7: int, alt_m: float) -> MissionItem:
-    return _fence_item(MAV_CMD_NAV_FENCE_RETURN_POINT, lat_e7, lon_e7, 0.0, alt_m)
+    return _fence_item(mavlink.MAV_CMD_NAV_FENCE_RETURN_POINT, lat_e7, lon_e7, 0.0, alt_m)
 
 
 def _ring_e7(xy: np.ndarray, origin: Origin) -> tuple[tuple[int, int], ...]:
@@ -192,8 +185,8 @@ def rally_point(lat_e7: int, lon_e7: int, alt_m: float) -> MissionItem:
     frames 0 and 3 (``navigator/rtl.cpp``, "RTL: unsupported MAV_FRAME" for any other; seen on its SITL,
     where a frame-6 rally point then had every mission refused with "Switching to Mission is currently
     not available"). ArduCopter reads rally points back in frame 3 whatever was sent."""
-    return MissionItem(0, MAV_FRAME_GLOBAL_RELATIVE_ALT, MAV_CMD_NAV_RALLY_POINT, x=lat_e7, y=lon_e7,
-                       z=float(alt_m), autocontinue=0, mission_type=MAV_MISSION_TYPE_RALLY)
+    return MissionItem(0, mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT, mavlink.MAV_CMD_NAV_RALLY_POINT, x=lat_e7, y=lon_e7,
+                       z=float(alt_m), autocontinue=0, mission_type=mavlink.MAV_MISSION_TYPE_RALLY)
 
 
 def rally_items(points_enu: Iterable[Sequence[float]], origin: Origin, *, alt_m: float = 30.0,
@@ -206,4 +199,4 @@ def rally_items(points_enu: Iterable[Sequence[float]], origin: Origin, *, alt_m:
         z = v[2] if len(v) > 2 else 0.0
         lat, lon = _center_e7(v[0], v[1], origin)
         out.append(rally_point(lat, lon, z - home_z_m + alt_m))
-    return renumber(out, MAV_MISSION_TYPE_RALLY)
+    return renumber(out, mavlink.MAV_MISSION_TYPE_RALLY)

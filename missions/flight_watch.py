@@ -32,15 +32,13 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 
+from pymavlink.dialects.v20 import common as mavlink
+
 from missions.modes import SYSTEM_STATUS_FAILED, FlightMode, Meaning, decode_mode, is_armed
 
-__all__ = ["FlightWatch", "MAV_SYS_STATUS_GEOFENCE"]
+__all__ = ["FlightWatch"]
 
-MAV_SYS_STATUS_GEOFENCE = 0x100000
-MAV_LANDED_STATE_ON_GROUND, MAV_LANDED_STATE_IN_AIR = 1, 2
-MAV_STATE_STANDBY, MAV_STATE_ACTIVE = 3, 4
-_STATE_NAMES = {5: "MAV_STATE_CRITICAL", 6: "MAV_STATE_EMERGENCY", 8: "MAV_STATE_FLIGHT_TERMINATION"}
-_LANDING_COMMANDS = frozenset({20, 21})  # NAV_RETURN_TO_LAUNCH, NAV_LAND
+_LANDING_COMMANDS = frozenset({mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH, mavlink.MAV_CMD_NAV_LAND})
 _FENCE_TEXT = re.compile(r"fence.*(breach|violat)", re.IGNORECASE)
 
 
@@ -96,15 +94,15 @@ class FlightWatch:
         elif kind == "SYS_STATUS":
             enabled = int(msg.onboard_control_sensors_enabled) & int(msg.onboard_control_sensors_present)
             healthy = int(msg.onboard_control_sensors_health)
-            if enabled & MAV_SYS_STATUS_GEOFENCE and not healthy & MAV_SYS_STATUS_GEOFENCE:
+            if enabled & mavlink.MAV_SYS_STATUS_GEOFENCE and not healthy & mavlink.MAV_SYS_STATUS_GEOFENCE:
                 return "breached its geofence (SYS_STATUS geofence unhealthy)"
         elif kind == "HEARTBEAT" and msg.get_srcComponent() == 1:
             return self._heartbeat(msg)
         elif kind == "EXTENDED_SYS_STATE":
             state = int(msg.landed_state)
-            if state == MAV_LANDED_STATE_IN_AIR:
+            if state == mavlink.MAV_LANDED_STATE_IN_AIR:
                 self._in_air = True
-            elif state == MAV_LANDED_STATE_ON_GROUND and self._in_air:
+            elif state == mavlink.MAV_LANDED_STATE_ON_GROUND and self._in_air:
                 self._in_air = False
                 return self._landed()
         return None
@@ -114,13 +112,13 @@ class FlightWatch:
         previous, self.mode = self.mode, mode
         was_armed, self._armed = self._armed, is_armed(msg)
         if status in SYSTEM_STATUS_FAILED:
-            return f"reports {_STATE_NAMES[status]} in {mode.name}"
+            return f"reports {mavlink.enums['MAV_STATE'][status].name} in {mode.name}"
         if mode.is_mission and is_armed(msg):
             self.flying_mission = True
             self._expected = {Meaning.MISSION}
-        if status == MAV_STATE_ACTIVE:
+        if status == mavlink.MAV_STATE_ACTIVE:
             self._active = True
-        elif status == MAV_STATE_STANDBY and self._active:
+        elif status == mavlink.MAV_STATE_STANDBY and self._active:
             self._active = False
             problem = self._landed()
             if problem is not None:

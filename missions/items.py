@@ -20,8 +20,9 @@ emit 5, 6 or 11 for positions.
 
 Examples
 --------
->>> from missions.items import MissionItem, MAV_CMD_NAV_WAYPOINT
->>> item = MissionItem.at(0, MAV_CMD_NAV_WAYPOINT, 47.3977421, 8.5455944, 20.0)
+>>> from pymavlink.dialects.v20 import common as mavlink
+>>> from missions.items import MissionItem
+>>> item = MissionItem.at(0, mavlink.MAV_CMD_NAV_WAYPOINT, 47.3977421, 8.5455944, 20.0)
 >>> item.x, item.y, item.z
 (473977421, 85455944, 20.0)
 >>> msg = item.to_message(target_system=1, target_component=1)
@@ -51,67 +52,34 @@ __all__ = [
     "GLOBAL_FRAMES",
     "GLOBAL_INT_FRAMES",
     "LOCAL_FRAMES",
-    "MAV_MISSION_TYPE_MISSION",
-    "MAV_MISSION_TYPE_FENCE",
-    "MAV_MISSION_TYPE_RALLY",
-    "MAV_MISSION_TYPE_ALL",
     "MISSION_TYPE_NAMES",
-    "MAV_FRAME_GLOBAL",
-    "MAV_FRAME_MISSION",
-    "MAV_FRAME_GLOBAL_RELATIVE_ALT",
-    "MAV_FRAME_GLOBAL_INT",
-    "MAV_FRAME_GLOBAL_RELATIVE_ALT_INT",
-    "MAV_FRAME_GLOBAL_TERRAIN_ALT_INT",
-    "MAV_CMD_NAV_WAYPOINT",
-    "MAV_CMD_NAV_LOITER_UNLIM",
-    "MAV_CMD_NAV_LOITER_TIME",
-    "MAV_CMD_NAV_RETURN_TO_LAUNCH",
-    "MAV_CMD_NAV_LAND",
-    "MAV_CMD_NAV_TAKEOFF",
-    "MAV_CMD_DO_CHANGE_SPEED",
-    "MAV_CMD_DO_GRIPPER",
-    "MAV_CMD_NAV_FENCE_RETURN_POINT",
-    "MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION",
-    "MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION",
-    "MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION",
-    "MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION",
-    "MAV_CMD_NAV_RALLY_POINT",
 ]
 
-MAV_MISSION_TYPE_MISSION = 0
-MAV_MISSION_TYPE_FENCE = 1
-MAV_MISSION_TYPE_RALLY = 2
-MAV_MISSION_TYPE_ALL = 255
-MISSION_TYPE_NAMES = {0: "mission", 1: "fence", 2: "rally", 255: "all"}
+#: MAV_MISSION_TYPE -> the word messages use for it.
+MISSION_TYPE_NAMES = {mavlink.MAV_MISSION_TYPE_MISSION: "mission", mavlink.MAV_MISSION_TYPE_FENCE: "fence",
+                      mavlink.MAV_MISSION_TYPE_RALLY: "rally", mavlink.MAV_MISSION_TYPE_ALL: "all"}
 
-MAV_FRAME_GLOBAL = 0
-MAV_FRAME_MISSION = 2
-MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
-MAV_FRAME_GLOBAL_INT = 5
-MAV_FRAME_GLOBAL_RELATIVE_ALT_INT = 6
-MAV_FRAME_GLOBAL_TERRAIN_ALT = 10
-MAV_FRAME_GLOBAL_TERRAIN_ALT_INT = 11
-
-#: Global frames: x/y hold degE7 on the wire (the non-INT ones by de-facto convention).
-GLOBAL_FRAMES = frozenset({0, 3, 5, 6, 10, 11})
-GLOBAL_INT_FRAMES = frozenset({5, 6, 11})
+#: Global frames with x/y as degE7 on the wire: the ``*_INT`` ones, and their twins whose MISSION_ITEM
+#: floats MAVSDK and MAVProxy fill with degE7 too (the de-facto convention).
+GLOBAL_INT_FRAMES = frozenset({mavlink.MAV_FRAME_GLOBAL_INT, mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+                               mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT})
+GLOBAL_FRAMES = GLOBAL_INT_FRAMES | {mavlink.MAV_FRAME_GLOBAL, mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+                                     mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT}
 #: Local frames: x/y hold metres times 1e4 in MISSION_ITEM_INT.
-LOCAL_FRAMES = frozenset({1, 4, 7, 8, 9, 12, 20, 21})
+LOCAL_FRAMES = frozenset({mavlink.MAV_FRAME_LOCAL_NED, mavlink.MAV_FRAME_LOCAL_ENU, mavlink.MAV_FRAME_LOCAL_OFFSET_NED,
+                          mavlink.MAV_FRAME_BODY_NED, mavlink.MAV_FRAME_BODY_OFFSET_NED, mavlink.MAV_FRAME_BODY_FRD,
+                          mavlink.MAV_FRAME_LOCAL_FRD, mavlink.MAV_FRAME_LOCAL_FLU})
 
-MAV_CMD_NAV_WAYPOINT = 16
-MAV_CMD_NAV_LOITER_UNLIM = 17
-MAV_CMD_NAV_LOITER_TIME = 19
-MAV_CMD_NAV_RETURN_TO_LAUNCH = 20
-MAV_CMD_NAV_LAND = 21
-MAV_CMD_NAV_TAKEOFF = 22
-MAV_CMD_DO_CHANGE_SPEED = 178
-MAV_CMD_DO_GRIPPER = 211
-MAV_CMD_NAV_FENCE_RETURN_POINT = 5000
-MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION = 5001
-MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION = 5002
-MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION = 5003
-MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION = 5004
-MAV_CMD_NAV_RALLY_POINT = 5100
+# pymavlink's values under their own names, kept here only for ``fleet/dispatch/operation.py`` (another
+# helper's directory now), which imports them from this module; to go once it takes them from
+# ``pymavlink.dialects.v20.common`` itself. Nothing in missions uses them.
+MAV_CMD_DO_CHANGE_SPEED = mavlink.MAV_CMD_DO_CHANGE_SPEED
+MAV_CMD_DO_GRIPPER = mavlink.MAV_CMD_DO_GRIPPER
+MAV_CMD_NAV_LAND = mavlink.MAV_CMD_NAV_LAND
+MAV_CMD_NAV_TAKEOFF = mavlink.MAV_CMD_NAV_TAKEOFF
+MAV_CMD_NAV_WAYPOINT = mavlink.MAV_CMD_NAV_WAYPOINT
+MAV_FRAME_GLOBAL_RELATIVE_ALT_INT = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
+MAV_FRAME_MISSION = mavlink.MAV_FRAME_MISSION
 
 _INT32 = (-(2**31), 2**31 - 1)
 _FLOAT32_MAX = float(np.finfo(np.float32).max)
@@ -152,7 +120,7 @@ class MissionItem:
     z: float = 0.0
     autocontinue: int = 1
     current: int = 0
-    mission_type: int = MAV_MISSION_TYPE_MISSION
+    mission_type: int = mavlink.MAV_MISSION_TYPE_MISSION
 
     def __post_init__(self) -> None:
         """Every field must fit its MISSION_ITEM_INT wire type (uint8 / uint16 / int32 / float32), so
@@ -186,11 +154,11 @@ class MissionItem:
         lon_deg: float,
         alt_m: float,
         *,
-        frame: int = MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+        frame: int = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
         params: Sequence[float] = (0.0, 0.0, 0.0, 0.0),
         autocontinue: int = 1,
         current: int = 0,
-        mission_type: int = MAV_MISSION_TYPE_MISSION,
+        mission_type: int = mavlink.MAV_MISSION_TYPE_MISSION,
     ) -> MissionItem:
         """An item at a geodetic position: degrees, metres (relative to home in the default frame 6)."""
         p1, p2, p3, p4 = (list(params) + [0.0] * 4)[:4]
@@ -324,9 +292,9 @@ def enu_item(
     origin: Origin,
     *,
     home_z_m: float = 0.0,
-    frame: int = MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+    frame: int = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
     params: Sequence[float] = (0.0, 0.0, 0.0, 0.0),
-    mission_type: int = MAV_MISSION_TYPE_MISSION,
+    mission_type: int = mavlink.MAV_MISSION_TYPE_MISSION,
 ) -> MissionItem:
     """An item at a local ENU point (metres, the world's ``origin``).
 
@@ -344,9 +312,9 @@ def enu_items(
     origin: Origin,
     *,
     home_z_m: float = 0.0,
-    frame: int = MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+    frame: int = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
     params: Sequence[float] = (0.0, 0.0, 0.0, 0.0),
-    mission_type: int = MAV_MISSION_TYPE_MISSION,
+    mission_type: int = mavlink.MAV_MISSION_TYPE_MISSION,
     seq: int = 0,
 ) -> list[MissionItem]:
     """:func:`enu_item` for each point of an (n, 3) array of ENU metres, converted to geodetic in one
@@ -358,19 +326,20 @@ def enu_items(
 
 
 def enu_positions(points_enu, origin: Origin, *, home_z_m: float = 0.0,
-                  frame: int = MAV_FRAME_GLOBAL_RELATIVE_ALT_INT) -> tuple[list[int], list[int], list[float]]:
+                  frame: int = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+                  ) -> tuple[list[int], list[int], list[float]]:
     """The x (lat degE7), y (lon degE7) and z (metres, in ``frame``: see :func:`enu_item`) of mission items
     at an (n, 3) array of ENU points, in one vectorised conversion (pymap3d costs the same per call for
     one point as for a hundred)."""
     pts = np.asarray(points_enu, dtype=float).reshape(-1, 3)
-    if frame not in (MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, MAV_FRAME_GLOBAL_INT, MAV_FRAME_GLOBAL_TERRAIN_ALT_INT):
+    if frame not in GLOBAL_INT_FRAMES:
         raise ValueError(f"enu_item: frame {frame} is not one of 5, 6, 11")
     if not len(pts):
         return [], [], []
     lat, lon, alt_amsl = enu_to_geodetic(pts[:, 0], pts[:, 1], pts[:, 2], origin)
-    if frame == MAV_FRAME_GLOBAL_RELATIVE_ALT_INT:
+    if frame == mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT:
         alts = pts[:, 2] - home_z_m
-    elif frame == MAV_FRAME_GLOBAL_INT:
+    elif frame == mavlink.MAV_FRAME_GLOBAL_INT:
         alts = np.asarray(alt_amsl, dtype=float).reshape(-1)
     else:
         alts = pts[:, 2]

@@ -34,7 +34,9 @@ API
 
 pymavlink's ``mavutil`` is imported on first use, not when this module is imported: ``mavutil`` picks
 its wire dialect from the ``MAVLINK20`` environment variable at import time, and importing this module
-must not fix that choice for a program (the simulator) that has not made it yet.
+must not fix that choice for a program (the simulator) that has not made it yet. The constants
+(``MAV_MODE_FLAG_*``, ``MAV_AUTOPILOT_*``, ``MAV_STATE_*``) are the ``common`` dialect's
+(``pymavlink.dialects.v20.common``), imported with the module: a dialect module fixes nothing.
 """
 
 from __future__ import annotations
@@ -42,6 +44,8 @@ from __future__ import annotations
 import enum
 import importlib
 from dataclasses import dataclass
+
+from pymavlink.dialects.v20 import common as mavlink
 
 __all__ = [
     "Meaning",
@@ -56,21 +60,16 @@ __all__ = [
     "family_of",
     "is_armed",
     "SYSTEM_STATUS_FAILED",
-    "MAV_MODE_FLAG_CUSTOM_MODE_ENABLED",
-    "MAV_MODE_FLAG_SAFETY_ARMED",
 ]
 
 PX4, ARDUPILOT = "px4", "ardupilot"
 FAMILIES = (PX4, ARDUPILOT)
-MAV_AUTOPILOT_ARDUPILOTMEGA = 3
-MAV_MODE_FLAG_CUSTOM_MODE_ENABLED = 1
-MAV_MODE_FLAG_GUIDED_ENABLED = 8
-MAV_MODE_FLAG_STABILIZE_ENABLED = 16
-MAV_MODE_FLAG_MANUAL_INPUT_ENABLED = 64
-MAV_MODE_FLAG_SAFETY_ARMED = 128
-MAV_TYPE_QUADROTOR = 2
 #: MAV_STATE values in which a vehicle reports a failure of its own (common.xml).
-SYSTEM_STATUS_FAILED = frozenset({5, 6, 8})
+SYSTEM_STATUS_FAILED = frozenset({mavlink.MAV_STATE_CRITICAL, mavlink.MAV_STATE_EMERGENCY,
+                                  mavlink.MAV_STATE_FLIGHT_TERMINATION})
+#: pymavlink's value, kept under this name for ``sim/modes.py`` (another helper's directory now), which
+#: imports it from here; to go once that module takes it from pymavlink itself.
+MAV_MODE_FLAG_SAFETY_ARMED = mavlink.MAV_MODE_FLAG_SAFETY_ARMED
 
 
 class Meaning(enum.Enum):
@@ -165,12 +164,12 @@ def _mavutil():
 
 def family_of(autopilot: int) -> str:
     """``"ardupilot"`` for MAV_AUTOPILOT_ARDUPILOTMEGA (3), else ``"px4"``."""
-    return ARDUPILOT if int(autopilot) == MAV_AUTOPILOT_ARDUPILOTMEGA else PX4
+    return ARDUPILOT if int(autopilot) == mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA else PX4
 
 
 def is_armed(heartbeat) -> bool:
     """HEARTBEAT base_mode has MAV_MODE_FLAG_SAFETY_ARMED."""
-    return bool(int(heartbeat.base_mode) & MAV_MODE_FLAG_SAFETY_ARMED)
+    return bool(int(heartbeat.base_mode) & mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
 
 
 def decode_mode(heartbeat) -> FlightMode:
@@ -187,16 +186,15 @@ def decode_mode(heartbeat) -> FlightMode:
     return FlightMode(family, name, meaning, int(heartbeat.custom_mode))
 
 
-def decode(autopilot: int, base_mode: int, custom_mode: int, mav_type: int = MAV_TYPE_QUADROTOR) -> FlightMode:
+def decode(autopilot: int, base_mode: int, custom_mode: int,
+           mav_type: int = mavlink.MAV_TYPE_QUADROTOR) -> FlightMode:
     """:func:`decode_mode` from the HEARTBEAT's numbers (MAV_AUTOPILOT, base_mode, custom_mode, MAV_TYPE)."""
-    from pymavlink.dialects.v20 import common as mavlink
-
     hb = mavlink.MAVLink_heartbeat_message(int(mav_type), int(autopilot), int(base_mode) & 0xFF,
                                            int(custom_mode) & 0xFFFFFFFF, 0, 3)
     return decode_mode(hb)
 
 
-def mode_command(family: str, mode: str | Meaning, mav_type: int = MAV_TYPE_QUADROTOR) -> ModeCommand:
+def mode_command(family: str, mode: str | Meaning, mav_type: int = mavlink.MAV_TYPE_QUADROTOR) -> ModeCommand:
     """The :class:`ModeCommand` of a mode (a pymavlink name of ``family``, or a :class:`Meaning`).
 
     Raises ``ValueError`` naming the family's known modes if there is no such mode there (ArduCopter
@@ -218,13 +216,15 @@ def mode_command(family: str, mode: str | Meaning, mav_type: int = MAV_TYPE_QUAD
             raise ValueError(f"px4 has no mode {mode!r} (pymavlink knows {', '.join(sorted(table))})")
         base, main, sub = table[name]
         return ModeCommand(PX4, name, (main << 16) | (sub << 24), base,
-                           (float(MAV_MODE_FLAG_CUSTOM_MODE_ENABLED), float(main), float(sub)))
-    by_name = mavutil.mode_mapping_byname(int(mav_type)) or mavutil.mode_mapping_byname(MAV_TYPE_QUADROTOR)
+                           (float(mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED), float(main), float(sub)))
+    by_name = (mavutil.mode_mapping_byname(int(mav_type))
+               or mavutil.mode_mapping_byname(mavlink.MAV_TYPE_QUADROTOR))
     if name not in by_name:
         raise ValueError(f"ardupilot has no mode {mode!r} (pymavlink knows {', '.join(sorted(by_name))})")
     number = by_name[name]
-    base = MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | MAV_MODE_FLAG_STABILIZE_ENABLED | MAV_MODE_FLAG_MANUAL_INPUT_ENABLED
+    base = (mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | mavlink.MAV_MODE_FLAG_STABILIZE_ENABLED
+            | mavlink.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED)
     if name in _ARDUCOPTER_POSITION_MODES:
-        base |= MAV_MODE_FLAG_GUIDED_ENABLED
+        base |= mavlink.MAV_MODE_FLAG_GUIDED_ENABLED
     return ModeCommand(ARDUPILOT, name, number, base,
-                       (float(MAV_MODE_FLAG_CUSTOM_MODE_ENABLED), float(number), 0.0))
+                       (float(mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED), float(number), 0.0))

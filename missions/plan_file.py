@@ -29,6 +29,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from pymavlink.dialects.v20 import common as mavlink
+
 from missions.errors import MissionBuildError, MissionFileError, MissionFileWarning
 from missions.fence import Fence, FenceCircle, FencePolygon, rally_point
 from missions.items import GLOBAL_FRAMES, LOCAL_FRAMES, MAX_PLAN_ITEMS, MissionItem, local_xy, renumber
@@ -36,7 +38,6 @@ from planner.geo import from_e7, from_plan_coordinate, plan_coordinate, to_e7
 
 __all__ = ["MissionPlan", "read_plan", "write_plan", "loads_plan", "dumps_plan"]
 
-MAV_AUTOPILOT_PX4, MAV_TYPE_QUADROTOR = 12, 2
 _ALT_MODE = {3: 1, 6: 1, 0: 2, 5: 2, 10: 3, 11: 3}  # frame -> QGC AltitudeMode
 
 
@@ -51,8 +52,8 @@ class MissionPlan:
     fence: tuple[MissionItem, ...] = ()
     rally: tuple[MissionItem, ...] = ()
     home: tuple[float, float, float] | None = None
-    firmware_type: int = MAV_AUTOPILOT_PX4
-    vehicle_type: int = MAV_TYPE_QUADROTOR
+    firmware_type: int = mavlink.MAV_AUTOPILOT_PX4
+    vehicle_type: int = mavlink.MAV_TYPE_QUADROTOR
     cruise_speed: float = 15.0
     hover_speed: float = 5.0
 
@@ -223,8 +224,8 @@ def loads_plan(text: str, source: str = "<plan>") -> MissionPlan:
     num = (int, float)
     return MissionPlan(
         mission=renumber(items, 0), fence=fence, rally=rally, home=home,
-        firmware_type=r.get(mission, "firmwareType", "mission", int, MAV_AUTOPILOT_PX4),
-        vehicle_type=r.get(mission, "vehicleType", "mission", int, MAV_TYPE_QUADROTOR),
+        firmware_type=r.get(mission, "firmwareType", "mission", int, mavlink.MAV_AUTOPILOT_PX4),
+        vehicle_type=r.get(mission, "vehicleType", "mission", int, mavlink.MAV_TYPE_QUADROTOR),
         cruise_speed=float(r.get(mission, "cruiseSpeed", "mission", num, 15.0)),
         hover_speed=float(r.get(mission, "hoverSpeed", "mission", num, 5.0)))
 

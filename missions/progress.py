@@ -30,11 +30,12 @@ from collections.abc import Callable
 from concurrent.futures import Future
 from dataclasses import dataclass
 
+from pymavlink.dialects.v20 import common as mavlink
+
 from missions.errors import MissionFlightError
 
 __all__ = ["MissionProgress", "ProgressTracker"]
 
-MISSION_STATE_ACTIVE, MISSION_STATE_PAUSED, MISSION_STATE_COMPLETE = 3, 4, 5
 
 
 @dataclass(frozen=True)
@@ -54,7 +55,7 @@ class MissionProgress:
 
     @property
     def finished(self) -> bool:
-        return (self.state == MISSION_STATE_COMPLETE or self.landed
+        return (self.state == mavlink.MISSION_STATE_COMPLETE or self.landed
                 or (self.state == 0 and self.total > 0 and self.reached >= self.total - 1))
 
 
@@ -130,7 +131,7 @@ class ProgressTracker:
     def _update(self) -> None:
         snap = self.snapshot()
         for f in list(self._followers):
-            if snap.state in (MISSION_STATE_ACTIVE, MISSION_STATE_PAUSED):
+            if snap.state in (mavlink.MISSION_STATE_ACTIVE, mavlink.MISSION_STATE_PAUSED):
                 f.active = True
             if snap != f.last and f.callback is not None:
                 f.callback(snap)

@@ -34,12 +34,8 @@ from collections.abc import Sequence
 from pymavlink.dialects.v20 import common as mavlink
 
 from missions.errors import MissionError
-from missions.items import MAV_MISSION_TYPE_ALL, MAX_PLAN_ITEMS, MISSION_TYPE_NAMES, ItemFieldError, MissionItem
+from missions.items import MAX_PLAN_ITEMS, MISSION_TYPE_NAMES, ItemFieldError, MissionItem
 from missions.protocol import (
-    MAV_MISSION_ACCEPTED,
-    MAV_MISSION_DENIED,
-    MAV_MISSION_INVALID,
-    MAV_MISSION_OPERATION_CANCELLED,
     FailReason,
     Step,
     TransferDone,
@@ -52,9 +48,6 @@ from missions.protocol import (
 
 __all__ = ["MissionClientTransfer"]
 
-MAV_CMD_DO_SET_MISSION_CURRENT = 224
-_MAV_RESULT_ACCEPTED = 0
-_MAV_RESULT_IN_PROGRESS = 5
 
 
 class MissionClientTransfer:
@@ -154,7 +147,7 @@ class MissionClientTransfer:
             self._opening = mavlink.MAVLink_mission_set_current_message(*self._target, seq)
         else:
             self._opening = mavlink.MAVLink_command_long_message(
-                *self._target, MAV_CMD_DO_SET_MISSION_CURRENT, 0, float(seq), 0, 0, 0, 0, 0, 0)
+                *self._target, mavlink.MAV_CMD_DO_SET_MISSION_CURRENT, 0, float(seq), 0, 0, 0, 0, 0, 0)
         return self._send_opening(now_s)
 
     def cancel(self, now_s: float) -> Step:
@@ -163,7 +156,7 @@ class MissionClientTransfer:
         if self._op is None:
             return step
         if self._op in (TransferOp.UPLOAD, TransferOp.DOWNLOAD):
-            step.messages.append(self._ack(MAV_MISSION_OPERATION_CANCELLED))
+            step.messages.append(self._ack(mavlink.MAV_MISSION_OPERATION_CANCELLED))
         return self._finish_failed(step, FailReason.CANCELLED, detail="cancelled by the caller")
 
     # -- driving ------------------------------------------------------------------------------
@@ -180,7 +173,7 @@ class MissionClientTransfer:
                         "MISSION_ITEM_INT", "MISSION_ITEM"):
             return step
         if int(msg.mission_type) != self._mtype and not (
-                self._op is TransferOp.CLEAR and self._mtype == MAV_MISSION_TYPE_ALL):
+                self._op is TransferOp.CLEAR and self._mtype == mavlink.MAV_MISSION_TYPE_ALL):
             return step
         self._last_rx_s = now_s
         if self._op is TransferOp.UPLOAD:
@@ -236,9 +229,9 @@ class MissionClientTransfer:
                 self._sent_max = seq
                 step.events.append(TransferProgress(self._op, self._mtype, seq + 1, self._count))
         elif kind == "MISSION_ACK":
-            if msg.type == MAV_MISSION_ACCEPTED and self._count > 0 and not self._answered:
+            if msg.type == mavlink.MAV_MISSION_ACCEPTED and self._count > 0 and not self._answered:
                 return  # a late re-ACK of the previous upload: nothing of this one was asked for yet
-            if msg.type == MAV_MISSION_ACCEPTED and self._sent_max < self._count - 1:
+            if msg.type == mavlink.MAV_MISSION_ACCEPTED and self._sent_max < self._count - 1:
                 self._finish_failed(step, FailReason.PROTOCOL,
                                     detail=f"ACCEPTED after {self._sent_max + 1} of {self._count} items")
             else:
@@ -249,7 +242,7 @@ class MissionClientTransfer:
             self._answered = True
             self._count = int(msg.count)
             if self._count == 0:
-                step.messages.append(self._ack(MAV_MISSION_ACCEPTED))
+                step.messages.append(self._ack(mavlink.MAV_MISSION_ACCEPTED))
                 self._finish_done(step, items=())
                 return
             step.messages.append(self._request(0))
@@ -260,27 +253,27 @@ class MissionClientTransfer:
             try:
                 item = MissionItem.from_message(msg, mission_type=self._mtype)
             except ItemFieldError as exc:
-                step.messages.append(self._ack(MAV_MISSION_INVALID))
+                step.messages.append(self._ack(mavlink.MAV_MISSION_INVALID))
                 self._finish_failed(step, FailReason.PROTOCOL, detail=f"the vehicle sent an item that does not "
                                     f"fit MISSION_ITEM_INT: {exc}")
                 return
             self._items.append(item)
             step.events.append(TransferProgress(self._op, self._mtype, len(self._items), self._count))
             if len(self._items) == self._count:
-                step.messages.append(self._ack(MAV_MISSION_ACCEPTED))
+                step.messages.append(self._ack(mavlink.MAV_MISSION_ACCEPTED))
                 self._finish_done(step, items=tuple(self._items))
                 return
             step.messages.append(self._request(len(self._items)))
             self._last_tx_s = now_s
-        elif kind == "MISSION_ACK" and msg.type != MAV_MISSION_ACCEPTED:
+        elif kind == "MISSION_ACK" and msg.type != mavlink.MAV_MISSION_ACCEPTED:
             self._finish_by_ack(msg, step)
 
     def _handle_set_current(self, msg, kind: str, step: Step) -> None:
         if kind == "MISSION_CURRENT" and int(msg.seq) == self._set_seq:
             self._finish_done(step)
-        elif (kind == "COMMAND_ACK" and msg.command == MAV_CMD_DO_SET_MISSION_CURRENT
-              and msg.result not in (_MAV_RESULT_ACCEPTED, _MAV_RESULT_IN_PROGRESS)):
-            self._finish_failed(step, FailReason.RESULT, MAV_MISSION_DENIED,
+        elif (kind == "COMMAND_ACK" and msg.command == mavlink.MAV_CMD_DO_SET_MISSION_CURRENT
+              and msg.result not in (mavlink.MAV_RESULT_ACCEPTED, mavlink.MAV_RESULT_IN_PROGRESS)):
+            self._finish_failed(step, FailReason.RESULT, mavlink.MAV_MISSION_DENIED,
                                 detail=f"COMMAND_ACK result {msg.result} for seq {self._set_seq}")
 
     # -- helpers ------------------------------------------------------------------------------
@@ -316,7 +309,7 @@ class MissionClientTransfer:
         return mavlink.MAVLink_mission_ack_message(*self._target, result, self._mtype)
 
     def _finish_by_ack(self, msg, step: Step) -> None:
-        if msg.type == MAV_MISSION_ACCEPTED:
+        if msg.type == mavlink.MAV_MISSION_ACCEPTED:
             self._finish_done(step)
         else:
             self._finish_failed(step, FailReason.RESULT, int(msg.type),

@@ -39,14 +39,8 @@ from dataclasses import dataclass, field
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from missions.items import MAV_MISSION_TYPE_ALL, MISSION_TYPE_NAMES, ItemFieldError, MissionItem, renumber
+from missions.items import MISSION_TYPE_NAMES, ItemFieldError, MissionItem, renumber
 from missions.protocol import (
-    MAV_MISSION_ACCEPTED,
-    MAV_MISSION_DENIED,
-    MAV_MISSION_INVALID,
-    MAV_MISSION_INVALID_SEQUENCE,
-    MAV_MISSION_NO_SPACE,
-    MAV_MISSION_UNSUPPORTED,
     PlanAccepted,
     PlanCleared,
     SetCurrentRequested,
@@ -61,7 +55,6 @@ __all__ = ["MissionTransferServer", "ItemCheck", "PlanCheck"]
 
 ItemCheck = Callable[[MissionItem], int]
 PlanCheck = Callable[[Sequence[MissionItem]], int]
-_SEVERITY_WARNING = 4
 #: The MAV_MISSION_RESULT for an item field that does not fit its wire type (INVALID_PARAM1..7).
 _FIELD_RESULTS = {"param1": 6, "param2": 7, "param3": 8, "param4": 9, "x": 10, "y": 11, "z": 12}
 
@@ -193,10 +186,10 @@ class MissionTransferServer:
         mtype = int(msg.mission_type)
         up = self._upload
         if mtype not in self._plans:
-            step.messages.append(self._ack(peer, MAV_MISSION_UNSUPPORTED, mtype))
+            step.messages.append(self._ack(peer, mavlink.MAV_MISSION_UNSUPPORTED, mtype))
             return
         if up is not None and up.peer != peer:
-            step.messages.append(self._ack(peer, MAV_MISSION_DENIED, mtype))
+            step.messages.append(self._ack(peer, mavlink.MAV_MISSION_DENIED, mtype))
             return
         if up is not None and up.mission_type == mtype and up.count == msg.count and not up.items:
             up.last_rx_s = now_s  # our first request was lost: ask again
@@ -205,8 +198,8 @@ class MissionTransferServer:
         if up is not None:
             self._fail(step, None, "restarted by a new MISSION_COUNT", reply=False)
         if msg.count > self.max_items(mtype):
-            step.messages.append(self._ack(peer, MAV_MISSION_NO_SPACE, mtype))
-            step.events.append(UploadFailed(mtype, MAV_MISSION_NO_SPACE,
+            step.messages.append(self._ack(peer, mavlink.MAV_MISSION_NO_SPACE, mtype))
+            step.events.append(UploadFailed(mtype, mavlink.MAV_MISSION_NO_SPACE,
                                             f"{msg.count} items > {self.max_items(mtype)}", peer))
             return
         if msg.count == 0:
@@ -222,7 +215,7 @@ class MissionTransferServer:
             done = self._finished
             if (done is not None and done.peer == peer and done.mission_type == int(msg.mission_type)
                     and msg.seq == done.count - 1 and now_s - done.at_s < self.timeouts.silence_s):
-                step.messages.append(self._ack(peer, MAV_MISSION_ACCEPTED, done.mission_type))
+                step.messages.append(self._ack(peer, mavlink.MAV_MISSION_ACCEPTED, done.mission_type))
             return
         up.last_rx_s = now_s
         if msg.seq != len(up.items):
@@ -232,11 +225,11 @@ class MissionTransferServer:
         try:
             item = MissionItem.from_message(msg, mission_type=up.mission_type)
         except ItemFieldError as exc:  # e.g. an infinite altitude: refuse it, as PX4 and ArduPilot do
-            code = _FIELD_RESULTS.get(exc.field, MAV_MISSION_INVALID)
+            code = _FIELD_RESULTS.get(exc.field, mavlink.MAV_MISSION_INVALID)
             self._fail(step, code, f"item {msg.seq} rejected: {exc} ({result_name(code)})")
             return
-        code = self._check_item(item) if self._check_item is not None else MAV_MISSION_ACCEPTED
-        if code != MAV_MISSION_ACCEPTED:
+        code = self._check_item(item) if self._check_item is not None else mavlink.MAV_MISSION_ACCEPTED
+        if code != mavlink.MAV_MISSION_ACCEPTED:
             self._fail(step, code, f"item {item.seq} rejected: {result_name(code)}")
             return
         up.items.append(item)
@@ -244,8 +237,8 @@ class MissionTransferServer:
             self._request_next(step, now_s)
             return
         items = tuple(up.items)
-        code = self._check_plan(items) if self._check_plan is not None else MAV_MISSION_ACCEPTED
-        if code != MAV_MISSION_ACCEPTED:
+        code = self._check_plan(items) if self._check_plan is not None else mavlink.MAV_MISSION_ACCEPTED
+        if code != mavlink.MAV_MISSION_ACCEPTED:
             self._fail(step, code, f"plan rejected: {result_name(code)}")
             return
         self._upload = None
@@ -254,13 +247,13 @@ class MissionTransferServer:
         self._plans[up.mission_type] = items
         plan_id = self._new_plan_id(up.mission_type)
         self._finished = _Finished(peer, up.mission_type, up.count, now_s)
-        step.messages.append(self._ack(peer, MAV_MISSION_ACCEPTED, up.mission_type))
+        step.messages.append(self._ack(peer, mavlink.MAV_MISSION_ACCEPTED, up.mission_type))
         step.events.append(PlanAccepted(up.mission_type, items, plan_id, peer))
 
     def _on_request_list(self, msg, peer, now_s, step: Step) -> None:
         mtype = int(msg.mission_type)
         if mtype not in self._plans:
-            step.messages.append(self._ack(peer, MAV_MISSION_UNSUPPORTED, mtype))
+            step.messages.append(self._ack(peer, mavlink.MAV_MISSION_UNSUPPORTED, mtype))
             return
         step.messages.append(mavlink.MAVLink_mission_count_message(
             peer[0], peer[1], len(self._plans[mtype]), mtype))
@@ -269,10 +262,10 @@ class MissionTransferServer:
         mtype = int(msg.mission_type)
         plan = self._plans.get(mtype)
         if plan is None:
-            step.messages.append(self._ack(peer, MAV_MISSION_UNSUPPORTED, mtype))
+            step.messages.append(self._ack(peer, mavlink.MAV_MISSION_UNSUPPORTED, mtype))
             return
         if not 0 <= msg.seq < len(plan):
-            step.messages.append(self._ack(peer, MAV_MISSION_INVALID_SEQUENCE, mtype))
+            step.messages.append(self._ack(peer, mavlink.MAV_MISSION_INVALID_SEQUENCE, mtype))
             return
         item = plan[msg.seq]
         if msg.get_type() == "MISSION_REQUEST_INT":
@@ -283,14 +276,14 @@ class MissionTransferServer:
     def _on_ack(self, msg, peer, now_s, step: Step) -> None:
         up = self._upload
         if up is not None and up.peer == peer and up.mission_type == int(msg.mission_type):
-            if msg.type != MAV_MISSION_ACCEPTED:
+            if msg.type != mavlink.MAV_MISSION_ACCEPTED:
                 self._fail(step, None, f"cancelled by the peer ({result_name(msg.type)})", reply=False)
 
     def _on_clear(self, msg, peer, now_s, step: Step) -> None:
         mtype = int(msg.mission_type)
-        types = self.mission_types if mtype == MAV_MISSION_TYPE_ALL else (mtype,)
-        if mtype != MAV_MISSION_TYPE_ALL and mtype not in self._plans:
-            step.messages.append(self._ack(peer, MAV_MISSION_UNSUPPORTED, mtype))
+        types = self.mission_types if mtype == mavlink.MAV_MISSION_TYPE_ALL else (mtype,)
+        if mtype != mavlink.MAV_MISSION_TYPE_ALL and mtype not in self._plans:
+            step.messages.append(self._ack(peer, mavlink.MAV_MISSION_UNSUPPORTED, mtype))
             return
         up = self._upload
         if up is not None and up.mission_type in types:
@@ -298,14 +291,14 @@ class MissionTransferServer:
         for t in types:
             self._plans[t] = ()
             step.events.append(PlanCleared(t, self._new_plan_id(t), peer))
-        step.messages.append(self._ack(peer, MAV_MISSION_ACCEPTED, mtype))
+        step.messages.append(self._ack(peer, mavlink.MAV_MISSION_ACCEPTED, mtype))
 
     def _on_set_current(self, msg, peer, now_s, step: Step) -> None:
         if 0 <= msg.seq < len(self._plans.get(0, ())):
             step.events.append(SetCurrentRequested(int(msg.seq), peer))
         else:
             text = f"set current: no mission item {msg.seq}".encode()
-            step.messages.append(mavlink.MAVLink_statustext_message(_SEVERITY_WARNING, text))
+            step.messages.append(mavlink.MAVLink_statustext_message(mavlink.MAV_SEVERITY_WARNING, text))
 
     _HANDLERS = {
         "MISSION_COUNT": _on_count,
@@ -344,7 +337,7 @@ class MissionTransferServer:
 
     def _clear(self, mtype: int, peer, step: Step) -> None:
         self._plans[mtype] = ()
-        step.messages.append(self._ack(peer, MAV_MISSION_ACCEPTED, mtype))
+        step.messages.append(self._ack(peer, mavlink.MAV_MISSION_ACCEPTED, mtype))
         step.events.append(PlanCleared(mtype, self._new_plan_id(mtype), peer))
 
     def _new_plan_id(self, mission_type: int) -> int:

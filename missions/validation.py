@@ -16,40 +16,27 @@ from __future__ import annotations
 import math
 from collections.abc import Collection, Sequence
 
-from missions.items import (
-    GLOBAL_FRAMES,
-    MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION,
-    MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION,
-    MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION,
-    MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION,
-    MAV_CMD_NAV_FENCE_RETURN_POINT,
-    MAV_CMD_NAV_RALLY_POINT,
-    MAV_FRAME_MISSION,
-    MAV_MISSION_TYPE_FENCE,
-    MAV_MISSION_TYPE_MISSION,
-    MAV_MISSION_TYPE_RALLY,
-    MissionItem,
-)
-from missions.protocol import (
-    MAV_MISSION_ACCEPTED,
-    MAV_MISSION_INVALID,
-    MAV_MISSION_INVALID_PARAM5_X,
-    MAV_MISSION_INVALID_PARAM6_Y,
-    MAV_MISSION_INVALID_PARAM7,
-    MAV_MISSION_UNSUPPORTED,
-    MAV_MISSION_UNSUPPORTED_FRAME,
-)
+from pymavlink.dialects.v20 import common as mavlink
+
+from missions.items import GLOBAL_FRAMES, MissionItem
 
 __all__ = ["check_item", "check_plan", "FENCE_COMMANDS", "RALLY_COMMANDS", "POSITIONAL_MISSION_COMMANDS"]
 
-MAV_MISSION_INVALID_PARAM1 = 6
-MAV_CMD_NAV_LOITER_TO_ALT = 31
-
-FENCE_COMMANDS = frozenset(range(MAV_CMD_NAV_FENCE_RETURN_POINT, MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION + 1))
+#: The fence vertex commands: param1 is the vertex count of the polygon the item belongs to.
+_VERTEX_COMMANDS = (mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION,
+                    mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION)
+#: The fence items that are a shape (a polygon's vertex or a circle), not the return point.
+_SHAPE_COMMANDS = (*_VERTEX_COMMANDS, mavlink.MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION,
+                   mavlink.MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION)
+FENCE_COMMANDS = frozenset({mavlink.MAV_CMD_NAV_FENCE_RETURN_POINT, *_SHAPE_COMMANDS})
 #: NAV_LOITER_TO_ALT in rally plans is a PX4 extension; we accept it as PX4 does.
-RALLY_COMMANDS = frozenset({MAV_CMD_NAV_RALLY_POINT, MAV_CMD_NAV_LOITER_TO_ALT})
+RALLY_COMMANDS = frozenset({mavlink.MAV_CMD_NAV_RALLY_POINT, mavlink.MAV_CMD_NAV_LOITER_TO_ALT})
 #: Mission commands (NAV_*) whose x/y/z are a position and must be in a global frame.
-POSITIONAL_MISSION_COMMANDS = frozenset({16, 17, 18, 19, 21, 22, 31, 82, 84, 85})
+POSITIONAL_MISSION_COMMANDS = frozenset({
+    mavlink.MAV_CMD_NAV_WAYPOINT, mavlink.MAV_CMD_NAV_LOITER_UNLIM, mavlink.MAV_CMD_NAV_LOITER_TURNS,
+    mavlink.MAV_CMD_NAV_LOITER_TIME, mavlink.MAV_CMD_NAV_LAND, mavlink.MAV_CMD_NAV_TAKEOFF,
+    mavlink.MAV_CMD_NAV_LOITER_TO_ALT, mavlink.MAV_CMD_NAV_SPLINE_WAYPOINT, mavlink.MAV_CMD_NAV_VTOL_TAKEOFF,
+    mavlink.MAV_CMD_NAV_VTOL_LAND})
 
 
 def check_item(item: MissionItem, supported_commands: Collection[int] | None = None) -> int:
@@ -63,68 +50,66 @@ def check_item(item: MissionItem, supported_commands: Collection[int] | None = N
       a non-finite altitude on a positional item INVALID_PARAM7.
     """
     mtype = item.mission_type
-    if mtype == MAV_MISSION_TYPE_MISSION:
-        if item.command in FENCE_COMMANDS or item.command in RALLY_COMMANDS - {MAV_CMD_NAV_LOITER_TO_ALT}:
-            return MAV_MISSION_UNSUPPORTED
+    if mtype == mavlink.MAV_MISSION_TYPE_MISSION:
+        if item.command in FENCE_COMMANDS or item.command in RALLY_COMMANDS - {mavlink.MAV_CMD_NAV_LOITER_TO_ALT}:
+            return mavlink.MAV_MISSION_UNSUPPORTED
         if supported_commands is not None and item.command not in supported_commands:
-            return MAV_MISSION_UNSUPPORTED
+            return mavlink.MAV_MISSION_UNSUPPORTED
         positional = item.command in POSITIONAL_MISSION_COMMANDS
-        if item.frame == MAV_FRAME_MISSION:
-            return MAV_MISSION_UNSUPPORTED_FRAME if positional else MAV_MISSION_ACCEPTED
+        if item.frame == mavlink.MAV_FRAME_MISSION:
+            return mavlink.MAV_MISSION_UNSUPPORTED_FRAME if positional else mavlink.MAV_MISSION_ACCEPTED
         if item.frame not in GLOBAL_FRAMES:
-            return MAV_MISSION_UNSUPPORTED_FRAME
+            return mavlink.MAV_MISSION_UNSUPPORTED_FRAME
         if not positional:
-            return MAV_MISSION_ACCEPTED
-    elif mtype == MAV_MISSION_TYPE_FENCE:
+            return mavlink.MAV_MISSION_ACCEPTED
+    elif mtype == mavlink.MAV_MISSION_TYPE_FENCE:
         if item.command not in FENCE_COMMANDS:
-            return MAV_MISSION_UNSUPPORTED
+            return mavlink.MAV_MISSION_UNSUPPORTED
         if item.frame not in GLOBAL_FRAMES:
-            return MAV_MISSION_UNSUPPORTED_FRAME
-        if item.command in (MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION, MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION):
+            return mavlink.MAV_MISSION_UNSUPPORTED_FRAME
+        if item.command in (mavlink.MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION, mavlink.MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION):
             if not (item.param1 > 0 and math.isfinite(item.param1)):
-                return MAV_MISSION_INVALID_PARAM1
-    elif mtype == MAV_MISSION_TYPE_RALLY:
+                return mavlink.MAV_MISSION_INVALID_PARAM1
+    elif mtype == mavlink.MAV_MISSION_TYPE_RALLY:
         if item.command not in RALLY_COMMANDS:
-            return MAV_MISSION_UNSUPPORTED
+            return mavlink.MAV_MISSION_UNSUPPORTED
         if item.frame not in GLOBAL_FRAMES:
-            return MAV_MISSION_UNSUPPORTED_FRAME
+            return mavlink.MAV_MISSION_UNSUPPORTED_FRAME
     else:
-        return MAV_MISSION_UNSUPPORTED
+        return mavlink.MAV_MISSION_UNSUPPORTED
     return _check_position(item)
 
 
 def _check_position(item: MissionItem) -> int:
     if not -900_000_000 <= item.x <= 900_000_000:
-        return MAV_MISSION_INVALID_PARAM5_X
+        return mavlink.MAV_MISSION_INVALID_PARAM5_X
     if not -1_800_000_000 <= item.y <= 1_800_000_000:
-        return MAV_MISSION_INVALID_PARAM6_Y
-    if item.command not in (MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION, MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION,
-                            MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION, MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION):
+        return mavlink.MAV_MISSION_INVALID_PARAM6_Y
+    if item.command not in _SHAPE_COMMANDS:
         if not math.isfinite(item.z):
-            return MAV_MISSION_INVALID_PARAM7
-    return MAV_MISSION_ACCEPTED
+            return mavlink.MAV_MISSION_INVALID_PARAM7
+    return mavlink.MAV_MISSION_ACCEPTED
 
 
 def check_plan(items: Sequence[MissionItem]) -> int:
     """Whole-plan check: fence polygons are runs of consecutive vertices, each vertex's param1 equal
     to the run's length, at least 3 (otherwise INVALID_PARAM1 / INVALID). Missions and rally pass."""
-    if not items or items[0].mission_type != MAV_MISSION_TYPE_FENCE:
-        return MAV_MISSION_ACCEPTED
+    if not items or items[0].mission_type != mavlink.MAV_MISSION_TYPE_FENCE:
+        return mavlink.MAV_MISSION_ACCEPTED
     i = 0
-    vertex_cmds = (MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION, MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION)
     while i < len(items):
         item = items[i]
-        if item.command not in vertex_cmds:
+        if item.command not in _VERTEX_COMMANDS:
             i += 1
             continue
         count = _vertex_count(item)
         if count < 3 or i + count > len(items):
-            return MAV_MISSION_INVALID_PARAM1
+            return mavlink.MAV_MISSION_INVALID_PARAM1
         run = items[i:i + count]
         if any(v.command != item.command or _vertex_count(v) != count for v in run):
-            return MAV_MISSION_INVALID
+            return mavlink.MAV_MISSION_INVALID
         i += count
-    return MAV_MISSION_ACCEPTED
+    return mavlink.MAV_MISSION_ACCEPTED
 
 
 def _vertex_count(item: MissionItem) -> int:

@@ -26,16 +26,10 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from pymavlink.dialects.v20 import common as mavlink
+
 from missions.errors import MissionFileError
-from missions.items import (
-    GLOBAL_FRAMES,
-    LOCAL_FRAMES,
-    MAV_CMD_NAV_WAYPOINT,
-    MAX_PLAN_ITEMS,
-    MissionItem,
-    local_xy,
-    renumber,
-)
+from missions.items import GLOBAL_FRAMES, LOCAL_FRAMES, MAX_PLAN_ITEMS, MissionItem, local_xy, renumber
 from planner.geo import from_e7, to_e7
 
 __all__ = ["WaypointFile", "read_wpl", "write_wpl", "loads_wpl", "dumps_wpl"]
@@ -75,7 +69,7 @@ def dumps_wpl(wp: WaypointFile) -> str:
     if home is None:
         first = next((i for i in wp.items if i.is_global), None)
         home = (first.lat, first.lon, 0.0) if first is not None else (0.0, 0.0, 0.0)
-    home_item = MissionItem.at(0, MAV_CMD_NAV_WAYPOINT, home[0], home[1], home[2], frame=0, current=1)
+    home_item = MissionItem.at(0, mavlink.MAV_CMD_NAV_WAYPOINT, home[0], home[1], home[2], frame=0, current=1)
     lines = [HEADER, _line(0, home_item)]
     lines += [_line(i + 1, it.with_seq(i + 1, current=0)) for i, it in enumerate(wp.items)]
     return "\n".join(lines) + "\n"

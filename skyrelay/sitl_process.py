@@ -48,14 +48,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from pymavlink import mavutil
+from pymavlink.dialects.v20 import ardupilotmega
+from pymavlink.dialects.v20 import common as mavlink
 
 __all__ = ["SitlProcess", "SitlMissing", "sitl_binary", "PX4_ENV", "ARDUPILOT_ENV", "free_instance"]
 
 PX4_ENV, ARDUPILOT_ENV = "SKYRELAY_PX4_SITL", "SKYRELAY_ARDUPILOT_SITL"
-MAV_SYS_STATUS_PREARM_CHECK = 0x10000000
-EKF_POS_HORIZ_ABS, EKF_CONST_POS_MODE = 16, 128  # EKF_STATUS_FLAGS
-MAV_STATE_STANDBY = 3
-GPS_FIX_3D = 3
 
 
 class SitlMissing(RuntimeError):
@@ -188,16 +186,18 @@ class SitlProcess:
                 if msg is None or msg.get_srcSystem() != self.sysid:
                     continue
                 kind, now = msg.get_type(), time.monotonic() - started
-                if kind == "HEARTBEAT" and msg.get_srcComponent() == 1 and msg.system_status == MAV_STATE_STANDBY:
+                standby = mavlink.MAV_STATE_STANDBY
+                if kind == "HEARTBEAT" and msg.get_srcComponent() == 1 and msg.system_status == standby:
                     seen.setdefault("standby", now)
-                elif kind == "GPS_RAW_INT" and msg.fix_type >= GPS_FIX_3D:
+                elif kind == "GPS_RAW_INT" and msg.fix_type >= mavlink.GPS_FIX_TYPE_3D_FIX:
                     seen.setdefault("gps", now)
                 elif kind == "GLOBAL_POSITION_INT" and (msg.lat or msg.lon):
                     seen.setdefault("position", now)
-                elif kind == "SYS_STATUS" and msg.onboard_control_sensors_health & MAV_SYS_STATUS_PREARM_CHECK:
+                elif (kind == "SYS_STATUS"
+                      and msg.onboard_control_sensors_health & mavlink.MAV_SYS_STATUS_PREARM_CHECK):
                     seen.setdefault("prearm", now)
-                elif (kind == "EKF_STATUS_REPORT" and msg.flags & EKF_POS_HORIZ_ABS
-                      and not msg.flags & EKF_CONST_POS_MODE):
+                elif (kind == "EKF_STATUS_REPORT" and msg.flags & ardupilotmega.EKF_POS_HORIZ_ABS
+                      and not msg.flags & ardupilotmega.EKF_CONST_POS_MODE):
                     seen.setdefault("ekf", now)
                 if needed <= set(seen):
                     return seen

@@ -15,7 +15,7 @@ from collections.abc import Callable
 from pymavlink.dialects.v20 import common as mavlink
 
 from missions.fence import circle_items, rally_point
-from missions.items import MAV_CMD_NAV_WAYPOINT, MissionItem, renumber
+from missions.items import MissionItem, renumber
 from missions.transfer import MissionClientTransfer, MissionTransferServer
 from planner.geo import to_e7
 
@@ -29,7 +29,7 @@ def mission_plan(n: int, mission_type: int = 0) -> list[MissionItem]:
     for i in range(n):
         lat, lon = 47.3977420 + 1e-5 * (i % 97), 8.5455940 + 1e-5 * (i // 97)
         if mission_type == 0:
-            item = MissionItem.at(i, MAV_CMD_NAV_WAYPOINT, lat, lon, 10.0 + i % 50,
+            item = MissionItem.at(i, mavlink.MAV_CMD_NAV_WAYPOINT, lat, lon, 10.0 + i % 50,
                                   params=(0.0, 2.0, 0.0, float("nan")), current=int(i == 0))
         elif mission_type == 1:
             item = circle_items((to_e7(lat), to_e7(lon)), 5.0 + i % 7, inclusion=False)[0]

@@ -17,14 +17,13 @@ import pytest
 from autopilot_targets import TARGETS, open_target
 from missions_fixtures import mission_plan
 from pymavlink import mavutil
+from pymavlink.dialects.v20 import common as mavlink
 
 from missions.client import MissionClient
 from missions.items import MissionItem, items_match, renumber
 from missions.modes import Meaning
 from missions.plan_file import MissionPlan, read_plan, write_plan
 from skyrelay.cli import main
-
-MAV_CMD_NAV_WAYPOINT, MAV_CMD_NAV_TAKEOFF, MAV_CMD_NAV_LAND = 16, 22, 21
 
 
 @pytest.fixture(scope="module", params=[pytest.param(t, marks=pytest.mark.sitl) if t.endswith("-sitl") else t
@@ -55,9 +54,9 @@ def flyable(home: tuple[float, float, float], n: int) -> list[MissionItem]:
     acceptance radius), a landing last (``n`` = 1: the take-off alone, after which it holds in the air)."""
     lat, lon, _ = home
     metre_lon = 1.0 / (111_320.0 * math.cos(math.radians(lat)))
-    items = [MissionItem.at(0, MAV_CMD_NAV_TAKEOFF, lat, lon, 10.0, params=(0, 0, 0, math.nan))]
+    items = [MissionItem.at(0, mavlink.MAV_CMD_NAV_TAKEOFF, lat, lon, 10.0, params=(0, 0, 0, math.nan))]
     for i in range(1, n):
-        command = MAV_CMD_NAV_LAND if i == n - 1 else MAV_CMD_NAV_WAYPOINT
+        command = mavlink.MAV_CMD_NAV_LAND if i == n - 1 else mavlink.MAV_CMD_NAV_WAYPOINT
         items.append(MissionItem.at(i, command, lat, lon + 0.1 * i * metre_lon, 10.0,
                                     params=(0, 0, 0, math.nan)))
     return list(renumber(items, 0))

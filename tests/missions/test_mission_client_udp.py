@@ -20,8 +20,6 @@ from missions.modes import Meaning
 from missions.protocol import TransferTimeouts
 from missions.transfer import MissionTransferServer
 
-MAV_AUTOPILOT_PX4 = 12
-
 
 class UdpVehicle:
     """A vehicle on a UDP socket: heartbeats to ``client_port``, mission server, scripted commands."""
@@ -115,7 +113,7 @@ def vehicle_and_client(request):
         vehicle.close()
 
 
-@pytest.mark.parametrize("vehicle_and_client", [(MAV_AUTOPILOT_PX4, True)], indirect=True)
+@pytest.mark.parametrize("vehicle_and_client", [(mavlink.MAV_AUTOPILOT_PX4, True)], indirect=True)
 def test_lost_final_acks_are_resolved_by_reading_the_plan_back(vehicle_and_client):
     vehicle, client = vehicle_and_client
     plan = mission_plan(30)
@@ -127,7 +125,7 @@ def test_lost_final_acks_are_resolved_by_reading_the_plan_back(vehicle_and_clien
         client.upload(plan)
 
 
-@pytest.mark.parametrize("vehicle_and_client", [(MAV_AUTOPILOT_PX4, False)], indirect=True)
+@pytest.mark.parametrize("vehicle_and_client", [(mavlink.MAV_AUTOPILOT_PX4, False)], indirect=True)
 def test_refused_commands_and_disarm_mid_mission_are_errors(vehicle_and_client):
     vehicle, client = vehicle_and_client
     client.upload(mission_plan(4))
@@ -152,7 +150,7 @@ def test_refused_commands_and_disarm_mid_mission_are_errors(vehicle_and_client):
     assert ok.result(timeout=5).reached == 3
 
 
-@pytest.mark.parametrize("vehicle_and_client", [(MAV_AUTOPILOT_PX4, False)], indirect=True)
+@pytest.mark.parametrize("vehicle_and_client", [(mavlink.MAV_AUTOPILOT_PX4, False)], indirect=True)
 def test_temporarily_rejected_mission_mode_is_tried_again_while_patience_lasts(vehicle_and_client):
     """MAV_RESULT_TEMPORARILY_REJECTED "Retrying later should work" (MAVLink): PX4 v1.15.4 answers the
     mission-mode switch so until it has checked the mission just uploaded. ``start_flight`` waits it

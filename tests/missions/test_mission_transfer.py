@@ -19,7 +19,7 @@ from missions.errors import (
     MissionUnsupportedError,
     MissionUnsupportedFrameError,
 )
-from missions.items import MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION, MAV_CMD_NAV_WAYPOINT, MissionItem, items_match
+from missions.items import MissionItem, items_match
 from missions.transfer import (
     FailReason,
     MissionClientTransfer,
@@ -146,8 +146,8 @@ def test_no_space_is_a_named_error_and_keeps_the_old_plan(make_link):
 
 
 @pytest.mark.parametrize(("bad", "error"), [
-    (MissionItem(5, 6, MAV_CMD_NAV_WAYPOINT, x=950_000_000, y=85_000_000, z=10), MissionInvalidParam5XError),
-    (MissionItem(5, 1, MAV_CMD_NAV_WAYPOINT, x=1, y=1, z=10), MissionUnsupportedFrameError),
+    (MissionItem(5, 6, mavlink.MAV_CMD_NAV_WAYPOINT, x=950_000_000, y=85_000_000, z=10), MissionInvalidParam5XError),
+    (MissionItem(5, 1, mavlink.MAV_CMD_NAV_WAYPOINT, x=1, y=1, z=10), MissionUnsupportedFrameError),
     (MissionItem(5, 6, 5100, x=473_977_420, y=85_455_940, z=10), MissionUnsupportedError),
 ])
 def test_rejected_item_fails_with_its_result_and_keeps_the_old_plan(make_link, bad, error):
@@ -163,11 +163,12 @@ def test_rejected_item_fails_with_its_result_and_keeps_the_old_plan(make_link, b
 
 def test_fence_polygon_with_wrong_vertex_count_is_rejected(make_link):
     link = make_link()
-    fence = [MissionItem.at(i, MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION, 47.39 + i * 1e-4, 8.54, 0,
+    fence = [MissionItem.at(i, mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION, 47.39 + i * 1e-4, 8.54, 0,
                             frame=5, params=(4.0,), mission_type=1) for i in range(3)]
     failed = upload(link, fence)
     assert isinstance(failed.error(), MissionInvalidParam1Error)
-    fence = [MissionItem.at(i, MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION, 47.39 + i * 1e-4, 8.54 + (i % 2) * 1e-4,
+    exclusion = mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION
+    fence = [MissionItem.at(i, exclusion, 47.39 + i * 1e-4, 8.54 + (i % 2) * 1e-4,
                             0, frame=5, params=(3.0,), mission_type=1) for i in range(3)]
     assert isinstance(upload(link, fence), TransferDone)
 

@@ -12,10 +12,11 @@ import functools
 import math
 from dataclasses import dataclass, field, replace
 
+from pymavlink.dialects.v20 import common as mavlink
+
 from fleet import CellModel, Instance, Job
 from fleet.dispatch import DispatchCore, DispatchOptions, IoDone, Notify, ReadBack, Snapshot, Start, Tick, Upload
 from fleet.telemetry import VehicleSpec
-from missions.items import MAV_CMD_DO_GRIPPER, MAV_CMD_NAV_LAND
 from planner import World
 
 WORLD = {"version": 1, "origin": {"lat": 60.17, "lon": 24.94, "alt": 5.0},
@@ -96,7 +97,7 @@ class ToyVehicle:
         if self.state != 3 or now_s < self.next_item_s:
             return
         it = self.items[self.current]
-        if it.command == MAV_CMD_DO_GRIPPER and it.param2 == 1 and self.miss_grab:
+        if it.command == mavlink.MAV_CMD_DO_GRIPPER and it.param2 == 1 and self.miss_grab:
             self.texts.append("gripper: no parcel in reach")
         if it.x or it.y:
             e = self.world.from_geodetic([[it.x / 1e7, it.y / 1e7, self.world.origin.alt + it.z]])[0]
@@ -105,7 +106,7 @@ class ToyVehicle:
         self.next_item_s += self.item_s  # not from now: a paced mission lasts its planned time
         if self.current == len(self.items):
             self.state, self.armed, self.landed = 5, False, 1
-            if self.items[-1].command == MAV_CMD_NAV_LAND:
+            if self.items[-1].command == mavlink.MAV_CMD_NAV_LAND:
                 self.position = self.home
 
     def snapshot(self, now_s: float) -> Snapshot:

@@ -21,15 +21,14 @@ from fleet.dispatch.events import Snapshot
 from fleet.dispatch.operation import LegWatch, build_leg
 from missions.builder import GRIPPER_GRAB, GRIPPER_RELEASE
 from missions.flight_watch import FlightWatch
-from missions.items import MAV_CMD_NAV_LAND
 from missions.modes import ARDUPILOT, mode_command
 from missions.progress import ProgressTracker
 from planner import World
 from planner.cost import EnergyCost
 
 HOME, PICKUP, DROP = (40.0, 40.0, 0.0), (360.0, 120.0, 0.0), (200.0, 20.0, 0.0)
-ACTIVE = 3
-ON_GROUND, IN_AIR = 1, 2
+ACTIVE = mavlink.MISSION_STATE_ACTIVE
+ON_GROUND, IN_AIR = mavlink.MAV_LANDED_STATE_ON_GROUND, mavlink.MAV_LANDED_STATE_IN_AIR
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +36,7 @@ def leg():
     world = World.from_dict(WORLD)
     built = build_leg(world, HOME, HOME, [(PICKUP, GRIPPER_GRAB), (DROP, GRIPPER_RELEASE)], airborne=False,
                       cruise_alt_m=30.0, speed_mps=10.0, clearance_m=3.0, cost=EnergyCost())
-    assert built.items[-1].command == MAV_CMD_NAV_LAND  # every leg ends with a landing at home
+    assert built.items[-1].command == mavlink.MAV_CMD_NAV_LAND  # every leg ends with a landing at home
     return built
 
 
