@@ -46,6 +46,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
+
 from missions.client import MissionClient  # noqa: E402
 from missions.errors import MissionError  # noqa: E402
 from missions.items import MissionItem, items_match, renumber  # noqa: E402
@@ -58,8 +60,8 @@ FIELDS = ("seq", "frame", "command", "current", "autocontinue", "param1", "param
 
 def plan_of(n: int, home: tuple[float, float, float]) -> tuple[MissionItem, ...]:
     lat0, lon0, _ = home
-    return renumber(MissionItem.at(0, 16, lat0 + 1e-5 * (i % 97), lon0 + 1e-5 * (i // 97), 10.0 + i % 40,
-                                   params=(0.0, 2.0, 0.0, float("nan"))) for i in range(n))
+    return renumber(MissionItem.at(0, mavlink.MAV_CMD_NAV_WAYPOINT, lat0 + 1e-5 * (i % 97), lon0 + 1e-5 * (i // 97),
+                                   10.0 + i % 40, params=(0.0, 2.0, 0.0, float("nan"))) for i in range(n))
 
 
 def open_swarm(speedup: float, vehicles: int = 1) -> Swarm:

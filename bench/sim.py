@@ -39,6 +39,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
+
 from missions.items import MissionItem  # noqa: E402
 from planner.geo import Origin, enu_to_geodetic  # noqa: E402
 from sim import Swarm, SwarmConfig  # noqa: E402
@@ -52,8 +54,8 @@ def square_mission(home: tuple[float, float, float]) -> list[MissionItem]:
     items = []
     for k, (e, n) in enumerate([(80, 0), (80, 80), (0, 80), (0, 0)]):
         lat, lon, _ = enu_to_geodetic(e, n, 0.0, o)
-        items.append(MissionItem.at(k, 16, float(lat), float(lon), 20.0, current=int(k == 0)))
-    items.append(MissionItem(4, 2, 177, param1=0, param2=-1))
+        items.append(MissionItem.at(k, mavlink.MAV_CMD_NAV_WAYPOINT, float(lat), float(lon), 20.0, current=int(k == 0)))
+    items.append(MissionItem(4, mavlink.MAV_FRAME_MISSION, mavlink.MAV_CMD_DO_JUMP, param1=0, param2=-1))  # forever
     return items
 
 

@@ -61,10 +61,10 @@ def operations(world: World, n: int, seed: int):
 
 
 def arm_and_start(client: MissionClient, system: int, tries: int = 3) -> None:
-    """Arm and switch to the mission; an arming the vehicle denies (MAV_RESULT not 0) is tried again."""
+    """Arm and switch to the mission; an arming the vehicle denies (MAV_RESULT not ACCEPTED) is tried again."""
     for _ in range(tries):
         result = client.command(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (1,), system=system)
-        if result == 0:
+        if result == mavlink.MAV_RESULT_ACCEPTED:
             client.start_mission(system=system)
             return
         time.sleep(0.5)

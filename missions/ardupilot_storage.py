@@ -60,7 +60,6 @@ import math
 from dataclasses import replace
 
 import numpy as np
-from pymavlink import mavutil
 from pymavlink.dialects.v20 import common as mavlink
 
 from missions.items import MissionItem
@@ -68,7 +67,14 @@ from missions.items import MissionItem
 __all__ = ["stored_item", "KEPT_PARAMS", "LOCATION_COMMANDS", "FENCE_PARAM1", "FRAME_READ_BACK"]
 
 #: Commands whose x / y / z are stored (``AP_Mission::stored_in_location``).
-LOCATION_COMMANDS = frozenset({16, 17, 18, 19, 21, 22, 30, 31, 82, 92, 179, 189, 191, 201, 84, 85, 94})
+LOCATION_COMMANDS = frozenset({
+    mavlink.MAV_CMD_NAV_WAYPOINT, mavlink.MAV_CMD_NAV_LOITER_UNLIM, mavlink.MAV_CMD_NAV_LOITER_TURNS,
+    mavlink.MAV_CMD_NAV_LOITER_TIME, mavlink.MAV_CMD_NAV_LAND, mavlink.MAV_CMD_NAV_TAKEOFF,
+    mavlink.MAV_CMD_NAV_CONTINUE_AND_CHANGE_ALT, mavlink.MAV_CMD_NAV_LOITER_TO_ALT,
+    mavlink.MAV_CMD_NAV_SPLINE_WAYPOINT, mavlink.MAV_CMD_NAV_GUIDED_ENABLE, mavlink.MAV_CMD_DO_SET_HOME,
+    mavlink.MAV_CMD_DO_LAND_START, mavlink.MAV_CMD_DO_GO_AROUND, mavlink.MAV_CMD_DO_SET_ROI,
+    mavlink.MAV_CMD_NAV_VTOL_TAKEOFF, mavlink.MAV_CMD_NAV_VTOL_LAND, mavlink.MAV_CMD_NAV_PAYLOAD_PLACE,
+})
 
 #: Per command: (param index 0..3, storage kind) for each parameter ArduCopter keeps
 #: (``mavlink_int_to_mission_cmd`` / ``mission_cmd_to_mavlink_int``). Kinds: "u16" / "u8" / "i16"
@@ -76,36 +82,40 @@ LOCATION_COMMANDS = frozenset({16, 17, 18, 19, 21, 22, 30, 31, 82, 92, 179, 189,
 #: kept as loiter_ccw), "sign1" (-1 if negative else 1), "sign1_nan1" (as sign1, NaN gives 1),
 #: "flag_pos" (1 if > 0 else 0).
 KEPT_PARAMS: dict[int, tuple[tuple[int, str], ...]] = {
-    16: ((0, "u16"),),                                   # NAV_WAYPOINT: copter delay s (plane: radius)
-    17: ((2, "abs_u16_signed"),),                        # NAV_LOITER_UNLIM: radius, ccw if negative
-    19: ((0, "u16"), (2, "sign1"), (3, "flag_pos")),     # NAV_LOITER_TIME: s, direction, xtrack
-    20: (),                                              # NAV_RETURN_TO_LAUNCH
-    21: ((0, "u16"), (3, "sign1_nan1")),                 # NAV_LAND: abort alt, yaw direction
-    22: ((0, "u16"),),                                   # NAV_TAKEOFF: minimum pitch (plane)
-    31: ((1, "abs_u16_signed"), (3, "flag_pos")),        # NAV_LOITER_TO_ALT: radius, xtrack
-    82: ((0, "u16"),),                                   # NAV_SPLINE_WAYPOINT: delay s
-    112: ((0, "float"),),                                # CONDITION_DELAY
-    177: ((0, "u16"), (1, "i16")),                       # DO_JUMP: target, repeat count
-    178: ((0, "u8"), (1, "float"), (2, "float")),        # DO_CHANGE_SPEED: type, m/s, throttle %
-    183: ((0, "u8"), (1, "u16")),                        # DO_SET_SERVO: channel, PWM
-    189: (),                                             # DO_LAND_START
-    211: ((0, "u8"), (1, "u8")),                         # DO_GRIPPER: number, action
+    mavlink.MAV_CMD_NAV_WAYPOINT: ((0, "u16"),),                                   # copter delay s (plane: radius)
+    mavlink.MAV_CMD_NAV_LOITER_UNLIM: ((2, "abs_u16_signed"),),                    # radius, ccw if negative
+    mavlink.MAV_CMD_NAV_LOITER_TIME: ((0, "u16"), (2, "sign1"), (3, "flag_pos")),  # s, direction, xtrack
+    mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH: (),
+    mavlink.MAV_CMD_NAV_LAND: ((0, "u16"), (3, "sign1_nan1")),                     # abort alt, yaw direction
+    mavlink.MAV_CMD_NAV_TAKEOFF: ((0, "u16"),),                                    # minimum pitch (plane)
+    mavlink.MAV_CMD_NAV_LOITER_TO_ALT: ((1, "abs_u16_signed"), (3, "flag_pos")),   # radius, xtrack
+    mavlink.MAV_CMD_NAV_SPLINE_WAYPOINT: ((0, "u16"),),                            # delay s
+    mavlink.MAV_CMD_CONDITION_DELAY: ((0, "float"),),
+    mavlink.MAV_CMD_DO_JUMP: ((0, "u16"), (1, "i16")),                             # target, repeat count
+    mavlink.MAV_CMD_DO_CHANGE_SPEED: ((0, "u8"), (1, "float"), (2, "float")),      # type, m/s, throttle %
+    mavlink.MAV_CMD_DO_SET_SERVO: ((0, "u8"), (1, "u16")),                         # channel, PWM
+    mavlink.MAV_CMD_DO_LAND_START: (),
+    mavlink.MAV_CMD_DO_GRIPPER: ((0, "u8"), (1, "u8")),                            # number, action
 }
 
 #: Fence command -> how param1 is kept ("u8": polygon vertex count, "float": circle radius); the return
 #: point (5000) keeps none (``AC_PolyFenceItem`` holds ``vertex_count`` or ``radius``).
-FENCE_PARAM1: dict[int, str | None] = {5001: "u8", 5002: "u8", 5003: "float", 5004: "float", 5000: None}
+FENCE_PARAM1: dict[int, str | None] = {
+    mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION: "u8", mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION: "u8",
+    mavlink.MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION: "float", mavlink.MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION: "float",
+    mavlink.MAV_CMD_NAV_FENCE_RETURN_POINT: None,
+}
 
 _RANGES = {"u16": (0, 65535), "u8": (0, 255), "i16": (-32768, 32767)}
 #: Frame sent -> frame read back (``Location`` keeps only ``relative_alt`` and ``terrain_alt``).
 FRAME_READ_BACK: dict[int, int] = {
-    mavutil.mavlink.MAV_FRAME_GLOBAL: mavutil.mavlink.MAV_FRAME_GLOBAL,
-    mavutil.mavlink.MAV_FRAME_MISSION: mavutil.mavlink.MAV_FRAME_GLOBAL,
-    mavutil.mavlink.MAV_FRAME_GLOBAL_INT: mavutil.mavlink.MAV_FRAME_GLOBAL,
-    mavutil.mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT: mavutil.mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT,
-    mavutil.mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT: mavutil.mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT,
-    mavutil.mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT: mavutil.mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT,
-    mavutil.mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT: mavutil.mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT,
+    mavlink.MAV_FRAME_GLOBAL: mavlink.MAV_FRAME_GLOBAL,
+    mavlink.MAV_FRAME_MISSION: mavlink.MAV_FRAME_GLOBAL,
+    mavlink.MAV_FRAME_GLOBAL_INT: mavlink.MAV_FRAME_GLOBAL,
+    mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT: mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+    mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT: mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+    mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT: mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT,
+    mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT: mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT,
 }
 
 
@@ -145,14 +155,16 @@ def _stored_fence_item(item: MissionItem) -> MissionItem:
         return item  # refused with MAV_MISSION_UNSUPPORTED: nothing is stored
     kind = FENCE_PARAM1[item.command]
     param1 = 0.0 if kind is None else _kept(item.param1, kind)
-    return replace(item, frame=0, param1=param1, param2=0.0, param3=0.0, param4=0.0, z=0.0, autocontinue=0)
+    return replace(item, frame=mavlink.MAV_FRAME_GLOBAL, param1=param1, param2=0.0, param3=0.0, param4=0.0, z=0.0,
+                   autocontinue=0)
 
 
 def _stored_rally_item(item: MissionItem) -> MissionItem:
     if item.command != mavlink.MAV_CMD_NAV_RALLY_POINT or not math.isfinite(item.z):
         return item  # refused (UNSUPPORTED / INVALID_PARAM7): nothing is stored
     z = float(min(32767, max(-32768, math.trunc(float(np.float32(item.z))))))
-    return replace(item, frame=3, param1=0.0, param2=0.0, param3=0.0, param4=0.0, z=z, autocontinue=0)
+    return replace(item, frame=mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT, param1=0.0, param2=0.0, param3=0.0, param4=0.0,
+                   z=z, autocontinue=0)
 
 
 def stored_item(item: MissionItem) -> MissionItem:

@@ -155,11 +155,13 @@ class MissionClient(FlightCommands):
         ``ready_timeout_s`` bounds the wait for a vehicle that is not ready yet (see the module
         docstring); ``waiting(text, seconds_left)`` is called before each retry (reader thread)."""
         sysid = self._system(system)
-        mtype = (items[0].mission_type if items else 0) if mission_type is None else mission_type
+        mtype = mission_type
+        if mtype is None:
+            mtype = items[0].mission_type if items else mavlink.MAV_MISSION_TYPE_MISSION
         v = self._vehicle(sysid)
         wire = v.profile.to_vehicle(items, mtype, home)
         progress = _planned_progress(progress, len(wire) - len(items))
-        if mtype == 0:
+        if mtype == mavlink.MAV_MISSION_TYPE_MISSION:
             v.commands = tuple(i.command for i in items)
         outer: Future = Future()
         ready_deadline = time.monotonic() + ready_timeout_s
@@ -188,7 +190,7 @@ class MissionClient(FlightCommands):
                 return not_ready(exc)
             self._send(v, mavlink.MAVLink_mission_ack_message(sysid, v.transfer.target_component,
                                                               mavlink.MAV_MISSION_OPERATION_CANCELLED, mtype))
-            if not v.profile.atomic_upload and mtype == 0:
+            if not v.profile.atomic_upload and mtype == mavlink.MAV_MISSION_TYPE_MISSION:
                 exc = type(exc)(f"{exc}; {v.profile.name} may now hold a mix of the old and new mission")
             outer.set_exception(exc)
 

@@ -38,7 +38,10 @@ from planner.geo import from_e7, from_plan_coordinate, plan_coordinate, to_e7
 
 __all__ = ["MissionPlan", "read_plan", "write_plan", "loads_plan", "dumps_plan"]
 
-_ALT_MODE = {3: 1, 6: 1, 0: 2, 5: 2, 10: 3, 11: 3}  # frame -> QGC AltitudeMode
+#: frame -> QGC's AltitudeMode (1 relative to home, 2 AMSL, 3 above terrain: QGC's ``AltitudeMode`` enum)
+_ALT_MODE = {mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT: 1, mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT: 1,
+             mavlink.MAV_FRAME_GLOBAL: 2, mavlink.MAV_FRAME_GLOBAL_INT: 2,
+             mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT: 3, mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT: 3}
 
 
 @dataclass(frozen=True)

@@ -33,12 +33,12 @@ false, i.e. in frame 5 (GLOBAL_INT), whatever frame it was sent in, param2..4 0.
 Commands PX4 answers MAV_MISSION_UNSUPPORTED are returned unchanged: nothing is stored, and a verify
 of them would be a guess (so are the few PX4 takes in a global frame that we never send: ROI, gate).
 
->>> from pymavlink import mavutil
+>>> from pymavlink.dialects.v20 import common as mavlink
 >>> from missions.items import MissionItem
->>> sent = MissionItem(0, mavutil.mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT, 16, 0.0, 2.0, 0.0, float("nan"),
-...                    473977420, 85455940, 10.0)
+>>> sent = MissionItem(0, mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT, mavlink.MAV_CMD_NAV_WAYPOINT, 0.0, 2.0, 0.0,
+...                    float("nan"), 473977420, 85455940, 10.0)
 >>> got = stored_item(sent)
->>> got.frame == mavutil.mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, got.param2, got.z
+>>> got.frame == mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, got.param2, got.z
 (True, 2.0, 10.0)
 >>> stored_item(MissionItem(1, 6, 22, 0.0, 0.0, 0.0, -90.0, 473977420, 85455940, 20.0)).param4
 270.0
@@ -50,22 +50,20 @@ import math
 from dataclasses import replace
 
 import numpy as np
-from pymavlink import mavutil
+from pymavlink.dialects.v20 import common as mavlink
 
 from missions.items import MissionItem
 
 __all__ = ["stored_item", "FRAME_READ_BACK", "KEPT_PARAMS"]
 
-_M = mavutil.mavlink
-
 #: Frame sent -> frame a MISSION_REQUEST_INT download returns (``format_mavlink_mission_item``).
 #: Frames absent here are refused (MAV_MISSION_UNSUPPORTED_FRAME).
 FRAME_READ_BACK: dict[int, int] = {
-    _M.MAV_FRAME_GLOBAL: _M.MAV_FRAME_GLOBAL_INT,
-    _M.MAV_FRAME_GLOBAL_INT: _M.MAV_FRAME_GLOBAL_INT,
-    _M.MAV_FRAME_GLOBAL_RELATIVE_ALT: _M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
-    _M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT: _M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
-    _M.MAV_FRAME_MISSION: _M.MAV_FRAME_MISSION,
+    mavlink.MAV_FRAME_GLOBAL: mavlink.MAV_FRAME_GLOBAL_INT,
+    mavlink.MAV_FRAME_GLOBAL_INT: mavlink.MAV_FRAME_GLOBAL_INT,
+    mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT: mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+    mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT: mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+    mavlink.MAV_FRAME_MISSION: mavlink.MAV_FRAME_MISSION,
 }
 
 #: Per command in a global frame: (param index 0..3, kind) of each parameter written back, the rest
@@ -73,28 +71,28 @@ FRAME_READ_BACK: dict[int, int] = {
 #: "flag" (``> 0`` stored as a bit), "u16" (a C float -> ``uint16_t``), "yaw" (degrees, wrapped to
 #: [0, 360) through float32 radians).
 KEPT_PARAMS: dict[int, tuple[tuple[int, str], ...]] = {
-    _M.MAV_CMD_NAV_WAYPOINT: ((0, "float"), (1, "float"), (3, "yaw")),        # hold s, radius m, yaw
-    _M.MAV_CMD_NAV_LOITER_UNLIM: ((2, "float"), (3, "yaw")),                   # radius m, yaw
-    _M.MAV_CMD_NAV_LOITER_TIME: ((0, "float"), (1, "flag"), (2, "float"), (3, "flag")),
-    _M.MAV_CMD_NAV_LAND: ((1, "u16"), (3, "yaw")),                             # precision land, yaw
-    _M.MAV_CMD_NAV_TAKEOFF: ((3, "yaw"),),
-    _M.MAV_CMD_NAV_LOITER_TO_ALT: ((0, "flag"), (1, "float"), (3, "flag")),
-    _M.MAV_CMD_NAV_VTOL_TAKEOFF: ((3, "yaw"),),
-    _M.MAV_CMD_NAV_VTOL_LAND: ((3, "yaw"),),
-    _M.MAV_CMD_NAV_RALLY_POINT: (),
+    mavlink.MAV_CMD_NAV_WAYPOINT: ((0, "float"), (1, "float"), (3, "yaw")),        # hold s, radius m, yaw
+    mavlink.MAV_CMD_NAV_LOITER_UNLIM: ((2, "float"), (3, "yaw")),                   # radius m, yaw
+    mavlink.MAV_CMD_NAV_LOITER_TIME: ((0, "float"), (1, "flag"), (2, "float"), (3, "flag")),
+    mavlink.MAV_CMD_NAV_LAND: ((1, "u16"), (3, "yaw")),                             # precision land, yaw
+    mavlink.MAV_CMD_NAV_TAKEOFF: ((3, "yaw"),),
+    mavlink.MAV_CMD_NAV_LOITER_TO_ALT: ((0, "flag"), (1, "float"), (3, "flag")),
+    mavlink.MAV_CMD_NAV_VTOL_TAKEOFF: ((3, "yaw"),),
+    mavlink.MAV_CMD_NAV_VTOL_LAND: ((3, "yaw"),),
+    mavlink.MAV_CMD_NAV_RALLY_POINT: (),
 }
 
 #: Commands PX4 takes in frame 2 (MISSION) (``parse_mavlink_mission_item``'s second switch, those we use).
 MISSION_FRAME_COMMANDS = frozenset({
-    _M.MAV_CMD_DO_JUMP, _M.MAV_CMD_DO_GRIPPER, _M.MAV_CMD_DO_WINCH, _M.MAV_CMD_DO_CHANGE_SPEED,
-    _M.MAV_CMD_DO_SET_HOME, _M.MAV_CMD_DO_LAND_START, _M.MAV_CMD_NAV_DELAY, _M.MAV_CMD_NAV_RETURN_TO_LAUNCH,
-    _M.MAV_CMD_CONDITION_DELAY, _M.MAV_CMD_CONDITION_DISTANCE, _M.MAV_CMD_DO_SET_ACTUATOR,
-    _M.MAV_CMD_DO_VTOL_TRANSITION,
+    mavlink.MAV_CMD_DO_JUMP, mavlink.MAV_CMD_DO_GRIPPER, mavlink.MAV_CMD_DO_WINCH, mavlink.MAV_CMD_DO_CHANGE_SPEED,
+    mavlink.MAV_CMD_DO_SET_HOME, mavlink.MAV_CMD_DO_LAND_START, mavlink.MAV_CMD_NAV_DELAY,
+    mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH, mavlink.MAV_CMD_CONDITION_DELAY, mavlink.MAV_CMD_CONDITION_DISTANCE,
+    mavlink.MAV_CMD_DO_SET_ACTUATOR, mavlink.MAV_CMD_DO_VTOL_TRANSITION,
 })
 
-_FENCE_VERTICES = frozenset({_M.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION,
-                             _M.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION})
-_FENCE_CIRCLES = frozenset({_M.MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION, _M.MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION})
+_FENCE_VERTICES = frozenset({mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION,
+                             mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION})
+_FENCE_CIRCLES = frozenset({mavlink.MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION, mavlink.MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION})
 _F32 = np.float32
 _TWO_PI = _F32(2.0 * math.pi)
 
@@ -129,24 +127,24 @@ def _kept(value: float, kind: str) -> float:
 
 
 def _stored_fence_item(item: MissionItem) -> MissionItem:
-    if item.frame not in FRAME_READ_BACK or item.frame == _M.MAV_FRAME_MISSION:
+    if item.frame not in FRAME_READ_BACK or item.frame == mavlink.MAV_FRAME_MISSION:
         return item  # refused: nothing is stored
     if item.command in _FENCE_VERTICES:
         param1 = _c_int(float(_F32(item.param1) + _F32(0.5)), 0, 65535)
     elif item.command in _FENCE_CIRCLES:
         param1 = float(_F32(item.param1))
-    elif item.command == _M.MAV_CMD_NAV_FENCE_RETURN_POINT:
+    elif item.command == mavlink.MAV_CMD_NAV_FENCE_RETURN_POINT:
         param1 = 0.0
     else:
         return item  # refused (MAV_MISSION_UNSUPPORTED)
-    return replace(item, frame=_M.MAV_FRAME_GLOBAL_INT, param1=param1, param2=0.0, param3=0.0, param4=0.0)
+    return replace(item, frame=mavlink.MAV_FRAME_GLOBAL_INT, param1=param1, param2=0.0, param3=0.0, param4=0.0)
 
 
 def _stored_mission_frame_item(item: MissionItem) -> MissionItem:
     if item.command not in MISSION_FRAME_COMMANDS:
         return item  # refused (MAV_MISSION_UNSUPPORTED)
     params = [float(_F32(p)) for p in item.params]
-    if item.command == _M.MAV_CMD_DO_JUMP:
+    if item.command == mavlink.MAV_CMD_DO_JUMP:
         params[0], params[1] = _c_int(item.param1, -32768, 32767), _c_int(item.param2, 0, 65535)
     x, y = (int(round(float(_F32(v)))) for v in (item.x, item.y))  # params[4..5] are float
     return replace(item, param1=params[0], param2=params[1], param3=params[2], param4=params[3], x=x, y=y)
@@ -157,9 +155,9 @@ def stored_item(item: MissionItem) -> MissionItem:
     docstring for each rule); fence and rally items by their ``mission_type``."""
     if item.frame not in FRAME_READ_BACK:
         return item  # refused with MAV_MISSION_UNSUPPORTED_FRAME: nothing is stored
-    if item.mission_type == _M.MAV_MISSION_TYPE_FENCE:
+    if item.mission_type == mavlink.MAV_MISSION_TYPE_FENCE:
         return _stored_fence_item(item)
-    if item.frame == _M.MAV_FRAME_MISSION:
+    if item.frame == mavlink.MAV_FRAME_MISSION:
         return _stored_mission_frame_item(item)
     kept = KEPT_PARAMS.get(item.command)
     if kept is None:

@@ -74,7 +74,7 @@ class MissionClientTransfer:
         self.timeouts = timeouts or TransferTimeouts()
         self.set_current_message = set_current_message
         self._op: TransferOp | None = None
-        self._mtype = 0
+        self._mtype = mavlink.MAV_MISSION_TYPE_MISSION
         self._opening = None  # message resent until the first answer
         self._retries = 0
         self._last_tx_s = 0.0

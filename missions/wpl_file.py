@@ -69,7 +69,8 @@ def dumps_wpl(wp: WaypointFile) -> str:
     if home is None:
         first = next((i for i in wp.items if i.is_global), None)
         home = (first.lat, first.lon, 0.0) if first is not None else (0.0, 0.0, 0.0)
-    home_item = MissionItem.at(0, mavlink.MAV_CMD_NAV_WAYPOINT, home[0], home[1], home[2], frame=0, current=1)
+    home_item = MissionItem.at(0, mavlink.MAV_CMD_NAV_WAYPOINT, home[0], home[1], home[2],
+                               frame=mavlink.MAV_FRAME_GLOBAL, current=1)
     lines = [HEADER, _line(0, home_item)]
     lines += [_line(i + 1, it.with_seq(i + 1, current=0)) for i, it in enumerate(wp.items)]
     return "\n".join(lines) + "\n"

@@ -232,8 +232,13 @@ def _waiting(sysid: int):
 
 
 def _upload_plan(client: MissionClient, sysid: int, plan: MissionPlan, verify: bool, ready_timeout_s: float) -> None:
-    for mtype, items, label in ((0, plan.mission, "mission"), (1, plan.fence, "fence"), (2, plan.rally, "rally")):
-        if items or mtype == 0:
+    from pymavlink.dialects.v20 import common as mavlink
+
+    kinds = ((mavlink.MAV_MISSION_TYPE_MISSION, plan.mission, "mission"),
+             (mavlink.MAV_MISSION_TYPE_FENCE, plan.fence, "fence"),
+             (mavlink.MAV_MISSION_TYPE_RALLY, plan.rally, "rally"))
+    for mtype, items, label in kinds:
+        if items or mtype == mavlink.MAV_MISSION_TYPE_MISSION:
             client.upload(items, system=sysid, mission_type=mtype, verify=verify, home=plan.home,
                           progress=_bar(f"{label:8s}") if items else None, ready_timeout_s=ready_timeout_s,
                           waiting=_waiting(sysid))
