@@ -38,13 +38,13 @@ A client uploads to a server and downloads the plan back, in memory (``wire`` pa
 message the way a real link does, so the source ids are set):
 
 >>> from pymavlink.dialects.v20 import common as mavlink
->>> from missions.items import MissionItem, MAV_CMD_NAV_WAYPOINT
+>>> from missions.items import MissionItem
 >>> from missions.transfer import MissionClientTransfer, MissionTransferServer, TransferDone
 >>> gcs, fc = mavlink.MAVLink(None, 255, 190), mavlink.MAVLink(None, 1, 1)
 >>> def wire(msgs, mav):
 ...     return [m2 for m in msgs for m2 in mavlink.MAVLink(None).parse_buffer(m.pack(mav)) or []]
 >>> client, server = MissionClientTransfer(target_system=1), MissionTransferServer(system_id=1)
->>> plan = [MissionItem.at(i, MAV_CMD_NAV_WAYPOINT, 47.3977 + i * 1e-4, 8.5456, 20.0, current=int(i == 0))
+>>> plan = [MissionItem.at(i, mavlink.MAV_CMD_NAV_WAYPOINT, 47.3977 + i * 1e-4, 8.5456, 20.0, current=int(i == 0))
 ...         for i in range(3)]
 >>> to_server, now, events = wire(client.start_upload(plan, now_s=0.0).messages, gcs), 0.0, []
 >>> while client.busy:

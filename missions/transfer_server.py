@@ -56,7 +56,10 @@ __all__ = ["MissionTransferServer", "ItemCheck", "PlanCheck"]
 ItemCheck = Callable[[MissionItem], int]
 PlanCheck = Callable[[Sequence[MissionItem]], int]
 #: The MAV_MISSION_RESULT for an item field that does not fit its wire type (INVALID_PARAM1..7).
-_FIELD_RESULTS = {"param1": 6, "param2": 7, "param3": 8, "param4": 9, "x": 10, "y": 11, "z": 12}
+_FIELD_RESULTS = {"param1": mavlink.MAV_MISSION_INVALID_PARAM1, "param2": mavlink.MAV_MISSION_INVALID_PARAM2,
+                  "param3": mavlink.MAV_MISSION_INVALID_PARAM3, "param4": mavlink.MAV_MISSION_INVALID_PARAM4,
+                  "x": mavlink.MAV_MISSION_INVALID_PARAM5_X, "y": mavlink.MAV_MISSION_INVALID_PARAM6_Y,
+                  "z": mavlink.MAV_MISSION_INVALID_PARAM7}
 
 
 @dataclass
@@ -107,7 +110,8 @@ class MissionTransferServer:
         max_items: int | Mapping[int, int] = 5000,
         check_item: ItemCheck | None = check_item,
         check_plan: PlanCheck | None = check_plan,
-        mission_types: Iterable[int] = (0, 1, 2),
+        mission_types: Iterable[int] = (mavlink.MAV_MISSION_TYPE_MISSION, mavlink.MAV_MISSION_TYPE_FENCE,
+                                        mavlink.MAV_MISSION_TYPE_RALLY),
         store_item: Callable[[MissionItem], MissionItem] | None = None,
         legacy_requests: bool = False,
     ) -> None:

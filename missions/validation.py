@@ -4,10 +4,11 @@ Each check returns a ``MAV_MISSION_RESULT``: ``MAV_MISSION_ACCEPTED`` (0) or the
 answers in its MISSION_ACK. :func:`check_item` is the server's default; a vehicle with fewer abilities
 passes ``supported_commands`` (``functools.partial(check_item, supported_commands=...)``).
 
->>> from missions.items import MissionItem, MAV_CMD_NAV_WAYPOINT
->>> check_item(MissionItem.at(0, MAV_CMD_NAV_WAYPOINT, 47.4, 8.5, 20))
+>>> from pymavlink.dialects.v20 import common as mavlink
+>>> from missions.items import MissionItem
+>>> check_item(MissionItem.at(0, mavlink.MAV_CMD_NAV_WAYPOINT, 47.4, 8.5, 20))
 0
->>> check_item(MissionItem(0, 1, MAV_CMD_NAV_WAYPOINT))  # LOCAL_NED in a mission
+>>> check_item(MissionItem(0, mavlink.MAV_FRAME_LOCAL_NED, mavlink.MAV_CMD_NAV_WAYPOINT))  # UNSUPPORTED_FRAME
 2
 """
 

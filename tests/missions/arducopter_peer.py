@@ -50,7 +50,8 @@ class ArduCopterPeer:
         self.boot_until = time.monotonic() + boot_s
         self.step_s = step_s
         self.fence_breach_at, self.rtl_at = fence_breach_at, rtl_at
-        home = MissionItem(0, 0, 16, x=to_e7(HOME[0]), y=to_e7(HOME[1]), z=HOME[2])
+        home = MissionItem(0, mavlink.MAV_FRAME_GLOBAL, mavlink.MAV_CMD_NAV_WAYPOINT,
+                           x=to_e7(HOME[0]), y=to_e7(HOME[1]), z=HOME[2])
         self.server = MissionTransferServer(
             1, 1, legacy_requests=True,
             store_item=lambda it: home if it.mission_type == 0 and it.seq == 0 else stored_item(it))
@@ -123,23 +124,24 @@ class ArduCopterPeer:
         self._emit(self.server.handle(msg, now))
 
     def _command(self, msg) -> int:
-        if msg.command == 176:  # DO_SET_MODE, param2 = mode number
+        if msg.command == mavlink.MAV_CMD_DO_SET_MODE:  # param2 = mode number
             self.mode = int(msg.param2)
             return 0
-        if msg.command == 400:  # arm / disarm
+        if msg.command == mavlink.MAV_CMD_COMPONENT_ARM_DISARM:
             if msg.param1 == 1 and self.mode == 3:
                 self.text("Arm: Mode not armable", 3)
                 return 4
             self.armed = msg.param1 == 1
             self.text("Arming motors" if self.armed else "Disarming motors")
             return 0
-        if msg.command == 300:  # MISSION_START
+        if msg.command == mavlink.MAV_CMD_MISSION_START:
             if not (self.armed and self.mode == 3):
                 return 4
             self.flight = {"index": 0, "next_s": time.monotonic() + self.step_s}
             self.status = 4
             return 0
-        if msg.command == 511 and msg.param1 == 245:
+        if (msg.command == mavlink.MAV_CMD_SET_MESSAGE_INTERVAL
+                and msg.param1 == mavlink.MAVLINK_MSG_ID_EXTENDED_SYS_STATE):
             self.extended_sys_state = True
         return 0
 
@@ -160,7 +162,7 @@ class ArduCopterPeer:
             self.mode, self.flight = 6, None
             return
         seq = i + 1  # the vehicle's seq: home at 0
-        self.text(f"Mission: {seq} {'Takeoff' if plan[seq].command == 22 else 'WP'}")
+        self.text(f"Mission: {seq} {'Takeoff' if plan[seq].command == mavlink.MAV_CMD_NAV_TAKEOFF else 'WP'}")
         self.send(mavlink.MAVLink_mission_current_message(seq, planned, 3, 1))
         self.send(mavlink.MAVLink_mission_item_reached_message(seq))
         self.text(f"Reached command #{seq}")

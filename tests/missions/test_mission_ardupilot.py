@@ -33,9 +33,9 @@ def _plan() -> list[MissionItem]:
     """What QGroundControl and our builder write: a take-off with a NaN yaw, waypoints with an
     acceptance radius (param2, which a copter does not store), a speed change and an RTL in frame 6."""
     wps = mission_plan(5)
-    takeoff = MissionItem.at(0, 22, wps[0].lat, wps[0].lon, 20.0, params=(0, 0, 0, math.nan))
-    speed = MissionItem(0, 2, 178, 1.0, 8.0, -1.0, 0.0)
-    rtl = MissionItem(0, 6, 20)
+    takeoff = MissionItem.at(0, mavlink.MAV_CMD_NAV_TAKEOFF, wps[0].lat, wps[0].lon, 20.0, params=(0, 0, 0, math.nan))
+    speed = MissionItem(0, mavlink.MAV_FRAME_MISSION, mavlink.MAV_CMD_DO_CHANGE_SPEED, 1.0, 8.0, -1.0, 0.0)
+    rtl = MissionItem(0, mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH)
     return list(renumber([takeoff, speed, *wps, rtl], 0))
 
 

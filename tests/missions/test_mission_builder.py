@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from pymavlink.dialects.v20 import common as mavlink
 
 from missions.builder import FlightSettings, delivery_mission, path_to_mission
 from missions.errors import MissionBuildError
@@ -46,7 +47,7 @@ def test_path_to_mission_takeoff_waypoints_speed_and_land():
 @pytest.mark.parametrize(("ending", "last"), [("land", 21), ("loiter", 17), ("rtl", 20), ("none", 16)])
 def test_endings(ending, last):
     items = path_to_mission([[0, 0, 10], [10, 0, 10]], ORIGIN, ending=ending)
-    assert items[0].command == 22 and items[0].z == 10 and items[-1].command == last
+    assert items[0].command == mavlink.MAV_CMD_NAV_TAKEOFF and items[0].z == 10 and items[-1].command == last
 
 
 def test_bad_paths_and_options_are_named():
@@ -73,15 +74,17 @@ def straight_planner(a, b):
 def test_delivery_leg_grabs_at_pickup_and_releases_at_dropoff(grab):
     leg = delivery_mission(ORIGIN, (0, 0), (200, 0), (200, 200), straight_planner, cruise_alt_m=30, grab=grab)
     cmds = [i.command for i in leg.items]
-    grips = [i for i in leg.items if i.command == 211]
+    grips = [i for i in leg.items if i.command == mavlink.MAV_CMD_DO_GRIPPER]
     assert [g.param2 for g in grips] == [1, 0] and cmds[0] == 22 and cmds[-1] == 21
     assert all(len(p) == 2 for p in leg.paths)  # collinear midpoints thinned
     before_grab = leg.items[cmds.index(211) - 1]
     assert enu_of(before_grab)[:2] == pytest.approx((200, 0), abs=0.02)
     if grab == "hover":
-        assert before_grab.command == 16 and before_grab.z == 1.5 and before_grab.param1 == 2.0
+        assert before_grab.command == mavlink.MAV_CMD_NAV_WAYPOINT
+        assert before_grab.z == 1.5 and before_grab.param1 == 2.0
     else:
-        assert before_grab.command == 21 and leg.items[cmds.index(211) + 1].command == 22
+        assert before_grab.command == mavlink.MAV_CMD_NAV_LAND
+        assert leg.items[cmds.index(mavlink.MAV_CMD_DO_GRIPPER) + 1].command == mavlink.MAV_CMD_NAV_TAKEOFF
     assert enu_of(leg.items[-1]) == pytest.approx((0, 0, 0), abs=0.02)
     assert all(check_item(i) == 0 for i in leg.items)
 

@@ -74,7 +74,7 @@ class UdpVehicle:
                 self.not_yet[msg.command] -= 1
                 result = 1
                 self.send(mavlink.MAVLink_statustext_message(2, b"Switching to Mission is currently not available\t"))
-            if msg.command == 400 and result == 0:
+            if msg.command == mavlink.MAV_CMD_COMPONENT_ARM_DISARM and result == mavlink.MAV_RESULT_ACCEPTED:
                 self.base_mode = 1 | (128 if msg.param1 == 1 else 0)
             self.send(mavlink.MAVLink_command_ack_message(msg.command, result))
             return
@@ -82,7 +82,7 @@ class UdpVehicle:
 
     def _emit(self, step) -> None:
         for m in step.messages:
-            if self.drop_accepted_acks and m.get_type() == "MISSION_ACK" and m.type == 0:
+            if self.drop_accepted_acks and m.get_type() == "MISSION_ACK" and m.type == mavlink.MAV_MISSION_ACCEPTED:
                 continue
             self.send(m)
 
@@ -158,16 +158,16 @@ def test_temporarily_rejected_mission_mode_is_tried_again_while_patience_lasts(v
     the result's name and the vehicle's words, each text once."""
     vehicle, client = vehicle_and_client
     client.upload(mission_plan(4))
-    vehicle.not_yet[176] = 1
+    vehicle.not_yet[mavlink.MAV_CMD_DO_SET_MODE] = 1
     with pytest.raises(MissionCommandError, match="MAV_RESULT_TEMPORARILY_REJECTED.*currently not available"):
         client.start_mission()  # no patience: the first answer is the answer
-    vehicle.not_yet[176] = 2
+    vehicle.not_yet[mavlink.MAV_CMD_DO_SET_MODE] = 2
     client.start_flight()  # arms, then DO_SET_MODE three times: rejected, rejected, accepted
-    set_modes = [c for c in vehicle.commands if c[0] == 176]
-    assert len(set_modes) == 4 and vehicle.not_yet[176] == 0
-    vehicle.not_yet[176] = 10
+    set_modes = [c for c in vehicle.commands if c[0] == mavlink.MAV_CMD_DO_SET_MODE]
+    assert len(set_modes) == 4 and vehicle.not_yet[mavlink.MAV_CMD_DO_SET_MODE] == 0
+    vehicle.not_yet[mavlink.MAV_CMD_DO_SET_MODE] = 10
     with pytest.raises(MissionCommandError) as refused:
         client.set_mode(Meaning.MISSION, patience_s=1.5)
-    assert refused.value.result == 1
+    assert refused.value.result == mavlink.MAV_RESULT_TEMPORARILY_REJECTED
     assert str(refused.value).count("currently not available") == 1
-    assert 1 <= 10 - vehicle.not_yet[176] <= 3  # tried again within its patience, not forever
+    assert 1 <= 10 - vehicle.not_yet[mavlink.MAV_CMD_DO_SET_MODE] <= 3  # tried again within its patience, not forever

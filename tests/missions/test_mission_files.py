@@ -8,6 +8,7 @@ import warnings
 
 import pytest
 from missions_fixtures import mission_plan
+from pymavlink.dialects.v20 import common as mavlink
 
 from missions.errors import MissionFileError, MissionFileWarning
 from missions.fence import Fence, FenceCircle, FencePolygon
@@ -57,7 +58,8 @@ def test_reference_plan_reads_with_nan_yaw_and_all_three_types():
     assert plan.mission[0].current == 1 and plan.mission[2].frame == 2
     assert [i.command for i in plan.fence] == [5002] * 4 + [5004]
     assert plan.fence[0].param1 == 4 and plan.fence[4].param1 == 25.0
-    assert plan.rally[0].command == 5100 and plan.rally[0].z == 30.0 and plan.rally[0].mission_type == 2
+    assert plan.rally[0].command == mavlink.MAV_CMD_NAV_RALLY_POINT and plan.rally[0].z == 30.0
+    assert plan.rally[0].mission_type == mavlink.MAV_MISSION_TYPE_RALLY
     assert plan.home == (47.397742, 8.545594, 488.0)
 
 
@@ -156,7 +158,8 @@ def test_bad_wpl_files_name_the_line(text, message):
 
 
 def test_geojson_track_round_trip(tmp_path):
-    items = tuple(mission_plan(12)) + (MissionItem(12, 2, 20),)
+    rtl = MissionItem(12, mavlink.MAV_FRAME_MISSION, mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH)
+    items = (*mission_plan(12), rtl)
     doc = mission_geojson(items)
     assert doc["features"][0]["geometry"]["type"] == "LineString"
     lon, lat, alt = doc["features"][0]["geometry"]["coordinates"][0]

@@ -110,7 +110,8 @@ def test_files_that_are_not_utf8_and_plans_over_65535_items_exit_2(tmp_path, cap
     assert main(["mission", "upload", str(big), "--connect", NO_VEHICLE]) == 2
     assert "65536 items; a MAVLink plan holds at most 65535" in _one_error_line(capsys)
     with MissionClient(NO_VEHICLE) as client, pytest.raises(MissionError, match="MISSION_COUNT holds at most"):
-        client.upload([MissionItem(0, 2, 178)] * 65536, system=1)  # not a struct.error in the reader
+        speed = MissionItem(0, mavlink.MAV_FRAME_MISSION, mavlink.MAV_CMD_DO_CHANGE_SPEED)
+        client.upload([speed] * 65536, system=1)  # not a struct.error in the reader
 
 
 @pytest.mark.parametrize("argv,expected", [
@@ -232,8 +233,8 @@ def test_mission_fly_reports_a_fence_breach_of_the_simulator_and_exits_4(tmp_pat
     the command showed "flying 0/N" until its battery ran out and exited 2."""
 
     lat, lon = PX4_HOME[0], PX4_HOME[1]
-    items = [MissionItem.at(0, 22, lat, lon, 10.0, params=(0, 0, 0, math.nan))]
-    items += [MissionItem.at(0, 16, lat + i * 2e-4, lon, 10.0) for i in range(1, 5)]
+    items = [MissionItem.at(0, mavlink.MAV_CMD_NAV_TAKEOFF, lat, lon, 10.0, params=(0, 0, 0, math.nan))]
+    items += [MissionItem.at(0, mavlink.MAV_CMD_NAV_WAYPOINT, lat + i * 2e-4, lon, 10.0) for i in range(1, 5)]
     fence = circle_items((to_e7(lat + 2e-4), to_e7(lon)), 5.0, inclusion=False)  # around waypoint 1
     path = tmp_path / "breach.plan"
     write_plan(MissionPlan(mission=renumber(items, 0), fence=renumber(fence, 1)), path)

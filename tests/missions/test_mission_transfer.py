@@ -148,7 +148,7 @@ def test_no_space_is_a_named_error_and_keeps_the_old_plan(make_link):
 @pytest.mark.parametrize(("bad", "error"), [
     (MissionItem(5, 6, mavlink.MAV_CMD_NAV_WAYPOINT, x=950_000_000, y=85_000_000, z=10), MissionInvalidParam5XError),
     (MissionItem(5, 1, mavlink.MAV_CMD_NAV_WAYPOINT, x=1, y=1, z=10), MissionUnsupportedFrameError),
-    (MissionItem(5, 6, 5100, x=473_977_420, y=85_455_940, z=10), MissionUnsupportedError),
+    (MissionItem(5, 6, mavlink.MAV_CMD_NAV_RALLY_POINT, x=473_977_420, y=85_455_940, z=10), MissionUnsupportedError),
 ])
 def test_rejected_item_fails_with_its_result_and_keeps_the_old_plan(make_link, bad, error):
     link = make_link()
@@ -275,7 +275,7 @@ def test_client_download_accepts_legacy_float_items_and_sends_the_final_ack():
     plan = mission_plan(2)
     step = client.handle(vehicle(plan[0].to_legacy_message(255, 190)), 0.01)
     step = client.handle(vehicle(plan[1].to_message(255, 190)), 0.02)
-    assert step.messages[-1].get_type() == "MISSION_ACK" and step.messages[-1].type == 0
+    assert step.messages[-1].get_type() == "MISSION_ACK" and step.messages[-1].type == mavlink.MAV_MISSION_ACCEPTED
     got = step.events[-1].items
     assert not items_match(got, plan)  # float32 degrees lose about 0.5 m: why MISSION_ITEM is deprecated
     assert items_match(got, plan, xy_tolerance=50)
@@ -295,7 +295,8 @@ def test_set_current_sends_the_command_and_completes_on_mission_current():
     client = MissionClientTransfer(target_system=1)
     step = client.start_set_current(4, 0.0)
     cmd = step.messages[0]
-    assert cmd.get_type() == "COMMAND_LONG" and cmd.command == 224 and cmd.param1 == 4
+    assert cmd.get_type() == "COMMAND_LONG" and cmd.command == mavlink.MAV_CMD_DO_SET_MISSION_CURRENT
+    assert cmd.param1 == 4
     assert client.handle(vehicle(mavlink.MAVLink_mission_current_message(2)), 0.1).events == []
     done = client.handle(vehicle(mavlink.MAVLink_mission_current_message(4)), 0.2).events
     assert isinstance(done[-1], TransferDone) and done[-1].op is TransferOp.SET_CURRENT
@@ -335,7 +336,7 @@ def test_server_gives_up_after_silence_and_denies_a_second_peer():
     server = MissionTransferServer()
     server.handle(gcs(mavlink.MAVLink_mission_count_message(1, 1, 3, 0)), 0.0)
     other = server.handle(gcs(mavlink.MAVLink_mission_count_message(1, 1, 3, 0), (244, 190)), 0.1)
-    assert other.messages[0].get_type() == "MISSION_ACK" and other.messages[0].type == 14
+    assert other.messages[0].get_type() == "MISSION_ACK" and other.messages[0].type == mavlink.MAV_MISSION_DENIED
     t, events = 0.0, []
     while server.busy and t < 10:
         t += 0.05
@@ -352,7 +353,7 @@ def test_server_answers_legacy_requests_with_float_items_and_rejects_bad_seq():
     item = server.handle(gcs(mavlink.MAVLink_mission_request_message(1, 1, 1, 0)), 0.0).messages[0]
     assert item.get_type() == "MISSION_ITEM" and math.isclose(item.x, plan[1].lat, abs_tol=1e-6)
     bad = server.handle(gcs(mavlink.MAVLink_mission_request_int_message(1, 1, 7, 0)), 0.0).messages[0]
-    assert bad.get_type() == "MISSION_ACK" and bad.type == 13
+    assert bad.get_type() == "MISSION_ACK" and bad.type == mavlink.MAV_MISSION_INVALID_SEQUENCE
 
 
 def test_server_reports_set_current_for_valid_seqs_only():
@@ -367,4 +368,5 @@ def test_server_reports_set_current_for_valid_seqs_only():
 def test_server_unsupported_mission_type():
     server = MissionTransferServer(mission_types=(0,))
     step = server.handle(gcs(mavlink.MAVLink_mission_count_message(1, 1, 3, 1)), 0.0)
-    assert step.messages[0].type == 3 and step.messages[0].mission_type == 1
+    assert step.messages[0].type == mavlink.MAV_MISSION_UNSUPPORTED
+    assert step.messages[0].mission_type == mavlink.MAV_MISSION_TYPE_FENCE

@@ -7,11 +7,13 @@ import math
 
 import numpy as np
 from core_harness import new_core, run
+from pymavlink.dialects.v20 import common as mavlink
 from shapely.geometry import LineString
 
 from fleet import Job
 from fleet.dispatch import DispatchCore, DispatchStore, NewOrder, NoFly
 from fleet.dispatch.report import build_report
+from missions.builder import GRIPPER_GRAB, GRIPPER_RELEASE
 from planner import Prism
 
 
@@ -40,8 +42,9 @@ def test_a_normal_run_delivers_every_parcel_by_relay(tmp_path):
         chain = [c.kind for c in core.store.custody_chain(jid)]
         assert chain == ["drone", "station"] * (legs[jid] - 1) + ["drone", "destination"]
     for up in fleet.uploads:  # each mission: grab before release, both gripper items
-        grabs = [it.seq for it in up.items if it.command == 211 and it.param2 == 1]
-        releases = [it.seq for it in up.items if it.command == 211 and it.param2 == 0]
+        grippers = [it for it in up.items if it.command == mavlink.MAV_CMD_DO_GRIPPER]
+        grabs = [it.seq for it in grippers if it.param2 == GRIPPER_GRAB]
+        releases = [it.seq for it in grippers if it.param2 == GRIPPER_RELEASE]
         assert len(grabs) == len(releases) == 1 and grabs[0] < releases[0]
     assert all(r["status"] == "done" for r in core.store.operations())
     _assert_precedence(core)
