@@ -17,11 +17,13 @@ Choices, where the checker's rules (made for planning) differ from a vehicle's, 
   fly over any building that it climbs above, so the checker is built on the world's bounds with the
   floor lowered and the ceiling raised 1 m past every building: every building then keeps its own
   ``zmin`` and ``zmax``, as this module always judged.
-* **Faces.** The checker counts a point as inside when it is more than ``tol_m`` (1e-6 m) inside the
-  prism, where this module used shapely's ``contains_xy`` (the open footprint) and ``zmin <= z < zmax``;
-  the two differ only for a vehicle that ends a step within a micrometre of a wall, roof or floor.
-  Where two buildings touch, the checker closes the seam between them (its "closed contacts"), so a
-  vehicle within a micrometre of the seam is in both.
+* **Faces.** The checker is built with no tolerance (``tol_m=0``): a vehicle on a wall or a roof is in
+  the building (the closed prism), where this module used shapely's ``contains_xy`` (the open
+  footprint) and ``zmin <= z < zmax``; the two differ only for a vehicle that ends a step exactly on a
+  face. A planner's tolerance would shrink every building by a micrometre and then close the slits that
+  leaves between touching buildings (the checker's "closed contacts"): for Helsinki, where 311 of 446
+  footprints touch another, that is 0.55 s of the checker's 0.7 s build, for no difference to a
+  vehicle; without it the checker is built in about 0.13 s.
 * **Outside the bounds.** The world clips its buildings to its bounds (x, y), so a vehicle outside them
   is in no building; the checker calls such a point not free, so those vehicles are left out before
   asking which building holds them.
@@ -50,7 +52,7 @@ class BuildingChecker:
             floor = min(b.zmin, min(p.zmin for p in self.prisms)) - _HEADROOM_M
             ceiling = max(b.zmax, max(p.zmax for p in self.prisms)) + _HEADROOM_M
             bounds = Bounds(b.xmin, b.ymin, floor, b.xmax, b.ymax, ceiling)
-            self.checker = CollisionChecker(World(world.origin, bounds, self.prisms))
+            self.checker = CollisionChecker(World(world.origin, bounds, self.prisms), tol_m=0.0)
             self._lo = np.array([b.xmin, b.ymin, floor])
             self._hi = np.array([b.xmax, b.ymax, ceiling])
 

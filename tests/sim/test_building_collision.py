@@ -72,3 +72,11 @@ def test_no_world_and_no_buildings_hold_no_vehicle():
                               "bounds": [0, 0, 0, 200, 200, 100],
                               "no_fly": [{"box": [0, 0, 0, 100, 100, 100]}]})
     assert BuildingChecker(no_fly).hits(pos, mask) == []  # no-fly zones are not solid
+
+
+def test_a_vehicle_on_a_wall_or_roof_is_in_the_building():
+    """The choice in sim/collision.py: the closed prism (no tolerance), so touching is hitting."""
+    world = _world([{"box": [10, 10, 0, 30, 30, 40], "id": "b"}])
+    pos = np.array([[10, 20, 5], [20, 20, 40], [30, 30, 40], [9.999, 20, 5], [20, 20, 40.001]], dtype=float)
+    hits = BuildingChecker(world).hits(pos, np.ones(len(pos), dtype=bool))
+    assert hits == [(0, 0), (1, 0), (2, 0)]
