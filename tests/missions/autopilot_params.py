@@ -9,7 +9,7 @@ from collections.abc import Mapping
 
 from pymavlink import mavutil
 
-__all__ = ["read_params", "set_params", "battery_consumed_mah", "position", "fence_breach_count"]
+__all__ = ["read_params", "set_params", "battery_consumed_mah", "position", "fence_breach_count", "reset_battery"]
 
 #: pymavlink sends a parameter's value as a float; the vehicle reads it by the type it declares
 _PARAM_TYPE = mavutil.mavlink.MAV_PARAM_TYPE_REAL32
@@ -110,5 +110,24 @@ def fence_breach_count(url: str, sysid: int, timeout_s: float = 10.0) -> int:
             if msg is not None and msg.get_srcSystem() == sysid:
                 return int(msg.breach_count)
         raise TimeoutError(f"system {sysid} sent no FENCE_STATUS in {timeout_s:g} s")
+    finally:
+        link.close()
+
+
+def reset_battery(url: str, sysid: int, percentage: float = 100.0, timeout_s: float = 10.0) -> None:
+    """MAV_CMD_BATTERY_RESET of battery 0 to ``percentage`` remaining (a fresh pack), which on ArduPilot
+    also ends a latched battery failsafe (``AP_BattMonitor::reset_remaining_mask``); raises unless
+    ACCEPTED."""
+    link = _link(url, sysid, timeout_s)
+    try:
+        link.mav.command_long_send(sysid, 1, mavutil.mavlink.MAV_CMD_BATTERY_RESET, 0, 1, percentage, 0, 0, 0, 0, 0)
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            ack = link.recv_match(type="COMMAND_ACK", blocking=True, timeout=1.0)
+            if ack is not None and ack.command == mavutil.mavlink.MAV_CMD_BATTERY_RESET:
+                if ack.result != mavutil.mavlink.MAV_RESULT_ACCEPTED:
+                    raise RuntimeError(f"system {sysid} answered MAV_CMD_BATTERY_RESET with result {ack.result}")
+                return
+        raise TimeoutError(f"system {sysid} did not answer MAV_CMD_BATTERY_RESET in {timeout_s:g} s")
     finally:
         link.close()

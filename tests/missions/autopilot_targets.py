@@ -13,7 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import pytest
-from autopilot_params import battery_consumed_mah, fence_breach_count, position, read_params, set_params
+from autopilot_params import battery_consumed_mah, fence_breach_count, position, read_params, reset_battery, set_params
 from sim_fixtures import api_url, open_swarm
 
 from missions.autopilot import ARDUPILOT, PX4, AutopilotProfile
@@ -129,7 +129,16 @@ def _sim_low_battery(swarm) -> LowBattery:
         assert swarm.wait_for(lambda: swarm.vehicle(0).airborne, timeout_s=30)
         swarm.set_vehicle_faults(0, battery_failure=True)
 
-    return LowBattery(in_flight=in_flight, restore=lambda: swarm.set_vehicle_faults(0, battery_failure=False))
+    def restore() -> None:  # the fault off and a fresh pack, as after a battery swap
+        swarm.set_vehicle_faults(0, battery_failure=False)
+
+        def fresh_pack() -> None:
+            swarm.batteries.energy[0] = swarm.batteries.capacity[0]
+            swarm.vehicle(0).battery_recharged()
+
+        swarm.call(fresh_pack)
+
+    return LowBattery(in_flight=in_flight, restore=restore)
 
 
 def _px4_low_battery(sitl: SitlProcess) -> LowBattery:
@@ -152,8 +161,9 @@ def _arducopter_low_battery(sitl: SitlProcess) -> LowBattery:
     fires when the remaining capacity (``BATT_CAPACITY`` less what was used) falls under ``BATT_LOW_MAH``
     and acts by ``BATT_FS_LOW_ACT`` (2: RTL; ``AP_BattMonitor_Params.cpp``; both 0, off, in its
     defaults). The threshold is put 30 mAh under what remains now: crossed in the first seconds of the
-    flight. Its failsafe stays latched (``AP_BattMonitor::check_failsafes`` only escalates it; a reboot or
-    MAV_CMD_BATTERY_RESET clears it), so this is the module's last flight on it."""
+    flight. Its failsafe stays latched (``AP_BattMonitor::check_failsafes`` only escalates it, and the
+    vehicle reports CRITICAL), until a reboot or MAV_CMD_BATTERY_RESET, which ``restore`` sends: a fresh
+    pack, as after a battery swap."""
     def arrange() -> None:
         capacity = read_params(sitl.connection, sitl.sysid, ["BATT_CAPACITY"])["BATT_CAPACITY"]
         used = battery_consumed_mah(sitl.connection, sitl.sysid)
@@ -161,5 +171,6 @@ def _arducopter_low_battery(sitl: SitlProcess) -> LowBattery:
 
     def restore() -> None:
         set_params(sitl.connection, sitl.sysid, {"BATT_FS_LOW_ACT": 0, "BATT_LOW_MAH": 0})
+        reset_battery(sitl.connection, sitl.sysid)
 
     return LowBattery(arrange=arrange, restore=restore)

@@ -67,6 +67,18 @@ def flyable(home: tuple[float, float, float], n: int) -> list[MissionItem]:
     return list(renumber(items, 0))
 
 
+def eastwards(lat: float, lon: float, easts_m: list[float]) -> list[MissionItem]:
+    """A take-off to 10 m at (lat, lon), waypoints at 10 m ``easts_m`` metres east of it, and a landing
+    at the last one."""
+    metre_lon = 1.0 / (111_320.0 * math.cos(math.radians(lat)))
+    no_yaw = (0, 0, 0, math.nan)
+    items = [MissionItem.at(0, mavlink.MAV_CMD_NAV_TAKEOFF, lat, lon, 10.0, params=no_yaw)]
+    items += [MissionItem.at(0, mavlink.MAV_CMD_NAV_WAYPOINT, lat, lon + east * metre_lon, 10.0, params=no_yaw)
+              for east in easts_m]
+    items.append(MissionItem.at(0, mavlink.MAV_CMD_NAV_LAND, lat, lon + easts_m[-1] * metre_lon, 0.0, params=no_yaw))
+    return items
+
+
 @pytest.mark.parametrize("n", [1, 100, 1000])
 def test_upload_verify_download_clear_fly(target, tmp_path, capsys, n):
     if n == 1000 and target.name == "sim-px4":
@@ -119,6 +131,39 @@ def test_upload_verify_download_clear_fly(target, tmp_path, capsys, n):
     assert wait_landed_and_disarmed(target.url, timeout_s=120 if target.real else 30)
 
 
+def test_a_low_battery_failsafe_ends_mission_fly_with_exit_4(target, tmp_path, capsys):
+    """A mission out and back 100 m east, twice (about 80 s at 5 m/s), with the battery made to run low
+    in flight by what each target offers (``autopilot_targets.LowBattery``): the autopilot takes the
+    vehicle out of the mission by itself (PX4: Hold for ``COM_FAIL_ACT_T``, then Land; ArduCopter: RTL;
+    ours: Land) and ``mission fly`` ends at once with exit 4 saying so. Before the breach case: a real
+    PX4 landed at its breach has stayed unready for minutes ("Preflight Fail: Yaw estimate error",
+    once in three runs), and that case is the module's last."""
+    target.wait_ready()
+    lat, lon = target.position()
+    items = eastwards(lat, lon, [100.0, 2.0, 100.0, 2.0])
+    path = tmp_path / "long.plan"
+    write_plan(MissionPlan(mission=renumber(items, 0)), path)
+    argv = ["mission", "fly", str(path), "--connect", target.url, "--max-time", "240" if target.real else "60"]
+    target.low_battery.arrange()
+    try:
+        with ThreadPoolExecutor(1) as pool:
+            flown = pool.submit(main, argv)
+            target.low_battery.in_flight()
+            assert flown.result(timeout=300) == 4, target.console()
+        err = capsys.readouterr().err
+        # the first sign each gives: a mode of its own choosing, or PX4's failsafe flag (system_status
+        # CRITICAL while armed: ``mavlink/streams/HEARTBEAT.hpp``) before its Hold
+        assert re.search(r"switched to \w+ by itself|reports MAV_STATE_CRITICAL", err), err
+        assert not target.crashed()
+    finally:
+        target.low_battery.restore()
+        with MissionClient(target.url) as c:
+            c.wait_vehicle()
+            c.set_mode(Meaning.LAND)
+        # disarmed is enough here: ArduCopter reports CRITICAL until its failsafe ends (``restore``)
+        assert wait_landed_and_disarmed(target.url, timeout_s=180 if target.real else 30, standby=False)
+
+
 def test_a_fence_breach_on_the_way_ends_mission_fly_with_exit_4(target, tmp_path, capsys):
     """A mission east from home crosses an exclusion circle lying between its two waypoints (neither
     waypoint inside: PX4 refuses a mission with one, "Geofence violation for waypoint"); each autopilot
@@ -131,10 +176,7 @@ def test_a_fence_breach_on_the_way_ends_mission_fly_with_exit_4(target, tmp_path
     target.wait_ready()
     lat, lon = target.position()  # the last case landed it away from home: start where it is
     metre_lon = 1.0 / (111_320.0 * math.cos(math.radians(lat)))
-    items = [MissionItem.at(0, MAV_CMD_NAV_TAKEOFF, lat, lon, 10.0, params=(0, 0, 0, math.nan))]
-    items += [MissionItem.at(0, MAV_CMD_NAV_WAYPOINT, lat, lon + east * metre_lon, 10.0, params=(0, 0, 0, math.nan))
-              for east in (5.0, 110.0)]
-    items.append(MissionItem.at(0, MAV_CMD_NAV_LAND, lat, lon + 110.0 * metre_lon, 0.0, params=(0, 0, 0, math.nan)))
+    items = eastwards(lat, lon, [5.0, 110.0])
     fence = circle_items((to_e7(lat), to_e7(lon + 55.0 * metre_lon)), 12.0, inclusion=False)
     path = tmp_path / "breach.plan"
     write_plan(MissionPlan(mission=renumber(items, 0), fence=renumber(fence, 1)), path)
@@ -156,39 +198,3 @@ def test_a_fence_breach_on_the_way_ends_mission_fly_with_exit_4(target, tmp_path
         assert wait_landed_and_disarmed(target.url, timeout_s=180 if target.real else 30, standby=False)
         assert main(["mission", "clear", "--connect", target.url]) == 0
         target.enable_fence(False)
-
-
-def test_a_low_battery_failsafe_ends_mission_fly_with_exit_4(target, tmp_path, capsys):
-    """A mission out and back 100 m east, twice (about 80 s at 5 m/s), with the battery made to run low
-    in flight by what each target offers (``autopilot_targets.LowBattery``): the autopilot takes the
-    vehicle out of the mission by itself (PX4: Hold for ``COM_FAIL_ACT_T``, then Land; ArduCopter: RTL;
-    ours: Land) and ``mission fly`` ends at once with exit 4 saying so. Last in the module: ArduCopter's
-    battery failsafe stays latched."""
-    target.wait_ready()
-    lat, lon = target.position()
-    metre_lon = 1.0 / (111_320.0 * math.cos(math.radians(lat)))
-    items = [MissionItem.at(0, MAV_CMD_NAV_TAKEOFF, lat, lon, 10.0, params=(0, 0, 0, math.nan))]
-    items += [MissionItem.at(0, MAV_CMD_NAV_WAYPOINT, lat, lon + east * metre_lon, 10.0, params=(0, 0, 0, math.nan))
-              for east in (100.0, 2.0, 100.0, 2.0)]
-    items.append(MissionItem.at(0, MAV_CMD_NAV_LAND, lat, lon + 2.0 * metre_lon, 0.0, params=(0, 0, 0, math.nan)))
-    path = tmp_path / "long.plan"
-    write_plan(MissionPlan(mission=renumber(items, 0)), path)
-    argv = ["mission", "fly", str(path), "--connect", target.url, "--max-time", "240" if target.real else "60"]
-    target.low_battery.arrange()
-    try:
-        with ThreadPoolExecutor(1) as pool:
-            flown = pool.submit(main, argv)
-            target.low_battery.in_flight()
-            assert flown.result(timeout=300) == 4, target.console()
-        err = capsys.readouterr().err
-        # the first sign each gives: a mode of its own choosing, or PX4's failsafe flag (system_status
-        # CRITICAL while armed: ``mavlink/streams/HEARTBEAT.hpp``) before its Hold
-        assert re.search(r"switched to \w+ by itself|reports MAV_STATE_CRITICAL", err), err
-        assert not target.crashed()
-    finally:
-        target.low_battery.restore()
-        with MissionClient(target.url) as c:
-            c.wait_vehicle()
-            c.set_mode(Meaning.LAND)
-        # disarmed is enough: a battery failsafe leaves ArduCopter reporting CRITICAL until a reboot
-        assert wait_landed_and_disarmed(target.url, timeout_s=180 if target.real else 30, standby=False)
