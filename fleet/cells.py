@@ -126,7 +126,7 @@ class CellModel:
         if not estimate <= F.MAX_CELLS:
             raise InstanceError(f"cells of side {side_m:g} m over a {xmax - xmin:g} x {ymax - ymin:g} m region would "
                                 f"be about {estimate:.0f}; an instance may hold at most {F.MAX_CELLS} cells")
-        depot_xy = [tuple(map(float, d[:2])) for d in (depots or [((xmin + xmax) / 2, (ymin + ymax) / 2)])]
+        depot_xy = [(float(d[0]), float(d[1])) for d in (depots or [((xmin + xmax) / 2, (ymin + ymax) / 2)])]
         origin = depot_xy[0]
         cells, stations = _tile(origin, (xmin, ymin, xmax, ymax), side_m, drones_per_station, radius)
         if len(stations) * drones_per_station > F.MAX_DRONES:
@@ -217,8 +217,8 @@ class CellModel:
             if key not in data:
                 raise InstanceError(f"{at}: missing field {key!r}")
         side = F.number(data["side_m"], f"{at}.side_m", 1e-3, F.MAX_COORDINATE_M)
-        origin = _point(data["origin"], 2, f"{at}.origin")
-        region = _point(data["region"], 4, f"{at}.region")
+        origin = _xy(data["origin"], f"{at}.origin")
+        region = _rect(data["region"], f"{at}.region")
         if not (region[2] > region[0] and region[3] > region[1]):
             raise InstanceError(f"{at}.region {list(region)} is empty (xmax <= xmin or ymax <= ymin)")
         cells_in = F.items(data["cells"], f"{at}.cells", F.MAX_CELLS)
@@ -237,8 +237,8 @@ class CellModel:
             cx, cy = _centre(origin, side, q, r)
             ids = tuple(F.integer(v, f"{where}.stations[{k}]", 0, len(stations_in) - 1)
                         for k, v in enumerate(F.items(c.get("stations"), f"{where}.stations", 6)))
-            for s in ids:
-                member.setdefault(s, []).append(i)
+            for station_id in ids:
+                member.setdefault(station_id, []).append(i)
             cells.append(Cell(i, q, r, (cx, cy), ids))
         stations = []
         drones = 0
@@ -262,11 +262,11 @@ class CellModel:
                 raise InstanceError(f"{where}.drones: more than {F.MAX_DRONES} drones in all; an instance may "
                                     f"hold at most {F.MAX_DRONES}")
             moved = s.get("moved_from")
-            moved = None if moved is None else _point(moved, 2, f"{where}.moved_from")
+            moved = None if moved is None else _xy(moved, f"{where}.moved_from")
             if i not in member:
                 raise InstanceError(f"{where} is in no cell")
             stations.append(Station(i, x, y, z, n, tuple(member[i]), moved))
-        model = cls(side, origin, region, tuple(cells), tuple(stations), ())  # type: ignore[arg-type]
+        model = cls(side, origin, region, tuple(cells), tuple(stations), ())
         depots = []
         for i, d in enumerate(F.items(data.get("depots", []), f"{at}.depots", F.MAX_STATIONS)):
             where = f"{at}.depots[{i}]"
@@ -275,10 +275,22 @@ class CellModel:
         return model.with_depots(depots) if depots else model
 
 
-def _point(value: Any, n: int, where: str) -> tuple[float, ...]:
+def _numbers(value: Any, n: int, where: str) -> list[float]:
     if not isinstance(value, list) or len(value) != n:
         raise InstanceError(f"{where} must be a list of {n} numbers, got {F.show(value)}")
-    return tuple(F.number(v, f"{where}[{k}]") for k, v in enumerate(value))
+    return [F.number(v, f"{where}[{k}]") for k, v in enumerate(value)]
+
+
+def _xy(value: Any, where: str) -> tuple[float, float]:
+    """An ``[x, y]`` point, ENU metres."""
+    x, y = _numbers(value, 2, where)
+    return (x, y)
+
+
+def _rect(value: Any, where: str) -> tuple[float, float, float, float]:
+    """An ``[xmin, ymin, xmax, ymax]`` region, ENU metres."""
+    xmin, ymin, xmax, ymax = _numbers(value, 4, where)
+    return (xmin, ymin, xmax, ymax)
 
 
 def _station_dict(s: Station) -> dict[str, Any]:

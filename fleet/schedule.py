@@ -196,8 +196,8 @@ class Schedule:
                                          t[0], t[1], t[2], energy)
         missing = [o for o in range(table.n_ops) if o not in ops]
         if missing:
-            op = table.operations[missing[0]]
-            raise ScheduleError(f"{source}: job {table.jobs[op.job].id} operation {op.index} is missing")
+            absent = table.operations[missing[0]]
+            raise ScheduleError(f"{source}: job {table.jobs[absent.job].id} operation {absent.index} is missing")
         handoff = data.get("handoff", "home")
         if handoff not in ("home", "dropped"):
             raise err("handoff", f"must be 'home' or 'dropped', got {F.show(handoff)}")

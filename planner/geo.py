@@ -25,13 +25,21 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any, SupportsFloat, SupportsInt, cast
 
 import numpy as np
+import numpy.typing as npt
 import pymap3d
 import pymap3d.vincenty
 
+#: A scalar or a numpy array of them: the ENU and geodetic conversions take either, element-wise, and
+#: answer in kind (scalars for scalars, arrays for arrays: typed ``Any``, as pymap3d answers).
+Coordinate = float | npt.NDArray[np.floating[Any]]
+
 __all__ = [
+    "Coordinate",
     "Origin",
     "enu_to_geodetic",
     "geodetic_to_enu",
@@ -57,12 +65,14 @@ class Origin:
         return {"lat": self.lat, "lon": self.lon, "alt": self.alt}
 
 
-def enu_to_geodetic(x, y, z, origin: Origin):
+def enu_to_geodetic(x: Coordinate, y: Coordinate, z: Coordinate,
+                    origin: Origin) -> tuple[Any, Any, Any]:
     """Local ENU metres -> (lat deg, lon deg, alt m AMSL). Scalars or numpy arrays."""
     return pymap3d.enu2geodetic(x, y, z, origin.lat, origin.lon, origin.alt)
 
 
-def geodetic_to_enu(lat, lon, alt, origin: Origin):
+def geodetic_to_enu(lat: Coordinate, lon: Coordinate, alt: Coordinate,
+                    origin: Origin) -> tuple[Any, Any, Any]:
     """(lat deg, lon deg, alt m AMSL) -> local ENU metres (x east, y north, z up)."""
     return pymap3d.geodetic2enu(lat, lon, alt, origin.lat, origin.lon, origin.alt)
 
@@ -74,17 +84,17 @@ def geodesic_distance_m(lat1: float, lon1: float, lat2: float, lon2: float) -> f
     return float(distance_m)
 
 
-def to_e7(deg):
+def to_e7(deg: npt.ArrayLike) -> int | npt.NDArray[np.int64]:
     """Degrees -> degE7 integer(s), rounded to nearest (never truncated)."""
     if np.ndim(deg) == 0:
-        return int(round(float(deg) * 1e7))
+        return int(round(float(cast(SupportsFloat, deg)) * 1e7))  # a 0-d value: a scalar
     return np.rint(np.asarray(deg, dtype=float) * 1e7).astype(np.int64)
 
 
-def from_e7(value):
+def from_e7(value: npt.ArrayLike) -> float | npt.NDArray[np.float64]:
     """degE7 integer(s) -> degrees."""
     if np.ndim(value) == 0:
-        return int(value) / 1e7
+        return int(cast(SupportsInt, value)) / 1e7  # a 0-d value: a scalar
     return np.asarray(value, dtype=np.int64) / 1e7
 
 
@@ -93,7 +103,7 @@ def plan_coordinate(lat: float, lon: float, alt: float | None = None) -> list[fl
     return [lat, lon] if alt is None else [lat, lon, alt]
 
 
-def from_plan_coordinate(c) -> tuple[float, float, float | None]:
+def from_plan_coordinate(c: Sequence[Any]) -> tuple[float, float, float | None]:
     """``.plan`` ``[lat, lon(, alt)]`` -> (lat, lon, alt or None)."""
     return float(c[0]), float(c[1]), (float(c[2]) if len(c) > 2 and c[2] is not None else None)
 
@@ -103,6 +113,6 @@ def geojson_coordinate(lat: float, lon: float, alt: float | None = None) -> list
     return [lon, lat] if alt is None else [lon, lat, alt]
 
 
-def from_geojson_coordinate(c) -> tuple[float, float, float | None]:
+def from_geojson_coordinate(c: Sequence[Any]) -> tuple[float, float, float | None]:
     """GeoJSON ``[lon, lat(, alt)]`` -> (lat, lon, alt or None)."""
     return float(c[1]), float(c[0]), (float(c[2]) if len(c) > 2 and c[2] is not None else None)

@@ -92,53 +92,68 @@ def world_from_geojson(source: str | Path | dict, origin: Origin | None = None,
     footprints: list[_Footprint] = []
     bounds_ring: _Footprint | None = None
     for i, feat in enumerate(features):
-        where = f"{name}: features[{i}]"
-        if not isinstance(feat, dict) or not isinstance(feat.get("geometry"), dict):
-            raise WorldError(f"{where}: not a Feature with a geometry")
-        props = feat.get("properties") or {}
-        if not isinstance(props, dict):
-            raise WorldError(f"{where}: properties must be an object")
-        fid = props.get("id", feat.get("id", f"f{i}"))
-        if isinstance(fid, (dict, list)):
-            raise WorldError(f"{where}: id must be a string or a number, got {show(fid)}")
-        fid = str(fid)
-        where += f" (id {show(fid)})"
-        zmax = _prop_height(props, "height", where, default_height)
-        zmin = _prop_height(props, "min_height", where, 0.0)
-        if not zmax > zmin:
-            raise WorldError(f"{where}: height {zmax} is not above min_height {zmin}")
-        no_fly = props.get("kind") == "no_fly"
-        windows = ()
-        if "windows" in props:  # a windowed no-fly zone, as world_to_geojson writes it
-            if not no_fly:
-                raise WorldError(f"{where}: properties.windows: only a feature of kind no_fly has windows")
-            windows = parse_windows(props["windows"], f"{where}: properties.windows")
-        tags = {k: str(v) for k, v in props.items()
-                if k not in ("height", "min_height", "id", "kind", "windows") and isinstance(v, (str, int, float))}
-        geom = feat["geometry"]
-        gtype, coords = geom.get("type"), geom.get("coordinates")
-        if gtype == "Polygon":
-            polys = [coords]
-        elif gtype == "MultiPolygon":
-            polys = coords
+        is_bounds, found = _feature_footprints(feat, i, f"{name}: features[{i}]", default_height)
+        if is_bounds:
+            bounds_ring = found[-1]
         else:
-            raise WorldError(f"{where}: geometry type {gtype!r} is not Polygon or MultiPolygon")
-        for j, poly in enumerate(polys):
-            try:
-                ring = [from_geojson_coordinate(c)[:2][::-1] for c in poly[0]]
-                if not all(math.isfinite(v) for p in ring for v in p):
-                    raise ValueError("not finite")
-            except (TypeError, IndexError, KeyError, ValueError, OverflowError):
-                raise WorldError(f"{where}: coordinates are not [lon, lat] positions") from None
-            if len(ring) < 3:
-                raise WorldError(f"{where}: a polygon ring has {len(ring)} position(s); a footprint needs 3")
-            pid = fid if len(polys) == 1 else f"{fid}-{j}"
-            fp = _Footprint(ring, zmin, zmax, pid, no_fly, tags, windows)
-            if props.get("kind") == "bounds":
-                bounds_ring = fp
-            else:
-                footprints.append(fp)
+            footprints.extend(found)
     return _assemble(footprints, origin, margin_m, name, bounds_ring)
+
+
+def _feature_footprints(feat: Any, index: int, where: str, default_height: float) -> tuple[bool, list[_Footprint]]:
+    """One GeoJSON Feature's footprints (one per polygon of a MultiPolygon) and whether it is the
+    world's ``bounds`` feature; ``where`` names the feature in errors."""
+    if not isinstance(feat, dict) or not isinstance(feat.get("geometry"), dict):
+        raise WorldError(f"{where}: not a Feature with a geometry")
+    props = feat.get("properties") or {}
+    if not isinstance(props, dict):
+        raise WorldError(f"{where}: properties must be an object")
+    fid = props.get("id", feat.get("id", f"f{index}"))
+    if isinstance(fid, (dict, list)):
+        raise WorldError(f"{where}: id must be a string or a number, got {show(fid)}")
+    fid = str(fid)
+    where += f" (id {show(fid)})"
+    zmax = _prop_height(props, "height", where, default_height)
+    zmin = _prop_height(props, "min_height", where, 0.0)
+    if not zmax > zmin:
+        raise WorldError(f"{where}: height {zmax} is not above min_height {zmin}")
+    no_fly = props.get("kind") == "no_fly"
+    windows: tuple[tuple[float, float], ...] = ()
+    if "windows" in props:  # a windowed no-fly zone, as world_to_geojson writes it
+        if not no_fly:
+            raise WorldError(f"{where}: properties.windows: only a feature of kind no_fly has windows")
+        windows = parse_windows(props["windows"], f"{where}: properties.windows")
+    tags = {k: str(v) for k, v in props.items()
+            if k not in ("height", "min_height", "id", "kind", "windows") and isinstance(v, (str, int, float))}
+    rings = _geometry_rings(feat["geometry"], where)
+    found = []
+    for j, ring in enumerate(rings):
+        pid = fid if len(rings) == 1 else f"{fid}-{j}"
+        found.append(_Footprint(ring, zmin, zmax, pid, no_fly, tags, windows))
+    return props.get("kind") == "bounds", found
+
+
+def _geometry_rings(geom: dict[str, Any], where: str) -> list[list[tuple[float, float]]]:
+    """The outer ring of each polygon of a (Multi)Polygon geometry as (lon, lat) degrees."""
+    gtype, coords = geom.get("type"), geom.get("coordinates")
+    if gtype == "Polygon":
+        polys = [coords]
+    elif gtype == "MultiPolygon":
+        polys = coords
+    else:
+        raise WorldError(f"{where}: geometry type {gtype!r} is not Polygon or MultiPolygon")
+    rings = []
+    for poly in polys:
+        try:
+            ring = [from_geojson_coordinate(c)[:2][::-1] for c in poly[0]]
+            if not all(math.isfinite(v) for p in ring for v in p):
+                raise ValueError("not finite")
+        except (TypeError, IndexError, KeyError, ValueError, OverflowError):
+            raise WorldError(f"{where}: coordinates are not [lon, lat] positions") from None
+        if len(ring) < 3:
+            raise WorldError(f"{where}: a polygon ring has {len(ring)} position(s); a footprint needs 3")
+        rings.append(ring)
+    return rings
 
 
 def _prop_height(props: dict[str, Any], key: str, where: str, default: float) -> float:

@@ -20,6 +20,7 @@ from __future__ import annotations
 import json
 import math
 import reprlib
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -92,6 +93,7 @@ def _depth(data: Any) -> int:
     stack = [(data, 1)]
     while stack:
         value, level = stack.pop()
+        children: Iterable[Any]
         if isinstance(value, dict):
             children = value.values()
         elif isinstance(value, list):

@@ -76,7 +76,7 @@ class SearchOutcome:
     generated: int
 
 
-def astar(graph: LayeredGraph, checker: CollisionChecker, cost: EnergyCost, source: int, target: int,
+def astar(graph: LayeredGraph, checker: CollisionChecker, cost: EnergyCost, source: int, target: int,  # noqa: C901 the planner's hot loop, one expansion read at once; a call per step would cost the bench
           deadline: float, max_expansions: int | None = None, heuristic: str = "admissible",
           any_angle: bool = True, weight: float = 1.0, stop_on_open_side: bool = False) -> SearchOutcome:
     """A* (Theta* relaxation when ``any_angle``) from ``source`` to ``target`` over ``graph``.
@@ -243,27 +243,7 @@ def solve_layered(problem: PlanningProblem, budget: Budget) -> PlanResult:
             if graph.nh < min(max_planes, _distinct_heights(graph)):
                 graph = LayeredGraph(checker, region, s, goal, max_planes,
                                      tuple(opts.get("jumps", DEFAULT_JUMPS)))
-            cap = int(opts.get("improve_expansions", DEFAULT_IMPROVE_EXPANSIONS))
-            last = max(stats["expanded"], 1)
-            for w in weights[1:]:
-                if time.perf_counter() > t0 + 0.5 * budget.time_s:
-                    break
-                # each stage may take a few times the expansions of the one before (bounded by cap)
-                floor = int(opts.get("improve_floor", DEFAULT_IMPROVE_FLOOR))
-                limit = min(cap, 4 * last + floor, max(stats["expanded"], floor))
-                try:
-                    out = astar(graph, checker, cost, graph.start_id, graph.goal_id, deadline,
-                                min(limit, _remaining(budget, stats) or limit), **{**kw, "weight": w})
-                except NoPathError:
-                    stats["stages"].append({"weight": w, "stopped": f"cap of {limit} expansions or time"})
-                    break
-                stats["expanded"] += out.expanded
-                last = max(out.expanded, 1)
-                stats["stages"].append({"weight": w, "expanded": out.expanded})
-                if out.path is not None:
-                    other = prune(out.path, checker, cost, rounds)
-                    if cost.cost(other) < cost.cost(best):
-                        best = other
+            best = _improve_by_weights(problem, graph, best, weights[1:], t0, deadline, budget, kw, stats, rounds)
         else:
             best = np.array([s, goal])
     stats.update(checker.stats.as_dict())
@@ -271,6 +251,39 @@ def solve_layered(problem: PlanningProblem, budget: Budget) -> PlanResult:
     stats["time_s"] = time.perf_counter() - t0
     stats["peak_mem_mb"] = mem.peak_mb
     return PlanResult.from_path(best, "layered", cost, stats)
+
+
+def _improve_by_weights(problem: PlanningProblem, graph: LayeredGraph, best: np.ndarray, weights: list[float],
+                        t0: float, deadline: float, budget: Budget, kw: dict, stats: dict,
+                        rounds: int) -> np.ndarray:
+    """The anytime stages after the first path: A* again over ``graph`` with each later heuristic
+    weight, while half the time budget (``t0``: perf_counter seconds at the start) is left; the
+    cheapest pruned path of all is kept. Each stage is appended to ``stats["stages"]``."""
+    opts = problem.options
+    checker = problem.checker
+    cost = problem.cost
+    cap = int(opts.get("improve_expansions", DEFAULT_IMPROVE_EXPANSIONS))
+    last = max(stats["expanded"], 1)
+    for w in weights:
+        if time.perf_counter() > t0 + 0.5 * budget.time_s:
+            break
+        # each stage may take a few times the expansions of the one before (bounded by cap)
+        floor = int(opts.get("improve_floor", DEFAULT_IMPROVE_FLOOR))
+        limit = min(cap, 4 * last + floor, max(stats["expanded"], floor))
+        try:
+            out = astar(graph, checker, cost, graph.start_id, graph.goal_id, deadline,
+                        min(limit, _remaining(budget, stats) or limit), **{**kw, "weight": w})
+        except NoPathError:
+            stats["stages"].append({"weight": w, "stopped": f"cap of {limit} expansions or time"})
+            break
+        stats["expanded"] += out.expanded
+        last = max(out.expanded, 1)
+        stats["stages"].append({"weight": w, "expanded": out.expanded})
+        if out.path is not None:
+            other = prune(out.path, checker, cost, rounds)
+            if cost.cost(other) < cost.cost(best):
+                best = other
+    return best
 
 
 def _search_region(problem: PlanningProblem, region, deadline: float, budget: Budget, max_planes: int,

@@ -147,7 +147,7 @@ class Prism:
     def to_dict(self) -> dict[str, Any]:
         if self.kind == "box":
             d: dict[str, Any] = {"box": list(self.bbox)}
-        elif self.kind == "circle":
+        elif self.kind == "circle" and self.circle is not None:
             d = {"circle": list(self.circle), "zmin": self.zmin, "zmax": self.zmax}
         else:
             d = {"polygon": self.footprint.tolist(), "zmin": self.zmin, "zmax": self.zmax}

@@ -39,6 +39,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import shapely
 from shapely.geometry import Polygon
 
@@ -143,13 +144,13 @@ class World:
         return replace(self, obstacles=tuple(_inflate(p, margin_m, self.bounds) for p in self.obstacles),
                        no_fly=tuple(_inflate(p, margin_m, self.bounds) for p in self.no_fly))
 
-    def to_geodetic(self, points) -> np.ndarray:
+    def to_geodetic(self, points: npt.ArrayLike) -> np.ndarray:
         """(n, 3) ENU metres -> (n, 3) [lat deg, lon deg, alt m AMSL]."""
         p = np.atleast_2d(np.asarray(points, dtype=float))
         lat, lon, alt = enu_to_geodetic(p[:, 0], p[:, 1], p[:, 2], self.origin)
         return np.column_stack([lat, lon, alt])
 
-    def from_geodetic(self, points) -> np.ndarray:
+    def from_geodetic(self, points: npt.ArrayLike) -> np.ndarray:
         """(n, 3) [lat deg, lon deg, alt m AMSL] -> (n, 3) ENU metres."""
         p = np.atleast_2d(np.asarray(points, dtype=float))
         x, y, z = geodetic_to_enu(p[:, 0], p[:, 1], p[:, 2], self.origin)
@@ -183,7 +184,7 @@ def _inflate(p: Prism, margin: float, bounds: Bounds) -> Prism:
     if p.kind == "box":
         x0, y0, _, x1, y1, _ = p.bbox
         return Prism.box(x0 - margin, y0 - margin, zmin, x1 + margin, y1 + margin, zmax, p.id)
-    if p.kind == "circle":
+    if p.kind == "circle" and p.circle is not None:
         cx, cy, r = p.circle
         return Prism.circular(cx, cy, r + margin, zmin, zmax, p.id)
     grown = Polygon(p.footprint).buffer(margin, join_style="mitre", mitre_limit=5.0)

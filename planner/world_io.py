@@ -117,14 +117,7 @@ def _parse_prism(item: Any, index: int, group: str, source: str, bounds: Bounds)
         raise WorldError(f"{where}: needs exactly one of box, polygon or circle, has {kinds or 'none'}")
     kind = kinds[0]
     if kind == "box":
-        x0, y0, z0, x1, y1, z1 = _numbers(item["box"], 6, f"{where}: box")
-        if "zmin" in item or "zmax" in item:
-            raise WorldError(f"{where}: a box carries its heights; zmin/zmax are not allowed beside it")
-        if not (x1 > x0 and y1 > y0):
-            raise WorldError(f"{where}: box {show(item['box'])} has an empty footprint (xmax <= xmin or ymax <= ymin)")
-        if not z1 > z0:
-            raise WorldError(f"{where}: box zmax {z1} is not above zmin {z0}")
-        prism = Prism.box(x0, y0, z0, x1, y1, z1, pid)
+        prism = _parse_box(item, pid, where)
     else:
         zmin = coordinate(item.get("zmin"), f"{where}: zmin")
         zmax = coordinate(item.get("zmax"), f"{where}: zmax")
@@ -142,6 +135,18 @@ def _parse_prism(item: Any, index: int, group: str, source: str, bounds: Bounds)
     if windows:
         prism = replace(prism, windows=windows)
     return clip_to_bounds(prism, bounds, where)
+
+
+def _parse_box(item: dict[str, Any], pid: str | None, where: str) -> Prism:
+    """A prism's ``box``: ``[xmin, ymin, zmin, xmax, ymax, zmax]`` ENU metres, its heights its own."""
+    x0, y0, z0, x1, y1, z1 = _numbers(item["box"], 6, f"{where}: box")
+    if "zmin" in item or "zmax" in item:
+        raise WorldError(f"{where}: a box carries its heights; zmin/zmax are not allowed beside it")
+    if not (x1 > x0 and y1 > y0):
+        raise WorldError(f"{where}: box {show(item['box'])} has an empty footprint (xmax <= xmin or ymax <= ymin)")
+    if not z1 > z0:
+        raise WorldError(f"{where}: box zmax {z1} is not above zmin {z0}")
+    return Prism.box(x0, y0, z0, x1, y1, z1, pid)
 
 
 def _parse_polygon(points: Any, zmin: float, zmax: float, pid: str | None, where: str) -> Prism:

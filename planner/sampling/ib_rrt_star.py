@@ -48,7 +48,7 @@ class BidirectionalPlanner(SamplingPlanner):
     reject = False
     region_default_m: float | None = None
 
-    def search(self, space: SamplingSpace, term: Termination) -> SearchOutcome:
+    def search(self, space: SamplingSpace, term: Termination) -> SearchOutcome:  # noqa: C901 Algorithm 7's iteration as the thesis writes it, its three rejections each a `continue` of this loop
         trees = (Tree(space.start, space.energy), Tree(space.goal, space.energy, reverse=True))
         links = Links(trees[0], trees[1])
         m = space.settings.region_m or self.region_default_m

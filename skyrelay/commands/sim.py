@@ -261,8 +261,9 @@ def _ports_line(net, channel, sharded: bool) -> str:
             f"{c.api_remote_port(0)}..{c.api_remote_port(n - 1)}{extra}")
 
 
-def _serve(networks, args: argparse.Namespace, faults: list[tuple[int, dict, str]], sharded: bool) -> int:
-    """Run ``networks`` in this process, one swarm each, until interrupted or ``--duration``."""
+def _build_swarms(networks, args: argparse.Namespace, faults: list[tuple[int, dict, str]], sharded: bool) -> list:
+    """One swarm per network with its control channel, stations and faults, its ports line printed;
+    every swarm made so far is stopped when one cannot be made."""
     from sim import Swarm
     from sim.control import ControlChannel
 
@@ -286,6 +287,12 @@ def _serve(networks, args: argparse.Namespace, faults: list[tuple[int, dict, str
         for swarm in swarms:
             swarm.stop()
         raise
+    return swarms
+
+
+def _serve(networks, args: argparse.Namespace, faults: list[tuple[int, dict, str]], sharded: bool) -> int:
+    """Run ``networks`` in this process, one swarm each, until interrupted or ``--duration``."""
+    swarms = _build_swarms(networks, args, faults, sharded)
     stop = threading.Event()
     previous = signal.signal(signal.SIGTERM, lambda *_: stop.set())
     parent = os.getppid()  # a child of a sharded run ends with its parent, also one killed outright

@@ -23,16 +23,27 @@ def _near(a, b, tol=1e-6) -> bool:
 
 def violations(s: dict, straight: bool = True) -> list[str]:
     out: list[str] = []
-    stations = {st["id"]: (st["x"], st["y"]) for st in s["stations"]}
-    depots = {d["id"]: (d["x"], d["y"]) for d in s.get("depots", [])} or {"depot": tuple(s["depot"])}
-    home = {d["id"]: stations[d["station"]] for d in s["drones"]}
-    speed, cap, rate = s["speed"], s["capacity"], s["charge_rate"]
-    by_job = defaultdict(list)
-    for op in s["operations"]:
-        by_job[op["job"]].append(op)
     starts = [op["start"] for op in s["operations"]]
     if starts != sorted(starts):
         out.append("operations are not in time order")
+    out += _job_violations(s, straight)
+    out += _drone_violations(s)
+    last = max((op["end"] for op in s["operations"]), default=0.0)
+    if abs(last - s["makespan"]) > EPS:
+        out.append(f"makespan {s['makespan']} != last end {last}")
+    return out
+
+
+def _job_violations(s: dict, straight: bool) -> list[str]:
+    """Each job's chain of operations: route, straight round trips, a full charge, predecessors done."""
+    out: list[str] = []
+    stations = {st["id"]: (st["x"], st["y"]) for st in s["stations"]}
+    depots = {d["id"]: (d["x"], d["y"]) for d in s.get("depots", [])} or {"depot": tuple(s["depot"])}
+    home = {d["id"]: stations[d["station"]] for d in s["drones"]}
+    speed, cap = s["speed"], s["capacity"]
+    by_job = defaultdict(list)
+    for op in s["operations"]:
+        by_job[op["job"]].append(op)
     for job in s["jobs"]:
         ops = sorted(by_job.pop(job["id"], []), key=lambda o: o["index"])
         points = [depots[job.get("depot", "depot")]] + [stations[r] for r in job["route"]] + [tuple(job["destination"])]
@@ -58,6 +69,13 @@ def violations(s: dict, straight: bool = True) -> list[str]:
                     out.append(f"job {job['id']} op {i}: starts at {op['start']} before {ready}")
     if by_job:
         out.append(f"operations of unknown jobs {sorted(by_job)}")
+    return out
+
+
+def _drone_violations(s: dict) -> list[str]:
+    """Each drone's operations: one at a time, its battery never below zero."""
+    out: list[str] = []
+    cap, rate = s["capacity"], s["charge_rate"]
     per_drone = defaultdict(list)
     for op in s["operations"]:
         per_drone[op["drone"]].append(op)
@@ -77,7 +95,4 @@ def violations(s: dict, straight: bool = True) -> list[str]:
             if battery < -EPS:
                 out.append(f"drone {d}: battery {battery:.6f} below zero at {op['start']}")
             clock = op["end"]
-    last = max((op["end"] for op in s["operations"]), default=0.0)
-    if abs(last - s["makespan"]) > EPS:
-        out.append(f"makespan {s['makespan']} != last end {last}")
     return out
