@@ -24,6 +24,11 @@ TEST_WORKERS ?= 2
 test: $(STAMP)
 	$(PY) -m pytest -n $(TEST_WORKERS) --dist worksteal --durations=15
 
+# The tests that start no simulator, SITL, browser or subprocess (tests/conftest.py marks the others
+# `slow`; with SKYRELAY_TEST_FAST=1 a test not marked that starts one fails, naming it).
+test-fast: $(STAMP)
+	SKYRELAY_TEST_FAST=1 $(PY) -m pytest -m "not slow" -n $(TEST_WORKERS) --dist worksteal --durations=10
+
 # Only the tests against real PX4 and ArduCopter SITL (they skip, saying why, without
 # SKYRELAY_PX4_SITL / SKYRELAY_ARDUPILOT_SITL); one worker: a real SITL wants a core of its own.
 test-sitl: $(STAMP)
