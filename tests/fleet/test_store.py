@@ -8,12 +8,12 @@ import signal
 import subprocess
 import sys
 import textwrap
-import time
 import uuid
 
 import pytest
 
 from fleet.dispatch.store import DispatchStore, StoreError
+from tests.waiting import wait_until
 
 
 def _new(tmp_path):
@@ -98,14 +98,14 @@ def test_sigkill_mid_write_leaves_a_consistent_file(tmp_path):
     proc = subprocess.Popen([sys.executable, "-c", WRITER, str(db)], stdout=subprocess.PIPE, text=True)
     try:
         assert proc.stdout.readline().strip() == "ready"
-        deadline = time.monotonic() + 20
-        while time.monotonic() < deadline:
-            time.sleep(0.3)
+
+        def fifty_delivered() -> bool:
             probe = DispatchStore.open(db)
             n = sum(j["status"] == "delivered" for j in probe.jobs().values())
             probe.close()
-            if n >= 50:
-                break
+            return n >= 50
+
+        wait_until(fifty_delivered, 20.0, interval_s=0.3)  # mid-run, then killed whatever it wrote
         os.kill(proc.pid, signal.SIGKILL)
     finally:
         proc.kill()

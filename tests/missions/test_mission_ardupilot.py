@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 import socket
-import time
 
 import pytest
 from arducopter_peer import HOME, ArduCopterPeer
@@ -27,6 +26,7 @@ from missions.modes import Meaning
 from missions.plan_file import MissionPlan, write_plan
 from missions.protocol import TransferTimeouts
 from skyrelay.cli import main
+from tests.waiting import wait_until
 
 
 def _plan() -> list[MissionItem]:
@@ -126,9 +126,7 @@ def test_fences_have_no_home_item_modes_are_arducopter_numbers_and_seqs_skip_the
     client.pause_mission()
     assert [c for c in peer.commands[-2:]] == [(176, 1.0, 3.0), (176, 1.0, 5.0)]  # AUTO, LOITER
     peer.send(mavlink.MAVLink_mission_current_message(3, 6, 3))  # vehicle seq 3 = planned item 2
-    deadline = time.monotonic() + 5
-    while (client.mission_progress().total == 0 or client.mode().name != "LOITER") and time.monotonic() < deadline:
-        time.sleep(0.02)
+    wait_until(lambda: client.mission_progress().total != 0 and client.mode().name == "LOITER", 5.0, interval_s=0.02)
     assert client.mode().meaning is Meaning.HOLD
     assert (client.mission_progress().current, client.mission_progress().total) == (2, 6)
 

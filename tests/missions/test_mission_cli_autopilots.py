@@ -10,7 +10,6 @@ reads a target only through MAVLink, so the same assertions hold for ours and fo
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import replace
 
 import pytest
@@ -23,6 +22,7 @@ from missions.items import MissionItem, items_match, renumber
 from missions.modes import Meaning
 from missions.plan_file import MissionPlan, read_plan, write_plan
 from skyrelay.cli import main
+from tests.waiting import wait_until
 
 MAV_CMD_NAV_WAYPOINT, MAV_CMD_NAV_TAKEOFF, MAV_CMD_NAV_LAND = 16, 22, 21
 
@@ -38,14 +38,14 @@ def target(request):
 def wait_landed_and_disarmed(url: str, timeout_s: float) -> bool:
     """A HEARTBEAT from the vehicle's autopilot saying disarmed and STANDBY (on the ground)."""
     link = mavutil.mavlink_connection(url, source_system=254, autoreconnect=False)
+
+    def on_the_ground() -> bool:
+        hb = link.recv_match(type="HEARTBEAT", blocking=True, timeout=1.0)
+        return bool(hb is not None and hb.get_srcComponent() == 1 and hb.system_status == 3
+                    and not hb.base_mode & mavutil.mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
+
     try:
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            hb = link.recv_match(type="HEARTBEAT", blocking=True, timeout=1.0)
-            if (hb is not None and hb.get_srcComponent() == 1 and hb.system_status == 3
-                    and not hb.base_mode & mavutil.mavlink.MAV_MODE_FLAG_SAFETY_ARMED):
-                return True
-        return False
+        return wait_until(on_the_ground, timeout_s, interval_s=0)
     finally:
         link.close()
 

@@ -19,6 +19,7 @@ from missions.items import items_match
 from missions.modes import Meaning
 from missions.protocol import TransferTimeouts
 from missions.transfer import MissionTransferServer
+from tests.waiting import wait_until
 
 MAV_AUTOPILOT_PX4 = 12
 
@@ -94,6 +95,11 @@ class UdpVehicle:
         self.sock.close()
 
 
+def _heard(heard: list, kind: str, where) -> bool:
+    """A message of type ``kind`` satisfying ``where`` is among those the client has handled."""
+    return any(m.get_type() == kind and where(m) for m in list(heard))
+
+
 def free_port() -> int:
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
         s.bind(("127.0.0.1", 0))
@@ -135,12 +141,16 @@ def test_refused_commands_and_disarm_mid_mission_are_errors(vehicle_and_client):
     with pytest.raises(MissionCommandError, match="refused command 176"):
         client.start_mission()
     client.arm()
+    heard: list = []  # what the client's reader has handled: its own subscriber was called first
+    client.conn.subscribe(lambda msg, now_s: heard.append(msg))
     fut = client.follow_async()
     vehicle.send(mavlink.MAVLink_mission_current_message(1, 4, 3))
     vehicle.send(mavlink.MAVLink_mission_item_reached_message(0))
-    time.sleep(0.3)
+    # the client follows a flight: it has heard the vehicle armed and at item 1 before the disarm
+    assert wait_until(lambda: _heard(heard, "HEARTBEAT", lambda m: m.base_mode & 128)
+                      and _heard(heard, "MISSION_ITEM_REACHED", lambda m: m.seq == 0), 5.0)
     vehicle.send(mavlink.MAVLink_statustext_message(2, b"crashed: hit building"))
-    time.sleep(0.1)
+    assert wait_until(lambda: _heard(heard, "STATUSTEXT", lambda m: "crashed" in m.text), 5.0)
     vehicle.base_mode = 1
     with pytest.raises(MissionError, match="disarmed at mission item 1 .*crashed: hit building"):
         fut.result(timeout=5)

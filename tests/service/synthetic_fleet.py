@@ -27,6 +27,7 @@ import uvicorn
 from planner.geo import Origin
 from skyrelay.service.api import create_app
 from skyrelay.service.remote_id import FlightState, Snapshot
+from tests.waiting import wait_until
 
 __all__ = ["SyntheticFleet", "serving"]
 
@@ -130,9 +131,7 @@ def serving(source: SyntheticFleet, token: str, ws_period_s: float = 0.5) -> Ite
     server = uvicorn.Server(config)
     thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]}, name="http", daemon=True)
     thread.start()
-    deadline = time.monotonic() + 20
-    while not server.started and thread.is_alive() and time.monotonic() < deadline:
-        time.sleep(0.02)
+    wait_until(lambda: server.started or not thread.is_alive(), 20.0, interval_s=0.02)
     if not server.started:
         raise TimeoutError("the HTTP server did not start")
     try:

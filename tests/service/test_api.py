@@ -15,6 +15,8 @@ from shapely.geometry import Point
 from websockets.exceptions import InvalidStatus
 from websockets.sync.client import connect
 
+from tests.waiting import wait_until
+
 pytestmark = pytest.mark.timeout(240)
 AUTH = {"Authorization": f"Bearer {TOKEN}"}
 ENDPOINTS = [("POST", "/orders"), ("GET", "/orders"), ("GET", "/orders/o1"), ("DELETE", "/orders/o1"),
@@ -128,16 +130,18 @@ def test_an_order_is_in_sqlite_at_the_201_and_is_delivered(service, http):
     lat, lon = svc.d.world.to_geodetic([[NEAR[1][0], NEAR[1][1], 0.0]])[0][:2]
     second = http.post("/orders", headers=AUTH, json={"destination": {"lat": lat, "lon": lon}}).json()
     assert abs(second["destination"][0] - NEAR[1][0]) < 0.01
-    seen_moving, deadline = False, time.monotonic() + 150
-    while time.monotonic() < deadline:
-        o = http.get(f"/orders/{order['id']}", headers=AUTH).json()
+    seen = {"moving": False}
+
+    def both_delivered() -> bool:
+        seen["order"] = http.get(f"/orders/{order['id']}", headers=AUTH).json()
         vs = http.get("/vehicles", headers=AUTH).json()["vehicles"]
-        seen_moving |= any(v["leg"] and v["leg"]["order"] == order["id"] for v in vs)
-        if o["status"] == "delivered" and http.get(f"/orders/{second['id']}", headers=AUTH).json()["status"] == \
-                "delivered":
-            break
-        time.sleep(0.5)
-    assert o["status"] == "delivered" and seen_moving
+        seen["moving"] |= any(v["leg"] and v["leg"]["order"] == order["id"] for v in vs)
+        return seen["order"]["status"] == "delivered" and \
+            http.get(f"/orders/{second['id']}", headers=AUTH).json()["status"] == "delivered"
+
+    wait_until(both_delivered, 150.0, interval_s=0.5)
+    o = seen["order"]
+    assert o["status"] == "delivered" and seen["moving"]
     assert o["eta_s"] == o["delivered_at_s"] and [c["kind"] for c in o["chain"]][-1] == "destination"
     assert {x["id"] for x in http.get("/orders", headers=AUTH).json()["orders"]} >= {order["id"], second["id"]}
     r = http.delete(f"/orders/{order['id']}", headers=AUTH)
@@ -162,14 +166,18 @@ def test_an_order_cancelled_at_its_pickup_is_not_flown(service, http):
     assert r.json()["status"] == "cancelled" and r.json()["eta_s"] is None
     # the other orders take off meanwhile, one at a time through the depot's approach volume (about
     # 25 simulated seconds apart): wait, bounded, until three of them have left
-    deadline = time.monotonic() + 30.0
-    while True:
-        st = {o["id"]: o["status"] for o in http.get("/orders", headers=AUTH).json()["orders"]}
-        flown = sum(st[p["id"]] in ("in_flight", "delivered") for p in posted)
-        if flown >= 3 or time.monotonic() > deadline:
-            break
-        time.sleep(0.25)
-    assert st[last["id"]] == "cancelled" and flown >= 3
+    def statuses() -> dict[str, str]:
+        return {o["id"]: o["status"] for o in http.get("/orders", headers=AUTH).json()["orders"]}
+
+    def flown(st: dict[str, str]) -> int:
+        return sum(st[p["id"]] in ("in_flight", "delivered") for p in posted)
+
+    def three_left() -> dict[str, str] | None:
+        st = statuses()
+        return st if flown(st) >= 3 else None
+
+    st = wait_until(three_left, 30.0, interval_s=0.25) or statuses()
+    assert st[last["id"]] == "cancelled" and flown(st) >= 3
     assert not [c for c in sim.request("custody") if c["parcel"] == last["id"] and c["action"] == "grabbed"]
 
 
@@ -225,10 +233,11 @@ def test_a_no_fly_zone_with_a_time_window_applies_only_within_it(service, http):
     assert short.status_code == 201 and short.json()["active"] is True, short.text
     assert "parade" in [z["id"] for z in short.json()["no_fly"]]
     assert http.post("/no-fly", headers=AUTH, json={"footprint": box, "id": "parade"}).status_code == 422
-    end, ids = time.monotonic() + 60, ["parade"]
-    while time.monotonic() < end and "parade" in ids:
-        time.sleep(0.5)
-        ids = [z["id"] for z in http.get("/world", headers=AUTH).json()["no_fly"]]
+    def zones() -> list[str]:
+        return [z["id"] for z in http.get("/world", headers=AUTH).json()["no_fly"]]
+
+    wait_until(lambda: "parade" not in zones(), 60.0, interval_s=0.5)
+    ids = zones()
     assert "parade" not in ids and "fair" not in ids
     con = sqlite3.connect(svc.d.db_path)
     try:
@@ -259,10 +268,11 @@ def test_an_order_into_a_building_gets_422_and_with_snap_is_delivered_beside_it(
     assert snapped.status_code == 201, snapped.text
     order = snapped.json()
     assert order["destination"][:2] == [nearest["x"], nearest["y"]]
-    deadline = time.monotonic() + 150
-    while time.monotonic() < deadline and order["status"] != "delivered":
-        time.sleep(0.5)
-        order = http.get(f"/orders/{order['id']}", headers=AUTH).json()
+    def delivered():
+        now = http.get(f"/orders/{order['id']}", headers=AUTH).json()
+        return now if now["status"] == "delivered" else None
+
+    order = wait_until(delivered, 150.0, interval_s=0.5) or http.get(f"/orders/{order['id']}", headers=AUTH).json()
     assert order["status"] == "delivered", order
     released = [c for c in sim.request("custody", parcel=order["id"]) if c["action"] == "released"]
     drop = released[-1]  # the last release is at the destination (the others at stations on the way)

@@ -8,7 +8,6 @@ from __future__ import annotations
 import json
 import math
 import sqlite3
-import time
 from dataclasses import replace
 
 import httpx
@@ -20,6 +19,7 @@ from fleet.telemetry import VehicleSpec
 from skyrelay.service import Service
 from skyrelay.service.intake import Intake
 from skyrelay.sim_process import SimProcess
+from tests.waiting import wait_until
 
 pytestmark = pytest.mark.timeout(300)
 AUTH = {"Authorization": f"Bearer {TOKEN}"}
@@ -58,10 +58,8 @@ def test_an_order_received_and_never_scheduled_is_flown_after_a_resume(tmp_path)
                 httpx.Client(base_url=svc.url, headers=AUTH, timeout=30) as c:
             first = c.get(f"/orders/{oid}").json()
             assert first["status"] in ("pending", "scheduled", "in_flight") and first["deadline_s"] == 9e5
-            end, o = time.monotonic() + 150, first
-            while time.monotonic() < end and o["status"] != "delivered":
-                time.sleep(0.5)
-                o = c.get(f"/orders/{oid}").json()
+            wait_until(lambda: c.get(f"/orders/{oid}").json()["status"] == "delivered", 150.0, interval_s=0.5)
+            o = c.get(f"/orders/{oid}").json()
             assert o["status"] == "delivered" and o["deadline_s"] == 9e5 and o["late"] is False
             assert [x["id"] for x in c.get("/orders").json()["orders"]] == [oid]
         custody = sim.request("custody")

@@ -11,10 +11,11 @@ from __future__ import annotations
 import math
 import os
 import shutil
-import time
 
 import pytest
 from service_fixtures import NEAR, TOKEN, running_service
+
+from tests.waiting import wait_until
 
 pytestmark = pytest.mark.timeout(240)
 CHROMIUM, DRIVER = shutil.which("chromium"), shutil.which("chromedriver")
@@ -62,22 +63,12 @@ def drones_on_canvas(driver) -> tuple[int, int]:
     return len(drawn), sum(1 for r, g, b, _a in drawn if (r, g, b) in DRONE_RGB)
 
 
-def _wait(predicate, timeout_s: float, step_s: float = 0.25):
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(step_s)
-    return predicate()
-
-
 def test_an_order_from_the_page_is_flown_and_shown_delivered(tmp_path, browser):
     from selenium.webdriver.common.by import By
 
     with running_service(tmp_path) as (svc, _sim):
         browser.get(f"{svc.url}/#token={TOKEN}")
-        assert _wait(lambda: len(_positions(browser)) == 18, 20), "the page drew no vehicles"
+        assert wait_until(lambda: len(_positions(browser)) == 18, 20), "the page drew no vehicles"
         assert drones_on_canvas(browser) == (18, 18)
         drawn = _drawn(browser)
         assert drawn["buildings"] > 0 and drawn["cells"] > 0 and drawn["stations"] > 0, drawn
@@ -85,24 +76,25 @@ def test_an_order_from_the_page_is_flown_and_shown_delivered(tmp_path, browser):
         browser.find_element(By.ID, "order-x").send_keys(str(NEAR[3][0]))
         browser.find_element(By.ID, "order-y").send_keys(str(NEAR[3][1]))
         browser.find_element(By.ID, "order-submit").click()
-        oid = _wait(lambda: browser.find_element(By.ID, "order-result").get_attribute("data-id"), 30)
+        oid = wait_until(lambda: browser.find_element(By.ID, "order-result").get_attribute("data-id"), 30)
         assert oid, browser.find_element(By.ID, "order-result").text
-        moved = shot = rid_seen = False
-        status = ""
-        end = time.monotonic() + 150
-        while time.monotonic() < end and status != "delivered":
+        seen = {"moved": False, "shot": False, "rid": False}
+
+        def delivered_on_the_page() -> bool:
             now = _positions(browser)
-            moved |= any(math.dist(now[k], before[k]) > 5.0 for k in before if k in now)
+            seen["moved"] |= any(math.dist(now[k], before[k]) > 5.0 for k in before if k in now)
             rows = browser.find_elements(By.CSS_SELECTOR, f'#orders tr[data-id="{oid}"] td.status')
-            status = rows[0].text if rows else ""
-            rid_seen |= _drawn(browser)["remoteId"] > 0  # F3411's view
-            if not shot and browser.execute_script("return window.skyrelayLive.carrying().length"):
-                shot = browser.save_screenshot(os.environ.get("SKYRELAY_SCREENSHOT") or str(tmp_path / "live.png"))
-            time.sleep(0.25)
-        assert moved, "no vehicle marker moved"
-        assert status == "delivered"
-        assert shot, "no marker was ever shown carrying the parcel"
-        assert rid_seen, "the Remote ID layer never showed the flight"
+            seen["rid"] |= _drawn(browser)["remoteId"] > 0  # F3411's view
+            if not seen["shot"] and browser.execute_script("return window.skyrelayLive.carrying().length"):
+                seen["shot"] = browser.save_screenshot(os.environ.get("SKYRELAY_SCREENSHOT")
+                                                       or str(tmp_path / "live.png"))
+            return bool(rows) and rows[0].text == "delivered"
+
+        delivered = wait_until(delivered_on_the_page, 150.0, interval_s=0.25)
+        assert seen["moved"], "no vehicle marker moved"
+        assert delivered
+        assert seen["shot"], "no marker was ever shown carrying the parcel"
+        assert seen["rid"], "the Remote ID layer never showed the flight"
         assert not [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
 
 
@@ -127,9 +119,9 @@ def test_the_page_draws_500_moving_vehicles_from_the_feeds_changes(browser, caps
     fleet = SyntheticFleet(500)
     with serving(fleet, TOKEN) as url:
         browser.get(f"{url}/#token={TOKEN}")
-        assert _wait(lambda: _drawn(browser)["vehicles"] == 500, 30), _drawn(browser)
+        assert wait_until(lambda: _drawn(browser)["vehicles"] == 500, 30), _drawn(browser)
         start = _drawn(browser)
-        assert _wait(lambda: _drawn(browser)["frames"] >= start["frames"] + 120 and
+        assert wait_until(lambda: _drawn(browser)["frames"] >= start["frames"] + 120 and
                      _drawn(browser)["draws"] >= start["draws"] + 8, 60), "the draw loop stalled"
         drawn, coloured = drones_on_canvas(browser)
         stats = browser.execute_script("return window.skyrelayLive.stats;")
@@ -154,7 +146,7 @@ def test_the_page_draws_500_moving_vehicles_from_the_feeds_changes(browser, caps
         later = frames[2:]  # the one after the snapshot may still carry the stop of the 490
         assert all(not f["full"] and len(f["vehicles"]) <= 10 and f["removed"] == [] for f, _n in later)
         assert all(n < first_bytes / 20 for _f, n in later), [n for _f, n in later]
-        assert _wait(lambda: browser.execute_script(
+        assert wait_until(lambda: browser.execute_script(
             "const m = window.skyrelayLive.stats.messages; return m[m.length - 1].vehicles;") <= 10, 10)
         assert _drawn(browser)["vehicles"] == 500  # the ones not resent are still drawn
     assert not [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]

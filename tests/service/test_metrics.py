@@ -4,12 +4,12 @@ order is delivered its counters are ``GET /report``'s and ``GET /orders``' figur
 
 from __future__ import annotations
 
-import time
-
 import httpx
 import pytest
 from prometheus_client.parser import text_string_to_metric_families
 from service_fixtures import NEAR, TOKEN, running_service
+
+from tests.waiting import wait_until
 
 pytestmark = pytest.mark.timeout(240)
 AUTH = {"Authorization": f"Bearer {TOKEN}"}
@@ -27,13 +27,16 @@ def test_metrics_are_the_reports_counters_after_a_delivery(tmp_path):
         assert before[("skyrelay_parcels_delivered_total", ())] == 0.0
         assert before[("skyrelay_vehicles", ())] == 18.0
         order = http.post("/orders", headers=AUTH, json={"destination": {"x": NEAR[0][0], "y": NEAR[0][1]}}).json()
-        end = time.monotonic() + 150
-        status, on_its_way = "", None
-        while time.monotonic() < end and status != "delivered":
+        seen: dict = {"on_its_way": None}
+
+        def delivered() -> bool:
             status = http.get(f"/orders/{order['id']}", headers=AUTH).json()["status"]
-            if status == "in_flight" and on_its_way is None:
-                on_its_way = _samples(http.get("/metrics", headers=AUTH).text)
-            time.sleep(0.5)
+            if status == "in_flight" and seen["on_its_way"] is None:
+                seen["on_its_way"] = _samples(http.get("/metrics", headers=AUTH).text)
+            return status == "delivered"
+
+        wait_until(delivered, 150.0, interval_s=0.5)
+        on_its_way = seen["on_its_way"]
         # on its way, not lost (the report so far counts it lost)
         assert on_its_way is not None and on_its_way[("skyrelay_parcels_lost_total", ())] == 0.0
         answer = http.get("/metrics", headers=AUTH)

@@ -6,14 +6,13 @@ a wrong token 401, a bad view 400, a view over 7 km 413, an unknown flight 404) 
 
 from __future__ import annotations
 
-import time
-
 import httpx
 import pytest
 from service_fixtures import NEAR, TOKEN, running_service
 
 from planner.geo import Origin, geodetic_to_enu
 from tests.openapi_schemas import F3411, F3548, errors
+from tests.waiting import wait_until
 
 pytestmark = pytest.mark.timeout(240)
 AUTH = {"Authorization": f"Bearer {TOKEN}"}
@@ -57,10 +56,8 @@ def test_flights_details_and_intents_while_an_order_is_flown(http, origin):
     empty = _valid(F3411, "GetFlightsResponse", http.get(FLIGHTS, params={"view": view}, headers=AUTH).json())
     assert empty["flights"] == [] and "no_isas_present" not in empty
     order = http.post("/orders", headers=AUTH, json={"destination": {"x": NEAR[2][0], "y": NEAR[2][1]}}).json()
-    flying, deadline = [], time.monotonic() + 120.0
-    while not flying and time.monotonic() < deadline:
-        time.sleep(0.25)
-        flying = [v for v in _flying(http) if v["leg"]["order"] == order["id"]]
+    flying = wait_until(lambda: [v for v in _flying(http) if v["leg"]["order"] == order["id"]], 120.0,
+                        interval_s=0.25)
     assert flying, "the order's leg never took off"
     vehicle = flying[0]
     answer = http.get(FLIGHTS, params={"view": view, "recent_positions_duration": "10"}, headers=AUTH)

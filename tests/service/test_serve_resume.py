@@ -14,7 +14,6 @@ import stat
 import subprocess
 import sys
 import threading
-import time
 from dataclasses import replace
 
 import httpx
@@ -22,6 +21,7 @@ import pytest
 from service_fixtures import NEAR, small_city
 
 from skyrelay.sim_process import SimProcess
+from tests.waiting import wait_until
 
 pytestmark = pytest.mark.timeout(300)
 
@@ -34,15 +34,17 @@ def _start_serve(args: list[str]) -> tuple[subprocess.Popen, str, list[str]]:
     lines: queue.Queue = queue.Queue()
     seen: list[str] = []
     threading.Thread(target=lambda: [(lines.put(x), seen.append(x)) for x in proc.stdout], daemon=True).start()
-    end = time.monotonic() + 60
-    while time.monotonic() < end:
+    def serving_url() -> str | None:
         try:
-            line = lines.get(timeout=max(0.1, end - time.monotonic()))
+            line = lines.get(timeout=0.5)
         except queue.Empty:
-            break
+            return None
         m = re.search(r"serving on (http://127\.0\.0\.1:\d+)/", line)
-        if m:
-            return proc, m.group(1), seen
+        return m.group(1) if m else None
+
+    url = wait_until(serving_url, 60.0, interval_s=0)
+    if url:
+        return proc, url, seen
     proc.kill()
     proc.wait(10)
     raise AssertionError("serve did not start: " + "".join(seen))
@@ -73,12 +75,11 @@ def test_orders_accepted_before_a_kill_9_are_delivered_once_after_resume(tmp_pat
         second, url, log = _start_serve(["--resume", *common])
         try:
             with httpx.Client(base_url=url, headers=auth, timeout=30) as c:
-                end, status = time.monotonic() + 150, {}
-                while time.monotonic() < end:
-                    status = {o["id"]: o["status"] for o in c.get("/orders").json()["orders"]}
-                    if all(status.get(i) == "delivered" for i in ids):
-                        break
-                    time.sleep(0.5)
+                def statuses() -> dict[str, str]:
+                    return {o["id"]: o["status"] for o in c.get("/orders").json()["orders"]}
+
+                wait_until(lambda: all(statuses().get(i) == "delivered" for i in ids), 150.0, interval_s=0.5)
+                status = statuses()
                 assert c.get("/orders").status_code == 200 and httpx.get(f"{url}/orders").status_code == 401
         finally:
             second.send_signal(signal.SIGINT)

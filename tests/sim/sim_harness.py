@@ -18,6 +18,7 @@ from pymavlink import mavutil  # noqa: E402
 from sim import Swarm, SwarmConfig  # noqa: E402
 from sim.errors import SimConfigError
 from sim.ports import ports_free  # noqa: E402
+from tests.waiting import wait_until  # noqa: E402
 
 _rng = random.Random(os.getpid() ^ int(time.time() * 1000))
 
@@ -57,12 +58,11 @@ def connect(swarm: Swarm, i: int = 0, link: str = "gcs", source_system: int = 25
 
 def recv(conn, kind, timeout_s: float = 5.0, where=None):
     """The next message of type(s) ``kind`` satisfying ``where`` within ``timeout_s`` wall seconds."""
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end:
-        m = conn.recv_match(type=kind, blocking=True, timeout=max(0.01, end - time.monotonic()))
-        if m is not None and (where is None or where(m)):
-            return m
-    return None
+    def next_match():
+        m = conn.recv_match(type=kind, blocking=True, timeout=0.1)
+        return m if m is not None and (where is None or where(m)) else None
+
+    return wait_until(next_match, timeout_s, interval_s=0)
 
 
 def command(conn, cmd: int, *params, target: int = 1, timeout_s: float = 5.0):

@@ -8,6 +8,7 @@ import time
 from sim_harness import NET_SPEEDUP, connect, mission, recv, run_until, start_mission
 
 from sim import modes
+from tests.waiting import wait_until
 
 
 def pings(conn, n: int, first_seq: int = 0, wait_s: float = 2.0) -> dict[int, int]:
@@ -91,11 +92,14 @@ def test_outage_window_silences_the_link_then_it_comes_back(swarms):
     t0 = s.time_s()
     s.set_link_faults(0, "gcs", outages=[(t0 + 2.0, t0 + 6.0)])
     stamps = []
-    end = time.monotonic() + 5.0
-    while time.monotonic() < end and (not stamps or stamps[-1] < (t0 + 8.0) * 1000):
+
+    def past_the_window() -> bool:
         m = recv(conn, "GLOBAL_POSITION_INT", 2)
         if m is not None:
             stamps.append(m.time_boot_ms)
+        return bool(stamps) and stamps[-1] >= (t0 + 8.0) * 1000
+
+    wait_until(past_the_window, 5.0, interval_s=0)
     inside = [t for t in stamps if (t0 + 2.1) * 1000 <= t <= (t0 + 5.9) * 1000]
     assert not inside
     assert any(t > (t0 + 6.0) * 1000 for t in stamps) and any(t < (t0 + 2.0) * 1000 for t in stamps)

@@ -7,11 +7,12 @@ import shutil
 import subprocess
 import sys
 import threading
-import time
 from pathlib import Path
 
 import pytest
 from sim_harness import open_swarm
+
+from tests.waiting import wait_until
 
 MAVPROXY = shutil.which("mavproxy.py") or str(Path(sys.executable).with_name("mavproxy.py"))
 pytestmark = pytest.mark.skipif(not Path(MAVPROXY).exists(), reason="MAVProxy is not installed")
@@ -38,12 +39,7 @@ class Console:
         self.proc.stdin.flush()
 
     def wait_for(self, text: str, timeout_s: float = 20.0) -> bool:
-        end = time.monotonic() + timeout_s
-        while time.monotonic() < end:
-            if any(text in line for line in self.lines):
-                return True
-            time.sleep(0.05)
-        return False
+        return wait_until(lambda: any(text in line for line in list(self.lines)), timeout_s)
 
     def close(self) -> None:
         try:

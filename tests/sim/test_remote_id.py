@@ -8,13 +8,13 @@ from __future__ import annotations
 import asyncio
 import collections
 import json
-import time
 
 import pytest
 from pymavlink.dialects.v20 import common as mavlink
 from sim_harness import command, connect, open_swarm, recv
 
 from sim.remote_id import FAILURE_TEXT, RemoteId, RemoteIdState, serial_number
+from tests.waiting import wait_until
 
 SPEEDUP = 10.0
 ODID = ("OPEN_DRONE_ID_LOCATION", "OPEN_DRONE_ID_SYSTEM", "OPEN_DRONE_ID_BASIC_ID", "OPEN_DRONE_ID_OPERATOR_ID",
@@ -123,17 +123,17 @@ def test_arm_checks_as_each_autopilot_words_them():
 def _arm(conn, timeout_s: float = 5.0):
     """Ask to arm; (COMMAND_ACK, the STATUSTEXTs sent around it: the refusal's text comes before the ACK)."""
     conn.mav.command_long_send(1, 1, mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0)
-    texts, ack = [], None
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline and ack is None:
+    texts = []
+
+    def the_ack():
         m = conn.recv_match(type=["COMMAND_ACK", "STATUSTEXT"], blocking=True, timeout=0.5)
-        if m is None:
-            continue
-        if m.get_type() == "STATUSTEXT":
+        if m is not None and m.get_type() == "STATUSTEXT":
             texts.append(m)
-        elif m.command == mavlink.MAV_CMD_COMPONENT_ARM_DISARM:
-            ack = m
-    return ack, texts
+        elif m is not None and m.command == mavlink.MAV_CMD_COMPONENT_ARM_DISARM:
+            return m
+        return None
+
+    return wait_until(the_ack, timeout_s, interval_s=0), texts
 
 
 def _count_over_stream(conn, sim_s: float, timeout_s: float = 20.0):
@@ -144,19 +144,23 @@ def _count_over_stream(conn, sim_s: float, timeout_s: float = 20.0):
     first = recv(conn, "ATTITUDE", 5.0)
     assert first is not None
     end_ms = first.time_boot_ms + sim_s * 1000
-    deadline = time.monotonic() + timeout_s
     last = {}
-    while time.monotonic() < deadline:
+
+    def clock_ran_out() -> bool:
         m = conn.recv_match(blocking=True, timeout=0.5)
         if m is None:
-            continue
+            return False
         kind = m.get_type()
         if kind == "ATTITUDE" and m.time_boot_ms >= end_ms:
-            return counts, components, last
+            return True
         if kind in ODID:
             counts[kind] += 1
             components[kind] = m.get_srcComponent()
             last[kind] = m
+        return False
+
+    if wait_until(clock_ran_out, timeout_s, interval_s=0):
+        return counts, components, last
     raise AssertionError("the stream stopped before its clock ran out")
 
 

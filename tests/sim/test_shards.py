@@ -10,7 +10,6 @@ import os
 import socket
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -25,6 +24,7 @@ from sim import PX4_HOME, SwarmConfig, SwarmProcess
 from sim.errors import SimConfigError
 from sim.ports import ports_free
 from sim.shards import group_networks, plan_networks
+from tests.waiting import wait_until
 
 mavsdk = pytest.importorskip("mavsdk.asyncio")
 from mavsdk.asyncio import ComponentType, Configuration, Mavsdk  # noqa: E402
@@ -147,9 +147,7 @@ def test_fleet_telemetry_keeps_equal_sysids_of_two_networks_apart(sharded):
              for k, net in enumerate(sharded.networks)]
     links = VehicleLinks(specs)
     try:
-        end = time.monotonic() + 20
-        while time.monotonic() < end and any(links.state(s.id).lat is None for s in specs):
-            time.sleep(0.05)
+        wait_until(lambda: all(links.state(s.id).lat is not None for s in specs), 20.0)
         a, b = links.state("net0"), links.state("net1")
         assert a.lat is not None and b.lat is not None
         o = Origin(*PX4_HOME)

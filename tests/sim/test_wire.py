@@ -5,13 +5,13 @@ from __future__ import annotations
 import os
 import random
 import socket
-import time
 
 from pymavlink import mavutil
 from sim_harness import NET_SPEEDUP, command, connect, heartbeat, recv
 
 from sim import SwarmConfig
 from sim.modes import AUTO_LOITER, custom_mode
+from tests.waiting import wait_until
 
 
 def test_px4_sitl_port_layout_and_api_remote_clamp():
@@ -28,11 +28,14 @@ def test_streams_to_fixed_remote_from_boot_with_px4_identity(swarms):
     listener = mavutil.mavlink_connection(f"udpin:127.0.0.1:{ports[0]['gcs_remote']}")
     s.start()
     seen = {}
-    end = time.monotonic() + 5
-    while len(seen) < 2 and time.monotonic() < end:
+
+    def both() -> bool:
         m = recv(listener, "HEARTBEAT", 1.0)
         if m is not None:
             seen[m.get_srcSystem()] = m
+        return len(seen) >= 2
+
+    wait_until(both, 5.0, interval_s=0)
     listener.close()
     assert sorted(seen) == [1, 2]
     for hb in seen.values():

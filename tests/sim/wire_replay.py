@@ -21,6 +21,8 @@ from dataclasses import dataclass
 
 from sim_harness import connect
 
+from tests.waiting import wait_until
+
 __all__ = ["WireRecorder", "Received", "messages", "assert_sequence", "NAN", "Text", "armed"]
 
 #: Streamed at a rate whatever happens: only a change of the watched fields is an event of the exchange.
@@ -115,22 +117,22 @@ class WireRecorder:
         """Receive until a message of ``kind`` satisfying ``where`` arrives (returned), or None after
         ``timeout_s`` wall seconds; everything received on the way is kept."""
         kinds = {kind} if isinstance(kind, str) else set(kind)
-        end = time.monotonic() + timeout_s
-        while time.monotonic() < end:
-            r = self._read(max(0.01, min(0.2, end - time.monotonic())))
-            if r is not None and r.type in kinds and (where is None or where(r.msg)):
-                return r.msg
-        return None
+
+        def next_match():
+            r = self._read(0.1)
+            return r.msg if r is not None and r.type in kinds and (where is None or where(r.msg)) else None
+
+        return wait_until(next_match, timeout_s, interval_s=0)
 
     def wait_sim(self, seconds: float, timeout_s: float = 20.0) -> bool:
         """Receive until ``seconds`` of simulated time have passed (False if ``timeout_s`` passes first)."""
         until = self.t_s + seconds
-        end = time.monotonic() + timeout_s
-        while time.monotonic() < end:
+
+        def passed() -> bool:
             self._read(0.05)
-            if self.t_s >= until:
-                return True
-        return False
+            return self.t_s >= until
+
+        return wait_until(passed, timeout_s, interval_s=0)
 
     def mark(self) -> int:
         """Where the next message will be kept: the start of a part of the exchange."""

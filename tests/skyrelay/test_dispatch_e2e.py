@@ -11,7 +11,6 @@ import sqlite3
 import subprocess
 import sys
 import threading
-import time
 
 import pytest
 from dispatch_fixtures import custody_by_parcel, small_city, track_points_inside_buildings, write_inputs
@@ -21,6 +20,7 @@ from fleet.dispatch.store import DispatchStore
 from fleet.telemetry import VehicleSpec
 from skyrelay.sim_process import SimProcess
 from tests.openapi_schemas import F3548, errors
+from tests.waiting import wait_until
 
 SPEEDUP = 60.0
 pytestmark = pytest.mark.timeout(420)
@@ -170,15 +170,15 @@ def test_killed_dispatcher_resumes_and_delivers_each_parcel_once(tmp_path):
                "--db", str(db), "--out", str(tmp_path / "out"), "--algorithm", "fjf", "--quiet"]
         first = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         try:
-            deadline = time.monotonic() + 240
-            caught = False
-            while not caught and time.monotonic() < deadline and first.poll() is None:
-                caught = _mid_flight(db)
-                if caught:
-                    os.kill(first.pid, signal.SIGKILL)  # at once: the parcel is in a gripper right now
-                else:
-                    time.sleep(0.1)
-            assert caught, first.stderr.read() if first.poll() is not None else "no leg under way in time"
+            def mid_flight_or_ended() -> str | None:
+                if first.poll() is not None:
+                    return "ended"
+                return "caught" if _mid_flight(db) else None
+
+            outcome = wait_until(mid_flight_or_ended, 240.0, interval_s=0.1)
+            if outcome == "caught":
+                os.kill(first.pid, signal.SIGKILL)  # at once: the parcel is in a gripper right now
+            assert outcome == "caught", first.stderr.read() if outcome == "ended" else "no leg under way in time"
         finally:
             first.kill()
             first.wait(timeout=10)
