@@ -3,7 +3,8 @@
 
 A test is marked ``slow`` when it or its module is in :data:`SLOW_TESTS` (it starts one of those
 things itself or in a fixture of its module) or it uses one of :data:`SLOW_FIXTURES`; the ``sitl``
-tests are ``slow`` too. The list is checked, not trusted: ``make test-fast`` sets
+tests are ``slow`` too, and the few in :data:`HEAVY_TESTS` that start nothing but would take the
+fast tier past a minute. The list is checked, not trusted: ``make test-fast`` sets
 ``SKYRELAY_TEST_FAST=1``, and then a test not marked ``slow`` that starts a subprocess, a
 multiprocessing child or a simulator (:class:`sim.Swarm`) fails at once, naming what it started and
 this file. So a new test that starts one either goes in the list or fails the fast tier; it is never
@@ -82,6 +83,18 @@ SLOW_TESTS = frozenset({
     "skyrelay/test_study.py::test_two_node_ray_cluster_gives_the_serial_table",
 })
 
+#: Tests that start nothing but are the slowest of the rest (each 13-29 s on a loaded machine, together
+#: about a sixth of the fast tier's time on two workers), so that ``make test-fast`` stays under a
+#: minute on two cores: they run in ``make test`` only.
+HEAVY_TESTS = frozenset({
+    "skyrelay/test_cli_fuzz_inputs.py::test_instance_files_with_timed_legs",
+    "skyrelay/test_cli_fuzz_inputs.py::test_instance_files",
+    "fleet/test_commands.py::test_pads_writes_a_homes_file_the_simulator_reads_with_the_dispatchers_pads",
+    "fleet/test_commands.py::test_generate_then_schedule_writes_a_feasible_schedule_and_pictures",
+    "fleet/dispatch/test_pads.py::test_each_drone_has_its_own_pad_and_no_parcel_waits_on_one",
+    "fleet/dispatch/test_pads.py::test_one_drone_per_station_flies_from_the_first_spot_of_its_spiral",
+})
+
 #: Fixtures that start a simulator: a test using one (directly or through another fixture) is slow.
 SLOW_FIXTURES = frozenset({"swarms", "mock_swarm", "mock_autopilot"})
 
@@ -93,7 +106,8 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
         module = item.path.relative_to(TESTS).as_posix() if item.path.is_relative_to(TESTS) else ""
         function = f"{module}::{getattr(item, 'originalname', item.name)}"
         uses = set(getattr(item, "fixturenames", ()))
-        if module in SLOW_TESTS or function in SLOW_TESTS or uses & SLOW_FIXTURES or item.get_closest_marker("sitl"):
+        listed = {module, function} & (SLOW_TESTS | HEAVY_TESTS)
+        if listed or uses & SLOW_FIXTURES or item.get_closest_marker("sitl"):
             item.add_marker(pytest.mark.slow)
 
 

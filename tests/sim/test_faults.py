@@ -33,7 +33,8 @@ def test_loss_drops_datagrams_both_ways(swarms):
     answered = len(pings(conn, 200, 1000, 1.0))
     assert 15 <= answered <= 90  # about a quarter (half each way)
     s.set_link_faults(0, "gcs", loss=1.0)
-    time.sleep(0.2)
+    t_lost = s.time_s()  # what was sent before has arrived once the vehicles' clock has moved on
+    assert wait_until(lambda: s.time_s() >= t_lost + 4.0, 10.0), "the simulator's clock stopped"
     while conn.recv_match(blocking=False) is not None:
         pass
     assert recv(conn, ["HEARTBEAT", "ATTITUDE", "PING"], 1.0) is None

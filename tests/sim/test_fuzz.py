@@ -16,6 +16,7 @@ from sim_harness import NET_SPEEDUP, command, connect, recv
 
 from sim.ardupilot import PARAMETERS
 from sim.params import DEFAULTS
+from tests.waiting import wait_until
 
 _PARAM_IDS = sorted(set(DEFAULTS) | set(PARAMETERS))
 
@@ -86,7 +87,8 @@ def test_random_valid_messages_never_stop_a_vehicle(swarms, autopilot):
             if k % 40 == 39:
                 time.sleep(0.02)  # let the loop read: the point is that it handles them, not that UDP drops
     assert sent > COUNT_PER_VEHICLE
-    time.sleep(0.5)
+    t_sent = s.time_s()  # the loop reads its sockets every step: some steps on, it has read them all
+    assert wait_until(lambda: s.time_s() >= t_sent + 10.0, 30.0), "the simulator's clock stopped"
     assert s.error is None
     for i in range(2):
         conn = connect(s, i)
