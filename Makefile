@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-sitl bench lint venv clean
+.PHONY: demo test test-fast test-sitl bench lint typecheck venv clean
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -24,6 +24,11 @@ TEST_WORKERS ?= 2
 test: $(STAMP)
 	$(PY) -m pytest -n $(TEST_WORKERS) --dist worksteal --durations=15
 
+# The tests that start no simulator, SITL, browser or subprocess (tests/conftest.py marks the others
+# `slow`; with SKYRELAY_TEST_FAST=1 a test not marked that starts one fails, naming it).
+test-fast: $(STAMP)
+	SKYRELAY_TEST_FAST=1 $(PY) -m pytest -m "not slow" -n $(TEST_WORKERS) --dist worksteal --durations=10
+
 # Only the tests against real PX4 and ArduCopter SITL (they skip, saying why, without
 # SKYRELAY_PX4_SITL / SKYRELAY_ARDUPILOT_SITL); one worker: a real SITL wants a core of its own.
 test-sitl: $(STAMP)
@@ -36,5 +41,9 @@ bench: $(STAMP)
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 
+# mypy over the modules listed in pyproject.toml's [tool.mypy] `files` (the typed ones; the list grows).
+typecheck: $(STAMP)
+	$(PY) -m mypy
+
 clean:
-	rm -rf $(VENV) demo-out .pytest_cache
+	rm -rf $(VENV) demo-out .pytest_cache .mypy_cache

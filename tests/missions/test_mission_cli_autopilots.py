@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 import re
-import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 
@@ -28,6 +27,7 @@ from missions.modes import Meaning
 from missions.plan_file import MissionPlan, read_plan, write_plan
 from planner.geo import to_e7
 from skyrelay.cli import main
+from tests.waiting import wait_until
 
 
 @pytest.fixture(scope="module", params=[pytest.param(t, marks=pytest.mark.sitl) if t.endswith("-sitl") else t
@@ -42,14 +42,14 @@ def wait_landed_and_disarmed(url: str, timeout_s: float, standby: bool = True) -
     """A HEARTBEAT from the vehicle's autopilot saying disarmed and (``standby``) STANDBY: on the ground
     and ready to arm again. Without ``standby``, disarmed alone (PX4 disarms only on the ground)."""
     link = mavutil.mavlink_connection(url, source_system=254, autoreconnect=False)
+
+    def on_the_ground() -> bool:
+        hb = link.recv_match(type="HEARTBEAT", blocking=True, timeout=1.0)
+        return bool(hb is not None and hb.get_srcComponent() == 1 and (hb.system_status == 3 or not standby)
+                    and not hb.base_mode & mavutil.mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
+
     try:
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            hb = link.recv_match(type="HEARTBEAT", blocking=True, timeout=1.0)
-            if (hb is not None and hb.get_srcComponent() == 1 and (hb.system_status == 3 or not standby)
-                    and not hb.base_mode & mavutil.mavlink.MAV_MODE_FLAG_SAFETY_ARMED):
-                return True
-        return False
+        return wait_until(on_the_ground, timeout_s, interval_s=0)
     finally:
         link.close()
 
