@@ -2,7 +2,7 @@
 
 Every vehicle flies a 4-waypoint square (80 m sides, 20 m up, DO_JUMP forever) with full telemetry at
 PX4's GCS-link rates on both of its links (31 messages per simulated second per link, see
-``sim.telemetry.DEFAULT_RATES_HZ``), sent over real UDP to bound sockets that never read (the kernel
+``sim.vehicle.telemetry.DEFAULT_RATES_HZ``), sent over real UDP to bound sockets that never read (the kernel
 drops what overflows, as with a ground station that is not listening). The swarm runs at
 ``speedup = max`` in this process; CPU time is this process's (``time.process_time``), so the
 figure is per core.
@@ -14,7 +14,7 @@ Prints a table (best of 3 runs up to 100 vehicles: other processes only ever add
 largest swarm that holds 10x real time on one core (bisection), and one JSON line.
 ``--quick`` measures fewer simulated seconds and skips 500 vehicles.
 
-``--vehicles N [--processes P]`` measures one sharded swarm instead (:mod:`sim.shards`: networks of
+``--vehicles N [--processes P]`` measures one sharded swarm instead (:mod:`sim.process.shards`: networks of
 at most 254, network n on network 0's ports + n*1000, grouped into P child processes, default 2): each
 child opens its networks' swarms, every vehicle flying the square, and after a common start steps
 them in turns (0.5 simulated s each) for ``--sim-s`` seconds at ``speedup = max``. The JSON line's
@@ -43,8 +43,11 @@ from missions.items import MissionItem  # noqa: E402
 from planner.geo import Origin, enu_to_geodetic  # noqa: E402
 from sim import Swarm, SwarmConfig  # noqa: E402
 from sim.errors import SimConfigError  # noqa: E402
-from sim.ports import ports_free  # noqa: E402
-from sim.shards import group_networks, plan_networks  # noqa: E402
+from sim.process import (  # noqa: E402
+    group_networks,
+    plan_networks,
+    ports_free,  # noqa: E402
+)
 
 
 def square_mission(home: tuple[float, float, float]) -> list[MissionItem]:
@@ -91,7 +94,7 @@ def measure(n: int, sim_s: float, seed: int = 1) -> dict:
         for v in swarm.vehicles:
             v.load_plan(square_mission(v.home_geo))
             v.arm()
-            from sim import modes
+            from sim.wire import modes
 
             v.set_mode(modes.AUTO_MISSION)
         swarm.run_for(2.0)  # warm-up: take-off transients, first conversions
@@ -128,7 +131,7 @@ def largest_holding_10x(rows: list[dict], sim_s: float) -> tuple[int, list[tuple
 
 
 def _fly(swarm: Swarm) -> None:
-    from sim import modes
+    from sim.wire import modes
 
     for v in swarm.vehicles:
         v.load_plan(square_mission(v.home_geo))

@@ -38,7 +38,7 @@ from missions.param_read import read_kinematics  # noqa: E402
 from planner import World, plan  # noqa: E402
 from planner.cost import EnergyCost  # noqa: E402
 from sim import Swarm, SwarmConfig  # noqa: E402
-from sim.ports import free_udp_base  # noqa: E402
+from sim.process import free_udp_base  # noqa: E402
 
 HELSINKI = Path(__file__).resolve().parents[1] / "data" / "helsinki.json"
 SPEED, CRUISE_ALT, CLEARANCE = 10.0, 40.0, 2.0

@@ -13,7 +13,7 @@ vehicles each has its own, so :meth:`VehicleLinks.clock_s` falls back to the dis
 clock for vehicles that send no time. Wall-clock time is used only for "has not been heard for N s".
 
 A vehicle is addressed by (network, sysid), not by sysid alone: a system id is one byte, so a swarm of
-more than 254 (``skyrelay sim`` sharded, :mod:`sim.shards`) reuses ids 1.. on each network, and two
+more than 254 (``skyrelay sim`` sharded, :mod:`sim.process.shards`) reuses ids 1.. on each network, and two
 vehicles with system 1 on ports 14550 and 15550 are two vehicles. The network is what the connection
 string names (:attr:`VehicleSpec.network`): for a port we listen on (``udpin:``, ``udp:``), the port
 alone, since ``udpin:0.0.0.0:14550`` and ``udpin:127.0.0.1:14550`` cannot both be bound; otherwise the

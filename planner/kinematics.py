@@ -1,7 +1,7 @@
 """The one table of vehicle kinematics: how fast a multicopter flies, climbs, turns, lands and hovers.
 
 :data:`DEFAULT_KINEMATICS` is the single source of the defaults: the simulator's parameter table
-(``sim.params.DEFAULTS``) takes its values for these parameters from here, and the fleet's timing model
+(``sim.wire.params.DEFAULTS``) takes its values for these parameters from here, and the fleet's timing model
 (``fleet.timing``) predicts flights with the same numbers, or with a vehicle's own, read over MAVLink
 and passed through :meth:`Kinematics.from_params` (PX4 parameter names; a name the vehicle did not
 answer keeps its default).

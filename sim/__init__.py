@@ -3,16 +3,23 @@
 One process, many vehicles, one event loop, a fixed-step clock (50 Hz by default) at ``speedup``
 times real time (``math.inf``: as fast as the CPU goes). Vehicle ``i`` (0-based) is system ``i + 1``,
 component 1, with PX4 SITL's UDP ports (GCS link 18570+i -> 14550, API link 14580+i -> 14540+i, the
-API remote clamped to 14549 from i = 10 as PX4 does); see :mod:`sim.config`.
-``SwarmConfig(autopilot="ardupilot")`` makes them speak ArduCopter 4.5 instead (:mod:`sim.ardupilot`;
-the PX4 hooks are :mod:`sim.personality`); :mod:`sim.pytest_plugin` offers them to other projects'
-tests. What a vehicle does is
-in :mod:`sim.navigator` (modes, missions), :mod:`sim.commands`, :mod:`sim.telemetry` (with
-:mod:`sim.streams` and :mod:`sim.telemetry_fast` for rates and bulk packing), :mod:`sim.physics`,
-:mod:`sim.battery`, :mod:`sim.fence`, :mod:`sim.collision`, :mod:`sim.custody`, :mod:`sim.faults`,
-:mod:`sim.signing`; the wire in :mod:`sim.link` and :mod:`sim.framing`; the loop in
-:mod:`sim.swarm` and :mod:`sim.loop`. The mission protocol itself is
-``missions.transfer.MissionTransferServer`` (one implementation for both ends).
+API remote clamped to 14549 from i = 10 as PX4 does); see :mod:`sim.swarm.config`.
+``SwarmConfig(autopilot="ardupilot")`` makes them speak ArduCopter 4.5 instead.
+
+Four packages, imports flowing one way (``wire`` <- ``vehicle`` <- ``swarm`` <- ``process``):
+
+* :mod:`sim.wire`: framing, signing, the UDP and TCP links with their faults, the parameter table,
+  the mode numbers, the bulk telemetry packing; it knows nothing of the vehicle.
+* :mod:`sim.vehicle`: one vehicle composed of its components (inbox, failsafes, gripper, navigator,
+  Remote ID), its commands and telemetry, its personality (PX4 or ArduCopter), and the physics,
+  battery, geofence and custody ledger it writes into.
+* :mod:`sim.swarm`: the swarm, composed of its loop, sockets, fault isolation and API; its
+  configuration, stream clock, collision and proximity checks, and the control channel.
+* :mod:`sim.process`: ``skyrelay sim`` as child processes (one, or sharded over networks), free
+  ports, the pytest plugin.
+
+The mission protocol itself is ``missions.transfer.MissionTransferServer`` (one implementation for
+both ends).
 
 Python API
 ----------
@@ -25,20 +32,20 @@ Python API
 
 ``Swarm(config)`` binds every socket; ``start()`` runs the loop in a thread (also ``with``),
 ``stop()`` ends it and closes the sockets; ``run_for(sim_s)`` steps in the caller's thread instead.
-The methods of :class:`~sim.swarm_api.SwarmApi` (``state``, ``set_link_faults``,
+The methods of :class:`~sim.swarm.api.SwarmApi` (``state``, ``set_link_faults``,
 ``set_vehicle_faults``, ``add_parcel``, ``add_station``, ``custody``, ``parcels``, ``load_mission``,
 ``energy``, ``event_log``, ``wait_for``, ``ports``) are safe from any thread.
 
 Control channel
 ---------------
 ``skyrelay sim --control-port PORT`` (0 picks a free port, printed at start) listens on TCP
-127.0.0.1; in Python, ``sim.control.ControlChannel(swarm, port)`` serves one swarm the same way.
+127.0.0.1; in Python, ``sim.swarm.control.ControlChannel(swarm, port)`` serves one swarm the same way.
 Each request is one JSON object on one line; each reply is one line
 ``{"id": <the request's id>, "ok": true, "result": ...}`` or ``{"id": ..., "ok": false, "error": "..."}``.
 Vehicles are 0-based indices; positions ENU metres or lat/lon degrees. Ops:
 
 * ``{"op": "status"}`` -> ``{"t_s", "vehicles", "speedup", "ports": [{"gcs", "gcs_remote", "api", "api_remote"}],
-  "near_misses", "collisions"}`` (counts of encounters, :mod:`sim.proximity`)
+  "near_misses", "collisions"}`` (counts of encounters, :mod:`sim.swarm.proximity`)
 * ``{"op": "encounters", "since": 0}`` -> ``[{"t_s", "vehicles": [sysid, sysid], "min_horizontal_m",
   "min_vertical_m", "min_3d_m", "kind" ("near-miss" | "collision")}]``
 * ``{"op": "state", "vehicle": 0}`` -> mode, armed, airborne, crashed, enu, lat, lon, alt, battery, parcel, mission,
@@ -54,27 +61,22 @@ Vehicles are 0-based indices; positions ENU metres or lat/lon degrees. Ops:
 * ``{"op": "parcels"}`` -> ``{"p1": {"holder": sysid | null, "position": [x, y, z]}}``
 * ``{"op": "events", "since": 0}`` -> ``[{"t_s", "sysid", "text", "severity"}]`` from that index on
 
-:class:`~sim.control.ControlClient` is a blocking client: ``ControlClient(port).request("custody")``.
-:class:`~sim.process.SwarmProcess` runs ``skyrelay sim`` as a child process and talks to it this way:
+:class:`~sim.swarm.control.ControlClient` is a blocking client: ``ControlClient(port).request("custody")``.
+:class:`~sim.process.process.SwarmProcess` runs ``skyrelay sim`` as a child process and talks to it this way:
 ``with SwarmProcess(["--vehicles", "3", "--speedup", "10"]) as p: p.request("custody")``.
-More than 254 vehicles are sharded over MAVLink networks and child processes (:mod:`sim.shards`:
+More than 254 vehicles are sharded over MAVLink networks and child processes (:mod:`sim.process.shards`:
 network ``n`` on network 0's ports + ``n * 1000``, its own system ids; :func:`plan_networks`,
-:func:`group_networks`; :mod:`sim.shard_process` runs the children); ``SwarmProcess.networks`` and
+:func:`group_networks`; :mod:`sim.process.shard_process` runs the children); ``SwarmProcess.networks`` and
 ``request(op, network=n)`` address them.
 Faults can also be set at start: ``skyrelay sim --fault '{"vehicle": 1, "motor_failure": true}'``
 (the same fields as the ``faults`` op; repeatable).
 """
 
-from sim.config import PX4_HOME, SwarmConfig, load_homes, parse_home, parse_speedup
-from sim.control import ControlClient
-from sim.custody import CustodyEvent, ParcelLedger
 from sim.errors import ControlError, SimConfigError, SimError
-from sim.faults import LinkFaults, VehicleFaults
-from sim.process import NetworkPorts, SwarmProcess
-from sim.remote_id import RemoteId, RemoteIdState, serial_number
-from sim.shards import Network, group_networks, plan_networks
-from sim.signing import SignatureVerifier, key_from_passphrase, load_key
-from sim.swarm import Swarm, VehicleEvent
+from sim.process import Network, NetworkPorts, SwarmProcess, group_networks, plan_networks
+from sim.swarm import PX4_HOME, ControlClient, Swarm, SwarmConfig, VehicleEvent, load_homes, parse_home, parse_speedup
+from sim.vehicle import CustodyEvent, ParcelLedger, RemoteId, RemoteIdState, serial_number
+from sim.wire import LinkFaults, SignatureVerifier, VehicleFaults, key_from_passphrase, load_key
 
 __all__ = [
     "Swarm",

@@ -1,6 +1,6 @@
 """``skyrelay sim`` as a child process for the demo and the end-to-end tests, on free loopback ports.
 
-:class:`sim.process.SwarmProcess` owns the child; this adds what a dispatch run needs around it: one
+:class:`sim.process.process.SwarmProcess` owns the child; this adds what a dispatch run needs around it: one
 vehicle per home (written to a homes file), free UDP ports found on 127.0.0.1, the charging stations,
 and control-channel requests that are safe from several threads (one short connection each: the demo's
 fault injector runs in a timer thread).
@@ -12,9 +12,8 @@ import json
 import tempfile
 from pathlib import Path
 
-from sim.control import ControlClient
-from sim.ports import free_udp_base
-from sim.process import SwarmProcess
+from sim.process import SwarmProcess, free_udp_base
+from sim.swarm import ControlClient
 
 __all__ = ["SimProcess", "free_udp_base"]
 

@@ -40,7 +40,7 @@ TELEMETRY_RATES_HZ = {
 #: OPEN_DRONE_ID_BASIC_ID asked of every vehicle: PX4 streams LOCATION and SYSTEM at 1 Hz but BASIC_ID
 #: only when asked (its docs, "Implementation"), and the health needs it (fleet.remote_id); asked again
 #: every 5 s until one is heard. The Remote ID's other messages keep the vehicle's rates: in the
-#: simulator a SET_MESSAGE_INTERVAL of them changes the broadcast itself (sim.remote_id)
+#: simulator a SET_MESSAGE_INTERVAL of them changes the broadcast itself (sim.vehicle.remote_id)
 BASIC_ID_RATE_HZ = 0.2
 
 

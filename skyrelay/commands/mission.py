@@ -205,7 +205,7 @@ def _open(args: argparse.Namespace) -> tuple[MissionClient, int]:
     _check_connection_options(args)
     key = None
     if args.signing_key:
-        from sim.signing import load_key  # the same key files as ``skyrelay sim --signing-key``
+        from sim.wire import load_key  # the same key files as ``skyrelay sim --signing-key``
 
         key = load_key(args.signing_key)
     client = MissionClient(args.connect, signing_key=key)

@@ -107,7 +107,7 @@ def _serve(args: argparse.Namespace) -> int:
         dispatcher.plan_schedule()
     place = None
     if args.sim_control is not None:
-        from sim.control import ControlClient
+        from sim.swarm import ControlClient
 
         def place(oid: str, enu: list[float]) -> None:
             with ControlClient(args.sim_control) as c:

@@ -4,7 +4,7 @@ Prints one line per vehicle event (``t=  12.34s vehicle 3: mode AUTO.MISSION``) 
 first line ``skyrelay sim: N vehicles, GCS ports A..B -> R, API ports C..D, control port P`` that
 scripts can parse. The control channel is described in the ``sim`` package docstring.
 
-More than ``--per-network`` (254) vehicles are sharded (:mod:`sim.shards`): network ``n`` (0-based)
+More than ``--per-network`` (254) vehicles are sharded (:mod:`sim.process.shards`): network ``n`` (0-based)
 has its own system ids 1.. and network 0's ports plus ``n * --network-stride`` (1000), and the
 networks run in ``--processes`` child processes (default one per network up to the CPU count). Then
 the first line is ``skyrelay sim: N vehicles in K networks over P processes (...)``, followed by one
@@ -189,8 +189,8 @@ def _faults(specs: list[str], networks) -> list[tuple[int, dict, str]]:
 
 
 def _apply_fault(swarm, request: dict, spec: str) -> None:
-    from sim.control import serve_request
     from sim.errors import SimConfigError
+    from sim.swarm import serve_request
 
     reply = serve_request(swarm, json.dumps({**request, "op": "faults"}).encode())
     if not reply["ok"]:
@@ -233,7 +233,7 @@ def _config(args: argparse.Namespace):
 
 def run(args: argparse.Namespace) -> int:
     from sim.errors import SimConfigError
-    from sim.shards import default_processes, group_networks, plan_networks
+    from sim.process import default_processes, group_networks, plan_networks
 
     networks = plan_networks(args.vehicles, _config(args), args.per_network, args.network_stride)
     faults = _faults(args.fault, networks)
@@ -264,7 +264,7 @@ def _ports_line(net, channel, sharded: bool) -> str:
 def _serve(networks, args: argparse.Namespace, faults: list[tuple[int, dict, str]], sharded: bool) -> int:
     """Run ``networks`` in this process, one swarm each, until interrupted or ``--duration``."""
     from sim import Swarm
-    from sim.control import ControlChannel
+    from sim.swarm import ControlChannel
 
     swarms, channels = [], []
     try:
@@ -340,7 +340,7 @@ _NETWORK_LINE = re.compile(r"^skyrelay sim: network (\d+): ")
 def _supervise(groups, args: argparse.Namespace) -> int:
     """Run each group of networks in a child process; print their port lines in network order, then
     relay their event lines; stop them all when one fails, at SIGINT/SIGTERM, or when all end."""
-    from sim.shard_process import ShardChildren
+    from sim.process import ShardChildren
 
     expected = sum(len(g) for g in groups)
     children = ShardChildren([_child_args(args, k, len(groups)) for k in range(len(groups))])

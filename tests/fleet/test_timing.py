@@ -122,7 +122,7 @@ def test_kinematics_from_params_keeps_defaults_for_missing_or_bad_values():
 
 
 def test_the_simulator_reads_its_defaults_from_the_table():
-    from sim.params import DEFAULTS, ParameterTable
+    from sim.wire import DEFAULTS, ParameterTable
 
     table = ParameterTable()
     for field, name in PX4_PARAM_NAMES.items():

@@ -13,7 +13,7 @@ import time
 
 from sim import Swarm, SwarmConfig
 from sim.errors import SimConfigError
-from sim.ports import ports_free
+from sim.process import ports_free
 
 _rng = random.Random(os.getpid() ^ int(time.time() * 1000) ^ 0x6D15)
 

@@ -30,8 +30,8 @@ from missions.track_geojson import items_from_geojson, mission_geojson
 from missions.transfer import MissionTransferServer, UploadFailed
 from missions.wpl_file import loads_wpl
 from planner.geo import to_e7
-from sim.config import PX4_HOME
-from sim.signing import key_from_passphrase
+from sim.swarm import PX4_HOME
+from sim.wire import key_from_passphrase
 from skyrelay.cli import main
 
 NO_VEHICLE = "udpin:127.0.0.1:0"  # never reached: a bad file is refused before connecting

@@ -17,7 +17,7 @@ from pymavlink import mavutil  # noqa: E402
 
 from sim import Swarm, SwarmConfig  # noqa: E402
 from sim.errors import SimConfigError
-from sim.ports import ports_free  # noqa: E402
+from sim.process import ports_free  # noqa: E402
 
 _rng = random.Random(os.getpid() ^ int(time.time() * 1000))
 
@@ -104,7 +104,7 @@ def mission(home, rows, frame: int = 6):
 
 
 def start_mission(swarm: Swarm, i: int = 0) -> None:
-    from sim import modes
+    from sim.wire import modes
 
     v = swarm.vehicle(i)
     assert v.arm() is None

@@ -9,7 +9,7 @@ from pymavlink import mavutil
 from sim_harness import NET_SPEEDUP, command, connect, download, heartbeat, recv, upload
 
 from missions.items import MissionItem
-from sim.ardupilot import BOOT_S
+from sim.vehicle.ardupilot import BOOT_S
 
 
 def _texts(conn, timeout_s: float = 0.5) -> list[str]:

@@ -9,7 +9,7 @@ import pytest
 from sim_harness import _rng
 
 from sim import ControlError, SwarmProcess
-from sim.ports import ports_free
+from sim.process import ports_free
 from skyrelay.cli import main
 
 

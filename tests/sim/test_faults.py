@@ -7,7 +7,7 @@ import time
 
 from sim_harness import NET_SPEEDUP, connect, mission, recv, run_until, start_mission
 
-from sim import modes
+from sim.wire import modes
 
 
 def pings(conn, n: int, first_seq: int = 0, wait_s: float = 2.0) -> dict[int, int]:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from sim_harness import NET_SPEEDUP, connect, mission, recv, run_until, start_mission
 
-from sim import modes
+from sim.wire import modes
 
 
 def test_waypoints_hold_jump_speed_and_item_reached_as_px4(swarms):

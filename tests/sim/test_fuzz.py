@@ -14,8 +14,8 @@ import pytest
 from pymavlink.dialects.v20 import common as mavlink
 from sim_harness import NET_SPEEDUP, command, connect, recv
 
-from sim.ardupilot import PARAMETERS
-from sim.params import DEFAULTS
+from sim.vehicle.ardupilot import PARAMETERS
+from sim.wire import DEFAULTS
 
 _PARAM_IDS = sorted(set(DEFAULTS) | set(PARAMETERS))
 

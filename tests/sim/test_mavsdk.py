@@ -17,7 +17,7 @@ from mavsdk.asyncio.plugins.mission_raw import MissionItem as RawItem  # noqa: E
 from mavsdk.asyncio.plugins.mission_raw import MissionRawAsync  # noqa: E402
 from mavsdk.asyncio.plugins.telemetry import TelemetryAsync  # noqa: E402
 
-from sim.ports import ports_free  # noqa: E402
+from sim.process import ports_free  # noqa: E402
 
 SPEEDUP = 20.0
 

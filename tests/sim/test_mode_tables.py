@@ -5,9 +5,9 @@ from __future__ import annotations
 
 from pymavlink import mavutil
 
-from sim import modes
-from sim.ardupilot import COPTER_MODES
-from sim.telemetry import build_message
+from sim.vehicle import build_message
+from sim.vehicle.ardupilot import COPTER_MODES
+from sim.wire import modes
 
 
 def test_px4_heartbeats_decode_to_pymavlinks_names(swarms):

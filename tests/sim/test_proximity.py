@@ -6,8 +6,7 @@ from __future__ import annotations
 import numpy as np
 from sim_harness import mission, run_until, start_mission
 
-from sim.control import ControlChannel, ControlClient
-from sim.proximity import ProximityMonitor
+from sim.swarm import ControlChannel, ControlClient, ProximityMonitor
 
 
 def _fly_to(s, i: int, east: float, north: float, alt: float) -> None:

@@ -1,4 +1,4 @@
-"""The pytest plugin (``sim.pytest_plugin``) as another project uses it: run by pytest's ``pytester``
+"""The pytest plugin (``sim.process.pytest_plugin``) as another project uses it: run by pytest's ``pytester``
 on a test file written the way that project would write it."""
 
 from __future__ import annotations
@@ -9,9 +9,9 @@ pytest_plugins = ["pytester"]
 
 
 def _plugin_args() -> list[str]:
-    """``-p sim.pytest_plugin`` unless the installed project already registers it (entry point)."""
-    installed = any(ep.value == "sim.pytest_plugin" for ep in entry_points(group="pytest11"))
-    return [] if installed else ["-p", "sim.pytest_plugin"]
+    """``-p sim.process.pytest_plugin`` unless the installed project already registers it (entry point)."""
+    installed = any(ep.value == "sim.process.pytest_plugin" for ep in entry_points(group="pytest11"))
+    return [] if installed else ["-p", "sim.process.pytest_plugin"]
 
 
 USER_TESTS = '''

@@ -1,7 +1,7 @@
 """The vehicles' Remote ID: the OPEN_DRONE_ID messages at the rates PX4 and ArduPilot send them, seen by
 pymavlink and by MAVSDK (its ``mavlink_direct`` plugin: MAVSDK-Python has no Remote ID plugin, so the
 raw messages), their fields, what each relays from the ground, and the arming checks that refuse with
-the module failed (``sim.remote_id``)."""
+the module failed (``sim.vehicle.remote_id``)."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ import pytest
 from pymavlink.dialects.v20 import common as mavlink
 from sim_harness import command, connect, open_swarm, recv
 
-from sim.remote_id import FAILURE_TEXT, RemoteId, RemoteIdState, serial_number
+from sim.vehicle.remote_id import FAILURE_TEXT, RemoteId, RemoteIdState, serial_number
 
 SPEEDUP = 10.0
 ODID = ("OPEN_DRONE_ID_LOCATION", "OPEN_DRONE_ID_SYSTEM", "OPEN_DRONE_ID_BASIC_ID", "OPEN_DRONE_ID_OPERATOR_ID",
@@ -260,7 +260,7 @@ def test_ardupilot_refuses_to_arm_when_did_options_enforce_it():
 
 
 def test_remote_id_frames_are_signed_on_every_link_of_a_signing_vehicle():
-    from sim.signing import key_from_passphrase
+    from sim.wire import key_from_passphrase
 
     key = key_from_passphrase("skyrelay test key")
     s = open_swarm(1, speedup=SPEEDUP, signing_key=key).start()

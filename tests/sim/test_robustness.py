@@ -10,7 +10,7 @@ import socket
 import pytest
 from sim_harness import NET_SPEEDUP, command, connect, recv
 
-from sim.control import MAX_LINE, ControlChannel, ControlClient
+from sim.swarm.control import MAX_LINE, ControlChannel, ControlClient
 from skyrelay.cli import main
 
 

@@ -11,7 +11,7 @@ from missions.items import MissionItem
 from planner.cost import EnergyCost
 from planner.geo import Origin, enu_to_geodetic
 from planner.world import World
-from sim import modes
+from sim.wire import modes
 
 
 def _fence_square(home, x0, x1, y0, y1, command=5002):

@@ -23,8 +23,7 @@ from planner import World
 from planner.geo import Origin, geodetic_to_enu
 from sim import PX4_HOME, SwarmConfig, SwarmProcess
 from sim.errors import SimConfigError
-from sim.ports import ports_free
-from sim.shards import group_networks, plan_networks
+from sim.process import group_networks, plan_networks, ports_free
 
 mavsdk = pytest.importorskip("mavsdk.asyncio")
 from mavsdk.asyncio import ComponentType, Configuration, Mavsdk  # noqa: E402

@@ -6,7 +6,7 @@ from __future__ import annotations
 from pymavlink.dialects.v20 import common as mavlink
 from sim_harness import NET_SPEEDUP, connect, recv
 
-from sim.signing import SignatureVerifier, key_from_passphrase, signing_timestamp
+from sim.wire import SignatureVerifier, key_from_passphrase, signing_timestamp
 
 KEY = key_from_passphrase("skyrelay test key")
 

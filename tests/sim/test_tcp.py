@@ -9,8 +9,8 @@ from pymavlink import mavutil
 from sim_harness import NET_SPEEDUP, command, download, recv, upload
 
 from missions.items import MissionItem
-from sim.ardupilot import BOOT_S
-from sim.tcp_link import split_frames
+from sim.vehicle.ardupilot import BOOT_S
+from sim.wire.tcp_link import split_frames
 
 
 def _free_tcp_base(n: int) -> int:

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from sim_harness import mission, run_until, start_mission
 
-from sim.telemetry import build_message
-from sim.telemetry_fast import FAST_BUILDERS
+from sim.vehicle import build_message
+from sim.wire import FAST_BUILDERS
 
 
 @pytest.mark.parametrize("name", sorted(FAST_BUILDERS))

@@ -11,7 +11,7 @@ from pymavlink import mavutil
 from sim_harness import NET_SPEEDUP, command, connect, heartbeat, recv
 
 from sim import SwarmConfig
-from sim.modes import AUTO_LOITER, custom_mode
+from sim.wire.modes import AUTO_LOITER, custom_mode
 
 
 def test_px4_sitl_port_layout_and_api_remote_clamp():
