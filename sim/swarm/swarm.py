@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.geo import Origin, enu_to_geodetic, geodetic_to_enu
-from sim.collision import BuildingChecker
+from sim.swarm.collision import BuildingChecker
 from sim.swarm.api import SwarmApi
 from sim.swarm.config import SwarmConfig
 from sim.swarm.fault_isolation import FaultIsolation
