@@ -98,12 +98,12 @@ def _serve_sim(conn, speedup: float, vehicles: int) -> None:
                 elif op == "reset":
                     i = args[0]
                     deadline = time.monotonic() + 8.0  # let a transfer still running end (5 s silence)
-                    while swarm.call(lambda i=i: swarm.vehicles[i].missions.busy) and time.monotonic() < deadline:
+                    while swarm.call(lambda i=i: swarm.vehicles[i].inbox.missions.busy) and time.monotonic() < deadline:
                         time.sleep(0.05)
-                    swarm.call(lambda i=i: swarm.vehicles[i].missions.set_plan((), 0))
+                    swarm.call(lambda i=i: swarm.vehicles[i].inbox.missions.set_plan((), 0))
                     conn.send((True, None))
                 elif op == "plan":
-                    conn.send((True, tuple(swarm.call(lambda i=args[0]: swarm.vehicles[i].missions.plan(0)))))
+                    conn.send((True, tuple(swarm.call(lambda i=args[0]: swarm.vehicles[i].inbox.missions.plan(0)))))
                 else:
                     conn.send((False, f"unknown op {op}"))
             except Exception as exc:  # noqa: BLE001 - reported to the parent

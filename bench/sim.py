@@ -92,7 +92,7 @@ def measure(n: int, sim_s: float, seed: int = 1) -> dict:
     swarm, sinks = open_swarm(n, seed)
     try:
         for v in swarm.vehicles:
-            v.load_plan(square_mission(v.home_geo))
+            v.inbox.load_plan(square_mission(v.home_geo))
             v.arm()
             from sim.wire import modes
 
@@ -134,7 +134,7 @@ def _fly(swarm: Swarm) -> None:
     from sim.wire import modes
 
     for v in swarm.vehicles:
-        v.load_plan(square_mission(v.home_geo))
+        v.inbox.load_plan(square_mission(v.home_geo))
         v.arm()
         v.set_mode(modes.AUTO_MISSION)
 

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from sim.errors import ControlError, SimError
+from sim.swarm.api import set_link_faults, set_vehicle_faults
 
 if TYPE_CHECKING:
     from sim.swarm.swarm import Swarm
@@ -45,7 +46,7 @@ def _encounters(s: Swarm, r: dict):
 
 
 def _state(s: Swarm, r: dict):
-    return s._state(int(r["vehicle"]))
+    return s.state_now(int(r["vehicle"]))
 
 
 def _faults(s: Swarm, r: dict):
@@ -56,11 +57,11 @@ def _faults(s: Swarm, r: dict):
     if unknown:
         raise ControlError(f"unknown fault field(s): {', '.join(sorted(unknown))}")
     if link:
-        s._set_link_faults(None if vehicle is None else int(vehicle), r.get("link"), link)
+        set_link_faults(s.select(None if vehicle is None else int(vehicle)), r.get("link"), link)
     if veh:
-        for v in s._select(None if vehicle is None else int(vehicle)):
-            s._vehicle_faults(v, veh.get("battery_failure"), veh.get("motor_failure"), veh.get("gps_loss"),
-                              veh.get("remote_id_failure"))
+        for v in s.select(None if vehicle is None else int(vehicle)):
+            set_vehicle_faults(v, s.batteries, veh.get("battery_failure"), veh.get("motor_failure"),
+                               veh.get("gps_loss"), veh.get("remote_id_failure"))
     return None
 
 
@@ -73,7 +74,7 @@ def _parcels(s: Swarm, r: dict):
 
 
 def _add_parcel(s: Swarm, r: dict):
-    s._add_parcel(str(r["parcel"]), r.get("lat"), r.get("lon"), r.get("enu"))
+    s.place_parcel(str(r["parcel"]), r.get("lat"), r.get("lon"), r.get("enu"))
 
 
 def _add_station(s: Swarm, r: dict):
@@ -141,7 +142,7 @@ class ControlChannel:
         self.sock.setblocking(False)
         self.port = self.sock.getsockname()[1]
         self._conns: dict[socket.socket, bytearray] = {}
-        swarm.selector.register(self.sock, selectors.EVENT_READ, self._accept)
+        swarm.sockets.selector.register(self.sock, selectors.EVENT_READ, self._accept)
         swarm.on_close.append(self.close)
 
     def _accept(self) -> None:
@@ -151,7 +152,7 @@ class ControlChannel:
             return
         conn.setblocking(False)
         self._conns[conn] = bytearray()
-        self.swarm.selector.register(conn, selectors.EVENT_READ, lambda c=conn: self._read(c))
+        self.swarm.sockets.selector.register(conn, selectors.EVENT_READ, lambda c=conn: self._read(c))
 
     def _read(self, conn: socket.socket) -> None:
         try:
@@ -189,7 +190,7 @@ class ControlChannel:
 
     def _drop(self, conn: socket.socket) -> None:
         try:
-            self.swarm.selector.unregister(conn)
+            self.swarm.sockets.selector.unregister(conn)
         except (KeyError, ValueError):
             pass
         self._conns.pop(conn, None)
@@ -199,7 +200,7 @@ class ControlChannel:
         for conn in list(self._conns):
             self._drop(conn)
         try:
-            self.swarm.selector.unregister(self.sock)
+            self.swarm.sockets.selector.unregister(self.sock)
         except (KeyError, ValueError):
             pass
         self.sock.close()

@@ -1,21 +1,24 @@
 """The swarm's sockets: each vehicle's UDP links (PX4 SITL's GCS and API ports) and, where asked, its
-MAVLink TCP server (ArduPilot SITL's 5760 + 10 i). A base class of :class:`~sim.swarm.swarm.Swarm`, which holds
-the ``config``, the ``selector`` the loop waits on and the ``dirty`` set of links with output."""
+MAVLink TCP server (ArduPilot SITL's 5760 + 10 i).
+
+:class:`SwarmSockets` is an object the swarm holds, owning the ``selector`` the loop waits on, the
+``dirty`` set of links with output to flush and the ``pending`` set of links with input to deliver.
+Other services of the loop (the control channel) register their sockets in the same selector with a
+callable as the key's data; the callable is run when the socket is readable.
+"""
 
 from __future__ import annotations
 
 import random
 import selectors
 import socket
-from typing import TYPE_CHECKING
 
 from sim.errors import SimConfigError
+from sim.swarm.config import SwarmConfig
+from sim.vehicle.vehicle import Vehicle
 from sim.wire.faults import LinkFaults
 from sim.wire.link import Link
 from sim.wire.tcp_link import TcpLink
-
-if TYPE_CHECKING:
-    from sim.vehicle.vehicle import Vehicle
 
 __all__ = ["SwarmSockets"]
 
@@ -23,8 +26,17 @@ __all__ = ["SwarmSockets"]
 class SwarmSockets:
     """Opens a vehicle's links; a bind that fails is a :class:`SimConfigError` naming the port."""
 
-    def _open_links(self, v: Vehicle, rng: random.Random) -> None:
-        cfg = self.config
+    def __init__(self, config: SwarmConfig) -> None:
+        self._config = config
+        self.selector = selectors.DefaultSelector()
+        self.dirty: set[Link] = set()
+        """Links with output to flush (each link adds itself when it has some)."""
+        self.pending: set[Link] = set()
+        """Links read from whose datagrams are not all delivered yet."""
+
+    def open_links(self, v: Vehicle, rng: random.Random) -> None:
+        """Bind vehicle ``v``'s UDP links (and its TCP server if the config has a TCP port base)."""
+        cfg = self._config
         specs = [("gcs", cfg.gcs_port(v.i), cfg.gcs_remote(v.i)), ("api", cfg.api_port(v.i), cfg.api_remote_port(v.i))]
         for k, (name, local, remote) in enumerate(specs):
             sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -46,7 +58,7 @@ class SwarmSockets:
             self._open_tcp(v, rng)
 
     def _open_tcp(self, v: Vehicle, rng: random.Random) -> None:
-        cfg = self.config
+        cfg = self._config
         port = cfg.tcp_port(v.i)
         sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         try:
@@ -63,3 +75,37 @@ class SwarmSockets:
         link.dirty = self.dirty
         link.owner = v
         v.links.append(link)
+
+    def read(self, t: float, timeout_s: float) -> None:
+        """Read every socket that has data (waiting at most ``timeout_s`` wall seconds) at simulated
+        time ``t``; a link read from is ``pending`` until its datagrams are delivered."""
+        for key, _ in self.selector.select(timeout_s):
+            if key.data is None:
+                continue
+            if callable(key.data):
+                key.data()
+                continue
+            _v, link = key.data
+            link.read_socket(t)
+            self.pending.add(link)
+
+    def flush(self, t: float) -> None:
+        """Send what every link has queued for simulated time ``t``."""
+        for link in list(self.dirty):
+            link.flush(t)
+            if link.idle:
+                self.dirty.discard(link)
+
+    def close_links(self, vehicles: list[Vehicle]) -> None:
+        """Close every vehicle's links (the selector stays open for the other services to leave it)."""
+        for v in vehicles:
+            for link in v.links:
+                try:
+                    self.selector.unregister(link.sock)
+                except (KeyError, ValueError):
+                    pass
+                link.close()
+
+    def close(self) -> None:
+        """Close the selector (after :meth:`close_links` and the other services' own close)."""
+        self.selector.close()

@@ -16,8 +16,8 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from sim.vehicle.host import Autopilot
 from sim.vehicle.telemetry import DEFAULT_RATES_HZ, build_message
+from sim.vehicle.vehicle import Vehicle
 from sim.wire.telemetry_fast import FAST_BUILDERS, StreamFrame
 
 __all__ = ["StreamClock"]
@@ -51,7 +51,7 @@ class StreamClock:
         iv = self.interval.get(name)
         return 0.0 if iv is None or iv[i, k] <= 0 else 1.0 / float(iv[i, k])
 
-    def send_due(self, t: float, vehicles: Sequence[Autopilot], frame: Callable[[], StreamFrame],
+    def send_due(self, t: float, vehicles: Sequence[Vehicle], frame: Callable[[], StreamFrame],
                  on_error: Callable[[int, str, Exception], None]) -> None:
         """Send every message due at ``t`` (simulated s) on every link of ``vehicles``; ``frame()`` gives
         the arrays of this tick for the fast builders (called only when one of them is due). A builder

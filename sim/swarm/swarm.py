@@ -12,6 +12,18 @@ Threading: :meth:`Swarm.start` runs the loop in a background thread; every publi
 executed *inside* the loop between two ticks (a call queue), so callers never race the simulation.
 Without :meth:`start`, :meth:`run_for` steps the swarm in the caller's thread.
 
+Who owns what: the swarm owns the clock, the shared arrays (``kin``, ``batteries``, ``airborne``, the
+homes), the vehicles, timers and arrival watches, the stations and the event log, and serves the
+vehicles as their :class:`~sim.vehicle.host.VehicleHost`. It is composed of objects that own their
+state: ``loop`` (:class:`~sim.swarm.loop.SwarmLoop`: the thread, the call queue, the pacing),
+``sockets`` (:class:`~sim.swarm.sockets.SwarmSockets`: the selector, the links with input or output),
+``isolation`` (:class:`~sim.swarm.fault_isolation.FaultIsolation`: one vehicle's exception is that
+vehicle's), ``stream_clock`` (:class:`~sim.swarm.streams.StreamClock`), ``proximity``
+(:class:`~sim.swarm.proximity.ProximityMonitor`), ``buildings``
+(:class:`~sim.swarm.collision.BuildingChecker`) and ``custody_ledger``
+(:class:`~sim.vehicle.custody.ParcelLedger`). The public methods are safe from any thread; what they
+report and switch of a vehicle is :mod:`sim.swarm.api`.
+
 Mission protocol timers (re-requests, give-up) run on the wall clock: they are about the peer's
 latency, which is real; everything else (physics, rates, hold times, faults) runs on simulated time.
 """
@@ -20,18 +32,17 @@ from __future__ import annotations
 
 import heapq
 import random
-import selectors
-import threading
 import time
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 import numpy as np
 
 from planner.geo import Origin, enu_to_geodetic, geodetic_to_enu
+from sim.errors import ControlError, SimConfigError
+from sim.swarm.api import set_link_faults, set_vehicle_faults, vehicle_ports, vehicle_state
 from sim.swarm.collision import BuildingChecker
-from sim.swarm.api import SwarmApi
 from sim.swarm.config import SwarmConfig
 from sim.swarm.fault_isolation import FaultIsolation
 from sim.swarm.loop import SwarmLoop
@@ -44,7 +55,6 @@ from sim.vehicle.custody import ParcelLedger
 from sim.vehicle.personality import Px4
 from sim.vehicle.physics import Kinematics
 from sim.vehicle.vehicle import Vehicle
-from sim.wire.link import Link
 from sim.wire.telemetry_fast import StreamFrame
 
 __all__ = ["Swarm", "VehicleEvent"]
@@ -66,7 +76,7 @@ class VehicleEvent:
         return f"t={self.t_s:9.2f}s vehicle {self.sysid}: {self.text}"
 
 
-class Swarm(SwarmLoop, SwarmApi, FaultIsolation, SwarmSockets):
+class Swarm:
     """``n`` simulated PX4 vehicles in one process (see the package docstring for the API)."""
 
     def __init__(self, config: SwarmConfig | None = None, **options) -> None:
@@ -104,21 +114,17 @@ class Swarm(SwarmLoop, SwarmApi, FaultIsolation, SwarmSockets):
         self._battery_level = np.zeros(n, dtype=np.int8)
         self._geo_tick = -1
         self._geo = np.zeros((n, 3))
-        self.dirty: set[Link] = set()
-        self._pending: set[Link] = set()
+        self.sockets = SwarmSockets(cfg)
         self._busy_missions: set[Vehicle] = set()
-        self._calls: deque = deque()
-        self._thread: threading.Thread | None = None
-        self._stop = threading.Event()
-        self.error: BaseException | None = None
-        self.selector = selectors.DefaultSelector()
         self.on_close: list[Callable[[], None]] = []  # services in this loop (the control channel)
+        self._closed = False
         self.utc_epoch_s = time.time()  # the vehicles' GPS (UTC) time at t = 0
         self.vehicles = [Vehicle(self, i, homes[i], kin=self.kin, batteries=self.batteries, airborne=self.airborne,
                                  homes=self.home_enu, params=cfg.params, first_sysid=cfg.sysid,
                                  personality=ArduCopter() if cfg.autopilot == "ardupilot" else Px4(),
                                  global_index=cfg.first_index + i)
                          for i in range(n)]
+        self.isolation = FaultIsolation(self.vehicles, self.kin, self.home_enu, self.unwatch, self.record_event)
         rng = random.Random(cfg.seed)
         # every vehicle's streams share one phase: the high-rate messages of the whole swarm are due on the
         # same ticks and built in one numpy batch (with one coordinate conversion) per tick
@@ -135,13 +141,13 @@ class Swarm(SwarmLoop, SwarmApi, FaultIsolation, SwarmSockets):
             self.stream_clock.interval["HEARTBEAT"][:] = cfg.speedup
         try:
             for v in self.vehicles:
-                self._open_links(v, rng)
+                self.sockets.open_links(v, rng)
                 cap = capacity_j(v.params["BAT_N_CELLS"], v.params["BAT1_CAPACITY"])
                 self.batteries.capacity[v.i] = self.batteries.energy[v.i] = cap
         except BaseException:
             self.close()
             raise
-        self._wall0 = time.monotonic()
+        self.loop = SwarmLoop(self, cfg.speedup)
 
     # ---- set-up ------------------------------------------------------------------------------------
     def _homes(self) -> list[tuple[float, float, float]]:
@@ -225,22 +231,25 @@ class Swarm(SwarmLoop, SwarmApi, FaultIsolation, SwarmSockets):
     # ---- the loop ----------------------------------------------------------------------------------
     def step(self) -> None:
         """One tick (see the module docstring)."""
-        self._run_calls()
-        self._read_sockets(0.0)
+        self.loop.run_calls()
+        self.sockets.read(self.t, 0.0)
         self._deliver()
         self._physics()
         self._fire_timers()
-        self.stream_clock.send_due(self.t, self.vehicles, self._stream_frame,
-                                   lambda i, name, exc: self._fault(i, f"building {name}", exc))
+        self.stream_clock.send_due(self.t, self.vehicles, self._stream_frame, self._stream_failed)
         self._send_remote_ids()
         if self.ticks % int(round(1.0 / self.dt)) == 0:
             for v in self.vehicles:
-                self._guard(v.i, "slow tick", v.slow_tick)
+                self.isolation.guard(v.i, "slow tick", v.slow_tick)
                 self._remote_id_due[v.i] = v.remote_id.next_due_s  # a SET_MESSAGE_INTERVAL, DID_ENABLE
-        for link in list(self.dirty):
-            link.flush(self.t)
-            if link.idle:
-                self.dirty.discard(link)
+        self.sockets.flush(self.t)
+
+    def serve(self, timeout_s: float) -> None:
+        """Read the sockets that have data, waiting at most ``timeout_s`` wall seconds (the loop's pacing)."""
+        self.sockets.read(self.t, timeout_s)
+
+    def _stream_failed(self, i: int, name: str, exc: Exception) -> None:
+        self.isolation.fault(i, f"building {name}", exc)
 
     def _send_remote_ids(self) -> None:
         """The OPEN_DRONE_ID messages due (:mod:`sim.vehicle.remote_id`): one comparison over the swarm, a call only
@@ -248,40 +257,30 @@ class Swarm(SwarmLoop, SwarmApi, FaultIsolation, SwarmSockets):
         due = self._remote_id_due
         for i in np.nonzero(due <= self.t)[0].tolist():
             v = self.vehicles[i]
-            self._guard(i, "remote id", v.send_remote_id)
+            self.isolation.guard(i, "remote id", v.send_remote_id)
             due[i] = v.remote_id.next_due_s
 
-    def _read_sockets(self, timeout: float) -> None:
-        for key, _ in self.selector.select(timeout):
-            if key.data is None:
-                continue
-            if callable(key.data):
-                key.data()
-                continue
-            _v, link = key.data
-            link.read_socket(self.t)
-            self._pending.add(link)
-
     def _deliver(self) -> None:
-        for link in list(self._pending):
+        pending = self.sockets.pending
+        for link in list(pending):
             v = link.owner
             for msg, addr in link.receive(self.t):
                 try:
-                    v.handle(msg, link, addr)
+                    v.inbox.handle(msg, link, addr)
                 except Exception as exc:  # noqa: BLE001 - a bad message must not stop the swarm
-                    self._report(v.i, f"handling {msg.get_type()}", exc)
+                    self.isolation.report(v.i, f"handling {msg.get_type()}", exc)
                 if msg.get_type().startswith("MISSION_"):
                     self._busy_missions.add(v)
             if not link.inbound.pending:
-                self._pending.discard(link)
+                pending.discard(link)
         for v in list(self._busy_missions):
-            self._guard(v.i, "mission timers", v.poll_missions)
-            if v.missions.next_deadline() is None:
+            self.isolation.guard(v.i, "mission timers", v.inbox.poll_missions)
+            if v.inbox.missions.next_deadline() is None:
                 self._busy_missions.discard(v)
 
     def _physics(self) -> None:
         kin, bat, dt = self.kin, self.batteries, self.dt
-        self._sane_targets()
+        self.isolation.sane_targets()
         air = kin.step(dt)
         self.t += dt
         self.ticks += 1
@@ -298,9 +297,9 @@ class Swarm(SwarmLoop, SwarmApi, FaultIsolation, SwarmSockets):
         self._battery_failsafes(was_airborne)
         landed_hard = np.nonzero(kin.falling & ~self.airborne & was_airborne)[0]
         for i in landed_hard:
-            self._guard(i, "crash", self.vehicles[i].crash, "hit the ground without thrust")
+            self.isolation.guard(i, "crash", self.vehicles[i].failsafes.crash, "hit the ground without thrust")
         for i, k in self.buildings.hits(kin.pos, self.airborne & ~kin.frozen):
-            self._guard(i, "crash", self.vehicles[i].crash, f"hit building {self.buildings.name(k)}")
+            self.isolation.guard(i, "crash", self.vehicles[i].failsafes.crash, f"hit building {self.buildings.name(k)}")
         self._encounters()
         self._arrivals()
         if self.ticks % _FENCE_EVERY == 0:
@@ -308,7 +307,7 @@ class Swarm(SwarmLoop, SwarmApi, FaultIsolation, SwarmSockets):
                 if v.fence_enabled and not v.fence.empty and self.airborne[v.i]:
                     what = v.fence.check(kin.pos[v.i])
                     if what:
-                        self._guard(v.i, "geofence", v.fence_breached, what)
+                        self.isolation.guard(v.i, "geofence", v.failsafes.fence_breached, what)
 
     def _encounters(self) -> None:
         """Vehicles meeting: a near miss goes to the event log of both, a collision crashes both."""
@@ -321,8 +320,8 @@ class Swarm(SwarmLoop, SwarmApi, FaultIsolation, SwarmSockets):
                 self.record_event(b.sysid, text.format(a.sysid, e.min_horizontal_m, e.min_vertical_m), 4)
         for e in collided:
             a, b = self.vehicles[e.a], self.vehicles[e.b]
-            self._guard(e.a, "crash", a.crash, f"collided with vehicle {b.sysid}")
-            self._guard(e.b, "crash", b.crash, f"collided with vehicle {a.sysid}")
+            self.isolation.guard(e.a, "crash", a.failsafes.crash, f"collided with vehicle {b.sysid}")
+            self.isolation.guard(e.b, "crash", b.failsafes.crash, f"collided with vehicle {a.sysid}")
 
     def _battery_failsafes(self, was_airborne: np.ndarray) -> None:
         bat = self.batteries
@@ -334,9 +333,9 @@ class Swarm(SwarmLoop, SwarmApi, FaultIsolation, SwarmSockets):
         for i in np.nonzero(level != self._battery_level)[0]:
             v = self.vehicles[i]
             if level[i] > self._battery_level[i]:
-                self._guard(i, "battery failsafe", v.check_battery, float(frac[i]))
+                self.isolation.guard(i, "battery failsafe", v.failsafes.check_battery, float(frac[i]))
             else:
-                self._guard(i, "battery", v.battery_recharged)
+                self.isolation.guard(i, "battery", v.failsafes.battery_recharged)
             self._battery_level[i] = level[i]
         empty = np.nonzero((self.batteries.energy <= 0) & self.airborne & ~self.kin.falling)[0]
         for i in empty:
@@ -353,13 +352,13 @@ class Swarm(SwarmLoop, SwarmApi, FaultIsolation, SwarmSockets):
             for i in np.nonzero(near)[0]:
                 self._watch[i] = False
                 fn, self._watch_fn[i] = self._watch_fn[i], None
-                self._guard(i, "arrival", fn)
+                self.isolation.guard(i, "arrival", fn)
         if self._touch.any():
             down = self._touch & ~self.airborne
             for i in np.nonzero(down)[0]:
                 self._touch[i] = False
                 fn, self._touch_fn[i] = self._touch_fn[i], None
-                self._guard(i, "touchdown", fn)
+                self.isolation.guard(i, "touchdown", fn)
 
     def _fire_timers(self) -> None:
         while self._timers and self._timers[0][0] <= self.t:
@@ -367,23 +366,163 @@ class Swarm(SwarmLoop, SwarmApi, FaultIsolation, SwarmSockets):
             if i is None:
                 fn()
             else:
-                self._guard(i, "timer", fn)
+                self.isolation.guard(i, "timer", fn)
+
+    # ---- running (the loop's) -------------------------------------------------------------------------
+    def run_for(self, sim_seconds: float) -> None:
+        """Step for ``sim_seconds`` of simulated time in this thread, at the configured speedup."""
+        self.loop.run_for(sim_seconds)
+
+    def start(self) -> Swarm:
+        """Run the loop in a background thread until :meth:`stop`."""
+        self.loop.start()
+        return self
+
+    def stop(self) -> None:
+        """Stop the loop thread (if any) and close every socket."""
+        self.loop.stop()
+        self.close()
+
+    def __enter__(self) -> Swarm:
+        return self.start()
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+
+    def call(self, fn: Callable, timeout_s: float = 10.0):
+        """Run ``fn()`` inside the loop (between ticks) and return its result."""
+        return self.loop.call(fn, timeout_s)
+
+    @property
+    def error(self) -> BaseException | None:
+        """The exception that killed the loop thread, or None."""
+        return self.loop.error
 
     def close(self) -> None:
         """Close every socket (idempotent)."""
-        if getattr(self, "_closed", False):
+        if self._closed:
             return
         self._closed = True
-        for v in getattr(self, "vehicles", []):
-            for link in v.links:
-                try:
-                    self.selector.unregister(link.sock)
-                except (KeyError, ValueError):
-                    pass
-                link.close()
-        for fn in getattr(self, "on_close", []):
+        self.sockets.close_links(getattr(self, "vehicles", []))
+        for fn in self.on_close:
             fn()
-        self.selector.close()
-        while self._calls:
-            fn, fut = self._calls.popleft()
-            fut.set_exception(RuntimeError("the swarm was stopped"))
+        self.sockets.close()
+        loop = getattr(self, "loop", None)  # not yet made when a socket of the constructor failed
+        if loop is not None:
+            loop.fail_calls("the swarm was stopped")
+
+    # ---- the public API: safe from any thread (each runs inside the loop) ---------------------------
+    def vehicle(self, i: int) -> Vehicle:
+        """The :class:`~sim.vehicle.vehicle.Vehicle` at index ``i`` (for reading in the loop thread only)."""
+        if not 0 <= int(i) < self.n:
+            raise ControlError(f"no vehicle {i}: the swarm has vehicles 0..{self.n - 1}")
+        return self.vehicles[int(i)]
+
+    def ports(self, i: int) -> dict[str, int]:
+        """Bound and remote UDP ports of vehicle ``i``: gcs, gcs_remote, api, api_remote (and tcp)."""
+        return vehicle_ports(self.vehicle(i))
+
+    def state(self, i: int) -> dict:
+        """A snapshot of vehicle ``i``: mode, armed, position, battery, mission progress, faults."""
+        return self.call(lambda: self.state_now(i))
+
+    def state_now(self, i: int) -> dict:
+        """:meth:`state` in the loop's own thread (the control channel's ``state`` op)."""
+        v = self.vehicle(i)
+        return vehicle_state(v, self.t, self.geodetic(v.i), bool(self.airborne[v.i]), self.batteries)
+
+    def time_s(self) -> float:
+        """Simulated seconds since start."""
+        return self.t
+
+    def event_log(self, sysid: int | None = None) -> list[str]:
+        """Every event so far as text lines, optionally of one system id."""
+        return self.call(lambda: [str(e) for e in self.events if sysid is None or e.sysid == sysid])
+
+    def encounters(self) -> list[dict]:
+        """Every loss of separation so far (see :mod:`sim.swarm.proximity`): ``t_s``, ``vehicles`` (sysids),
+        ``min_horizontal_m``, ``min_vertical_m``, ``min_3d_m``, ``kind`` ("near-miss" | "collision")."""
+        return self.call(lambda: [e.to_dict([v.sysid for v in self.vehicles]) for e in self.proximity.records()])
+
+    def wait_for(self, predicate: Callable[[], bool], timeout_s: float = 30.0, poll_s: float = 0.02) -> bool:
+        """Poll ``predicate()`` (run inside the loop) until true or ``timeout_s`` wall seconds pass."""
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            if self.call(predicate):
+                return True
+            time.sleep(poll_s)
+        return bool(self.call(predicate))
+
+    def set_link_faults(self, vehicle: int | None = None, link: str | None = None, **faults) -> None:
+        """Set link faults (``loss``, ``delay_s``, ``jitter_s``, ``duplicate``, ``reorder``, ``outages``)
+        on one vehicle or all (``vehicle=None``), one link ("gcs", "api") or both. Outage windows
+        are absolute simulated times ``[(start_s, end_s), ...]``."""
+        self.call(lambda: set_link_faults(self.select(vehicle), link, faults))
+
+    def set_vehicle_faults(self, vehicle: int | None = None, *, battery_failure: bool | None = None,
+                           motor_failure: bool | None = None, gps_loss: bool | None = None,
+                           remote_id_failure: bool | None = None) -> None:
+        """Switch vehicle faults on (or off) for one vehicle or all; takes effect at the next tick.
+        ``remote_id_failure``: the Remote ID module reports PRE_ARM_FAIL_GENERIC (:mod:`sim.vehicle.remote_id`)."""
+
+        def switch() -> None:
+            for v in self.select(vehicle):
+                set_vehicle_faults(v, self.batteries, battery_failure, motor_failure, gps_loss, remote_id_failure)
+
+        self.call(switch)
+
+    def select(self, vehicle: int | None) -> list[Vehicle]:
+        """Vehicle ``vehicle`` (an index) as a list, or every vehicle when None."""
+        return list(self.vehicles) if vehicle is None else [self.vehicle(vehicle)]
+
+    def add_parcel(self, parcel: str, lat: float | None = None, lon: float | None = None,
+                   enu: Iterable[float] | None = None) -> None:
+        """Put parcel ``parcel`` on the ground at lat/lon (degrees) or at an ENU point (metres)."""
+        self.call(lambda: self.place_parcel(str(parcel), lat, lon, enu))
+
+    def place_parcel(self, parcel: str, lat: float | None, lon: float | None, enu: Iterable[float] | None) -> None:
+        """:meth:`add_parcel` in the loop's own thread; at lat/lon the parcel is on the ground of the
+        vehicle nearest to it (the ground is flat per vehicle)."""
+        if enu is not None:
+            p = np.asarray(list(enu), dtype=float)[:3]
+        elif lat is not None and lon is not None:
+            p = self.to_enu([[lat, lon, self.origin.alt]])[0]
+            p[2] = self._ground_at(p)
+        else:
+            raise ControlError("add_parcel needs lat and lon, or enu")
+        self.custody_ledger.place(parcel, p, self.t, self.geodetic_of(p))
+
+    def _ground_at(self, p) -> float:
+        d = np.hypot(self.kin.pos[:, 0] - p[0], self.kin.pos[:, 1] - p[1])
+        return float(self.kin.ground[int(np.argmin(d))])
+
+    def add_station(self, lat: float, lon: float, radius_m: float = 5.0) -> None:
+        """A charging station: a vehicle landed and disarmed within ``radius_m`` metres recharges."""
+        if not radius_m > 0:
+            raise SimConfigError(f"a station radius must be > 0 m, got {radius_m}")
+
+        def add() -> None:
+            p = self.to_enu([[lat, lon, self.origin.alt]])[0]
+            self.stations = np.vstack([self.stations, [p[0], p[1], radius_m]])
+
+        self.call(add)
+
+    def custody(self, parcel: str | None = None) -> list[dict]:
+        """The chain of custody (events, oldest first) of one parcel, or of all."""
+        return self.call(lambda: self.custody_ledger.chain(parcel))
+
+    def parcels(self) -> dict[str, dict]:
+        """Every parcel's current holder (system id or None) and ENU position."""
+        return self.call(self.custody_ledger.parcels)
+
+    def load_mission(self, i: int, items, mission_type: int = 0) -> None:
+        """Store a plan (``missions.items.MissionItem`` list) on vehicle ``i`` without the protocol."""
+        self.call(lambda: self.vehicle(i).inbox.load_plan(list(items), mission_type))
+
+    def command(self, i: int, fn: Callable) -> object:
+        """Run ``fn(vehicle)`` inside the loop (for in-process tests and benchmarks)."""
+        return self.call(lambda: fn(self.vehicle(i)))
+
+    def energy(self, i: int) -> dict:
+        """Battery figures of vehicle ``i`` (joules, see :mod:`sim.vehicle.battery`)."""
+        return self.call(lambda: self.batteries.report(self.vehicle(i).i))

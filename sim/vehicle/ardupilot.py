@@ -66,7 +66,6 @@ the recorded session is ``shared/reference/ardupilot-copter-4.5.7-wire.md``):
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import TYPE_CHECKING
 
 from pymavlink import mavutil
 from pymavlink.dialects.v20 import ardupilotmega
@@ -75,12 +74,9 @@ from pymavlink.dialects.v20 import common as mavlink
 from missions.ardupilot_storage import stored_item
 from missions.items import MissionItem
 from sim.vehicle.navigator import NAV_COMMANDS, MissionState
-from sim.vehicle.personality import PX4_CAPABILITIES, Px4
+from sim.vehicle.personality import PX4_CAPABILITIES, PersonalityVehicle, Px4
 from sim.wire import modes
 from sim.wire.params import REAL32
-
-if TYPE_CHECKING:
-    from sim.vehicle.host import Autopilot
 
 __all__ = ["ArduCopter", "WireParameters", "PARAMETERS", "BOOT_S", "COPTER_MODES"]
 
@@ -204,16 +200,16 @@ class ArduCopter(Px4):
     def arm_refusal_text(self, reason: str) -> str:
         return f"Arm: {reason}"
 
-    def heartbeat(self, v: Autopilot):
+    def heartbeat(self, v: PersonalityVehicle):
         wire = v.wire_mode
         base = 1 | 16 | 64 | (8 if wire in _POSITION_CONTROL else 0) | (128 if v.armed else 0)
         status = 6 if v.crashed else (4 if v.armed and v.airborne else 3)
         return mavlink.MAVLink_heartbeat_message(2, self.autopilot, base, wire, status, 3)
 
-    def mode_name(self, v: Autopilot) -> str:
+    def mode_name(self, v: PersonalityVehicle) -> str:
         return COPTER_MODES.get(v.wire_mode, f"Mode({v.wire_mode})")
 
-    def mode_changed(self, v: Autopilot, mode: modes.Mode, commanded: int | None = None) -> None:
+    def mode_changed(self, v: PersonalityVehicle, mode: modes.Mode, commanded: int | None = None) -> None:
         if commanded is not None:
             v.wire_mode = commanded
         elif mode == modes.AUTO_RTL:
@@ -224,7 +220,7 @@ class ArduCopter(Px4):
             v.wire_mode = AUTO
         # a hold (take-off done, mission finished, disarmed) keeps the mode ArduCopter was in
 
-    def set_mode(self, v: Autopilot, number: int) -> bool:
+    def set_mode(self, v: PersonalityVehicle, number: int) -> bool:
         """DO_SET_MODE with an ArduCopter mode number; False if refused."""
         if v.crashed or number not in COPTER_MODES:
             return False
@@ -250,7 +246,7 @@ class ArduCopter(Px4):
             return False
         return True
 
-    def arm_denied(self, v: Autopilot) -> str | None:
+    def arm_denied(self, v: PersonalityVehicle) -> str | None:
         if v.wire_mode in _NOT_ARMABLE:
             return f"{self.mode_name(v)} mode not armable"
         return None
@@ -259,7 +255,7 @@ class ArduCopter(Px4):
     #: with MAV_RESULT_FAILED
     remote_id_refused_result = mavlink.MAV_RESULT_FAILED
 
-    def remote_id_check(self, v: Autopilot) -> tuple[str | None, bool]:
+    def remote_id_check(self, v: PersonalityVehicle) -> tuple[str | None, bool]:
         """``AP_Arming::opendroneid_checks``: "Arm: OpenDroneID: <reason>" when
         :meth:`sim.vehicle.remote_id.RemoteId.ardupilot_arm_check` (``DID_OPTIONS`` bit 0) fails."""
         reason = v.remote_id.ardupilot_arm_check(v.params["SIM_ODID_OPT"], v.host.t)
@@ -269,12 +265,12 @@ class ArduCopter(Px4):
         return {"armed": "Arming motors", "disarmed": "Disarming motors",
                 "disarmed (landed)": "Disarming motors"}.get(what, what)
 
-    def touchdown_text(self, v: Autopilot) -> str:
+    def touchdown_text(self, v: PersonalityVehicle) -> str:
         """SITL's physics says "SIM Hit ground at %f m/s" with the descent speed (``SIM_Aircraft.cpp``;
         "SIM Hit ground at 0.478990 m/s" in issue 22's run): ours is the land speed."""
         return f"SIM Hit ground at {v.params['MPC_LAND_SPEED']:f} m/s"
 
-    def land_item_touched_down(self, v: Autopilot, seq: int) -> bool:
+    def land_item_touched_down(self, v: PersonalityVehicle, seq: int) -> bool:
         """A mission that ends with NAV_LAND: ``ModeAuto::verify_land`` disarms once landed and returns
         false, "This leaves mission state machine in the current NAV_LAND mission item. After disarming
         the mission will reset" (``mode_auto.cpp``): no MISSION_ITEM_REACHED and no "Reached command" for
@@ -295,7 +291,7 @@ class ArduCopter(Px4):
         v.host.schedule(LAND_DISARM_S, disarm, v.i)
         return True
 
-    def disarmed(self, v: Autopilot) -> None:
+    def disarmed(self, v: PersonalityVehicle) -> None:
         """``AP_Arming_Copter::disarm`` resets the mission (``AP_Mission::reset``: no command loaded,
         jump counters cleared). In AUTO with the mission running, ``ModeAuto::run``'s ``mission.update``
         starts it again at once from its first command, disarmed on the ground: "Mission: 1 Takeoff" and
@@ -307,13 +303,13 @@ class ArduCopter(Px4):
         else:
             super().disarmed(v)
 
-    def battery_text(self, v: Autopilot, level: int, fraction: float) -> str:
+    def battery_text(self, v: PersonalityVehicle, level: int, fraction: float) -> str:
         b = v.batteries
         used_mah = (b.capacity[v.i] - b.energy[v.i]) / (b.n_cells[v.i] * 3.7 * 3.6)
         kind = "low" if level == 1 else "critical"
         return f"Battery 1 is {kind} {b.voltage()[v.i]:.2f}V used {used_mah:.0f} mAh"
 
-    def ekf_status_report(self, v: Autopilot):
+    def ekf_status_report(self, v: PersonalityVehicle):
         """EKF_STATUS_REPORT, which ground stations read before arming an ArduPilot (a GCS's "EKF" check:
         an absolute horizontal position and no constant-position mode): :data:`EKF_FLAGS_GPS` with a GPS
         fix, :data:`EKF_FLAGS_NO_GPS` without. The variances are the EKF's innovation test ratios; a
@@ -322,33 +318,33 @@ class ArduCopter(Px4):
         flags = EKF_FLAGS_NO_GPS if v.faults.gps_loss else EKF_FLAGS_GPS
         return ardupilotmega.MAVLink_ekf_status_report_message(flags, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
-    def mission_current(self, v: Autopilot):
+    def mission_current(self, v: PersonalityVehicle):
         """MISSION_CURRENT with ``total`` the items but the home and ``mission_state`` ACTIVE while
         flying, COMPLETE after the last item, as recorded (``GCS_MAVLINK::send_mission_current``)."""
         mission_mode = 1 if v.mode == modes.AUTO_MISSION else 2
         return mavlink.MAVLink_mission_current_message(v.nav.current, max(0, len(v.nav.items) - 1),
                                                        v.mission_state(), mission_mode)
 
-    def item_started(self, v: Autopilot, seq: int, command: int) -> None:
+    def item_started(self, v: PersonalityVehicle, seq: int, command: int) -> None:
         v.event(f"Mission: {seq} {_ITEM_NAMES.get(command, command)}")
 
-    def item_done(self, v: Autopilot, seq: int) -> None:
+    def item_done(self, v: PersonalityVehicle, seq: int) -> None:
         v.event(f"Reached command #{seq}")
 
     #: MISSION_ITEM_REACHED once per item: ``GCS::send_mission_item_reached_message`` queues it once on
     #: each channel (``GCS_Common.cpp``), and the recording shows one per item.
     reached_repeats = 0
 
-    def mission_refusal(self, v: Autopilot) -> str | None:
+    def mission_refusal(self, v: PersonalityVehicle) -> str | None:
         return "Only 0 items are supported" if v.host.t < BOOT_S else None
 
-    def mission_stored(self, v: Autopilot, items) -> None:
+    def mission_stored(self, v: PersonalityVehicle, items) -> None:
         """ArduCopter checks no distance to the first waypoint (PX4's MIS_DIST_1WP has no counterpart)."""
 
-    def mission_start_refusal(self, v: Autopilot) -> str | None:
+    def mission_start_refusal(self, v: PersonalityVehicle) -> str | None:
         return None
 
-    def stored_plan(self, v: Autopilot, mission_type: int, items) -> tuple | None:
+    def stored_plan(self, v: PersonalityVehicle, mission_type: int, items) -> tuple | None:
         if not items:
             return None
         if mission_type != 0:  # fence and rally stores (see missions.ardupilot_storage)

@@ -18,18 +18,24 @@ position off the globe, or an altitude more than ``MAX_ALTITUDE_M`` from home is
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import Protocol
 
+import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
+from sim.vehicle.gripper import Gripper
+from sim.vehicle.host import EventSink, VehicleHost
+from sim.vehicle.navigator import Navigator
+from sim.vehicle.personality import Px4
+from sim.vehicle.physics import Kinematics
 from sim.vehicle.remote_id import MESSAGE_IDS as REMOTE_ID_MESSAGES
+from sim.vehicle.remote_id import RemoteId
 from sim.vehicle.telemetry import PRODUCIBLE, build_message
 from sim.wire import modes
+from sim.wire.link import Address, Link
+from sim.wire.params import ParameterTable
 
-if TYPE_CHECKING:
-    from sim.vehicle.host import Autopilot
-
-__all__ = ["handle_command", "ACCEPTED", "TEMPORARILY_REJECTED", "DENIED", "UNSUPPORTED", "FAILED"]
+__all__ = ["CommandedVehicle", "handle_command", "ACCEPTED", "TEMPORARILY_REJECTED", "DENIED", "UNSUPPORTED", "FAILED"]
 
 ACCEPTED, TEMPORARILY_REJECTED, DENIED, UNSUPPORTED, FAILED = 0, 1, 2, 3, 4
 _FORCE_DISARM = 21196
@@ -37,7 +43,41 @@ _FORCE_DISARM = 21196
 MAX_ALTITUDE_M = 10_000.0
 
 
-def handle_command(v: Autopilot, msg, link, addr) -> None:
+class CommandedVehicle(Protocol):
+    """What the command handlers read and change of a vehicle (:class:`~sim.vehicle.vehicle.Vehicle`)."""
+
+    i: int
+    host: VehicleHost
+    kin: Kinematics
+    params: ParameterTable
+    links: list[Link]
+    nav: Navigator
+    personality: Px4
+    remote_id: RemoteId
+    gripper: Gripper
+    armed: bool
+    crashed: bool
+    fence_enabled: bool
+    home_enu: np.ndarray
+    home_geo: tuple[float, float, float]
+    takeoff_alt: float
+    offboard_seen_s: float
+    wire_mode: int
+    event: EventSink
+
+    def arm(self) -> str | None: ...
+
+    def disarm(self, force: bool = False, reason: str = "disarmed") -> bool: ...
+
+    def set_mode(self, mode: modes.Mode, reason: str = "", commanded: int | None = None) -> None: ...
+
+    def change_speed(self, speed: float) -> None: ...
+
+    def broadcast(self, msg) -> None: ...
+
+    def reply(self, link: Link, addr: Address, msg) -> None: ...
+
+def handle_command(v: CommandedVehicle, msg, link, addr) -> None:
     """Run one command message and answer it with COMMAND_ACK (plus whatever it asked for)."""
     if msg.get_type() == "COMMAND_INT":
         p = [msg.param1, msg.param2, msg.param3, msg.param4, msg.x / 1e7, msg.y / 1e7, msg.z, msg.frame]
@@ -56,7 +96,7 @@ def handle_command(v: Autopilot, msg, link, addr) -> None:
         v.reply(link, addr, m)
 
 
-def _arm(v: Autopilot, p, link, addr, after) -> int:
+def _arm(v: CommandedVehicle, p, link, addr, after) -> int:
     if p[0] >= 0.5:
         if not v.armed:  # the Remote ID check first, answered as the autopilot answers it
             text, refuses = v.personality.remote_id_check(v)
@@ -68,7 +108,7 @@ def _arm(v: Autopilot, p, link, addr, after) -> int:
     return ACCEPTED if v.disarm(force=int(p[1]) == _FORCE_DISARM) else DENIED
 
 
-def _set_mode(v: Autopilot, p, link, addr, after) -> int:
+def _set_mode(v: CommandedVehicle, p, link, addr, after) -> int:
     if not int(p[0]) & 1:
         return DENIED
     if v.personality.name == "ardupilot":  # custom mode = the ArduCopter mode number
@@ -82,7 +122,7 @@ def _set_mode(v: Autopilot, p, link, addr, after) -> int:
     return _switch(v, mode)
 
 
-def _switch(v: Autopilot, mode: modes.Mode | None) -> int:
+def _switch(v: CommandedVehicle, mode: modes.Mode | None) -> int:
     if mode is None or mode in (modes.MANUAL, modes.ALTCTL, modes.STABILIZED, modes.AUTO_READY):
         return DENIED
     if v.crashed:
@@ -99,7 +139,7 @@ def _switch(v: Autopilot, mode: modes.Mode | None) -> int:
     return ACCEPTED
 
 
-def _mission_start(v: Autopilot, p, link, addr, after) -> int:
+def _mission_start(v: CommandedVehicle, p, link, addr, after) -> int:
     first = int(p[0]) if math.isfinite(p[0]) else 0
     refusal = v.personality.mission_start_refusal(v)  # PX4: no valid mission
     if refusal is not None:
@@ -112,7 +152,7 @@ def _mission_start(v: Autopilot, p, link, addr, after) -> int:
     return _switch(v, modes.AUTO_MISSION)
 
 
-def _takeoff(v: Autopilot, p, link, addr, after) -> int:
+def _takeoff(v: CommandedVehicle, p, link, addr, after) -> int:
     if not v.armed:
         v.event("takeoff denied: disarmed", "error")
         return DENIED
@@ -132,15 +172,15 @@ def _takeoff(v: Autopilot, p, link, addr, after) -> int:
     return _switch(v, modes.AUTO_TAKEOFF)
 
 
-def _land(v: Autopilot, p, link, addr, after) -> int:
+def _land(v: CommandedVehicle, p, link, addr, after) -> int:
     return _switch(v, modes.AUTO_LAND)
 
 
-def _rtl(v: Autopilot, p, link, addr, after) -> int:
+def _rtl(v: CommandedVehicle, p, link, addr, after) -> int:
     return _switch(v, modes.AUTO_RTL)
 
 
-def _set_interval(v: Autopilot, p, link, addr, after) -> int:
+def _set_interval(v: CommandedVehicle, p, link, addr, after) -> int:
     msg_id, interval_us = int(p[0]), p[1]
     if msg_id in REMOTE_ID_MESSAGES:  # the Remote ID's own schedule (sim.vehicle.remote_id), every link at once
         if math.isnan(interval_us):
@@ -157,7 +197,7 @@ def _set_interval(v: Autopilot, p, link, addr, after) -> int:
     return ACCEPTED
 
 
-def _request_message(v: Autopilot, p, link, addr, after) -> int:
+def _request_message(v: CommandedVehicle, p, link, addr, after) -> int:
     name = PRODUCIBLE.get(int(p[0]))
     if name is None:
         return UNSUPPORTED
@@ -165,17 +205,17 @@ def _request_message(v: Autopilot, p, link, addr, after) -> int:
     return ACCEPTED
 
 
-def _autopilot_capabilities(v: Autopilot, p, link, addr, after) -> int:
+def _autopilot_capabilities(v: CommandedVehicle, p, link, addr, after) -> int:
     after.append(build_message("AUTOPILOT_VERSION", v))
     return ACCEPTED
 
 
-def _home_position(v: Autopilot, p, link, addr, after) -> int:
+def _home_position(v: CommandedVehicle, p, link, addr, after) -> int:
     after.append(build_message("HOME_POSITION", v))
     return ACCEPTED
 
 
-def _set_mission_current(v: Autopilot, p, link, addr, after) -> int:
+def _set_mission_current(v: CommandedVehicle, p, link, addr, after) -> int:
     seq = int(p[0]) if math.isfinite(p[0]) else -1
     if int(p[1]) == 1:
         v.nav.jumps.clear()
@@ -187,16 +227,16 @@ def _set_mission_current(v: Autopilot, p, link, addr, after) -> int:
     return DENIED
 
 
-def _change_speed(v: Autopilot, p, link, addr, after) -> int:
+def _change_speed(v: CommandedVehicle, p, link, addr, after) -> int:
     v.change_speed(p[1])
     return ACCEPTED
 
 
-def _gripper(v: Autopilot, p, link, addr, after) -> int:
-    return ACCEPTED if v.gripper(int(p[1])) else FAILED
+def _gripper(v: CommandedVehicle, p, link, addr, after) -> int:
+    return ACCEPTED if v.gripper.do_gripper(int(p[1])) else FAILED
 
 
-def _set_home(v: Autopilot, p, link, addr, after) -> int:
+def _set_home(v: CommandedVehicle, p, link, addr, after) -> int:
     if int(p[0]) == 1:
         pos = v.kin.pos[v.i]
         v.home_enu = pos.copy()
@@ -211,7 +251,7 @@ def _set_home(v: Autopilot, p, link, addr, after) -> int:
     return ACCEPTED
 
 
-def _reposition(v: Autopilot, p, link, addr, after) -> int:
+def _reposition(v: CommandedVehicle, p, link, addr, after) -> int:
     """DO_REPOSITION (MAVSDK ``goto_location``): Hold at a new point; param1 ground speed (m/s, -1 keeps),
     param5/6 lat/lon, param7 altitude (AMSL, or above home in frames 3/6). NaN keeps that coordinate."""
     if not v.armed or v.crashed:
@@ -235,19 +275,19 @@ def _reposition(v: Autopilot, p, link, addr, after) -> int:
     return ACCEPTED
 
 
-def _loiter(v: Autopilot, p, link, addr, after) -> int:
+def _loiter(v: CommandedVehicle, p, link, addr, after) -> int:
     """NAV_LOITER_UNLIM as a command (pymavlink ``set_mode_loiter``): Hold."""
     return _switch(v, modes.AUTO_LOITER)
 
 
-def _pause_continue(v: Autopilot, p, link, addr, after) -> int:
+def _pause_continue(v: CommandedVehicle, p, link, addr, after) -> int:
     """DO_PAUSE_CONTINUE: param1 0 holds, 1 resumes the mission."""
     if int(p[0]) == 0:
         return _switch(v, modes.AUTO_LOITER)
     return _switch(v, modes.AUTO_MISSION)
 
 
-def _terminate(v: Autopilot, p, link, addr, after) -> int:
+def _terminate(v: CommandedVehicle, p, link, addr, after) -> int:
     """DO_FLIGHTTERMINATION: param1 > 0.5 stops the motors at once (the vehicle falls)."""
     if p[0] <= 0.5:
         return ACCEPTED
@@ -255,7 +295,7 @@ def _terminate(v: Autopilot, p, link, addr, after) -> int:
     return ACCEPTED
 
 
-def _fence_enable(v: Autopilot, p, link, addr, after) -> int:
+def _fence_enable(v: CommandedVehicle, p, link, addr, after) -> int:
     v.fence_enabled = int(p[0]) == 1
     return ACCEPTED
 

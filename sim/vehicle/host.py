@@ -1,29 +1,33 @@
-"""What a simulated vehicle needs from the world it runs in, and what its parts see of the vehicle.
+"""What a simulated vehicle needs from the world it runs in: the swarm's narrow service.
 
-Two protocols, so that no module of ``sim`` needs to import the swarm or the vehicle for its types
-(a leaf module: it imports nothing of ``sim`` at all):
+:class:`VehicleHost` is implemented by :class:`~sim.swarm.swarm.Swarm`: the clock (simulated seconds
+``t``; ``wall_s`` for the mission protocol's timers, which are about the peer's real latency), timers
+and arrival watches, frame conversion (ENU metres of the swarm frame <-> lat/lon degrees, altitude
+metres AMSL), the parcels' custody ledger, the event sink, and the rate of a telemetry stream.
+:class:`EventSink` is how a vehicle's components announce what happened (``Vehicle.event``).
 
-* :class:`VehicleHost` is the narrow service a vehicle uses, implemented by :class:`~sim.swarm.swarm.Swarm`:
-  the clock (simulated seconds ``t``; ``wall_s`` for the mission protocol's timers, which are about the
-  peer's real latency), timers and arrival watches, frame conversion (ENU metres of the swarm frame <->
-  lat/lon degrees, altitude metres AMSL), the parcels' custody ledger, the event sink, and the rate of
-  a telemetry stream.
-* :class:`Autopilot` is the vehicle as its parts (the navigator, the command handlers, the telemetry
-  builders, the failsafes) use it, implemented by :class:`~sim.vehicle.vehicle.Vehicle`.
-
-The vehicle's motion is not behind the protocol: it is row ``i`` of the swarm's arrays
-(``kin``: :class:`~sim.vehicle.physics.Kinematics`, ``batteries``: :class:`~sim.vehicle.battery.Batteries`,
-``airborne``: a boolean array updated in place), which the vehicle is given when it is made.
+What each part of the vehicle sees of the vehicle is not here: each part states it next to itself,
+as a protocol of only what it uses (``NavigatedVehicle`` in :mod:`sim.vehicle.navigator`,
+``CommandedVehicle`` in :mod:`sim.vehicle.commands`, ``ReportedVehicle`` in
+:mod:`sim.vehicle.telemetry`, ``PersonalityVehicle`` in :mod:`sim.vehicle.personality`,
+``InboxVehicle`` in :mod:`sim.vehicle.inbox`, ``FailsafeVehicle`` in :mod:`sim.vehicle.failsafes`),
+or is handed the state objects it needs (:class:`~sim.vehicle.gripper.Gripper`).
+The vehicle's motion is not behind a protocol either: it is row ``i`` of the swarm's arrays
+(:class:`~sim.vehicle.physics.Kinematics`, :class:`~sim.vehicle.battery.Batteries`, ``airborne``: a
+boolean array updated in place), which the vehicle is given when it is made.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any, Protocol
+from typing import Protocol
 
 import numpy as np
 
-__all__ = ["VehicleHost", "Autopilot"]
+from planner.geo import Origin
+from sim.vehicle.custody import ParcelLedger
+
+__all__ = ["VehicleHost", "EventSink"]
 
 
 class VehicleHost(Protocol):
@@ -33,10 +37,10 @@ class VehicleHost(Protocol):
     """Simulated seconds since start."""
     utc_epoch_s: float
     """Unix seconds (UTC) at simulated time 0: the vehicles' GPS time (the Remote ID's timestamps)."""
-    origin: Any
-    """The swarm frame's origin (``planner.geo.Origin``)."""
-    custody_ledger: Any
-    """The parcels' chain of custody (``sim.vehicle.custody.ParcelLedger``)."""
+    origin: Origin
+    """The swarm frame's origin."""
+    custody_ledger: ParcelLedger
+    """The parcels' chain of custody."""
 
     def wall_s(self) -> float:
         """Monotonic wall-clock seconds (the mission protocol's timers run on it)."""
@@ -69,70 +73,7 @@ class VehicleHost(Protocol):
         """Stream ``name`` on link ``link`` of row ``i`` every ``interval_s`` s (0 off, None default)."""
 
 
-class Autopilot(Protocol):
-    """One vehicle as the navigator, command handlers, telemetry and failsafes see it."""
+class EventSink(Protocol):
+    """A vehicle's event: logged, and as STATUSTEXT on every link when ``wire`` (``Vehicle.event``)."""
 
-    i: int
-    sysid: int
-    host: VehicleHost
-    kin: Any
-    batteries: Any
-    params: Any
-    links: list
-    mode: Any
-    armed: bool
-    crashed: bool
-    faults: Any
-    fence: Any
-    fence_enabled: bool
-    nav: Any
-    parcel: str | None
-    takeoff_alt: float
-    rally: np.ndarray
-    home_geo: tuple[float, float, float]
-    home_enu: np.ndarray
-    ground_amsl: float
-    offboard_seen_s: float
-    personality: Any
-    """What the vehicle shows on the wire (``sim.vehicle.personality.Px4`` or ``sim.vehicle.ardupilot.ArduCopter``)."""
-    wire_mode: int
-    """The mode number a custom-mode autopilot shows (ArduCopter's; unused by PX4)."""
-    wire_params: Any
-    """The parameters under the personality's names and units."""
-    remote_id: Any
-    """The vehicle's Remote ID (``sim.vehicle.remote_id.RemoteId``)."""
-
-    @property
-    def airborne(self) -> bool: ...
-
-    def landed_state(self) -> int: ...
-
-    def mission_state(self) -> int: ...
-
-    def arm_denied_reason(self) -> str | None: ...
-
-    def arm(self) -> str | None: ...
-
-    def disarm(self, force: bool = False, reason: str = "disarmed") -> bool: ...
-
-    def set_mode(self, mode, reason: str = "") -> None: ...
-
-    def schedule_auto_disarm(self) -> None: ...
-
-    def event(self, text: str, severity: int | str = "info", wire: bool = True) -> None: ...
-
-    def broadcast(self, msg) -> None: ...
-
-    def reply(self, link, addr, msg) -> None: ...
-
-    def heartbeat_now(self) -> None: ...
-
-    def mission_changed(self) -> None: ...
-
-    def item_reached(self, seq: int) -> None: ...
-
-    def change_speed(self, speed: float) -> None: ...
-
-    def gripper(self, action: int) -> bool: ...
-
-    def crash(self, what: str) -> None: ...
+    def __call__(self, text: str, severity: int | str = "info", wire: bool = True) -> None: ...

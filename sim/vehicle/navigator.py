@@ -34,18 +34,19 @@ before moving sideways (the controller's take-off-first rule).
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
 from missions.items import MissionItem
 from planner.geo import geodetic_to_enu
+from sim.vehicle.gripper import Gripper
+from sim.vehicle.host import EventSink, VehicleHost
+from sim.vehicle.physics import Kinematics
 from sim.wire import modes
+from sim.wire.params import ParameterTable
 
-if TYPE_CHECKING:
-    from sim.vehicle.host import Autopilot
-
-__all__ = ["Navigator", "MissionState", "NAV_COMMANDS", "DO_COMMANDS"]
+__all__ = ["NavigatedVehicle", "MissionHooks", "Navigator", "MissionState", "NAV_COMMANDS", "DO_COMMANDS"]
 
 WAYPOINT, LOITER_UNLIM, LOITER_TIME, RTL_CMD, LAND, TAKEOFF = 16, 17, 19, 20, 21, 22
 DO_JUMP, DO_CHANGE_SPEED, DO_GRIPPER = 177, 178, 211
@@ -61,10 +62,57 @@ class MissionState:
     UNKNOWN, NO_MISSION, NOT_STARTED, ACTIVE, PAUSED, COMPLETE = range(6)
 
 
+class MissionHooks(Protocol):
+    """What the navigator asks of the vehicle's personality (:class:`~sim.vehicle.personality.Px4`)."""
+
+    first_item: int
+
+    def item_started(self, v: NavigatedVehicle, seq: int, command: int) -> None: ...
+
+    def item_done(self, v: NavigatedVehicle, seq: int) -> None: ...
+
+    def land_item_touched_down(self, v: NavigatedVehicle, seq: int) -> bool: ...
+
+    def touchdown_text(self, v: NavigatedVehicle) -> str: ...
+
+
+class NavigatedVehicle(Protocol):
+    """What the navigator reads and changes of its vehicle (:class:`~sim.vehicle.vehicle.Vehicle`)."""
+
+    i: int
+    host: VehicleHost
+    kin: Kinematics
+    params: ParameterTable
+    personality: MissionHooks
+    gripper: Gripper
+    mode: modes.Mode
+    armed: bool
+    takeoff_alt: float
+    rally: np.ndarray
+    home_enu: np.ndarray
+    home_geo: tuple[float, float, float]
+    ground_amsl: float
+    event: EventSink
+
+    @property
+    def airborne(self) -> bool: ...
+
+    def set_mode(self, mode: modes.Mode, reason: str = "", commanded: int | None = None) -> None: ...
+
+    def mission_changed(self) -> None: ...
+
+    def item_reached(self, seq: int) -> None: ...
+
+    def heartbeat_now(self) -> None: ...
+
+    def schedule_auto_disarm(self) -> None: ...
+
+    def change_speed(self, speed: float) -> None: ...
+
 class Navigator:
     """Mode behaviour and mission progress of one vehicle."""
 
-    def __init__(self, vehicle: Autopilot) -> None:
+    def __init__(self, vehicle: NavigatedVehicle) -> None:
         self.v = vehicle
         self.items: tuple[MissionItem, ...] = ()
         self.points = np.zeros((0, 3))
@@ -289,7 +337,7 @@ class Navigator:
         if item.command == DO_CHANGE_SPEED:
             v.change_speed(item.param2)
         elif item.command == DO_GRIPPER:
-            v.gripper(int(item.param2))
+            v.gripper.do_gripper(int(item.param2))
         self._reached(seq)
         self.current += 1
 

@@ -12,17 +12,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 from pymavlink.dialects.v20 import common as mavlink
 
 from missions import px4_storage
+from sim.vehicle.battery import Batteries
+from sim.vehicle.host import EventSink, VehicleHost
+from sim.vehicle.navigator import Navigator
+from sim.vehicle.remote_id import RemoteId
 from sim.wire import modes
+from sim.wire.faults import VehicleFaults
+from sim.wire.params import ParameterTable
 
-if TYPE_CHECKING:
-    from sim.vehicle.host import Autopilot
-
-__all__ = ["Px4", "PX4_VERSION", "PX4_CAPABILITIES"]
+__all__ = ["PersonalityVehicle", "Px4", "PX4_VERSION", "PX4_CAPABILITIES"]
 
 #: MISSION_FLOAT | MISSION_INT | COMMAND_INT | PARAM_ENCODE_BYTEWISE | SET_POSITION_TARGET_LOCAL_NED |
 #: SET_POSITION_TARGET_GLOBAL_INT | MAVLINK2 | MISSION_FENCE | MISSION_RALLY
@@ -34,6 +37,33 @@ _UINT16_MAX = 65535
 _POSITION_COMMANDS = frozenset({16, 17, 19, 21, 22, 31, 84, 85})
 _EARTH_RADIUS_M = 6_371_000.0  # CONSTANTS_RADIUS_OF_EARTH (PX4 lib/geo)
 
+
+class PersonalityVehicle(Protocol):
+    """What a personality's hooks (:class:`Px4`, ``ArduCopter``) read and change of the vehicle
+    (:class:`~sim.vehicle.vehicle.Vehicle`)."""
+
+    i: int
+    host: VehicleHost
+    params: ParameterTable
+    batteries: Batteries
+    faults: VehicleFaults
+    remote_id: RemoteId
+    nav: Navigator
+    mode: modes.Mode
+    wire_mode: int
+    armed: bool
+    crashed: bool
+    home_geo: tuple[float, float, float]
+    event: EventSink
+
+    @property
+    def airborne(self) -> bool: ...
+
+    def mission_state(self) -> int: ...
+
+    def set_mode(self, mode: modes.Mode, reason: str = "", commanded: int | None = None) -> None: ...
+
+    def disarm(self, force: bool = False, reason: str = "disarmed") -> bool: ...
 
 class Px4:
     """PX4 SITL on the wire (see :mod:`sim.wire.modes`, :mod:`sim.vehicle.commands`, :mod:`sim.vehicle.telemetry`)."""
@@ -49,12 +79,12 @@ class Px4:
         self.mission_valid = False  # the stored mission passed the feasibility check (see mission_stored)
         self._mode_reject_text_s = -math.inf  # when "Switching to ... not available" was last sent (sim s)
 
-    def heartbeat(self, v: Autopilot):
+    def heartbeat(self, v: PersonalityVehicle):
         status = 6 if v.crashed else (4 if v.armed else 3)
         return mavlink.MAVLink_heartbeat_message(2, self.autopilot, modes.base_mode(v.mode, v.armed),
                                                  modes.custom_mode(v.mode), status, 3)
 
-    def mode_name(self, v: Autopilot) -> str:
+    def mode_name(self, v: PersonalityVehicle) -> str:
         return v.mode.name
 
     def wire_parameters(self, table):
@@ -68,10 +98,10 @@ class Px4:
     #: PX4; every mode change is in the event log whatever this says)
     announces_modes = True
 
-    def mode_changed(self, v: Autopilot, mode: modes.Mode, commanded: int | None = None) -> None:
+    def mode_changed(self, v: PersonalityVehicle, mode: modes.Mode, commanded: int | None = None) -> None:
         """The vehicle entered ``mode`` (``commanded``: the mode number a command asked for)."""
 
-    def arm_denied(self, v: Autopilot) -> str | None:
+    def arm_denied(self, v: PersonalityVehicle) -> str | None:
         """A refusal this autopilot adds to the simulated checks (None: none)."""
         return None
 
@@ -80,7 +110,7 @@ class Px4:
     #: ``VEHICLE_CMD_COMPONENT_ARM_DISARM``). (The simulator's older refusals answer DENIED.)
     remote_id_refused_result = mavlink.MAV_RESULT_TEMPORARILY_REJECTED
 
-    def remote_id_check(self, v: Autopilot) -> tuple[str | None, bool]:
+    def remote_id_check(self, v: PersonalityVehicle) -> tuple[str | None, bool]:
         """``(STATUSTEXT, refuses)`` of the Remote ID arming check (:meth:`sim.vehicle.remote_id.RemoteId.px4_arm_check`
         with ``COM_ARM_ODID``): the text is sent with COM_ARM_ODID 1 too, which arms anyway."""
         return v.remote_id.px4_arm_check(v.params["COM_ARM_ODID"])
@@ -89,32 +119,32 @@ class Px4:
         """The STATUSTEXT of a plain event (``armed``, ``disarmed``)."""
         return what
 
-    def touchdown_text(self, v: Autopilot) -> str:
+    def touchdown_text(self, v: PersonalityVehicle) -> str:
         """The STATUSTEXT of a touchdown (this simulator's "landed" for PX4)."""
         return "landed"
 
-    def land_item_touched_down(self, v: Autopilot, seq: int) -> bool:
+    def land_item_touched_down(self, v: PersonalityVehicle, seq: int) -> bool:
         """A mission's NAV_LAND ``seq`` touched down; True if this autopilot does not count it done
         (PX4 does: MISSION_ITEM_REACHED, then the next item or the mission's end)."""
         return False
 
-    def disarmed(self, v: Autopilot) -> None:
+    def disarmed(self, v: PersonalityVehicle) -> None:
         """The vehicle has just disarmed: it holds (the simulator's AUTO.LOITER)."""
         if v.mode != modes.AUTO_LOITER:
             v.set_mode(modes.AUTO_LOITER, reason="disarmed")
 
-    def battery_text(self, v: Autopilot, level: int, fraction: float) -> str:
+    def battery_text(self, v: PersonalityVehicle, level: int, fraction: float) -> str:
         names = {1: "low", 2: "critical", 3: "emergency"}
         return f"battery {names[level]}: {fraction * 100:.0f}% remaining"
 
     #: telemetry rates (Hz) that differ from :data:`sim.vehicle.telemetry.DEFAULT_RATES_HZ` (PX4's): 0 is off
     stream_rates_hz: dict[str, float] = {}
 
-    def ekf_status_report(self, v: Autopilot):
+    def ekf_status_report(self, v: PersonalityVehicle):
         """EKF_STATUS_REPORT (ArduPilot's dialect): PX4 sends none."""
         return None
 
-    def mission_current(self, v: Autopilot):
+    def mission_current(self, v: PersonalityVehicle):
         """MISSION_CURRENT as PX4 v1.15 fills it (``mavlink_mission.cpp`` ``send_mission_current``):
         ``seq``, ``total`` the number of items (UINT16_MAX without a mission) and nothing else, so
         ``mission_state`` and ``mission_mode`` are 0, as ``shared/reference/px4-v1.15.4-sitl-wire.md``
@@ -122,10 +152,10 @@ class Px4:
         total = len(v.nav.items) or _UINT16_MAX
         return mavlink.MAVLink_mission_current_message(v.nav.current, total, 0, 0)
 
-    def item_started(self, v: Autopilot, seq: int, command: int) -> None:
+    def item_started(self, v: PersonalityVehicle, seq: int, command: int) -> None:
         """A mission item begins (PX4 says nothing)."""
 
-    def item_done(self, v: Autopilot, seq: int) -> None:
+    def item_done(self, v: PersonalityVehicle, seq: int) -> None:
         """A mission item was reached (PX4 says nothing beyond MISSION_ITEM_REACHED)."""
 
     #: MISSION_ITEM_REACHED is sent once when an item is reached and then once a second this many times
@@ -135,13 +165,13 @@ class Px4:
     #: item is reached and then about once a second for the next ~10 s with the same seq".
     reached_repeats = 10
 
-    def mission_refusal(self, v: Autopilot) -> str | None:
+    def mission_refusal(self, v: PersonalityVehicle) -> str | None:
         """Why a MISSION_COUNT is refused with NO_SPACE before the server sees it (None: it is not)."""
         return None
 
     plan_received_text: str | None = None  # STATUSTEXT once a mission upload is stored
 
-    def mission_stored(self, v: Autopilot, items) -> None:
+    def mission_stored(self, v: PersonalityVehicle, items) -> None:
         """A mission (``items``, possibly none) was stored: PX4's navigator checks its feasibility.
 
         Of ``FeasibilityChecker``'s checks (``src/modules/navigator/MissionFeasibility``) the one copied
@@ -166,7 +196,7 @@ class Px4:
             self.mission_valid = False
             v.event(f"First waypoint too far away: {int(distance_m)}m, {int(limit_m)} max\t", "critical")
 
-    def mode_unavailable(self, v: Autopilot, mode: modes.Mode) -> str | None:
+    def mode_unavailable(self, v: PersonalityVehicle, mode: modes.Mode) -> str | None:
         """Why DO_SET_MODE to ``mode`` is answered TEMPORARILY_REJECTED (None: it is not), as PX4 v1.15.4's
         commander answers a mode whose requirements fail: ``Commander::handle_command``
         (``VEHICLE_CMD_DO_SET_MODE``) gets false from ``_user_mode_intention.change`` and acks
@@ -183,7 +213,7 @@ class Px4:
         self._mode_reject_text_s = v.host.t
         return "Switching to Mission is currently not available\t"
 
-    def mission_start_refusal(self, v: Autopilot) -> str | None:
+    def mission_start_refusal(self, v: PersonalityVehicle) -> str | None:
         """The STATUSTEXT with which MAV_CMD_MISSION_START is DENIED (None: it is not).
 
         PX4's commander denies it while ``auto_mission_missing`` (the navigator found no valid mission,
@@ -193,7 +223,7 @@ class Px4:
         result 2 (DENIED: "Mission start denied! No valid mission")")."""
         return None if self.mission_valid else "Mission start denied! No valid mission\t"
 
-    def stored_plan(self, v: Autopilot, mission_type: int, items) -> tuple | None:
+    def stored_plan(self, v: PersonalityVehicle, mission_type: int, items) -> tuple | None:
         """The plan as this autopilot stores it, if that differs from what was sent (None: as sent).
 
         PX4 keeps a ``mission_item_s`` per item and a MISSION_REQUEST_INT download writes back the _INT

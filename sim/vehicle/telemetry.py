@@ -13,14 +13,19 @@ Without a GPS fix (fault ``gps_loss``) GLOBAL_POSITION_INT is not sent and GPS_R
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import Protocol
 
+import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
-if TYPE_CHECKING:
-    from sim.vehicle.host import Autopilot
+from sim.vehicle.battery import Batteries
+from sim.vehicle.fence import Fence
+from sim.vehicle.host import VehicleHost
+from sim.vehicle.personality import Px4
+from sim.vehicle.physics import Kinematics
+from sim.wire.faults import VehicleFaults
 
-__all__ = ["DEFAULT_RATES_HZ", "PRODUCIBLE", "build_message"]
+__all__ = ["ReportedVehicle", "DEFAULT_RATES_HZ", "PRODUCIBLE", "build_message"]
 
 DEFAULT_RATES_HZ: dict[str, float] = {
     "HEARTBEAT": 1.0,
@@ -51,20 +56,42 @@ _PREARM_BIT = 0x10000000
 _UINT16_MAX = 65535
 
 
-def build_message(name: str, v: Autopilot):
+class ReportedVehicle(Protocol):
+    """What the telemetry builders read of a vehicle (:class:`~sim.vehicle.vehicle.Vehicle`)."""
+
+    i: int
+    sysid: int
+    host: VehicleHost
+    kin: Kinematics
+    batteries: Batteries
+    faults: VehicleFaults
+    fence: Fence
+    fence_enabled: bool
+    home_enu: np.ndarray
+    home_geo: tuple[float, float, float]
+    personality: Px4
+
+    @property
+    def airborne(self) -> bool: ...
+
+    def landed_state(self) -> int: ...
+
+    def arm_denied_reason(self) -> str | None: ...
+
+def build_message(name: str, v: ReportedVehicle):
     """The current ``name`` message of vehicle ``v`` (pymavlink object), or None if it has none now."""
     return _BUILDERS[name](v)
 
 
-def _time_ms(v: Autopilot) -> int:
+def _time_ms(v: ReportedVehicle) -> int:
     return int(v.host.t * 1000) & 0xFFFFFFFF
 
 
-def _heartbeat(v: Autopilot):
+def _heartbeat(v: ReportedVehicle):
     return v.personality.heartbeat(v)
 
 
-def _sys_status(v: Autopilot):
+def _sys_status(v: ReportedVehicle):
     b = v.batteries
     health = _SENSORS & ~(_GPS_BIT if v.faults.gps_loss else 0)
     if v.arm_denied_reason() is None:
@@ -76,7 +103,7 @@ def _sys_status(v: Autopilot):
                                               int(round(b.fraction[v.i] * 100)), 0, 0, 0, 0, 0, 0)
 
 
-def _battery_status(v: Autopilot):
+def _battery_status(v: ReportedVehicle):
     b, i = v.batteries, v.i
     cells = [min(int(b.voltage()[i] * 1000), _UINT16_MAX - 1)] + [_UINT16_MAX] * 9
     used_j = b.capacity[i] - b.energy[i]
@@ -85,11 +112,11 @@ def _battery_status(v: Autopilot):
                                                   int(round(b.fraction[i] * 100)))
 
 
-def _extended_sys_state(v: Autopilot):
+def _extended_sys_state(v: ReportedVehicle):
     return mavlink.MAVLink_extended_sys_state_message(0, v.landed_state())
 
 
-def _global_position_int(v: Autopilot):
+def _global_position_int(v: ReportedVehicle):
     if v.faults.gps_loss:
         return None
     lat, lon, alt = v.host.geodetic(v.i)
@@ -101,7 +128,7 @@ def _global_position_int(v: Autopilot):
         int(round(vel[1] * 100)), int(round(vel[0] * 100)), int(round(-vel[2] * 100)), hdg)
 
 
-def _gps_raw_int(v: Autopilot):
+def _gps_raw_int(v: ReportedVehicle):
     lat, lon, alt = v.host.geodetic(v.i)
     vel = v.kin.vel[v.i]
     speed = math.hypot(vel[0], vel[1])
@@ -113,13 +140,13 @@ def _gps_raw_int(v: Autopilot):
                                                int(round(alt * 1000)), 80, 120, int(speed * 100), cog, 12)
 
 
-def _local_position_ned(v: Autopilot):
+def _local_position_ned(v: ReportedVehicle):
     p, h, vel = v.kin.pos[v.i], v.home_enu, v.kin.vel[v.i]
     return mavlink.MAVLink_local_position_ned_message(_time_ms(v), p[1] - h[1], p[0] - h[0], h[2] - p[2],
                                                       vel[1], vel[0], -vel[2])
 
 
-def _vfr_hud(v: Autopilot):
+def _vfr_hud(v: ReportedVehicle):
     vel = v.kin.vel[v.i]
     air = vel - v.kin.wind
     _, _, alt = v.host.geodetic(v.i)
@@ -129,26 +156,26 @@ def _vfr_hud(v: Autopilot):
                                            alt, vel[2])
 
 
-def _attitude(v: Autopilot):
+def _attitude(v: ReportedVehicle):
     yaw = (v.kin.heading[v.i] + math.pi) % (2 * math.pi) - math.pi
     return mavlink.MAVLink_attitude_message(_time_ms(v), 0.0, 0.0, yaw, 0.0, 0.0, 0.0)
 
 
-def _home_position(v: Autopilot):
+def _home_position(v: ReportedVehicle):
     lat, lon, alt = v.home_geo
     return mavlink.MAVLink_home_position_message(int(round(lat * 1e7)), int(round(lon * 1e7)), int(round(alt * 1000)),
                                                  0.0, 0.0, 0.0, [1.0, 0.0, 0.0, 0.0], 0.0, 0.0, 0.0)
 
 
-def _mission_current(v: Autopilot):
+def _mission_current(v: ReportedVehicle):
     return v.personality.mission_current(v)  # the autopilots fill it differently
 
 
-def _ekf_status_report(v: Autopilot):
+def _ekf_status_report(v: ReportedVehicle):
     return v.personality.ekf_status_report(v)  # ArduPilot's own message; PX4 has none
 
 
-def _autopilot_version(v: Autopilot):
+def _autopilot_version(v: ReportedVehicle):
     p = v.personality
     return mavlink.MAVLink_autopilot_version_message(p.capabilities, p.version, 0, 0, 0, [0] * 8, [0] * 8,
                                                      [0] * 8, 0x26AC, 0x0011, 0x5EED0000 + v.sysid)

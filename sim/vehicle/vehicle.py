@@ -1,10 +1,15 @@
-"""One simulated PX4 vehicle: identity, links, state, arming and modes; the parts are mixed in.
+"""One simulated PX4 vehicle: identity, links, state, arming and modes, composed of its components.
 
 The vehicle's motion lives in the swarm's arrays (row ``i`` of ``kin``, ``batteries`` and
 ``airborne``, given at construction); everything else it needs from the swarm goes through the narrow
-:class:`~sim.vehicle.host.VehicleHost` protocol. This object holds the autopilot state; what it does with
-messages is in :mod:`sim.vehicle.inbox`, its failsafes in :mod:`sim.vehicle.failsafes`, the parcel gripper in
-:mod:`sim.vehicle.gripper`, modes and missions in :mod:`sim.vehicle.navigator`. System id ``i + 1``, component 1.
+:class:`~sim.vehicle.host.VehicleHost` protocol. This object holds the autopilot state (mode, armed,
+crashed, parameters, fence, rally points, home) and the components, each an object owning its own
+state: ``inbox`` (:mod:`sim.vehicle.inbox`: what it does with messages; the mission server and its
+peers), ``failsafes`` (:mod:`sim.vehicle.failsafes`: the battery level acted on), ``gripper``
+(:mod:`sim.vehicle.gripper`: the parcel held), ``nav`` (:mod:`sim.vehicle.navigator`: modes and
+mission progress) and ``remote_id`` (:mod:`sim.vehicle.remote_id`). Each component sees the vehicle
+through a protocol of only what it uses, or is given the state objects it needs.
+System id ``i + 1``, component 1.
 
 Arming checks (PX4's, reduced to what is simulated): not crashed, motors working, a GPS fix, battery
 above ``BAT_CRIT_THR``. A failed check answers COMMAND_ACK DENIED and a STATUSTEXT "Arming denied: ...".
@@ -13,12 +18,13 @@ above ``BAT_CRIT_THR``. A failed check answers COMMAND_ACK DENIED and a STATUSTE
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from functools import partial
 
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
-from missions.transfer import MissionTransferServer
+from sim.vehicle.battery import Batteries
+from sim.vehicle.commands import handle_command
 from sim.vehicle.failsafes import Failsafes
 from sim.vehicle.fence import Fence
 from sim.vehicle.gripper import Gripper
@@ -26,10 +32,12 @@ from sim.vehicle.host import VehicleHost
 from sim.vehicle.inbox import Inbox
 from sim.vehicle.navigator import MissionState, Navigator
 from sim.vehicle.personality import Px4
+from sim.vehicle.physics import Kinematics
 from sim.vehicle.remote_id import RemoteId, RemoteIdState, serial_number
 from sim.vehicle.telemetry import build_message
 from sim.wire import modes
 from sim.wire.faults import VehicleFaults
+from sim.wire.link import Address, Link
 from sim.wire.params import ParameterTable
 
 __all__ = ["Vehicle", "SEVERITY", "system_id", "MAX_UNIQUE_SYSIDS"]
@@ -48,32 +56,15 @@ def system_id(i: int, first: int = 1) -> int:
 SEVERITY = {"emergency": 0, "alert": 1, "critical": 2, "error": 3, "warning": 4, "notice": 5, "info": 6}
 
 
-class _Capacity(Mapping):
-    """The mission server's storage per plan type, read live from ``MIS_MAX_ITEMS``."""
-
-    def __init__(self, params: ParameterTable) -> None:
-        self._params = params
-
-    def __getitem__(self, mission_type: int) -> int:
-        if mission_type not in (0, 1, 2):
-            raise KeyError(mission_type)
-        return int(self._params["MIS_MAX_ITEMS"])
-
-    def __iter__(self):
-        return iter((0, 1, 2))
-
-    def __len__(self) -> int:
-        return 3
-
-
-class Vehicle(Inbox, Failsafes, Gripper):
+class Vehicle:
     """Autopilot state of row ``i`` of the host's arrays (home: lat, lon deg, alt m AMSL); system id
     :func:`system_id` (``i + first_sysid``). ``homes`` is the host's (n, 3) ENU array of homes (metres), of
     which this vehicle owns row ``i``."""
 
-    def __init__(self, host: VehicleHost, i: int, home_geo: tuple[float, float, float], *, kin, batteries,
-                 airborne: np.ndarray, homes: np.ndarray, params: dict[str, float] | None = None,
-                 first_sysid: int = 1, personality: Px4 | None = None, global_index: int | None = None) -> None:
+    def __init__(self, host: VehicleHost, i: int, home_geo: tuple[float, float, float], *, kin: Kinematics,
+                 batteries: Batteries, airborne: np.ndarray, homes: np.ndarray,
+                 params: dict[str, float] | None = None, first_sysid: int = 1, personality: Px4 | None = None,
+                 global_index: int | None = None) -> None:
         self.host = host
         self.personality = personality or Px4()
         self.wire_mode = 0  # the mode number a custom-mode autopilot shows (ArduCopter: STABILIZE at boot)
@@ -87,22 +78,22 @@ class Vehicle(Inbox, Failsafes, Gripper):
         self.ground_amsl = self.home_geo[2]
         self.params = ParameterTable({"MAV_SYS_ID": self.sysid, **(params or {})})
         self.wire_params = self.personality.wire_parameters(self.params)
-        self.links: list = []
+        self.links: list[Link] = []
         self.mode = modes.AUTO_LOITER
         self.armed = False
         self.crashed = False
         self.faults = VehicleFaults()
-        self.parcel: str | None = None
         self.takeoff_alt = self.params["MIS_TAKEOFF_ALT"]
         self.fence = Fence()
         self.fence_enabled = True
         self.rally: np.ndarray = np.zeros((0, 3))
         self.offboard_seen_s = -math.inf
         self.nav = Navigator(self)
-        self.missions = MissionTransferServer(self.sysid, 1, max_items=_Capacity(self.params),
-                                              check_item=self._check_item)
-        self._peers: dict[tuple[int, int], tuple[object, tuple[str, int]]] = {}
-        self._battery_level = 0  # 0 ok, 1 low, 2 critical, 3 emergency
+        #: what it does with each message; owns the mission server (``inbox.missions``)
+        self.inbox = Inbox(self, command=partial(handle_command, self))
+        self.failsafes = Failsafes(self)
+        #: the parcel gripper; owns the parcel held (``gripper.parcel``)
+        self.gripper = Gripper(host, kin, i, self.sysid, self.params, self.event)
         self._reached_repeats = 0
         self._disarm_epoch = 0
         #: the Remote ID (its own object: serial number from the global index, health, what the ground sent)
@@ -192,7 +183,7 @@ class Vehicle(Inbox, Failsafes, Gripper):
         for link in self.links:
             link.send(msg)
 
-    def reply(self, link, addr, msg) -> None:
+    def reply(self, link: Link, addr: Address, msg) -> None:
         link.send(msg, to=addr)
 
     def heartbeat_now(self) -> None:

@@ -207,7 +207,7 @@ def test_sim_verify_compares_what_arducopter_stores(ap_sim):
     assert client.profile().name == "ArduPilot"
     plan = _sim_plan(swarm)
     client.upload(plan, verify=True)  # NaN yaw and acceptance radii read back as 0.0
-    stored = swarm.call(lambda: swarm.vehicles[0].missions.plan(0))
+    stored = swarm.call(lambda: swarm.vehicles[0].inbox.missions.plan(0))
     home = swarm.vehicle(0).home_geo
     assert (stored[0].frame, stored[0].z) == (0, pytest.approx(home[2]))  # the vehicle's own home at seq 0
     back = client.download(0)

@@ -38,7 +38,7 @@ def client(swarm):
 
 def stored(swarm, mission_type=0):
     """The plan the vehicle holds, as planned (ArduPilot's home at seq 0 left out)."""
-    items = swarm.call(lambda: swarm.vehicles[0].missions.plan(mission_type))
+    items = swarm.call(lambda: swarm.vehicles[0].inbox.missions.plan(mission_type))
     return profile_of(swarm).from_vehicle(items, mission_type)
 
 
@@ -124,7 +124,7 @@ def test_ten_vehicles_upload_at_once_over_one_port():
             done, _ = wait(futures, timeout=60)
             assert len(done) == 10 and all(f.exception() is None for f in futures)
             for s, plan in plans.items():
-                assert items_match(swarm.call(lambda s=s: swarm.vehicles[s - 1].missions.plan(0)), plan)
+                assert items_match(swarm.call(lambda s=s: swarm.vehicles[s - 1].inbox.missions.plan(0)), plan)
     finally:
         swarm.stop()
 

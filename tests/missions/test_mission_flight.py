@@ -96,7 +96,7 @@ def test_mission_commands_build_upload_download_clear_and_fly(world, tmp_path, c
         a, b = read_plan(out), read_plan(back)
         assert items_match(a.mission, b.mission) and items_match(a.fence, b.fence)
         assert main(["mission", "clear", "--connect", url]) == 0
-        assert swarm.call(lambda: swarm.vehicles[0].missions.plan(0)) == ()
+        assert swarm.call(lambda: swarm.vehicles[0].inbox.missions.plan(0)) == ()
         assert main(["mission", "fly", str(out), "--connect", url, "--max-time", "120"]) == 0
         assert "mission finished" in capsys.readouterr().out
         assert not swarm.state(0)["crashed"]

@@ -27,8 +27,8 @@ def test_px4_personality_takes_a_502_item_mission_from_our_client(swarms):
     with MissionClient(f"udpin:127.0.0.1:{s.ports(0)['api_remote']}") as c:
         c.wait_vehicle(1, timeout_s=10)
         c.upload(plan, verify=True)
-    assert items_match(s.call(lambda: s.vehicle(0).missions.plan(0)), plan)
-    assert s.call(lambda: s.vehicle(0).missions.max_items(0)) == 65534
+    assert items_match(s.call(lambda: s.vehicle(0).inbox.missions.plan(0)), plan)
+    assert s.call(lambda: s.vehicle(0).inbox.missions.max_items(0)) == 65534
 
 
 def _next(s, conn, kinds, max_ticks: int = 500):

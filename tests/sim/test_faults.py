@@ -104,7 +104,7 @@ def test_outage_window_silences_the_link_then_it_comes_back(swarms):
 
 def _flying(s, alt=20.0):
     v = s.vehicle(0)
-    v.load_plan(mission(s.config.home, [(16, 0, 0, alt, ()), (16, 200, 0, alt, ())]))
+    v.inbox.load_plan(mission(s.config.home, [(16, 0, 0, alt, ()), (16, 200, 0, alt, ())]))
     start_mission(s)
     assert run_until(s, lambda: v.kin.pos[0, 2] > alt - 1, 60)
     return v
@@ -157,5 +157,5 @@ def test_gps_loss_lands_and_blocks_arming(swarms):
 
 def _flying_started(s):
     v = s.vehicle(0)
-    v.load_plan(mission(s.config.home, [(16, 0, 0, 20, ()), (16, 200, 0, 20, ())]))
+    v.inbox.load_plan(mission(s.config.home, [(16, 0, 0, 20, ()), (16, 200, 0, 20, ())]))
     start_mission(s)

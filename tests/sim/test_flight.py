@@ -14,7 +14,7 @@ def test_waypoints_hold_jump_speed_and_item_reached_as_px4(swarms):
     v = s.vehicle(0)
     rows = [(22, 0, 0, 10, ()), (16, 40, 0, 10, (3.0,)), (178, None, None, None, (1, 9.0)),
             (16, 40, 60, 10, ()), (177, None, None, None, (1, 1)), (19, 0, 0, 10, (4.0,))]
-    v.load_plan(mission(s.config.home, rows))
+    v.inbox.load_plan(mission(s.config.home, rows))
     reached, speeds, t_reached = [], [], {}
     s.listeners.append(lambda ev: None)
     orig = v.item_reached
@@ -38,7 +38,8 @@ def test_waypoints_hold_jump_speed_and_item_reached_as_px4(swarms):
 def test_mission_current_and_item_reached_on_the_wire(swarms):
     s = swarms(1, speedup=NET_SPEEDUP).start()
     v = s.vehicle(0)
-    s.call(lambda: v.load_plan(mission(s.config.home, [(16, 0, 0, 5, ()), (16, 10, 0, 5, ()), (21, 10, 0, 0, ())])))
+    plan = mission(s.config.home, [(16, 0, 0, 5, ()), (16, 10, 0, 5, ()), (21, 10, 0, 0, ())])
+    s.call(lambda: v.inbox.load_plan(plan))
     conn = connect(s)
     assert recv(conn, "MISSION_CURRENT", where=lambda m: m.mission_state == 0 and m.total == 3)  # PX4: no state
     s.call(lambda: start_mission(s))
@@ -59,16 +60,16 @@ def test_gripper_relay_keeps_the_chain_of_custody(swarms):
     a, b = s.vehicle(0), s.vehicle(1)
     drop = (30.0, 0.0)
     # vehicle 1 grabs at its home, flies to the relay point, lands, releases
-    a.load_plan(mission(s.config.home, [(211, None, None, None, (1, 1)), (16, 30, 0, 10, ()),
+    a.inbox.load_plan(mission(s.config.home, [(211, None, None, None, (1, 1)), (16, 30, 0, 10, ()),
                                         (21, 30, 0, 0, ()), (211, None, None, None, (1, 0))]))
     start_mission(s, 0)
     assert run_until(s, lambda: a.nav.state == 5, 120)
-    assert a.parcel is None
+    assert a.gripper.parcel is None
     assert s.parcels()["p7"]["holder"] is None
     assert np.allclose(s.parcels()["p7"]["position"][:2], drop, atol=2.5)
     # vehicle 2 (home 5 m east of vehicle 1's) picks it up there and releases it in flight over home
     home_b = b.home_enu
-    b.load_plan(mission(s.config.home, [(16, 30, 0, 2, ()), (21, 30, 0, 0, ()), (211, None, None, None, (1, 1)),
+    b.inbox.load_plan(mission(s.config.home, [(16, 30, 0, 2, ()), (21, 30, 0, 0, ()), (211, None, None, None, (1, 1)),
                                         (16, home_b[0], 0, 8, ()), (211, None, None, None, (1, 0))]))
     start_mission(s, 1)
     assert run_until(s, lambda: b.nav.state == 5, 120)
@@ -155,7 +156,8 @@ def test_set_message_interval_really_changes_the_rate(swarms):
 def test_do_set_mission_current_jumps_and_offboard_follows_setpoints(swarms):
     s = swarms(1, speedup=5).start()  # OFFBOARD wants setpoints within 1 s of simulated time
     v = s.vehicle(0)
-    s.call(lambda: v.load_plan(mission(s.config.home, [(16, 0, 0, 5, ()), (16, 30, 0, 5, ()), (16, 0, 30, 5, ())])))
+    plan = mission(s.config.home, [(16, 0, 0, 5, ()), (16, 30, 0, 5, ()), (16, 0, 30, 5, ())])
+    s.call(lambda: v.inbox.load_plan(plan))
     conn = connect(s)
     conn.mav.command_long_send(1, 1, 224, 0, 2, 0, 0, 0, 0, 0, 0)
     assert recv(conn, "COMMAND_ACK", where=lambda m: m.command == 224).result == 0
@@ -183,7 +185,7 @@ def test_headwind_costs_more_energy_than_tailwind(swarms):
     for wind in (-5.0, 5.0):  # east wind component; the flight goes east
         s = swarms(1, wind_en=(wind, 0.0))
         v = s.vehicle(0)
-        v.load_plan(mission(s.config.home, [(16, 0, 0, 10, ()), (16, 150, 0, 10, ())]))
+        v.inbox.load_plan(mission(s.config.home, [(16, 0, 0, 10, ()), (16, 150, 0, 10, ())]))
         start_mission(s)
         assert run_until(s, lambda v=v: v.nav.state == 5, 200)
         used[wind] = s.energy(0)["move_j"]
@@ -202,7 +204,7 @@ def test_a_delivery_leg_built_by_missions_moves_the_parcel(swarms, grab):
     s.add_parcel("leg-1", enu=(30.0, 0.0, 0.0))
     leg = delivery_mission(origin, (0.0, 0.0), (30.0, 0.0), (30.0, 40.0), lambda a, b: np.array([a, b]),
                            cruise_alt_m=10.0, grab=grab)
-    v.load_plan(list(leg.items))
+    v.inbox.load_plan(list(leg.items))
     start_mission(s)
     assert run_until(s, lambda: v.nav.state == 5 and not v.armed, 400)
     chain = s.custody("leg-1")
@@ -228,7 +230,7 @@ def test_pymavlink_mavutil_helpers_drive_the_px4_modes(swarms):
     assert m.motors_armed_wait() is None and s.state(0)["armed"]
     m.set_mode_px4("TAKEOFF", None, None)
     assert mode_becomes("TAKEOFF") and mode_becomes("LOITER")  # takeoff completes into Hold
-    s.call(lambda: s.vehicle(0).load_plan(mission(s.config.home, [(16, 0, 0, 5, ()), (16, 20, 0, 5, ())])))
+    s.call(lambda: s.vehicle(0).inbox.load_plan(mission(s.config.home, [(16, 0, 0, 5, ()), (16, 20, 0, 5, ())])))
     m.set_mode_auto()  # MISSION_START
     assert mode_becomes("MISSION")
     m.set_mode_loiter()  # NAV_LOITER_UNLIM as a command

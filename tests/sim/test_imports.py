@@ -74,7 +74,7 @@ def test_the_walker_finds_a_planted_circle():
 
 def test_sim_has_no_import_circle():
     graph = _edges()
-    assert "sim.vehicle.commands" in graph["sim.vehicle.inbox"]  # the walker sees real edges
+    assert "sim.vehicle.commands" in graph["sim.vehicle.vehicle"]  # the walker sees real edges
     assert "sim.wire.modes" in graph["sim.vehicle.navigator"]  # ``from sim.wire import modes`` is the module
     cycle = _cycle(graph)
     assert cycle is None, "import circle in sim/: " + " -> ".join(cycle)

@@ -11,7 +11,7 @@ from sim.swarm import ControlChannel, ControlClient, ProximityMonitor
 
 def _fly_to(s, i: int, east: float, north: float, alt: float) -> None:
     """Vehicle ``i`` flies to a point given from vehicle 1's home (a point shared in space)."""
-    s.vehicle(i).load_plan(mission(s.vehicle(0).home_geo, [(16, east, north, alt, ())]))
+    s.vehicle(i).inbox.load_plan(mission(s.vehicle(0).home_geo, [(16, east, north, alt, ())]))
     start_mission(s, i)
 
 

@@ -28,8 +28,8 @@ def _fence_square(home, x0, x1, y0, y1, command=5002):
 def test_exclusion_zone_between_waypoints_is_a_breach(swarms, action, mode):
     s = swarms(1, params={"GF_ACTION": action})
     v = s.vehicle(0)
-    v.load_plan(_fence_square(s.config.home, 40, 60, -10, 10), mission_type=1)
-    v.load_plan(mission(s.config.home, [(16, 0, 0, 10, ()), (16, 100, 0, 10, ())]))  # both waypoints outside
+    v.inbox.load_plan(_fence_square(s.config.home, 40, 60, -10, 10), mission_type=1)
+    v.inbox.load_plan(mission(s.config.home, [(16, 0, 0, 10, ()), (16, 100, 0, 10, ())]))  # both waypoints outside
     start_mission(s)
     assert run_until(s, lambda: v.mode == mode, 60)
     x_at_breach = v.kin.pos[0, 0]
@@ -43,8 +43,8 @@ def test_leaving_the_inclusion_circle_is_a_breach(swarms):
     s = swarms(1)
     v = s.vehicle(0)
     lat, lon, _ = s.config.home
-    v.load_plan([MissionItem.at(0, 5003, lat, lon, 0.0, frame=5, params=(30, 0, 0, 0), mission_type=1)], 1)
-    v.load_plan(mission(s.config.home, [(16, 0, 0, 10, ()), (16, 0, 80, 10, ())]))
+    v.inbox.load_plan([MissionItem.at(0, 5003, lat, lon, 0.0, frame=5, params=(30, 0, 0, 0), mission_type=1)], 1)
+    v.inbox.load_plan(mission(s.config.home, [(16, 0, 0, 10, ()), (16, 0, 80, 10, ())]))
     start_mission(s)
     assert run_until(s, lambda: v.mode == modes.AUTO_LOITER, 60)
     assert 29.0 <= v.kin.pos[0, 1] <= 32.0
@@ -58,7 +58,7 @@ def test_crash_into_a_building_of_the_world(swarms):
                              "obstacles": [{"box": [40, -10, 0, 50, 10, 30], "id": "tower"}]})
     s = swarms(1, world=world, home=(lat, lon, alt))
     v = s.vehicle(0)
-    v.load_plan(mission(s.config.home, [(16, 0, 0, 10, ()), (16, 100, 0, 10, ())]))
+    v.inbox.load_plan(mission(s.config.home, [(16, 0, 0, 10, ()), (16, 100, 0, 10, ())]))
     start_mission(s)
     assert run_until(s, lambda: v.crashed, 60)
     x = float(v.kin.pos[0, 0])
@@ -74,7 +74,7 @@ def test_low_battery_returns_home_then_recharges_on_a_station(swarms):
                        "RTL_RETURN_ALT": 20.0})
     assert s.config.home[:2] == (47.397742, 8.545594)  # the station is at home
     v = s.vehicle(0)
-    v.load_plan(mission(s.config.home, [(16, 0, 0, 20, ()), (16, 2000, 0, 20, ())]))
+    v.inbox.load_plan(mission(s.config.home, [(16, 0, 0, 20, ()), (16, 2000, 0, 20, ())]))
     start_mission(s)
     assert run_until(s, lambda: v.mode == modes.AUTO_RTL, 300)
     assert any("battery critical" in e for e in s.event_log())
@@ -91,7 +91,7 @@ def test_flown_energy_matches_the_planner_cost(swarms):
     s = swarms(1)
     v = s.vehicle(0)
     path = np.array([[0, 0, 0], [0, 0, 20], [200, 0, 20], [200, 150, 20], [200, 150, 0]], dtype=float)
-    v.load_plan(mission(s.config.home, [(22, 0, 0, 20, ()), (16, 200, 0, 20, ()), (16, 200, 150, 20, ()),
+    v.inbox.load_plan(mission(s.config.home, [(22, 0, 0, 20, ()), (16, 200, 0, 20, ()), (16, 200, 150, 20, ()),
                                         (21, 200, 150, 0, ())]))
     start_mission(s)
     t0 = s.t
@@ -113,9 +113,9 @@ def test_rtl_goes_to_the_nearest_rally_point(swarms):
     o = Origin(*s.config.home)
     lat, lon, _ = enu_to_geodetic(120.0, 0.0, 0.0, o)
     far_lat, far_lon, _ = enu_to_geodetic(-300.0, 0.0, 0.0, o)
-    v.load_plan([MissionItem.at(0, 5100, float(lat), float(lon), 15.0, mission_type=2),
+    v.inbox.load_plan([MissionItem.at(0, 5100, float(lat), float(lon), 15.0, mission_type=2),
                  MissionItem.at(1, 5100, float(far_lat), float(far_lon), 15.0, mission_type=2)], 2)
-    v.load_plan(mission(s.config.home, [(16, 0, 0, 15, ()), (16, 100, 0, 15, ())]))
+    v.inbox.load_plan(mission(s.config.home, [(16, 0, 0, 15, ()), (16, 100, 0, 15, ())]))
     start_mission(s)
     assert run_until(s, lambda: v.nav.state == 5, 120)
     v.set_mode(modes.AUTO_RTL)
@@ -134,8 +134,8 @@ def test_the_other_zone_kinds_are_enforced_too(swarms, zone):
     else:
         fence = _fence_square(s.config.home, -30, 30, -30, 30, command=5001)
         expect_x, text = 30.0, "left the inclusion zone"
-    v.load_plan(fence, mission_type=1)
-    v.load_plan(mission(s.config.home, [(16, 0, 0, 10, ()), (16, 100, 0, 10, ())]))
+    v.inbox.load_plan(fence, mission_type=1)
+    v.inbox.load_plan(mission(s.config.home, [(16, 0, 0, 10, ()), (16, 100, 0, 10, ())]))
     start_mission(s)
     assert run_until(s, lambda: v.mode == modes.AUTO_LOITER, 60)
     assert expect_x - 1.0 <= v.kin.pos[0, 0] <= expect_x + 2.0

@@ -14,7 +14,7 @@ from sim.wire import FAST_BUILDERS
 def test_fast_builders_match_the_reference(swarms, name):
     s = swarms(3, wind_en=(2.0, -1.0))
     for i in range(3):
-        s.vehicle(i).load_plan(mission(s.vehicle(i).home_geo, [(16, 0, 0, 10 + i, ()), (16, 50, 20 * i, 10, ())]))
+        s.vehicle(i).inbox.load_plan(mission(s.vehicle(i).home_geo, [(16, 0, 0, 10 + i, ()), (16, 50, 20 * i, 10, ())]))
         start_mission(s, i)
     run_until(s, lambda: False, 6.3)
     s.set_vehicle_faults(2, gps_loss=True)

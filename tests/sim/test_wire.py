@@ -119,4 +119,4 @@ def test_garbage_and_truncated_frames_on_every_port_never_crash_it(swarms):
         ack = command(conn, 12345, target=i + 1)
         assert ack is not None and ack.result == 3
         conn.close()
-    assert s.call(lambda: s._thread is not None and s._thread.is_alive())
+    assert s.call(lambda: s.loop.running)
