@@ -18,7 +18,7 @@ from sim.vehicle.battery import Batteries, capacity_j
 from sim.vehicle.custody import CustodyEvent, ParcelLedger
 from sim.vehicle.fence import Fence
 from sim.vehicle.host import VehicleHost
-from sim.vehicle.navigator import MissionState, Navigator
+from sim.vehicle.navigator import Navigator
 from sim.vehicle.personality import Px4
 from sim.vehicle.physics import Kinematics
 from sim.vehicle.remote_id import RemoteId, RemoteIdState, serial_number
@@ -32,7 +32,6 @@ __all__ = [
     "SEVERITY",
     "MAX_UNIQUE_SYSIDS",
     "Navigator",
-    "MissionState",
     "Px4",
     "ArduCopter",
     "Kinematics",

@@ -73,8 +73,8 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from missions.ardupilot_storage import stored_item
 from missions.items import MissionItem
-from sim.vehicle.navigator import NAV_COMMANDS, MissionState
-from sim.vehicle.personality import PX4_CAPABILITIES, PersonalityVehicle, Px4
+from sim.vehicle.navigator import NAV_COMMANDS
+from sim.vehicle.personality import HEARTBEAT_MAVLINK_VERSION, PX4_CAPABILITIES, PersonalityVehicle, Px4
 from sim.wire import modes
 from sim.wire.params import REAL32
 
@@ -82,7 +82,15 @@ __all__ = ["ArduCopter", "WireParameters", "PARAMETERS", "BOOT_S", "COPTER_MODES
 
 #: ArduCopter's mode numbers and names, from pymavlink (not a copy of our own)
 COPTER_MODES: dict[int, str] = mavutil.mode_mapping_acm
-STABILIZE, ALT_HOLD, AUTO, GUIDED, LOITER, RTL, LAND, POSHOLD, BRAKE = 0, 2, 3, 4, 5, 6, 9, 16, 17
+STABILIZE = ardupilotmega.COPTER_MODE_STABILIZE
+ALT_HOLD = ardupilotmega.COPTER_MODE_ALT_HOLD
+AUTO = ardupilotmega.COPTER_MODE_AUTO
+GUIDED = ardupilotmega.COPTER_MODE_GUIDED
+LOITER = ardupilotmega.COPTER_MODE_LOITER
+RTL = ardupilotmega.COPTER_MODE_RTL
+LAND = ardupilotmega.COPTER_MODE_LAND
+POSHOLD = ardupilotmega.COPTER_MODE_POSHOLD
+BRAKE = ardupilotmega.COPTER_MODE_BRAKE
 _HOLDING = {STABILIZE, ALT_HOLD, GUIDED, LOITER, POSHOLD, BRAKE}
 _POSITION_CONTROL = {AUTO, GUIDED, LOITER, RTL, LAND, POSHOLD, BRAKE}
 _NOT_ARMABLE = {AUTO, RTL, LAND}
@@ -91,17 +99,19 @@ BOOT_S = 2.2
 #: 0.5 s later" in the recording (``ModeAuto::verify_land`` waits for the land detector and the motors'
 #: spool-down, then disarms)
 LAND_DISARM_S = 0.5
-MAV_CMD_NAV_TAKEOFF, MAV_CMD_NAV_TAKEOFF_LOCAL, MAV_CMD_NAV_DELAY, MAV_CMD_NAV_LAST = 22, 24, 93, 95
-_VERSION = (4 << 24) | (5 << 16) | (7 << 8) | 255
+_VERSION = (4 << 24) | (5 << 16) | (7 << 8) | mavlink.FIRMWARE_VERSION_TYPE_OFFICIAL
 
 #: EKF_STATUS_REPORT flags of EKF3 navigating on GPS (``NavEKF3_core::updateFilterStatus`` into
 #: ``send_status_report``): ATTITUDE | VELOCITY_HORIZ | VELOCITY_VERT | POS_HORIZ_REL | POS_HORIZ_ABS |
 #: POS_VERT_ABS | PRED_POS_HORIZ_REL | PRED_POS_HORIZ_ABS = 831. POS_VERT_AGL (64) needs a terrain height
 #: estimate (``gndOffsetValid``: a range finder or optical flow), which SITL's default copter has not.
-EKF_FLAGS_GPS = 1 | 2 | 4 | 8 | 16 | 32 | 256 | 512
+EKF_FLAGS_GPS = (ardupilotmega.EKF_ATTITUDE | ardupilotmega.EKF_VELOCITY_HORIZ | ardupilotmega.EKF_VELOCITY_VERT
+                 | ardupilotmega.EKF_POS_HORIZ_REL | ardupilotmega.EKF_POS_HORIZ_ABS | ardupilotmega.EKF_POS_VERT_ABS
+                 | ardupilotmega.EKF_PRED_POS_HORIZ_REL | ardupilotmega.EKF_PRED_POS_HORIZ_ABS)
 #: ... and without GPS (``AID_NONE``, as before "EKF3 IMU0 is using GPS" at boot): attitude, velocities
 #: (from the constant position it fuses and the barometer), POS_VERT_ABS and CONST_POS_MODE (128) = 167
-EKF_FLAGS_NO_GPS = 1 | 2 | 4 | 32 | 128
+EKF_FLAGS_NO_GPS = (ardupilotmega.EKF_ATTITUDE | ardupilotmega.EKF_VELOCITY_HORIZ | ardupilotmega.EKF_VELOCITY_VERT
+                    | ardupilotmega.EKF_POS_VERT_ABS | ardupilotmega.EKF_CONST_POS_MODE)
 
 #: ArduPilot name -> (the simulator's parameter, ArduPilot units per simulator unit)
 PARAMETERS: dict[str, tuple[str, float]] = {
@@ -133,9 +143,9 @@ def _starts_with_takeoff(items) -> bool:
     """``AP_Mission::starts_with_takeoff_cmd``: the first navigation command after the home (DO_ and
     CONDITION_ commands, ids >= 95, and NAV_DELAY skipped; at most 16 looked at) is a take-off."""
     for item in items[1:17]:
-        if item.command >= MAV_CMD_NAV_LAST or item.command == MAV_CMD_NAV_DELAY:
+        if item.command >= mavlink.MAV_CMD_NAV_LAST or item.command == mavlink.MAV_CMD_NAV_DELAY:
             continue
-        return item.command in (MAV_CMD_NAV_TAKEOFF, MAV_CMD_NAV_TAKEOFF_LOCAL)
+        return item.command in (mavlink.MAV_CMD_NAV_TAKEOFF, mavlink.MAV_CMD_NAV_TAKEOFF_LOCAL)
     return False
 
 
@@ -202,9 +212,14 @@ class ArduCopter(Px4):
 
     def heartbeat(self, v: PersonalityVehicle):
         wire = v.wire_mode
-        base = 1 | 16 | 64 | (8 if wire in _POSITION_CONTROL else 0) | (128 if v.armed else 0)
-        status = 6 if v.crashed else (4 if v.armed and v.airborne else 3)
-        return mavlink.MAVLink_heartbeat_message(2, self.autopilot, base, wire, status, 3)
+        base = (mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | mavlink.MAV_MODE_FLAG_STABILIZE_ENABLED
+                | mavlink.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED
+                | (mavlink.MAV_MODE_FLAG_GUIDED_ENABLED if wire in _POSITION_CONTROL else 0)
+                | (mavlink.MAV_MODE_FLAG_SAFETY_ARMED if v.armed else 0))
+        status = mavlink.MAV_STATE_EMERGENCY if v.crashed else (
+            mavlink.MAV_STATE_ACTIVE if v.armed and v.airborne else mavlink.MAV_STATE_STANDBY)
+        return mavlink.MAVLink_heartbeat_message(mavlink.MAV_TYPE_QUADROTOR, self.autopilot, base, wire, status,
+                                                 HEARTBEAT_MAVLINK_VERSION)
 
     def mode_name(self, v: PersonalityVehicle) -> str:
         return COPTER_MODES.get(v.wire_mode, f"Mode({v.wire_mode})")
@@ -298,7 +313,7 @@ class ArduCopter(Px4):
         MISSION_CURRENT seq 1 with mission_state 3 (ACTIVE), as recorded; the mode stays AUTO. After a
         disarm in another mode the mission is left as it was (ArduCopter's MISSION_CURRENT would then
         say seq 0, ``get_current_nav_index`` of no command: not modelled)."""
-        if v.mode == modes.AUTO_MISSION and v.nav.state == MissionState.ACTIVE and v.nav.items:
+        if v.mode == modes.AUTO_MISSION and v.nav.state == mavlink.MISSION_STATE_ACTIVE and v.nav.items:
             v.nav.restart()
         else:
             super().disarmed(v)

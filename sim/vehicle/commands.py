@@ -35,9 +35,8 @@ from sim.wire import modes
 from sim.wire.link import Address, Link
 from sim.wire.params import ParameterTable
 
-__all__ = ["CommandedVehicle", "handle_command", "ACCEPTED", "TEMPORARILY_REJECTED", "DENIED", "UNSUPPORTED", "FAILED"]
+__all__ = ["CommandedVehicle", "handle_command"]
 
-ACCEPTED, TEMPORARILY_REJECTED, DENIED, UNSUPPORTED, FAILED = 0, 1, 2, 3, 4
 _FORCE_DISARM = 21196
 #: an altitude (metres from home) beyond this is refused: it could only be a typo or a fuzzer
 MAX_ALTITUDE_M = 10_000.0
@@ -86,9 +85,9 @@ def handle_command(v: CommandedVehicle, msg, link, addr) -> None:
     handler = _HANDLERS.get(msg.command)
     after: list = []
     try:
-        result = UNSUPPORTED if handler is None else handler(v, p, link, addr, after)
+        result = mavlink.MAV_RESULT_UNSUPPORTED if handler is None else handler(v, p, link, addr, after)
     except (ValueError, OverflowError):  # int() of a NaN or an infinity where a number is an index or flag
-        result, after = DENIED, []
+        result, after = mavlink.MAV_RESULT_DENIED, []
     ack = mavlink.MAVLink_command_ack_message(msg.command, result, 0, 0, msg.get_srcSystem(),
                                               msg.get_srcComponent())
     v.reply(link, addr, ack)
@@ -104,39 +103,39 @@ def _arm(v: CommandedVehicle, p, link, addr, after) -> int:
                 v.event(text, "critical")
             if refuses:
                 return v.personality.remote_id_refused_result
-        return ACCEPTED if v.arm() is None else DENIED
-    return ACCEPTED if v.disarm(force=int(p[1]) == _FORCE_DISARM) else DENIED
+        return mavlink.MAV_RESULT_ACCEPTED if v.arm() is None else mavlink.MAV_RESULT_DENIED
+    return mavlink.MAV_RESULT_ACCEPTED if v.disarm(force=int(p[1]) == _FORCE_DISARM) else mavlink.MAV_RESULT_DENIED
 
 
 def _set_mode(v: CommandedVehicle, p, link, addr, after) -> int:
     if not int(p[0]) & 1:
-        return DENIED
+        return mavlink.MAV_RESULT_DENIED
     if v.personality.name == "ardupilot":  # custom mode = the ArduCopter mode number
-        return ACCEPTED if v.personality.set_mode(v, int(p[1])) else DENIED
+        return mavlink.MAV_RESULT_ACCEPTED if v.personality.set_mode(v, int(p[1])) else mavlink.MAV_RESULT_DENIED
     mode = modes.mode_from_main_sub(int(p[1]), int(p[2]))
     unavailable = None if mode is None else v.personality.mode_unavailable(v, mode)  # PX4: no valid mission
     if unavailable is not None:
         if unavailable:
             v.event(unavailable, "critical")
-        return TEMPORARILY_REJECTED
+        return mavlink.MAV_RESULT_TEMPORARILY_REJECTED
     return _switch(v, mode)
 
 
 def _switch(v: CommandedVehicle, mode: modes.Mode | None) -> int:
     if mode is None or mode in (modes.MANUAL, modes.ALTCTL, modes.STABILIZED, modes.AUTO_READY):
-        return DENIED
+        return mavlink.MAV_RESULT_DENIED
     if v.crashed:
-        return DENIED
+        return mavlink.MAV_RESULT_DENIED
     if mode == modes.AUTO_MISSION and not v.nav.items:
         v.event("mission rejected: no mission", "error")
-        return DENIED
+        return mavlink.MAV_RESULT_DENIED
     if mode == modes.OFFBOARD and v.host.t - v.offboard_seen_s > 1.0:
         v.event("offboard rejected: no setpoints", "error")
-        return DENIED
+        return mavlink.MAV_RESULT_DENIED
     if mode == modes.AUTO_TAKEOFF and not v.armed:
-        return DENIED
+        return mavlink.MAV_RESULT_DENIED
     v.set_mode(mode)
-    return ACCEPTED
+    return mavlink.MAV_RESULT_ACCEPTED
 
 
 def _mission_start(v: CommandedVehicle, p, link, addr, after) -> int:
@@ -144,9 +143,9 @@ def _mission_start(v: CommandedVehicle, p, link, addr, after) -> int:
     refusal = v.personality.mission_start_refusal(v)  # PX4: no valid mission
     if refusal is not None:
         v.event(refusal, "critical")
-        return DENIED
+        return mavlink.MAV_RESULT_DENIED
     if not v.nav.items:
-        return DENIED
+        return mavlink.MAV_RESULT_DENIED
     if 0 < first < len(v.nav.items):
         v.nav.current = first
     return _switch(v, modes.AUTO_MISSION)
@@ -155,19 +154,19 @@ def _mission_start(v: CommandedVehicle, p, link, addr, after) -> int:
 def _takeoff(v: CommandedVehicle, p, link, addr, after) -> int:
     if not v.armed:
         v.event("takeoff denied: disarmed", "error")
-        return DENIED
+        return mavlink.MAV_RESULT_DENIED
     alt = v.params["MIS_TAKEOFF_ALT"]
     if v.personality.name == "ardupilot":  # param7 is metres above home, and only GUIDED-like modes take off
         if v.wire_mode in (3, 6, 9):
-            return DENIED
+            return mavlink.MAV_RESULT_DENIED
         if math.isfinite(p[6]):
             alt = max(p[6], 0.5)
             if alt > MAX_ALTITUDE_M:
-                return DENIED
+                return mavlink.MAV_RESULT_DENIED
     elif math.isfinite(p[6]):
         alt = max(p[6] - v.home_geo[2], 0.5)
         if alt > MAX_ALTITUDE_M:
-            return DENIED
+            return mavlink.MAV_RESULT_DENIED
     v.takeoff_alt = alt
     return _switch(v, modes.AUTO_TAKEOFF)
 
@@ -184,35 +183,37 @@ def _set_interval(v: CommandedVehicle, p, link, addr, after) -> int:
     msg_id, interval_us = int(p[0]), p[1]
     if msg_id in REMOTE_ID_MESSAGES:  # the Remote ID's own schedule (sim.vehicle.remote_id), every link at once
         if math.isnan(interval_us):
-            return DENIED
+            return mavlink.MAV_RESULT_DENIED
         interval = None if interval_us == 0 else (0.0 if interval_us < 0 else interval_us / 1e6)
-        return ACCEPTED if v.remote_id.set_interval(REMOTE_ID_MESSAGES[msg_id], interval, v.host.t) else UNSUPPORTED
+        if v.remote_id.set_interval(REMOTE_ID_MESSAGES[msg_id], interval, v.host.t):
+            return mavlink.MAV_RESULT_ACCEPTED
+        return mavlink.MAV_RESULT_UNSUPPORTED
     name = PRODUCIBLE.get(msg_id)
     if name is None:
-        return UNSUPPORTED
+        return mavlink.MAV_RESULT_UNSUPPORTED
     if math.isnan(interval_us):
-        return DENIED
+        return mavlink.MAV_RESULT_DENIED
     interval = None if interval_us == 0 else (0.0 if interval_us < 0 else interval_us / 1e6)
     v.host.set_stream_interval(v.i, v.links.index(link), name, interval)
-    return ACCEPTED
+    return mavlink.MAV_RESULT_ACCEPTED
 
 
 def _request_message(v: CommandedVehicle, p, link, addr, after) -> int:
     name = PRODUCIBLE.get(int(p[0]))
     if name is None:
-        return UNSUPPORTED
+        return mavlink.MAV_RESULT_UNSUPPORTED
     after.append(build_message(name, v))
-    return ACCEPTED
+    return mavlink.MAV_RESULT_ACCEPTED
 
 
 def _autopilot_capabilities(v: CommandedVehicle, p, link, addr, after) -> int:
     after.append(build_message("AUTOPILOT_VERSION", v))
-    return ACCEPTED
+    return mavlink.MAV_RESULT_ACCEPTED
 
 
 def _home_position(v: CommandedVehicle, p, link, addr, after) -> int:
     after.append(build_message("HOME_POSITION", v))
-    return ACCEPTED
+    return mavlink.MAV_RESULT_ACCEPTED
 
 
 def _set_mission_current(v: CommandedVehicle, p, link, addr, after) -> int:
@@ -220,20 +221,20 @@ def _set_mission_current(v: CommandedVehicle, p, link, addr, after) -> int:
     if int(p[1]) == 1:
         v.nav.jumps.clear()
     if seq < 0:
-        return ACCEPTED
+        return mavlink.MAV_RESULT_ACCEPTED
     if v.nav.set_current(seq):
-        return ACCEPTED
+        return mavlink.MAV_RESULT_ACCEPTED
     v.event(f"mission: no item {seq}", "error")
-    return DENIED
+    return mavlink.MAV_RESULT_DENIED
 
 
 def _change_speed(v: CommandedVehicle, p, link, addr, after) -> int:
     v.change_speed(p[1])
-    return ACCEPTED
+    return mavlink.MAV_RESULT_ACCEPTED
 
 
 def _gripper(v: CommandedVehicle, p, link, addr, after) -> int:
-    return ACCEPTED if v.gripper.do_gripper(int(p[1])) else FAILED
+    return mavlink.MAV_RESULT_ACCEPTED if v.gripper.do_gripper(int(p[1])) else mavlink.MAV_RESULT_FAILED
 
 
 def _set_home(v: CommandedVehicle, p, link, addr, after) -> int:
@@ -244,35 +245,35 @@ def _set_home(v: CommandedVehicle, p, link, addr, after) -> int:
     else:
         if not (math.isfinite(p[4]) and math.isfinite(p[5]) and abs(p[4]) <= 90 and abs(p[5]) <= 180
                 and math.isfinite(p[6]) and abs(p[6]) <= MAX_ALTITUDE_M):
-            return DENIED
+            return mavlink.MAV_RESULT_DENIED
         v.home_geo = (p[4], p[5], p[6])
         v.home_enu = v.host.to_enu([[p[4], p[5], p[6]]])[0]
     v.broadcast(build_message("HOME_POSITION", v))
-    return ACCEPTED
+    return mavlink.MAV_RESULT_ACCEPTED
 
 
 def _reposition(v: CommandedVehicle, p, link, addr, after) -> int:
     """DO_REPOSITION (MAVSDK ``goto_location``): Hold at a new point; param1 ground speed (m/s, -1 keeps),
     param5/6 lat/lon, param7 altitude (AMSL, or above home in frames 3/6). NaN keeps that coordinate."""
     if not v.armed or v.crashed:
-        return DENIED
+        return mavlink.MAV_RESULT_DENIED
     here = v.host.geodetic_of(v.kin.pos[v.i])
     lat = p[4] if math.isfinite(p[4]) else here[0]
     lon = p[5] if math.isfinite(p[5]) else here[1]
     if not (abs(lat) <= 90 and abs(lon) <= 180):
-        return DENIED
+        return mavlink.MAV_RESULT_DENIED
     if not math.isfinite(p[6]):
         alt = here[2]
     else:
         alt = v.home_geo[2] + p[6] if int(p[7]) in (3, 6) else p[6]
         if abs(alt - v.home_geo[2]) > MAX_ALTITUDE_M:
-            return DENIED
+            return mavlink.MAV_RESULT_DENIED
     target = v.host.to_enu([[lat, lon, alt]])[0]
     v.set_mode(modes.AUTO_LOITER, reason="reposition")
     if p[0] > 0:
         v.change_speed(p[0])
     v.kin.target[v.i] = target
-    return ACCEPTED
+    return mavlink.MAV_RESULT_ACCEPTED
 
 
 def _loiter(v: CommandedVehicle, p, link, addr, after) -> int:
@@ -290,34 +291,34 @@ def _pause_continue(v: CommandedVehicle, p, link, addr, after) -> int:
 def _terminate(v: CommandedVehicle, p, link, addr, after) -> int:
     """DO_FLIGHTTERMINATION: param1 > 0.5 stops the motors at once (the vehicle falls)."""
     if p[0] <= 0.5:
-        return ACCEPTED
+        return mavlink.MAV_RESULT_ACCEPTED
     v.disarm(force=True, reason="flight termination")
-    return ACCEPTED
+    return mavlink.MAV_RESULT_ACCEPTED
 
 
 def _fence_enable(v: CommandedVehicle, p, link, addr, after) -> int:
     v.fence_enabled = int(p[0]) == 1
-    return ACCEPTED
+    return mavlink.MAV_RESULT_ACCEPTED
 
 
 _HANDLERS = {
-    400: _arm,
-    176: _set_mode,
-    300: _mission_start,
-    22: _takeoff,
-    21: _land,
-    20: _rtl,
-    511: _set_interval,
-    512: _request_message,
-    520: _autopilot_capabilities,
-    410: _home_position,
-    224: _set_mission_current,
-    178: _change_speed,
-    211: _gripper,
-    179: _set_home,
-    207: _fence_enable,
-    192: _reposition,
-    185: _terminate,
-    17: _loiter,
-    193: _pause_continue,
+    mavlink.MAV_CMD_COMPONENT_ARM_DISARM: _arm,
+    mavlink.MAV_CMD_DO_SET_MODE: _set_mode,
+    mavlink.MAV_CMD_MISSION_START: _mission_start,
+    mavlink.MAV_CMD_NAV_TAKEOFF: _takeoff,
+    mavlink.MAV_CMD_NAV_LAND: _land,
+    mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH: _rtl,
+    mavlink.MAV_CMD_SET_MESSAGE_INTERVAL: _set_interval,
+    mavlink.MAV_CMD_REQUEST_MESSAGE: _request_message,
+    mavlink.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES: _autopilot_capabilities,
+    mavlink.MAV_CMD_GET_HOME_POSITION: _home_position,
+    mavlink.MAV_CMD_DO_SET_MISSION_CURRENT: _set_mission_current,
+    mavlink.MAV_CMD_DO_CHANGE_SPEED: _change_speed,
+    mavlink.MAV_CMD_DO_GRIPPER: _gripper,
+    mavlink.MAV_CMD_DO_SET_HOME: _set_home,
+    mavlink.MAV_CMD_DO_FENCE_ENABLE: _fence_enable,
+    mavlink.MAV_CMD_DO_REPOSITION: _reposition,
+    mavlink.MAV_CMD_DO_FLIGHTTERMINATION: _terminate,
+    mavlink.MAV_CMD_NAV_LOITER_UNLIM: _loiter,
+    mavlink.MAV_CMD_DO_PAUSE_CONTINUE: _pause_continue,
 }

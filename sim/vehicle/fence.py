@@ -14,13 +14,18 @@ from collections import defaultdict
 
 import numpy as np
 import shapely
+from pymavlink.dialects.v20 import common as mavlink
 from shapely.geometry import LineString, Point, Polygon
 
 from planner.geo import Origin, geodetic_to_enu
 
 __all__ = ["Fence"]
 
-_POLY_IN, _POLY_OUT, _CIRCLE_IN, _CIRCLE_OUT, _RETURN = 5001, 5002, 5003, 5004, 5000
+_POLY_IN = mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION
+_POLY_OUT = mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION
+_CIRCLE_IN = mavlink.MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION
+_CIRCLE_OUT = mavlink.MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION
+_RETURN = mavlink.MAV_CMD_NAV_FENCE_RETURN_POINT
 
 
 class Fence:

@@ -24,7 +24,7 @@ from missions.transfer import MissionTransferServer, PlanAccepted, PlanCleared, 
 from sim.vehicle.ardupilot import WireParameters
 from sim.vehicle.fence import Fence
 from sim.vehicle.host import EventSink, VehicleHost
-from sim.vehicle.navigator import Navigator
+from sim.vehicle.navigator import DO_COMMANDS, NAV_COMMANDS, Navigator
 from sim.vehicle.personality import Px4
 from sim.vehicle.physics import Kinematics
 from sim.vehicle.remote_id import RemoteId
@@ -34,11 +34,10 @@ from sim.wire.params import ParameterTable, decode_value, encode_value
 
 __all__ = ["Inbox", "InboxVehicle", "SUPPORTED_MISSION_COMMANDS"]
 
-SUPPORTED_MISSION_COMMANDS = frozenset({16, 17, 19, 20, 21, 22, 177, 178, 211})
+#: the mission items the navigator flies: its NAV and DO commands
+SUPPORTED_MISSION_COMMANDS = NAV_COMMANDS | DO_COMMANDS
 #: a setpoint farther than this from home (metres, any axis) is ignored, as is a NaN or an infinity
 MAX_REACH_M = 100_000.0
-MAV_MISSION_INVALID = 5
-MAV_MISSION_NO_SPACE = 4
 
 
 class InboxVehicle(Protocol):
@@ -134,7 +133,7 @@ class Inbox:
         self._peers[src] = (link, addr)
         refusal = v.personality.mission_refusal(v) if kind == "MISSION_COUNT" else None
         if refusal is not None:  # not ready yet (ArduPilot while its storage boots)
-            v.reply(link, addr, mavlink.MAVLink_mission_ack_message(src[0], src[1], MAV_MISSION_NO_SPACE,
+            v.reply(link, addr, mavlink.MAVLink_mission_ack_message(src[0], src[1], mavlink.MAV_MISSION_NO_SPACE,
                                                                     msg.mission_type))
             v.event(refusal, "warning")
             return
@@ -142,7 +141,7 @@ class Inbox:
             step = self.missions.handle(msg, v.host.wall_s())
         except (ValueError, OverflowError):  # an item whose x/y (a NaN, an infinity) is no position
             v.reply(link, addr, mavlink.MAVLink_mission_ack_message(
-                src[0], src[1], MAV_MISSION_INVALID, getattr(msg, "mission_type", 0)))
+                src[0], src[1], mavlink.MAV_MISSION_INVALID, getattr(msg, "mission_type", 0)))
             return
         self._route(step, link, addr)
 

@@ -37,6 +37,7 @@ import math
 from typing import Protocol
 
 import numpy as np
+from pymavlink.dialects.v20 import common as mavlink
 
 from missions.items import MissionItem
 from planner.geo import geodetic_to_enu
@@ -46,20 +47,15 @@ from sim.vehicle.physics import Kinematics
 from sim.wire import modes
 from sim.wire.params import ParameterTable
 
-__all__ = ["NavigatedVehicle", "MissionHooks", "Navigator", "MissionState", "NAV_COMMANDS", "DO_COMMANDS"]
+__all__ = ["NavigatedVehicle", "MissionHooks", "Navigator", "NAV_COMMANDS", "DO_COMMANDS"]
 
-WAYPOINT, LOITER_UNLIM, LOITER_TIME, RTL_CMD, LAND, TAKEOFF = 16, 17, 19, 20, 21, 22
-DO_JUMP, DO_CHANGE_SPEED, DO_GRIPPER = 177, 178, 211
-NAV_COMMANDS = frozenset({WAYPOINT, LOITER_UNLIM, LOITER_TIME, RTL_CMD, LAND, TAKEOFF})
-DO_COMMANDS = frozenset({DO_JUMP, DO_CHANGE_SPEED, DO_GRIPPER})
+#: the NAV commands the navigator flies, and the DO commands it runs at once
+NAV_COMMANDS = frozenset({mavlink.MAV_CMD_NAV_WAYPOINT, mavlink.MAV_CMD_NAV_LOITER_UNLIM,
+                          mavlink.MAV_CMD_NAV_LOITER_TIME, mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH,
+                          mavlink.MAV_CMD_NAV_LAND, mavlink.MAV_CMD_NAV_TAKEOFF})
+DO_COMMANDS = frozenset({mavlink.MAV_CMD_DO_JUMP, mavlink.MAV_CMD_DO_CHANGE_SPEED, mavlink.MAV_CMD_DO_GRIPPER})
 _MAX_DO_ITEMS_PER_STEP = 1000
 _ALT_TOLERANCE_M = 0.5
-
-
-class MissionState:
-    """MISSION_STATE values of MISSION_CURRENT."""
-
-    UNKNOWN, NO_MISSION, NOT_STARTED, ACTIVE, PAUSED, COMPLETE = range(6)
 
 
 class MissionHooks(Protocol):
@@ -118,7 +114,7 @@ class Navigator:
         self.points = np.zeros((0, 3))
         self.current = 0
         self.reached = -1
-        self.state = MissionState.NO_MISSION
+        self.state = mavlink.MISSION_STATE_NO_MISSION
         self.jumps: dict[int, int] = {}
         self._epoch = 0
         self._phase = ""
@@ -129,7 +125,7 @@ class Navigator:
         self.items = tuple(items)
         self.points = self._enu_points(self.items)
         self.current, self.reached, self.jumps = self._first(), -1, {}
-        self.state = MissionState.NOT_STARTED if self.items else MissionState.NO_MISSION
+        self.state = mavlink.MISSION_STATE_NOT_STARTED if self.items else mavlink.MISSION_STATE_NO_MISSION
         if self.v.mode == modes.AUTO_MISSION:
             self.v.set_mode(modes.AUTO_LOITER, reason="mission replaced")
         self.v.mission_changed()
@@ -151,16 +147,16 @@ class Navigator:
     @property
     def taking_off(self) -> bool:
         """The mission's current item is a NAV_TAKEOFF being flown."""
-        return (self.state == MissionState.ACTIVE and 0 <= self.current < len(self.items)
-                and self.items[self.current].command == TAKEOFF)
+        return (self.state == mavlink.MISSION_STATE_ACTIVE and 0 <= self.current < len(self.items)
+                and self.items[self.current].command == mavlink.MAV_CMD_NAV_TAKEOFF)
 
     def set_current(self, seq: int) -> bool:
         """DO_SET_MISSION_CURRENT / MISSION_SET_CURRENT: jump to ``seq`` (runs it now in AUTO.MISSION)."""
         if not 0 <= seq < len(self.items):
             return False
         self.current = seq
-        if self.state == MissionState.COMPLETE:
-            self.state = MissionState.NOT_STARTED
+        if self.state == mavlink.MISSION_STATE_COMPLETE:
+            self.state = mavlink.MISSION_STATE_NOT_STARTED
         if self.v.mode == modes.AUTO_MISSION and self.v.armed:
             self._start_item()
         self.v.mission_changed()
@@ -172,8 +168,8 @@ class Navigator:
         self._epoch += 1
         self.v.kin.landing[self.v.i] = False
         if previous == modes.AUTO_MISSION and mode != modes.AUTO_MISSION \
-                and self.state == MissionState.ACTIVE:
-            self.state = MissionState.PAUSED
+                and self.state == mavlink.MISSION_STATE_ACTIVE:
+            self.state = mavlink.MISSION_STATE_PAUSED
             self.v.mission_changed()
         if mode == modes.AUTO_TAKEOFF:
             self._takeoff()
@@ -259,14 +255,14 @@ class Navigator:
         if not self.items:
             self._hold()
             return
-        if self.state == MissionState.COMPLETE or self.current >= len(self.items):
+        if self.state == mavlink.MISSION_STATE_COMPLETE or self.current >= len(self.items):
             self.current, self.reached, self.jumps = self._first(), -1, {}
         if self.current == self._first():
             self.v.kin.cruise[self.v.i] = self.v.params["MPC_XY_CRUISE"]
         if not self.v.armed:
             self._hold()
             return
-        self.state = MissionState.ACTIVE
+        self.state = mavlink.MISSION_STATE_ACTIVE
         self._start_item()
         self.v.mission_changed()
 
@@ -291,20 +287,20 @@ class Navigator:
         v.mission_changed()
         done = self._arrival(self._item_done)
         c = item.command
-        if c == WAYPOINT or c == LOITER_TIME or c == LOITER_UNLIM:
-            radius = item.param2 if c == WAYPOINT and item.param2 > 0 else v.params["NAV_ACC_RAD"]
+        if c in (mavlink.MAV_CMD_NAV_WAYPOINT, mavlink.MAV_CMD_NAV_LOITER_TIME, mavlink.MAV_CMD_NAV_LOITER_UNLIM):
+            radius = item.param2 if c == mavlink.MAV_CMD_NAV_WAYPOINT and item.param2 > 0 else v.params["NAV_ACC_RAD"]
             v.kin.target[v.i] = self._fill(point)
-            hold = item.param1 if c in (WAYPOINT, LOITER_TIME) else math.inf
+            hold = item.param1 if c in (mavlink.MAV_CMD_NAV_WAYPOINT, mavlink.MAV_CMD_NAV_LOITER_TIME) else math.inf
             then = done if hold <= 0 else self._arrival(lambda: self._hold_for(hold))
             v.host.watch(v.i, radius_m=radius, dz_m=v.params["NAV_MC_ALT_RAD"], then=then)
-        elif c == TAKEOFF:
+        elif c == mavlink.MAV_CMD_NAV_TAKEOFF:
             alt = point[2] - v.home_enu[2] if not np.isnan(point[2]) else v.takeoff_alt
             p = v.kin.pos[v.i]
             v.kin.target[v.i] = (p[0], p[1], v.home_enu[2] + alt)
             v.host.watch(v.i, radius_m=1e9, dz_m=_ALT_TOLERANCE_M, then=done)
-        elif c == LAND:
+        elif c == mavlink.MAV_CMD_NAV_LAND:
             self._land_here(point[:2], then=self._land_item_touched_down)
-        elif c == RTL_CMD:
+        elif c == mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH:
             self._rtl_climb_then(done)
 
     def _rtl_climb_then(self, done) -> None:
@@ -325,7 +321,7 @@ class Navigator:
 
     def _run_do_item(self, item: MissionItem) -> None:
         v, seq = self.v, self.current
-        if item.command == DO_JUMP:
+        if item.command == mavlink.MAV_CMD_DO_JUMP:
             target, repeat = int(item.param1), int(item.param2)
             done = self.jumps.get(seq, 0)
             if 0 <= target < len(self.items) and (repeat < 0 or done < repeat):
@@ -334,9 +330,9 @@ class Navigator:
                 return
             self.current += 1
             return
-        if item.command == DO_CHANGE_SPEED:
+        if item.command == mavlink.MAV_CMD_DO_CHANGE_SPEED:
             v.change_speed(item.param2)
-        elif item.command == DO_GRIPPER:
+        elif item.command == mavlink.MAV_CMD_DO_GRIPPER:
             v.gripper.do_gripper(int(item.param2))
         self._reached(seq)
         self.current += 1
@@ -359,7 +355,7 @@ class Navigator:
         the first item is only announced."""
         self._epoch += 1
         self.current, self.reached, self.jumps = self._first(), -1, {}
-        self.state = MissionState.ACTIVE
+        self.state = mavlink.MISSION_STATE_ACTIVE
         self.v.personality.item_started(self.v, self.current, self.items[self.current].command)
         self.v.mission_changed()
 
@@ -370,7 +366,7 @@ class Navigator:
     def _finish(self) -> None:
         v = self.v
         self.current = len(self.items) - 1
-        self.state = MissionState.COMPLETE
+        self.state = mavlink.MISSION_STATE_COMPLETE
         v.mission_changed()
         v.event("mission finished")
         if v.airborne:

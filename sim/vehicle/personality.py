@@ -27,14 +27,25 @@ from sim.wire.params import ParameterTable
 
 __all__ = ["PersonalityVehicle", "Px4", "PX4_VERSION", "PX4_CAPABILITIES"]
 
-#: MISSION_FLOAT | MISSION_INT | COMMAND_INT | PARAM_ENCODE_BYTEWISE | SET_POSITION_TARGET_LOCAL_NED |
-#: SET_POSITION_TARGET_GLOBAL_INT | MAVLINK2 | MISSION_FENCE | MISSION_RALLY
-PX4_CAPABILITIES = 1 | 4 | 8 | 16 | 128 | 256 | 8192 | 16384 | 32768
-PX4_VERSION = (1 << 24) | (15 << 16) | (0 << 8) | 255  # v1.15.0, FIRMWARE_VERSION_TYPE_OFFICIAL
+#: AUTOPILOT_VERSION's capabilities of PX4 SITL
+PX4_CAPABILITIES = (mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT | mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_INT
+                    | mavlink.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
+                    | mavlink.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE
+                    | mavlink.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_LOCAL_NED
+                    | mavlink.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT
+                    | mavlink.MAV_PROTOCOL_CAPABILITY_MAVLINK2 | mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE
+                    | mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_RALLY)
+#: AUTOPILOT_VERSION's flight_sw_version: v1.15.0, official
+PX4_VERSION = (1 << 24) | (15 << 16) | (0 << 8) | mavlink.FIRMWARE_VERSION_TYPE_OFFICIAL
 _UINT16_MAX = 65535
+#: HEARTBEAT's mavlink_version field (MAVLink 1.0 and later send 3)
+HEARTBEAT_MAVLINK_VERSION = 3
 #: ``MissionBlock::item_contains_position``: WAYPOINT, LOITER_UNLIM, LOITER_TIME, LAND, TAKEOFF,
 #: LOITER_TO_ALT, VTOL_TAKEOFF, VTOL_LAND
-_POSITION_COMMANDS = frozenset({16, 17, 19, 21, 22, 31, 84, 85})
+_POSITION_COMMANDS = frozenset({mavlink.MAV_CMD_NAV_WAYPOINT, mavlink.MAV_CMD_NAV_LOITER_UNLIM,
+                                mavlink.MAV_CMD_NAV_LOITER_TIME, mavlink.MAV_CMD_NAV_LAND, mavlink.MAV_CMD_NAV_TAKEOFF,
+                                mavlink.MAV_CMD_NAV_LOITER_TO_ALT, mavlink.MAV_CMD_NAV_VTOL_TAKEOFF,
+                                mavlink.MAV_CMD_NAV_VTOL_LAND})
 _EARTH_RADIUS_M = 6_371_000.0  # CONSTANTS_RADIUS_OF_EARTH (PX4 lib/geo)
 
 
@@ -80,9 +91,11 @@ class Px4:
         self._mode_reject_text_s = -math.inf  # when "Switching to ... not available" was last sent (sim s)
 
     def heartbeat(self, v: PersonalityVehicle):
-        status = 6 if v.crashed else (4 if v.armed else 3)
-        return mavlink.MAVLink_heartbeat_message(2, self.autopilot, modes.base_mode(v.mode, v.armed),
-                                                 modes.custom_mode(v.mode), status, 3)
+        status = mavlink.MAV_STATE_EMERGENCY if v.crashed else (
+            mavlink.MAV_STATE_ACTIVE if v.armed else mavlink.MAV_STATE_STANDBY)
+        return mavlink.MAVLink_heartbeat_message(mavlink.MAV_TYPE_QUADROTOR, self.autopilot,
+                                                 modes.base_mode(v.mode, v.armed), modes.custom_mode(v.mode), status,
+                                                 HEARTBEAT_MAVLINK_VERSION)
 
     def mode_name(self, v: PersonalityVehicle) -> str:
         return v.mode.name

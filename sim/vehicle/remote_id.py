@@ -71,7 +71,7 @@ __all__ = ["RemoteId", "RemoteIdState", "serial_number", "FAILURE_TEXT", "MESSAG
 
 #: the broadcast module's component id
 MODULE_COMPONENT = mavlink.MAV_COMP_ID_ODID_TXRX_1
-AUTOPILOT_COMPONENT = 1
+AUTOPILOT_COMPONENT = mavlink.MAV_COMP_ID_AUTOPILOT1
 #: the ARM_STATUS error text of a failed module (ours: a real module names its own fault)
 FAILURE_TEXT = "transmitter failure"
 #: ArduPilot's ``pre_arm_check``: ARM_STATUS and SYSTEM older than this (``max_age_ms`` 3000) fail it

@@ -30,7 +30,7 @@ from sim.vehicle.fence import Fence
 from sim.vehicle.gripper import Gripper
 from sim.vehicle.host import VehicleHost
 from sim.vehicle.inbox import Inbox
-from sim.vehicle.navigator import MissionState, Navigator
+from sim.vehicle.navigator import Navigator
 from sim.vehicle.personality import Px4
 from sim.vehicle.physics import Kinematics
 from sim.vehicle.remote_id import RemoteId, RemoteIdState, serial_number
@@ -125,15 +125,15 @@ class Vehicle:
         setpoint type (``EXTENDED_SYS_STATE.hpp``: SETPOINT_TYPE_TAKEOFF / _LAND); the PX4 recording
         shows 1 (ON_GROUND) armed on the ground, 3 (TAKEOFF), then 2 (IN_AIR) in a mission."""
         if not self.airborne:
-            return modes.LandedState.ON_GROUND
+            return mavlink.MAV_LANDED_STATE_ON_GROUND
         if self.kin.landing[self.i]:
-            return modes.LandedState.LANDING
+            return mavlink.MAV_LANDED_STATE_LANDING
         if self.mode == modes.AUTO_TAKEOFF or (self.mode == modes.AUTO_MISSION and self.nav.taking_off):
-            return modes.LandedState.TAKEOFF
-        return modes.LandedState.IN_AIR
+            return mavlink.MAV_LANDED_STATE_TAKEOFF
+        return mavlink.MAV_LANDED_STATE_IN_AIR
 
     def mission_state(self) -> int:
-        return self.nav.state if self.nav.items else MissionState.NO_MISSION
+        return self.nav.state if self.nav.items else mavlink.MISSION_STATE_NO_MISSION
 
     def apply_params(self) -> None:
         """Copy the parameters the physics and battery use into the host's arrays."""

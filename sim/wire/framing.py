@@ -22,7 +22,7 @@ __all__ = ["FrameDecoder", "FrameEncoder"]
 
 _HEADER = struct.Struct("<BBBBBBBHB")
 
-_V1, _V2 = 0xFE, 0xFD
+_V1, _V2 = mavlink.PROTOCOL_MARKER_V1, mavlink.PROTOCOL_MARKER_V2
 
 
 class FrameDecoder:

@@ -19,18 +19,20 @@ from dataclasses import dataclass
 from functools import cache
 
 from pymavlink import mavutil
+from pymavlink.dialects.v20 import common as mavlink
 
-from missions.modes import MAV_MODE_FLAG_SAFETY_ARMED, PX4, decode, mode_command
+from missions.modes import PX4, decode, mode_command
 
 __all__ = [
     "Mode", "MANUAL", "ALTCTL", "POSCTL", "AUTO_READY", "AUTO_TAKEOFF", "AUTO_LOITER", "AUTO_MISSION",
     "AUTO_RTL", "AUTO_LAND", "OFFBOARD", "STABILIZED", "MODES", "custom_mode", "mode_from_custom",
-    "mode_from_main_sub", "base_mode", "LandedState",
+    "mode_from_main_sub", "base_mode",
 ]
 
 _AUTO = mavutil.PX4_CUSTOM_MAIN_MODE_AUTO
-MAV_AUTOPILOT_PX4 = 12
-_AUTO_BASE_MODE = 1 | 4 | 8 | 16
+#: an AUTO mode pymavlink has no name for (AUTO.READY): the flags PX4 sets for every AUTO mode
+_AUTO_BASE_MODE = (mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | mavlink.MAV_MODE_FLAG_AUTO_ENABLED
+                   | mavlink.MAV_MODE_FLAG_GUIDED_ENABLED | mavlink.MAV_MODE_FLAG_STABILIZE_ENABLED)
 
 
 @dataclass(frozen=True)
@@ -95,7 +97,7 @@ def mode_from_main_sub(main: int, sub: int) -> Mode | None:
 def mode_from_custom(value: int) -> Mode | None:
     """The mode whose ``custom_mode`` is ``value``, as ``missions.modes.decode`` names it (None if the
     simulator has none)."""
-    found = _BY_WIRE.get(decode(MAV_AUTOPILOT_PX4, 1, int(value)).name)
+    found = _BY_WIRE.get(decode(mavlink.MAV_AUTOPILOT_PX4, 1, int(value)).name)
     if found is not None and custom_mode(found) == int(value):
         return found
     return _BY_CUSTOM.get(int(value))
@@ -109,14 +111,5 @@ def _base_flags(mode: Mode) -> int:
 def base_mode(mode: Mode, armed: bool) -> int:
     """HEARTBEAT ``base_mode`` for a mode and arming state (PX4 ``HEARTBEAT.hpp``, via
     ``missions.modes.mode_command``)."""
-    return _base_flags(mode) | (MAV_MODE_FLAG_SAFETY_ARMED if armed else 0)
+    return _base_flags(mode) | (mavlink.MAV_MODE_FLAG_SAFETY_ARMED if armed else 0)
 
-
-class LandedState:
-    """MAV_LANDED_STATE values of EXTENDED_SYS_STATE."""
-
-    UNDEFINED = 0
-    ON_GROUND = 1
-    IN_AIR = 2
-    TAKEOFF = 3
-    LANDING = 4

@@ -31,12 +31,14 @@ import math
 import struct
 from collections.abc import Iterator
 
+from pymavlink.dialects.v20 import common as mavlink
+
 from planner.kinematics import DEFAULT_KINEMATICS, PX4_PARAM_NAMES
 
 __all__ = ["ParameterTable", "DEFAULTS", "RANGES", "REAL32", "INT32", "encode_value", "decode_value"]
 
-REAL32 = 9  # MAV_PARAM_TYPE_REAL32
-INT32 = 6  # MAV_PARAM_TYPE_INT32
+REAL32 = mavlink.MAV_PARAM_TYPE_REAL32
+INT32 = mavlink.MAV_PARAM_TYPE_INT32
 
 #: name -> (default, MAV_PARAM_TYPE)
 DEFAULTS: dict[str, tuple[float, int]] = {

@@ -12,11 +12,13 @@ from __future__ import annotations
 import selectors
 import socket
 
+from pymavlink.dialects.v20 import common as mavlink
+
 from sim.wire.link import Address, Link
 
 __all__ = ["TcpLink"]
 
-_V1, _V2 = 0xFE, 0xFD
+_V1, _V2 = mavlink.PROTOCOL_MARKER_V1, mavlink.PROTOCOL_MARKER_V2
 _MAX_BUFFER = 1 << 20
 _SEND_TIMEOUT_S = 0.5
 
