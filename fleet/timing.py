@@ -1,7 +1,7 @@
 """What a flight will take: the time at every point of a planned path, take-off to disarm.
 
 :func:`flight_timeline` flies a one-vehicle copy of the multicopter position controller that
-``sim/physics.py`` implements, PX4's AUTO-mode behaviour simplified: toward the current target the
+``sim/vehicle/physics.py`` implements, PX4's AUTO-mode behaviour simplified: toward the current target the
 horizontal speed is ``min(cruise, sqrt(2 a d))`` (arrive without overshoot), the vertical speed
 ``sqrt(2 a_z |dz|)`` clipped to the climb or descent rate (the land speed in the last ``MPC_LAND_ALT1``
 metres of a landing), velocity changes limited by the accelerations, no sideways motion below 1 m while
