@@ -32,7 +32,7 @@ Python API
 
 ``Swarm(config)`` binds every socket; ``start()`` runs the loop in a thread (also ``with``),
 ``stop()`` ends it and closes the sockets; ``run_for(sim_s)`` steps in the caller's thread instead.
-The methods of :class:`~sim.swarm.api.SwarmApi` (``state``, ``set_link_faults``,
+The public methods of :class:`~sim.swarm.swarm.Swarm` (``state``, ``set_link_faults``,
 ``set_vehicle_faults``, ``add_parcel``, ``add_station``, ``custody``, ``parcels``, ``load_mission``,
 ``energy``, ``event_log``, ``wait_for``, ``ports``) are safe from any thread.
 
