@@ -159,64 +159,12 @@ class MissionClient(FlightCommands):
         if mtype is None:
             mtype = items[0].mission_type if items else mavlink.MAV_MISSION_TYPE_MISSION
         v = self._vehicle(sysid)
-        wire = v.profile.to_vehicle(items, mtype, home)
-        progress = _planned_progress(progress, len(wire) - len(items))
         if mtype == mavlink.MAV_MISSION_TYPE_MISSION:
             v.commands = tuple(i.command for i in items)
-        outer: Future = Future()
-        ready_deadline = time.monotonic() + ready_timeout_s
-
-        def read_back(then: Callable[[tuple[MissionItem, ...]], None]) -> None:
-            f = self._transfer(v, lambda t, now: t.start_download(mtype, now), None)
-            f.add_done_callback(lambda f: outer.set_exception(f.exception()) if f.exception() else then(
-                v.profile.from_vehicle(f.result().items, mtype)))
-
-        def compare(got, failure: Exception | None) -> None:
-            tol = {"xy_tolerance": v.profile.verify_xy_tolerance, "z_tolerance_m": v.profile.verify_z_tolerance_m}
-            expected = v.profile.as_stored(items, mtype)  # e.g. ArduPilot reads a NaN yaw back as 0.0
-            if items_match(got, expected, **tol):
-                outer.set_result(None)
-            else:
-                outer.set_exception(failure or MissionVerifyError(_difference(expected, got, sysid, mtype, tol)))
-
-        def uploaded(f: Future) -> None:
-            exc = f.exception()
-            if exc is None:
-                return read_back(lambda got: compare(got, None)) if verify else outer.set_result(None)
-            event = getattr(exc, "event", None)
-            if isinstance(event, TransferFailed) and event.reason is FailReason.TIMEOUT and event.items_all_sent:
-                return read_back(lambda got: compare(got, exc))  # only the final ACK may be lost
-            if isinstance(exc, MissionNoSpaceError) and len(wire) > 0:
-                return not_ready(exc)
-            self._send(v, mavlink.MAVLink_mission_ack_message(sysid, v.transfer.target_component,
-                                                              mavlink.MAV_MISSION_OPERATION_CANCELLED, mtype))
-            if not v.profile.atomic_upload and mtype == mavlink.MAV_MISSION_TYPE_MISSION:
-                exc = type(exc)(f"{exc}; {v.profile.name} may now hold a mix of the old and new mission")
-            outer.set_exception(exc)
-
-        def not_ready(exc: Exception) -> None:
-            # The STATUSTEXT follows the ACK, so the decision waits until the retry is due.
-            def retry() -> None:
-                cap = v.capacity
-                if cap is not None and cap[0] > 0:
-                    return outer.set_exception(type(exc)(f"{exc}: {cap[1]}"))
-                left = ready_deadline - time.monotonic()
-                if cap is None or left <= 0:
-                    return outer.set_exception(MissionNotReadyError(
-                        f"vehicle not ready: {cap[1]} (system {sysid}, still after {ready_timeout_s:g} s)")
-                        if cap is not None else exc)
-                if waiting is not None:
-                    waiting(cap[1], left)
-                attempt()
-
-            v.retry = (time.monotonic() + ready_retry_s, retry)
-
-        def attempt() -> None:
-            v.capacity = None
-            self._transfer(v, lambda t, now: t.start_upload(wire, now, mtype), progress).add_done_callback(uploaded)
-
-        attempt()
-        return outer
+        work = _Upload(self, v, sysid, tuple(items), mtype, home, verify, progress,
+                       time.monotonic() + ready_timeout_s, ready_timeout_s, ready_retry_s, waiting)
+        work.attempt()
+        return work.outer
 
     def upload(self, items: Sequence[MissionItem], **kwargs) -> None:
         """Blocking :meth:`upload_async`; raises the named error of the failure."""
@@ -388,6 +336,92 @@ class MissionClient(FlightCommands):
             if deadline is not None and now >= deadline:
                 self._apply(v, v.transfer.poll(now))
             self._tick_command(v, now)
+
+
+class _Upload:
+    """One upload, a work item owning its steps (MAVSDK's mission transfer has one class per work item):
+    send the plan, on a NO_SPACE answer of a vehicle not ready wait ``ready_retry_s`` and send it again
+    until ``ready_deadline`` (monotonic seconds), and with ``verify`` read the plan back and compare it
+    with what the vehicle stores (``profile.as_stored``). ``outer`` resolves to None or the named error.
+    Runs on the client's reader thread, as the transfers' callbacks do."""
+
+    def __init__(self, client: MissionClient, v: VehicleState, sysid: int, items: tuple[MissionItem, ...],
+                 mtype: int, home: tuple[float, float, float] | None, verify: bool,
+                 progress: TransferProgressCallback | None, ready_deadline: float, ready_timeout_s: float,
+                 ready_retry_s: float, waiting: Callable[[str, float], None] | None) -> None:
+        self.client, self.v, self.sysid, self.items, self.mtype = client, v, sysid, items, mtype
+        self.wire = v.profile.to_vehicle(items, mtype, home)
+        self.progress = _planned_progress(progress, len(self.wire) - len(items))
+        self.verify = verify
+        self.ready_deadline = ready_deadline
+        self.ready_timeout_s = ready_timeout_s
+        self.ready_retry_s = ready_retry_s
+        self.waiting = waiting
+        self.outer: Future = Future()
+
+    def attempt(self) -> None:
+        self.v.capacity = None
+        transfer = self.client._transfer(self.v, lambda t, now: t.start_upload(self.wire, now, self.mtype),
+                                         self.progress)
+        transfer.add_done_callback(self._uploaded)
+
+    def _uploaded(self, f: Future) -> None:
+        exc = f.exception()
+        if exc is None:
+            if self.verify:
+                self._read_back(lambda got: self._compare(got, None))
+            else:
+                self.outer.set_result(None)
+            return
+        event = getattr(exc, "event", None)
+        if isinstance(event, TransferFailed) and event.reason is FailReason.TIMEOUT and event.items_all_sent:
+            self._read_back(lambda got: self._compare(got, exc))  # only the final ACK may be lost
+            return
+        if isinstance(exc, MissionNoSpaceError) and len(self.wire) > 0:
+            # the STATUSTEXT follows the ACK, so the decision waits until the retry is due
+            self.v.retry = (time.monotonic() + self.ready_retry_s, lambda: self._retry(exc))
+            return
+        self.client._send(self.v, mavlink.MAVLink_mission_ack_message(
+            self.sysid, self.v.transfer.target_component, mavlink.MAV_MISSION_OPERATION_CANCELLED, self.mtype))
+        if not self.v.profile.atomic_upload and self.mtype == mavlink.MAV_MISSION_TYPE_MISSION:
+            exc = type(exc)(f"{exc}; {self.v.profile.name} may now hold a mix of the old and new mission")
+        self.outer.set_exception(exc)
+
+    def _retry(self, exc: Exception) -> None:
+        cap = self.v.capacity
+        if cap is not None and cap[0] > 0:
+            self.outer.set_exception(type(exc)(f"{exc}: {cap[1]}"))
+            return
+        left = self.ready_deadline - time.monotonic()
+        if cap is None or left <= 0:
+            self.outer.set_exception(MissionNotReadyError(
+                f"vehicle not ready: {cap[1]} (system {self.sysid}, still after {self.ready_timeout_s:g} s)")
+                if cap is not None else exc)
+            return
+        if self.waiting is not None:
+            self.waiting(cap[1], left)
+        self.attempt()
+
+    def _read_back(self, then: Callable[[tuple[MissionItem, ...]], None]) -> None:
+        f = self.client._transfer(self.v, lambda t, now: t.start_download(self.mtype, now), None)
+
+        def done(f: Future) -> None:
+            if f.exception():
+                self.outer.set_exception(f.exception())
+            else:
+                then(self.v.profile.from_vehicle(f.result().items, self.mtype))
+
+        f.add_done_callback(done)
+
+    def _compare(self, got: tuple[MissionItem, ...], failure: Exception | None) -> None:
+        profile = self.v.profile
+        tol = {"xy_tolerance": profile.verify_xy_tolerance, "z_tolerance_m": profile.verify_z_tolerance_m}
+        expected = profile.as_stored(self.items, self.mtype)  # e.g. ArduPilot reads a NaN yaw back as 0.0
+        if items_match(got, expected, **tol):
+            self.outer.set_result(None)
+        else:
+            self.outer.set_exception(failure or MissionVerifyError(
+                _difference(expected, got, self.sysid, self.mtype, tol)))
 
 
 def _difference(expected: Sequence[MissionItem], got: Sequence[MissionItem], system: int, mtype: int,

@@ -36,6 +36,12 @@ TEMPORARY_RETRY_S = 1.0
 #: HealthAndArmingChecks/checks/missionCheck.cpp). Seen on its SITL after a clear and an upload; the
 #: MAVLink spec says of this result "Retrying later should work".
 MISSION_MODE_PATIENCE_S = 5.0
+#: how long starting a mission waits out MAV_RESULT_TEMPORARILY_REJECTED to the arm command. PX4 v1.15.4
+#: answers it so, with "Arming denied: Resolve system health failures first", while a health check fails
+#: for a while after a landing ("Preflight Fail: height estimate not stable", "... vertical velocity
+#: unstable", "... Yaw estimate error", each clearing by itself; seen on its SITL in the mission suite's
+#: third flight); ArduCopter answers a failed pre-arm check FAILED or DENIED, which is not waited out.
+ARM_PATIENCE_S = 15.0
 
 
 def _enum_name(enum: str, value: int) -> str:
@@ -69,8 +75,9 @@ class FlightCommands:
     def command(self, command: int, params: Sequence[float] = (), **kwargs) -> int:
         return self.command_async(command, params, **kwargs).result()
 
-    def arm(self, *, system: int | None = None) -> None:
-        self.command(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (1,), system=system)
+    def arm(self, *, system: int | None = None, patience_s: float = 0.0) -> None:
+        """Arm; ``patience_s``: as :meth:`command_async`."""
+        self.command(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (1,), system=system, patience_s=patience_s)
 
     def disarm(self, *, system: int | None = None) -> None:
         self.command(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (0,), system=system)
@@ -105,14 +112,15 @@ class FlightCommands:
     def start_flight(self, *, system: int | None = None) -> None:
         """Arm and start the uploaded mission the way the vehicle's family wants it.
 
-        PX4: arm, then AUTO.MISSION (waiting out "temporarily rejected" for :data:`MISSION_MODE_PATIENCE_S`
-        while PX4 checks the new mission). ArduCopter (it refuses to arm in AUTO by default): EXTENDED_SYS_STATE
+        PX4: arm (waiting out "temporarily rejected" for :data:`ARM_PATIENCE_S` while a health check
+        settles), then AUTO.MISSION (waiting it out for :data:`MISSION_MODE_PATIENCE_S` while PX4 checks
+        the new mission). ArduCopter (it refuses to arm in AUTO by default): EXTENDED_SYS_STATE
         asked for at 1 Hz (it sends none unless asked; refusals ignored), GUIDED, arm, AUTO, then
         MAV_CMD_MISSION_START (on the ground and armed in AUTO a mission waits for it).
         """
         sysid = self._system(system)
         if self.profile(sysid).family != ARDUPILOT:
-            self.arm(system=sysid)
+            self.arm(system=sysid, patience_s=ARM_PATIENCE_S)
             self.set_mode(Meaning.MISSION, system=sysid, patience_s=MISSION_MODE_PATIENCE_S)
             return
         try:

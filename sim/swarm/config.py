@@ -78,15 +78,19 @@ class SwarmConfig:
     first_index: int = 0
 
     def __post_init__(self) -> None:
+        """Refuse a configuration the simulator cannot run, naming the option (SimConfigError)."""
+        self._check_fleet()
+        self._check_ports()
+        self._check_physics()
+        self._check_params()
+
+    def _check_fleet(self) -> None:
+        """The vehicles, their homes, autopilot, system id and signing key."""
         if int(self.vehicles) < 1:
             raise SimConfigError(f"--vehicles must be at least 1, got {self.vehicles}")
         if int(self.vehicles) > 254:
             warnings.warn(f"{self.vehicles} vehicles: MAVLink has 254 system ids, so vehicles 255 and up "
-                          "reuse ids 1.. (each is still alone on its own ports)", stacklevel=2)
-        if not (self.speedup > 0):
-            raise SimConfigError(f"--speedup must be > 0 or 'max', got {self.speedup}")
-        if not (0 < self.rate_hz <= 1000):
-            raise SimConfigError(f"the physics rate must be in (0, 1000] Hz, got {self.rate_hz}")
+                          "reuse ids 1.. (each is still alone on its own ports)", stacklevel=3)
         if self.homes is not None and len(self.homes) < self.vehicles:
             raise SimConfigError(f"{len(self.homes)} homes given for {self.vehicles} vehicles")
         if self.signing_key is not None and len(self.signing_key) != 32:
@@ -97,6 +101,9 @@ class SwarmConfig:
             raise SimConfigError(f"--autopilot must be 'px4' or 'ardupilot', got {self.autopilot!r}")
         if not 1 <= int(self.sysid) <= 254:
             raise SimConfigError(f"--sysid must be a MAVLink system id in 1..254, got {self.sysid}")
+
+    def _check_ports(self) -> None:
+        """Every vehicle's ports within 1..65535."""
         n = int(self.vehicles)
         for name, first, last in [("--gcs-port-base", self.gcs_port_base, self.gcs_port(n - 1)),
                                   ("--gcs-remote-port", self.gcs_remote_port, self.gcs_remote(n - 1)),
@@ -107,6 +114,13 @@ class SwarmConfig:
             if not (1 <= first and last <= 65535):
                 raise SimConfigError(f"{name} {first}: {n} vehicle(s) need UDP ports {first}..{last}, "
                                      "beyond 1..65535")
+
+    def _check_physics(self) -> None:
+        """Speed-up, rate, separation minima, vehicle radius, wind and latency."""
+        if not (self.speedup > 0):
+            raise SimConfigError(f"--speedup must be > 0 or 'max', got {self.speedup}")
+        if not (0 < self.rate_hz <= 1000):
+            raise SimConfigError(f"the physics rate must be in (0, 1000] Hz, got {self.rate_hz}")
         h_sep, v_sep = self.separation_m
         if not (0 < h_sep < math.inf and 0 < v_sep < math.inf):
             raise SimConfigError(f"--separation must be two finite distances > 0 m, got {self.separation_m}")
@@ -117,6 +131,9 @@ class SwarmConfig:
             raise SimConfigError(f"wind must be finite m/s, got {self.wind_en}")
         if not (math.isfinite(self.latency_s) and self.latency_s >= 0):
             raise SimConfigError(f"latency must be a finite number >= 0, got {self.latency_s}")
+
+    def _check_params(self) -> None:
+        """The autopilot parameters given, by the parameter table's names and bounds."""
         from sim.wire.params import ParameterTable
 
         try:

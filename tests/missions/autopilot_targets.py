@@ -134,7 +134,7 @@ def _sim_low_battery(swarm) -> LowBattery:
 
         def fresh_pack() -> None:
             swarm.batteries.energy[0] = swarm.batteries.capacity[0]
-            swarm.vehicle(0).battery_recharged()
+            swarm.vehicle(0).failsafes.battery_recharged()
 
         swarm.call(fresh_pack)
 
