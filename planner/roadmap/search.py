@@ -112,7 +112,7 @@ def _move(dx, dy, dz, wl, wc, wd, lam):
 
 
 @numba.njit(cache=True)
-def _astar(indptr, indices, V, src, src_cost, goal_ids, goal_costs, goal, wl, wc, wd, lam, g, parent, seen, closed,
+def _astar(indptr, indices, V, src, src_cost, goal_ids, goal_costs, goal, wl, wc, wd, lam, g, parent, seen, closed,  # noqa: C901 a compiled search loop (numba): one expansion read at once, its Lazy Theta* parent choice inline
            goalc, goal_seen, gen, lazy, any_angle, box_lo, box_hi, los_state, los_stamp, kernel_args):
     """A* from the virtual start (links ``src`` at ``src_cost``) to the virtual goal (links ``goal_ids``
     at ``goal_costs``). Returns (cost, last vertex, expansions); the path is in ``parent``.

@@ -210,6 +210,11 @@ class ArduCopter(Px4):
     def arm_refusal_text(self, reason: str) -> str:
         return f"Arm: {reason}"
 
+    def ready_in_mode(self, v: PersonalityVehicle) -> bool:
+        """ArduCopter's pre-arm checks do not depend on the mode it is in (its AUTO arming refusal is a
+        check at the arm, ``arm_denied``): the simulated checks only."""
+        return v.arm_denied_reason() is None
+
     def heartbeat(self, v: PersonalityVehicle):
         wire = v.wire_mode
         base = (mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | mavlink.MAV_MODE_FLAG_STABILIZE_ENABLED

@@ -121,12 +121,18 @@ class Navigator:
 
     # ---- mission storage ---------------------------------------------------------------------------
     def load(self, items: tuple[MissionItem, ...]) -> None:
-        """A new mission was accepted: progress starts again (current 0, nothing reached)."""
+        """A new mission was accepted: progress starts again (current 0, nothing reached).
+
+        Flying the mission, the vehicle holds (this simulator's choice: it does not fly on into a plan it
+        was not started on). Disarmed it stays in its mode, as PX4 v1.15.4 does: after a mission flight
+        that ended landed in AUTO.MISSION, a 1,000-item upload and then a clear left its HEARTBEAT in
+        AUTO.MISSION (custom mode 0x04040000), reporting UNINIT for want of a mission
+        (``sim.vehicle.personality.Px4.ready_in_mode``)."""
         self.items = tuple(items)
         self.points = self._enu_points(self.items)
         self.current, self.reached, self.jumps = self._first(), -1, {}
         self.state = mavlink.MISSION_STATE_NOT_STARTED if self.items else mavlink.MISSION_STATE_NO_MISSION
-        if self.v.mode == modes.AUTO_MISSION:
+        if self.v.mode == modes.AUTO_MISSION and self.v.armed:
             self.v.set_mode(modes.AUTO_LOITER, reason="mission replaced")
         self.v.mission_changed()
 

@@ -74,6 +74,8 @@ class PersonalityVehicle(Protocol):
 
     def set_mode(self, mode: modes.Mode, reason: str = "", commanded: int | None = None) -> None: ...
 
+    def arm_denied_reason(self) -> str | None: ...
+
     def disarm(self, force: bool = False, reason: str = "disarmed") -> bool: ...
 
 class Px4:
@@ -91,8 +93,14 @@ class Px4:
         self._mode_reject_text_s = -math.inf  # when "Switching to ... not available" was last sent (sim s)
 
     def heartbeat(self, v: PersonalityVehicle):
-        status = mavlink.MAV_STATE_EMERGENCY if v.crashed else (
-            mavlink.MAV_STATE_ACTIVE if v.armed else mavlink.MAV_STATE_STANDBY)
+        """PX4's HEARTBEAT (``mavlink/streams/HEARTBEAT.hpp``): ACTIVE armed; disarmed, STANDBY only while
+        its arming checks pass (``pre_flight_checks_pass``), else UNINIT: see :meth:`ready_in_mode`."""
+        if v.crashed:
+            status = mavlink.MAV_STATE_EMERGENCY
+        elif v.armed:
+            status = mavlink.MAV_STATE_ACTIVE
+        else:
+            status = mavlink.MAV_STATE_STANDBY if self.ready_in_mode(v) else mavlink.MAV_STATE_UNINIT
         return mavlink.MAVLink_heartbeat_message(mavlink.MAV_TYPE_QUADROTOR, self.autopilot,
                                                  modes.base_mode(v.mode, v.armed), modes.custom_mode(v.mode), status,
                                                  HEARTBEAT_MAVLINK_VERSION)
@@ -117,6 +125,15 @@ class Px4:
     def arm_denied(self, v: PersonalityVehicle) -> str | None:
         """A refusal this autopilot adds to the simulated checks (None: none)."""
         return None
+
+    def ready_in_mode(self, v: PersonalityVehicle) -> bool:
+        """Whether the arming checks pass for the mode the vehicle is in (on the wire: STANDBY and the
+        pre-arm bit of SYS_STATUS). PX4 v1.15.4 checks arming for its current mode, and Mission mode needs
+        a valid mission (``auto_mission_missing``, ``modeCheck.cpp``), so a PX4 left in Mission mode when
+        its mission is cleared reports UNINIT and the pre-arm bit unhealthy until it has a mission again
+        or leaves the mode (seen on its SITL after a mission flight, a clear: HEARTBEAT status 0 in
+        AUTO.MISSION for minutes, STANDBY at once on a switch to AUTO.LOITER)."""
+        return v.arm_denied_reason() is None and (v.mode != modes.AUTO_MISSION or self.mission_valid)
 
     #: COMMAND_ACK result of an arm the Remote ID check refuses: the Commander answers an arming
     #: transition that is TRANSITION_DENIED with TEMPORARILY_REJECTED (``Commander.cpp``,

@@ -100,7 +100,7 @@ def _heartbeat(v: ReportedVehicle):
 def _sys_status(v: ReportedVehicle):
     b = v.batteries
     health = _SENSORS & ~(_GPS_BIT if v.faults.gps_loss else 0)
-    if v.arm_denied_reason() is None:
+    if v.personality.ready_in_mode(v):
         health |= _PREARM_BIT
     if not v.fence.breached:
         health |= _GEOFENCE_BIT

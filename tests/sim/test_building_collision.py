@@ -9,7 +9,7 @@ import numpy as np
 import shapely
 
 from planner import World
-from sim.collision import BuildingChecker
+from sim.swarm.collision import BuildingChecker
 
 ROOT = Path(__file__).resolve().parents[2]
 
