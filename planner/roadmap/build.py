@@ -66,14 +66,19 @@ BUILD_THREADS = max(1, int(os.environ.get("SKYRELAY_BUILD_THREADS", min(2, os.cp
 #: worlds with more corners than this build one plane at a time: two planes at once hold twice the
 #: temporary arrays (10,000 boxes: a peak of about 340 MB resident against 260 MB)
 THREADED_MAX_CORNERS = 20_000
+#: a plane with at most this many vertices answers a query's nearest vertices by one vectorised pass
+#: over its vertices instead of a k-d tree (see :meth:`Roadmap.nearest`)
+NEAREST_SCAN_MAX = 20_000
 
 
 class Roadmap:
     """Vertices ``V`` ((n, 3) metres), their plane ``layer`` ((n,) index into ``heights``) and a symmetric
-    CSR adjacency (``indptr``, ``indices``); ``comp`` labels connected components."""
+    CSR adjacency (``indptr``, ``indices``); ``comp`` labels connected components (int32, labelled here
+    unless given: the cache file keeps them, so a load needs no graph pass and no scipy.sparse)."""
 
     def __init__(self, checker: CollisionChecker, settings: RoadmapSettings, V: np.ndarray, layer: np.ndarray,
-                 heights: np.ndarray, indptr: np.ndarray, indices: np.ndarray, build_s: float = 0.0):
+                 heights: np.ndarray, indptr: np.ndarray, indices: np.ndarray, build_s: float = 0.0,
+                 comp: np.ndarray | None = None):
         self.checker = checker
         self.settings = settings
         self.V = V
@@ -85,7 +90,8 @@ class Roadmap:
         self.dirty = False
         self._table_cache: np.ndarray | None = None
         self._trees: dict[int, tuple[cKDTree, np.ndarray]] = {}
-        self.comp = _components(indptr, indices, len(V))
+        self._plane_xy: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self.comp = _components(indptr, indices, len(V)) if comp is None else comp
 
     @property
     def _table(self) -> np.ndarray:
@@ -155,8 +161,9 @@ class Roadmap:
         self.V, self.layer, self.heights = V, layer, heights
         self.indptr, self.indices = _csr_add(self.indptr, self.indices, np.ascontiguousarray(added), len(V))
         self.comp = _grown_components(self.comp, added, len(V))
-        # vertex ids are kept: the planes' k-d trees move up with their planes
+        # vertex ids are kept: the planes' k-d trees (and vertex lists) move up with their planes
         self._trees = {q + (q >= k): t for q, t in self._trees.items()}
+        self._plane_xy = {q + (q >= k): t for q, t in self._plane_xy.items()}
         self.dirty = True
         return k
 
@@ -170,6 +177,39 @@ class Roadmap:
             ids = np.nonzero(self.layer == k)[0]
             hit = (cKDTree(self.V[ids, :2]) if len(ids) else None, ids)
             self._trees[k] = hit
+        return hit
+
+    def plane_ids(self, k: int) -> np.ndarray:
+        """The global indices (ascending) of plane ``k``'s vertices."""
+        return self._plane_points(k)[1]
+
+    def nearest(self, k: int, p: np.ndarray, count: int) -> np.ndarray:
+        """Global indices of the ``count`` vertices of plane ``k`` nearest in x, y to ``p`` (metres; all of
+        them when the plane has fewer), in no particular order.
+
+        Choice: a plane of at most :data:`NEAREST_SCAN_MAX` vertices is scanned (squared distances and a
+        partial sort: about 0.5 ms for Helsinki's 6,000-vertex planes) rather than given a k-d tree:
+        a query asks a plane a few times, and a cached roadmap's one-shot ``skyrelay plan`` would
+        otherwise pay for importing scipy.spatial (0.1-0.15 s of CPU) and a tree per plane (about
+        8 ms each) before it answers. Larger planes (the metro city's) use :meth:`plane_tree`. Ties at
+        the ``count``-th distance go to the lower index (the scan's stable order)."""
+        xy, ids = self._plane_points(k)
+        if len(ids) <= count:
+            return ids
+        if len(ids) > NEAREST_SCAN_MAX:
+            tree, ids = self.plane_tree(k)
+            _, nb = tree.query(np.asarray(p, dtype=float)[:2], k=count)
+            return ids[np.atleast_1d(nb)]
+        d = (xy[:, 0] - p[0]) ** 2 + (xy[:, 1] - p[1]) ** 2
+        return ids[np.sort(np.argsort(d, kind="stable")[:count])]
+
+    def _plane_points(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """Plane ``k``'s vertices' x, y (m, 2) and their global indices."""
+        hit = self._plane_xy.get(k)
+        if hit is None:
+            ids = np.nonzero(self.layer == k)[0]
+            hit = (np.ascontiguousarray(self.V[ids, :2]), ids)
+            self._plane_xy[k] = hit
         return hit
 
     @property

@@ -42,7 +42,7 @@ __all__ = ["Context", "context", "adopt", "RoadmapCacheWarning", "cache_path", "
            "MAX_CONTEXTS", "clear"]
 
 MAX_CONTEXTS = 8
-_ARRAYS = ("V", "layer", "heights", "indptr", "indices")
+_ARRAYS = ("V", "layer", "heights", "indptr", "indices", "comp")
 
 
 class RoadmapCacheWarning(UserWarning):
@@ -192,8 +192,8 @@ def load_or_build(world: World, checker: CollisionChecker, settings: RoadmapSett
                           stacklevel=4)
             arrays = None
         if arrays is not None:
-            V, layer, heights, indptr, indices = (arrays[k] for k in _ARRAYS)
-            return Roadmap(checker, settings, V, layer, heights, indptr, indices), str(path)
+            V, layer, heights, indptr, indices, comp = (arrays[k] for k in _ARRAYS)
+            return Roadmap(checker, settings, V, layer, heights, indptr, indices, comp=comp), str(path)
     roadmap = Roadmap.build(checker, settings)
     if path is not None:
         _save(path, roadmap, digest, settings)
@@ -214,7 +214,8 @@ def _checksum(arrays: dict[str, np.ndarray]) -> str:
 
 
 def _save(path: Path, r: Roadmap, digest: str, settings: RoadmapSettings) -> None:
-    arrays = {"V": r.V, "layer": r.layer, "heights": r.heights, "indptr": r.indptr, "indices": r.indices}
+    arrays = {"V": r.V, "layer": r.layer, "heights": r.heights, "indptr": r.indptr, "indices": r.indices,
+              "comp": r.comp}
     header = {"format": FORMAT, "world": digest, "settings": settings.digest(digest),
               "checksum": _checksum(arrays)}
     tmp = path.with_name(path.name + f".tmp{os.getpid()}")
@@ -239,9 +240,10 @@ def _load(path: Path, digest: str, settings: RoadmapSettings) -> dict[str, np.nd
         arrays = {k: np.array(z[k]) for k in _ARRAYS}
     if _checksum(arrays) != header.get("checksum"):
         raise ValueError("checksum mismatch")
-    V, layer, heights, indptr, indices = (arrays[k] for k in _ARRAYS)
+    V, layer, heights, indptr, indices, comp = (arrays[k] for k in _ARRAYS)
     n = len(V)
-    ok = (V.ndim == 2 and V.shape[1] == 3 and V.dtype == np.float64 and layer.shape == (n,)
+    ok = (V.ndim == 2 and V.shape[1] == 3 and V.dtype == np.float64 and layer.shape == (n,) and comp.shape == (n,)
+          and comp.dtype.kind == "i" and (not n or (comp.min() >= 0 and comp.max() < n))
           and indptr.shape == (n + 1,) and indptr[0] == 0 and indptr[-1] == len(indices)
           and np.all(np.diff(indptr) >= 0) and (not len(indices) or (indices.min() >= 0 and indices.max() < n))
           and (not n or (layer.min() >= 0 and layer.max() < len(heights))) and np.all(np.isfinite(V)))
@@ -250,4 +252,5 @@ def _load(path: Path, digest: str, settings: RoadmapSettings) -> dict[str, np.nd
     arrays["layer"] = layer.astype(np.int32)
     arrays["indptr"] = indptr.astype(np.int64)
     arrays["indices"] = indices.astype(np.int32)
+    arrays["comp"] = comp.astype(np.int32)
     return arrays

@@ -82,20 +82,15 @@ def links(roadmap: Roadmap, p: np.ndarray, k: int = DEFAULT_CONNECT_K) -> np.nda
     roadmap.add_layer(float(p[2]))
     planes = range(len(roadmap.heights))
     for kk in (k, 8 * k):
-        cand = []
-        for q in planes:
-            tree, ids = roadmap.plane_tree(q)
-            if tree is None:
-                continue
-            _, nb = tree.query(p[:2], k=min(kk, len(ids)))
-            cand.append(ids[np.atleast_1d(nb)])
+        cand = [roadmap.nearest(q, p, kk) for q in planes]
+        cand = [c for c in cand if len(c)]
         if not cand:
             return np.zeros(0, dtype=np.int64)
         c = np.unique(np.concatenate(cand))
         ok = roadmap.checker.segments_free(np.repeat(p[None], len(c), axis=0), roadmap.V[c])
         if ok.any():
             return c[ok]
-        if all(len(roadmap.plane_tree(q)[1]) <= kk for q in planes):
+        if all(len(roadmap.plane_ids(q)) <= kk for q in planes):
             break
     return np.zeros(0, dtype=np.int64)
 
@@ -260,11 +255,9 @@ def anchor_geometry(roadmap: Roadmap, p: np.ndarray, k: int) -> tuple:
     ok[far] = checker.segments_free(np.repeat(p[None], int(far.sum()), axis=0), lifts[far])
     cand, owner = [], []
     for q in np.nonzero(ok)[0].tolist():
-        tree, pids = roadmap.plane_tree(q)
-        if tree is None:
+        c = roadmap.nearest(q, p, k)
+        if not len(c):
             continue
-        _, nb = tree.query(p[:2], k=min(k, len(pids)))
-        c = pids[np.atleast_1d(nb)]
         cand.append(c)
         owner.append(np.full(len(c), q))
     c = np.concatenate(cand) if cand else np.zeros(0, dtype=np.int64)

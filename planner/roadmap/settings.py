@@ -13,7 +13,8 @@ from dataclasses import asdict, dataclass
 
 __all__ = ["RoadmapSettings", "FORMAT"]
 
-FORMAT = 1
+#: 2: the components' labels (``comp``) are stored, so a load labels nothing (1 had no ``comp``)
+FORMAT = 2
 
 
 @dataclass(frozen=True)

@@ -58,6 +58,50 @@ def test_disk_cache_is_reused_and_a_changed_world_rebuilds(city_file):
     assert r3.stats["roadmap"]["vertices"] != r.stats["roadmap"]["vertices"]
 
 
+def test_the_cache_file_keeps_the_components_and_a_load_labels_nothing(city_file):
+    """The components' labels are stored with the graph (cache format 2): the loaded ones are those of a
+    fresh labelling of the loaded graph, so a load needs no graph pass (nor scipy.sparse)."""
+    from planner.roadmap.adjacency import _components
+
+    clear()
+    w = World.load(city_file)
+    built = context(w, 1.0, 0.5).roadmap
+    clear()
+    w2 = World.load(city_file)
+    ctx = context(w2, 1.0, 0.5)
+    loaded = ctx.roadmap
+    assert ctx.loaded_from == str(cache_path(w2, ctx.settings))
+    with np.load(ctx.loaded_from) as z:
+        assert "comp" in z.files
+    assert loaded.comp.dtype == np.int32
+    assert np.array_equal(loaded.comp, built.comp)
+    assert np.array_equal(loaded.comp, _components(loaded.indptr, loaded.indices, len(loaded.V)))
+
+
+def test_nearest_vertices_by_scan_are_the_k_d_tree_s(city, monkeypatch):
+    """A plane's nearest vertices by the scan (small planes) and by the k-d tree (planes above
+    NEAREST_SCAN_MAX) are the same, up to ties at the last distance."""
+    import planner.roadmap.build as build
+
+    r = context(city, 1.0, 0.5, disk=False).roadmap
+    rng = np.random.default_rng(4)
+    b = city.bounds
+    asked = 0
+    for q in range(len(r.heights)):
+        for p in rng.uniform([b.xmin, b.ymin], [b.xmax, b.ymax], size=(20, 2)):
+            for count in (1, 5, 24):
+                monkeypatch.setattr(build, "NEAREST_SCAN_MAX", 10**9)
+                scanned = r.nearest(q, p, count)
+                monkeypatch.setattr(build, "NEAREST_SCAN_MAX", 0)
+                treed = r.nearest(q, p, count)
+                assert len(scanned) == len(treed) == min(count, len(r.plane_ids(q)))
+                d = np.hypot(*(r.V[:, :2] - p).T)
+                assert np.allclose(np.sort(d[scanned]), np.sort(d[treed]))
+                assert np.all(r.layer[scanned] == q)
+                asked += 1
+    assert asked == len(r.heights) * 60
+
+
 @pytest.mark.parametrize("damage", ["garbage", "flipped", "truncated"])
 def test_a_corrupt_cache_file_is_rebuilt_with_a_warning(city_file, damage):
     clear()

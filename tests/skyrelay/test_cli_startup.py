@@ -30,7 +30,8 @@ with contextlib.redirect_stdout(out):
     except SystemExit as exc:
         code = exc.code
 roots = sorted({name.split(".")[0] for name in sys.modules})
-print(json.dumps({"code": code, "stdout": out.getvalue(), "roots": roots}))
+scipy = sorted(name for name in sys.modules if name.startswith("scipy.") and name.count(".") == 1)
+print(json.dumps({"code": code, "stdout": out.getvalue(), "roots": roots, "scipy": scipy}))
 """
 
 
@@ -103,6 +104,26 @@ def test_a_proof_of_no_path_imports_neither_numba_nor_scipy(tmp_path):
     assert r["code"] == 3
     assert json.loads(r["stdout"])["status"] == "no_path"
     assert not {"numba", "scipy", "fleet", "missions", "sim"} & set(r["roots"]), r["roots"]
+
+
+def test_plan_on_a_cached_roadmap_imports_neither_scipy_sparse_nor_spatial(tmp_path):
+    """The second ``plan`` on a world answers from the roadmap cached beside it: the components' labels
+    come from the file (no scipy.sparse graph pass) and the query's nearest vertices from a scan of each
+    plane (no scipy.spatial k-d tree). numba itself imports scipy and scipy.linalg (its BLAS check)."""
+    world = tmp_path / "blocks.json"
+    world.write_text(json.dumps({
+        "version": 1, "origin": {"lat": 60.17, "lon": 24.94, "alt": 0.0}, "bounds": [0, 0, 0, 400, 400, 60],
+        "obstacles": [{"box": [60 * i + 30, 60 * j + 30, 0, 60 * i + 60, 60 * j + 60, 20 + 5 * ((i + j) % 4)]}
+                      for i in range(6) for j in range(6)]}))
+    argv = ("plan", str(world), "--start=5,5,10", "--goal=395,390,12", "--json")
+    first = _run_cli(*argv)
+    assert first["code"] == 0 and "scipy.sparse" in first["scipy"]      # the build labels the components
+    assert len(list(tmp_path.glob("blocks.json.roadmap-*.npz"))) == 1
+    second = _run_cli(*argv)
+    assert second["code"] == 0
+    assert json.loads(second["stdout"])["path"] == json.loads(first["stdout"])["path"]
+    assert not {"scipy.sparse", "scipy.spatial"} & set(second["scipy"]), second["scipy"]
+    assert not {"fleet", "missions", "sim"} & set(second["roots"])
 
 
 def test_world_validate_imports_the_world_model_only(tmp_path):
