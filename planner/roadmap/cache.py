@@ -9,7 +9,8 @@ object, the old zones first) gets its roadmap derived from that one (:mod:`plann
 instead of a new build, and is not written to disk.
 
 On disk: ``<world file>.roadmap-<settings digest>.npz`` next to the world file the :class:`World` was
-loaded from (``World.source``), arrays only (``numpy.load(allow_pickle=False)``) with a JSON header
+loaded from (``World.source``), arrays only (``numpy.load(allow_pickle=False)``: the graph and the labels
+of its connected components, so a load labels nothing and imports no scipy.sparse) with a JSON header
 holding the digest of the world's canonical JSON and the settings and a SHA-256 of the arrays. A file
 whose digest differs (the world changed) is rebuilt; one that cannot be read, has the wrong arrays or a
 wrong checksum is rebuilt with a :class:`RoadmapCacheWarning`; it is never trusted. A directory that
