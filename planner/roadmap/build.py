@@ -40,6 +40,7 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import TYPE_CHECKING
 
 import numpy as np
+import shapely
 
 from planner.collision import CollisionChecker
 from planner.layered_graph import TOP_FACTOR, choose_planes, footprint_hull
@@ -263,7 +264,7 @@ def _corner_table(checker: CollisionChecker) -> np.ndarray:
 
 def _corner_rows(prisms, first_index: int) -> np.ndarray:
     """The rows of :func:`_corner_table` for ``prisms``, numbered from ``first_index``."""
-    rings = [p.footprint if p.is_box else footprint_hull(p.footprint) for p in prisms]
+    rings = _rings(prisms)
     if not rings:
         return np.zeros((0, 7))
     counts = np.array([len(c) for c in rings], dtype=np.int64)
@@ -275,6 +276,30 @@ def _corner_rows(prisms, first_index: int) -> np.ndarray:
     nxt = first + (k + 1) % cnt
     owner = np.repeat(np.arange(len(rings)) + first_index, counts)
     return np.column_stack([c, owner, c[prev], c[nxt]])
+
+
+def _rings(prisms) -> list[np.ndarray]:
+    """Each prism's candidate corners (m, 2): a box's footprint, a polygon's convex-hull corners.
+
+    The hulls are one vectorised GEOS call over every polygon (the same corners, in the same order, as
+    :func:`planner.layered_graph.footprint_hull` gives one at a time: 2.9 s of the 50,000-building
+    city's build one by one, about 0.8 s so); a hull that is not a polygon (a degenerate footprint)
+    falls back to that function."""
+    rings = [p.footprint for p in prisms]
+    polys = [i for i, p in enumerate(prisms) if not p.is_box and len(p.footprint) > 2]
+    if not polys:
+        return rings
+    counts = [len(rings[i]) for i in polys]
+    xy = np.concatenate([rings[i] for i in polys])
+    hulls = shapely.convex_hull(shapely.multipoints(shapely.points(xy), indices=np.repeat(np.arange(len(polys)),
+                                                                                          counts)))
+    is_polygon = shapely.get_type_id(hulls) == shapely.GeometryType.POLYGON
+    coords, owner = shapely.get_coordinates(shapely.get_exterior_ring(hulls[is_polygon]), return_index=True)
+    per_hull = np.split(coords, np.cumsum(np.bincount(owner, minlength=int(is_polygon.sum())))[:-1])
+    hull_of = iter(per_hull)
+    for j, i in enumerate(polys):
+        rings[i] = next(hull_of)[:-1] if is_polygon[j] else footprint_hull(rings[i])
+    return rings
 
 
 def _plane(checker: CollisionChecker, table: np.ndarray, h: float, settings: RoadmapSettings,

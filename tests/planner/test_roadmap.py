@@ -102,6 +102,24 @@ def test_nearest_vertices_by_scan_are_the_k_d_tree_s(city, monkeypatch):
     assert asked == len(r.heights) * 60
 
 
+def test_the_corner_rings_are_each_footprint_s_hull():
+    """The corner table's rings, hulled in one vectorised call, are what footprint_hull gives one prism at
+    a time (same corners, same order): boxes as they are, an L-shape without its reflex corner."""
+    from planner.layered_graph import footprint_hull
+    from planner.roadmap.build import _rings
+
+    prisms = [Prism.box(0, 0, 0, 10, 10, 20),
+              Prism.polygon([[20, 0], [40, 0], [40, 10], [30, 10], [30, 30], [20, 30]], 0, 25, id="L"),
+              Prism.polygon([[50, 0], [60, 5], [52, 12]], 0, 15),
+              Prism.polygon([[70, 0], [80, 0], [80, 10], [75, 4], [70, 10]], 0, 30)]
+    rings = _rings(prisms)
+    expected = [p.footprint if p.is_box else footprint_hull(p.footprint) for p in prisms]
+    assert len(rings) == len(expected) == 4
+    for got, want in zip(rings, expected, strict=True):
+        assert np.array_equal(got, want)
+    assert len(rings[1]) == 5 and [30, 10] not in rings[1].tolist()
+
+
 @pytest.mark.parametrize("damage", ["garbage", "flipped", "truncated"])
 def test_a_corrupt_cache_file_is_rebuilt_with_a_warning(city_file, damage):
     clear()
