@@ -38,7 +38,7 @@ from missions.param_read import read_kinematics  # noqa: E402
 from planner import World, plan  # noqa: E402
 from planner.cost import EnergyCost  # noqa: E402
 from sim import Swarm, SwarmConfig  # noqa: E402
-from sim.ports import free_udp_base  # noqa: E402
+from sim.process import free_udp_base  # noqa: E402
 
 HELSINKI = Path(__file__).resolve().parents[1] / "data" / "helsinki.json"
 SPEED, CRUISE_ALT, CLEARANCE = 10.0, 40.0, 2.0
@@ -61,10 +61,10 @@ def operations(world: World, n: int, seed: int):
 
 
 def arm_and_start(client: MissionClient, system: int, tries: int = 3) -> None:
-    """Arm and switch to the mission; an arming the vehicle denies (MAV_RESULT not 0) is tried again."""
+    """Arm and switch to the mission; an arming the vehicle denies (MAV_RESULT not ACCEPTED) is tried again."""
     for _ in range(tries):
         result = client.command(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (1,), system=system)
-        if result == 0:
+        if result == mavlink.MAV_RESULT_ACCEPTED:
             client.start_mission(system=system)
             return
         time.sleep(0.5)

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 import socket
-import time
 
 import pytest
 from arducopter_peer import HOME, ArduCopterPeer
@@ -27,15 +26,16 @@ from missions.modes import Meaning
 from missions.plan_file import MissionPlan, write_plan
 from missions.protocol import TransferTimeouts
 from skyrelay.cli import main
+from tests.waiting import wait_until
 
 
 def _plan() -> list[MissionItem]:
     """What QGroundControl and our builder write: a take-off with a NaN yaw, waypoints with an
     acceptance radius (param2, which a copter does not store), a speed change and an RTL in frame 6."""
     wps = mission_plan(5)
-    takeoff = MissionItem.at(0, 22, wps[0].lat, wps[0].lon, 20.0, params=(0, 0, 0, math.nan))
-    speed = MissionItem(0, 2, 178, 1.0, 8.0, -1.0, 0.0)
-    rtl = MissionItem(0, 6, 20)
+    takeoff = MissionItem.at(0, mavlink.MAV_CMD_NAV_TAKEOFF, wps[0].lat, wps[0].lon, 20.0, params=(0, 0, 0, math.nan))
+    speed = MissionItem(0, mavlink.MAV_FRAME_MISSION, mavlink.MAV_CMD_DO_CHANGE_SPEED, 1.0, 8.0, -1.0, 0.0)
+    rtl = MissionItem(0, mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH)
     return list(renumber([takeoff, speed, *wps, rtl], 0))
 
 
@@ -126,9 +126,7 @@ def test_fences_have_no_home_item_modes_are_arducopter_numbers_and_seqs_skip_the
     client.pause_mission()
     assert [c for c in peer.commands[-2:]] == [(176, 1.0, 3.0), (176, 1.0, 5.0)]  # AUTO, LOITER
     peer.send(mavlink.MAVLink_mission_current_message(3, 6, 3))  # vehicle seq 3 = planned item 2
-    deadline = time.monotonic() + 5
-    while (client.mission_progress().total == 0 or client.mode().name != "LOITER") and time.monotonic() < deadline:
-        time.sleep(0.02)
+    wait_until(lambda: client.mission_progress().total != 0 and client.mode().name == "LOITER", 5.0, interval_s=0.02)
     assert client.mode().meaning is Meaning.HOLD
     assert (client.mission_progress().current, client.mission_progress().total) == (2, 6)
 
@@ -207,7 +205,7 @@ def test_sim_verify_compares_what_arducopter_stores(ap_sim):
     assert client.profile().name == "ArduPilot"
     plan = _sim_plan(swarm)
     client.upload(plan, verify=True)  # NaN yaw and acceptance radii read back as 0.0
-    stored = swarm.call(lambda: swarm.vehicles[0].missions.plan(0))
+    stored = swarm.call(lambda: swarm.vehicles[0].inbox.missions.plan(0))
     home = swarm.vehicle(0).home_geo
     assert (stored[0].frame, stored[0].z) == (0, pytest.approx(home[2]))  # the vehicle's own home at seq 0
     back = client.download(0)

@@ -19,8 +19,7 @@ from missions.items import items_match
 from missions.modes import Meaning
 from missions.protocol import TransferTimeouts
 from missions.transfer import MissionTransferServer
-
-MAV_AUTOPILOT_PX4 = 12
+from tests.waiting import wait_until
 
 
 class UdpVehicle:
@@ -76,7 +75,7 @@ class UdpVehicle:
                 self.not_yet[msg.command] -= 1
                 result = 1
                 self.send(mavlink.MAVLink_statustext_message(2, b"Switching to Mission is currently not available\t"))
-            if msg.command == 400 and result == 0:
+            if msg.command == mavlink.MAV_CMD_COMPONENT_ARM_DISARM and result == mavlink.MAV_RESULT_ACCEPTED:
                 self.base_mode = 1 | (128 if msg.param1 == 1 else 0)
             self.send(mavlink.MAVLink_command_ack_message(msg.command, result))
             return
@@ -84,7 +83,7 @@ class UdpVehicle:
 
     def _emit(self, step) -> None:
         for m in step.messages:
-            if self.drop_accepted_acks and m.get_type() == "MISSION_ACK" and m.type == 0:
+            if self.drop_accepted_acks and m.get_type() == "MISSION_ACK" and m.type == mavlink.MAV_MISSION_ACCEPTED:
                 continue
             self.send(m)
 
@@ -92,6 +91,11 @@ class UdpVehicle:
         self._stop.set()
         self.thread.join(timeout=2)
         self.sock.close()
+
+
+def _heard(heard: list, kind: str, where) -> bool:
+    """A message of type ``kind`` satisfying ``where`` is among those the client has handled."""
+    return any(m.get_type() == kind and where(m) for m in list(heard))
 
 
 def free_port() -> int:
@@ -115,7 +119,7 @@ def vehicle_and_client(request):
         vehicle.close()
 
 
-@pytest.mark.parametrize("vehicle_and_client", [(MAV_AUTOPILOT_PX4, True)], indirect=True)
+@pytest.mark.parametrize("vehicle_and_client", [(mavlink.MAV_AUTOPILOT_PX4, True)], indirect=True)
 def test_lost_final_acks_are_resolved_by_reading_the_plan_back(vehicle_and_client):
     vehicle, client = vehicle_and_client
     plan = mission_plan(30)
@@ -127,7 +131,7 @@ def test_lost_final_acks_are_resolved_by_reading_the_plan_back(vehicle_and_clien
         client.upload(plan)
 
 
-@pytest.mark.parametrize("vehicle_and_client", [(MAV_AUTOPILOT_PX4, False)], indirect=True)
+@pytest.mark.parametrize("vehicle_and_client", [(mavlink.MAV_AUTOPILOT_PX4, False)], indirect=True)
 def test_refused_commands_and_disarm_mid_mission_are_errors(vehicle_and_client):
     vehicle, client = vehicle_and_client
     client.upload(mission_plan(4))
@@ -135,12 +139,16 @@ def test_refused_commands_and_disarm_mid_mission_are_errors(vehicle_and_client):
     with pytest.raises(MissionCommandError, match="refused command 176"):
         client.start_mission()
     client.arm()
+    heard: list = []  # what the client's reader has handled: its own subscriber was called first
+    client.conn.subscribe(lambda msg, now_s: heard.append(msg))
     fut = client.follow_async()
     vehicle.send(mavlink.MAVLink_mission_current_message(1, 4, 3))
     vehicle.send(mavlink.MAVLink_mission_item_reached_message(0))
-    time.sleep(0.3)
+    # the client follows a flight: it has heard the vehicle armed and at item 1 before the disarm
+    assert wait_until(lambda: _heard(heard, "HEARTBEAT", lambda m: m.base_mode & 128)
+                      and _heard(heard, "MISSION_ITEM_REACHED", lambda m: m.seq == 0), 5.0)
     vehicle.send(mavlink.MAVLink_statustext_message(2, b"crashed: hit building"))
-    time.sleep(0.1)
+    assert wait_until(lambda: _heard(heard, "STATUSTEXT", lambda m: "crashed" in m.text), 5.0)
     vehicle.base_mode = 1
     with pytest.raises(MissionError, match="disarmed at mission item 1 .*crashed: hit building"):
         fut.result(timeout=5)
@@ -152,7 +160,7 @@ def test_refused_commands_and_disarm_mid_mission_are_errors(vehicle_and_client):
     assert ok.result(timeout=5).reached == 3
 
 
-@pytest.mark.parametrize("vehicle_and_client", [(MAV_AUTOPILOT_PX4, False)], indirect=True)
+@pytest.mark.parametrize("vehicle_and_client", [(mavlink.MAV_AUTOPILOT_PX4, False)], indirect=True)
 def test_temporarily_rejected_mission_mode_is_tried_again_while_patience_lasts(vehicle_and_client):
     """MAV_RESULT_TEMPORARILY_REJECTED "Retrying later should work" (MAVLink): PX4 v1.15.4 answers the
     mission-mode switch so until it has checked the mission just uploaded. ``start_flight`` waits it
@@ -160,16 +168,16 @@ def test_temporarily_rejected_mission_mode_is_tried_again_while_patience_lasts(v
     the result's name and the vehicle's words, each text once."""
     vehicle, client = vehicle_and_client
     client.upload(mission_plan(4))
-    vehicle.not_yet[176] = 1
+    vehicle.not_yet[mavlink.MAV_CMD_DO_SET_MODE] = 1
     with pytest.raises(MissionCommandError, match="MAV_RESULT_TEMPORARILY_REJECTED.*currently not available"):
         client.start_mission()  # no patience: the first answer is the answer
-    vehicle.not_yet[176] = 2
+    vehicle.not_yet[mavlink.MAV_CMD_DO_SET_MODE] = 2
     client.start_flight()  # arms, then DO_SET_MODE three times: rejected, rejected, accepted
-    set_modes = [c for c in vehicle.commands if c[0] == 176]
-    assert len(set_modes) == 4 and vehicle.not_yet[176] == 0
-    vehicle.not_yet[176] = 10
+    set_modes = [c for c in vehicle.commands if c[0] == mavlink.MAV_CMD_DO_SET_MODE]
+    assert len(set_modes) == 4 and vehicle.not_yet[mavlink.MAV_CMD_DO_SET_MODE] == 0
+    vehicle.not_yet[mavlink.MAV_CMD_DO_SET_MODE] = 10
     with pytest.raises(MissionCommandError) as refused:
         client.set_mode(Meaning.MISSION, patience_s=1.5)
-    assert refused.value.result == 1
+    assert refused.value.result == mavlink.MAV_RESULT_TEMPORARILY_REJECTED
     assert str(refused.value).count("currently not available") == 1
-    assert 1 <= 10 - vehicle.not_yet[176] <= 3  # tried again within its patience, not forever
+    assert 1 <= 10 - vehicle.not_yet[mavlink.MAV_CMD_DO_SET_MODE] <= 3  # tried again within its patience, not forever
