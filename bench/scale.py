@@ -21,13 +21,17 @@ sharing the context (pickling it into the object store, each worker deserialisin
 included and also given on its own (``*_share_s``). Every run must give the same matrix
 (``identical``; exit 1 otherwise). Each run sums the CPU seconds its tasks used: CPU over wall time
 ("cores busy") says how much of the machine the workers really got, which on a shared machine is
-what bounds the speed-up. The last line is one JSON object.
+what bounds the speed-up. After the runs, the dispatcher's re-plan on the city (``replan_s``: the
+longest leg again in the world plus a new no-fly zone across its path, its roadmap derived from the
+city's; ``replan_again_s`` the same query once derived; issue 25's target is 100 ms). The last line is
+one JSON object.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import resource
 import sys
@@ -117,6 +121,50 @@ def run(pairs, world, executor=None) -> tuple[float, float, float, dict]:
     return dt, cpu, report.share_s, answers
 
 
+def replan_under_new_zone(pairs, world) -> dict:
+    """The dispatcher's re-plan on the city (issue 25 item 4: under 100 ms): the longest of ``pairs``
+    planned at the legs' altitude on the prepared context, then again in the world plus one 160 m
+    square no-fly zone centred half-way along that path (the dispatcher's ``replace(world,
+    no_fly=...)``, whose roadmap is derived from the city's, :mod:`planner.roadmap.derivation`), twice:
+    the first re-plan derives the roadmap, the second finds it. Seconds of each and of the derivation."""
+    from dataclasses import replace
+
+    from planner import plan
+    from planner.prism import Prism
+
+    source = PlannedLegs(world, SPEED_MPS, ALTITUDE_M)
+    a, b = max(pairs, key=lambda ab: (ab[0][0] - ab[1][0]) ** 2 + (ab[0][1] - ab[1][1]) ** 2)
+    a, b = (a[0], a[1], ALTITUDE_M), (b[0], b[1], ALTITUDE_M)
+    first = plan(world, a, b, cost=source.cost, **source.plan_options)
+    x, y = _halfway(first.path)
+    zone = Prism.polygon([(x - 80, y - 80), (x + 80, y - 80), (x + 80, y + 80), (x - 80, y + 80)], 0, 1000,
+                         id="new-nfz")
+    zoned = replace(world, no_fly=world.no_fly + (zone,))
+    times, results = [], []
+    for _ in range(2):
+        t0 = time.perf_counter()
+        results.append(plan(zoned, a, b, cost=source.cost, **source.plan_options))
+        times.append(time.perf_counter() - t0)
+    rm = results[0].stats.get("roadmap", {})
+    d = {"replan_s": times[0], "replan_again_s": times[1], "replan_derive_s": rm.get("build_s"),
+         "replan_roadmap": rm.get("loaded_from"), "replan_leg_m": math.hypot(b[0] - a[0], b[1] - a[1])}
+    print(f"re-plan under a new no-fly zone ({d['replan_leg_m']:.0f} m leg): {times[0]:.3f} s (roadmap "
+          f"{d['replan_roadmap']} in {d['replan_derive_s'] or 0:.3f} s), again {times[1]:.3f} s", flush=True)
+    return d
+
+
+def _halfway(path) -> tuple[float, float]:
+    """x, y (metres) of the point half-way along ``path`` (n, 3)."""
+    seg = [math.dist(p, q) for p, q in zip(path[:-1], path[1:], strict=True)]
+    left = sum(seg) / 2
+    for (p, q), d in zip(zip(path[:-1], path[1:], strict=True), seg, strict=True):
+        if d >= left and d > 0:
+            t = left / d
+            return float(p[0] + t * (q[0] - p[0])), float(p[1] + t * (q[1] - p[1]))
+        left -= d
+    return float(path[-1][0]), float(path[-1][1])
+
+
 def on_ray(pairs, world, cpus: int | None = None, cluster_nodes: int = 0, store_mb: int = 1024):
     import ray
 
@@ -194,6 +242,7 @@ def main() -> int:
     figures["serial_s"], cpu, _, ref = run(pairs, world)
     figures["serial_cores_busy"] = cpu / figures["serial_s"]
     figures["peak_rss_mb"] = _rss_mb()
+    figures.update(replan_under_new_zone(pairs, world))
     same = True
     for name, kw in (("ray_1_s", {"cpus": 1}), ("ray_2_s", {"cpus": 2}),
                      ("cluster_2_nodes_s", {"cluster_nodes": 2, "store_mb": args.store_mb})):
