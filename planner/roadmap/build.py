@@ -282,9 +282,9 @@ def _rings(prisms) -> list[np.ndarray]:
     """Each prism's candidate corners (m, 2): a box's footprint, a polygon's convex-hull corners.
 
     The hulls are one vectorised GEOS call over every polygon (the same corners, in the same order, as
-    :func:`planner.layered_graph.footprint_hull` gives one at a time: 2.9 s of the 50,000-building
-    city's build one by one, about 0.8 s so); a hull that is not a polygon (a degenerate footprint)
-    falls back to that function."""
+    :func:`planner.layered_graph.footprint_hull` gives one at a time, which took 2.9 s of the
+    50,000-building city's build; on 5,000 buildings the rings took 0.16 s one by one, 0.09 s so); a
+    hull that is not a polygon (a degenerate footprint) falls back to that function."""
     rings = [p.footprint for p in prisms]
     polys = [i for i, p in enumerate(prisms) if not p.is_box and len(p.footprint) > 2]
     if not polys:
