@@ -75,7 +75,9 @@ NEAREST_SCAN_MAX = 20_000
 class Roadmap:
     """Vertices ``V`` ((n, 3) metres), their plane ``layer`` ((n,) index into ``heights``) and a symmetric
     CSR adjacency (``indptr``, ``indices``); ``comp`` labels connected components (int32, labelled here
-    unless given: the cache file keeps them, so a load needs no graph pass and no scipy.sparse)."""
+    unless given: the cache file keeps them, so a load needs no graph pass and no scipy.sparse; a
+    derived roadmap's may be coarser, :mod:`planner.roadmap.derivation`: different labels always mean
+    disconnected)."""
 
     def __init__(self, checker: CollisionChecker, settings: RoadmapSettings, V: np.ndarray, layer: np.ndarray,
                  heights: np.ndarray, indptr: np.ndarray, indices: np.ndarray, build_s: float = 0.0,

@@ -6,6 +6,14 @@ every plane, joined like a build joins them: to the vertices within the plane's 
 line leaves the new corner's polygon on one side, to the nearest few, and to the nearest vertices of
 the planes above and below. Every edge kept or added is checked exactly against the new world's
 checker; only the region around the new prisms is looked at. ENU metres.
+
+Choice: the derived roadmap's component labels are the old ones joined by the new edges, not a fresh
+labelling of the graph (0.84 s of a 3.96 s re-plan on the 50,000-building city, relabelling its
+675,560 vertices through scipy). Dropping edges can only split a component, so the labels are coarse:
+two vertices with different labels are disconnected, two with one label may not be connected. The
+search uses them only to skip a query whose ends are certainly apart; a query whose ends a new zone
+has cut apart is searched and ends in the same :class:`~planner.roadmap.search.RoadmapMiss`, after
+expanding the cut-off part (and the fallback of ``"auto"`` follows as before).
 """
 
 from __future__ import annotations
@@ -16,7 +24,7 @@ import numpy as np
 import shapely
 
 from planner.collision import CollisionChecker
-from planner.roadmap.adjacency import _csr, _edges_of, _unique_pairs
+from planner.roadmap.adjacency import _csr, _edges_of, _grown_components, _unique_pairs
 from planner.roadmap.build import Roadmap, _corner_rows
 from planner.roadmap.geometry import _rectangles_hit, free3, level_free
 
@@ -58,7 +66,12 @@ def derive(old: Roadmap, checker: CollisionChecker, n_old: int) -> Roadmap:
             if len(mine) and 0 <= q < len(old.heights):
                 Es.append(_links_to_plane(checker, old, V2, L2, mine, q, old.settings.up_links))
     indptr, indices = _csr(np.concatenate(Es), len(V2))
-    r = Roadmap(checker, old.settings, V2, L2, old.heights.copy(), indptr, indices, time.perf_counter() - t0)
+    # the old labels joined by the new edges: coarse where the dropped edges split a component (see the
+    # module docstring)
+    fresh = np.concatenate(Es[1:]) if len(Es) > 1 else np.zeros((0, 2), dtype=np.int64)
+    comp = _grown_components(old.comp, fresh.astype(np.int64).reshape(-1, 2), len(V2))
+    r = Roadmap(checker, old.settings, V2, L2, old.heights.copy(), indptr, indices, time.perf_counter() - t0,
+                comp=comp)
     # a plane that gained no vertex keeps its vertex ids, so its k-d tree is the old one
     grown = set(L2[added].tolist())
     r._trees.update({k: t for k, t in old._trees.items() if k not in grown})

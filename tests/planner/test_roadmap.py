@@ -260,6 +260,35 @@ def test_a_new_no_fly_zone_derives_the_roadmap_instead_of_rebuilding(city):
     assert not CollisionChecker(ctx.checker.world).segment_free((140, 102, 10), (170, 102, 10))
 
 
+def test_a_zone_that_cuts_the_derived_roadmap_is_a_miss_not_a_path(city):
+    """A derived roadmap keeps the old component labels joined by its new edges (coarse: a zone may cut
+    a component in two without a new label); a query across the cut is searched and misses."""
+    from dataclasses import replace
+
+    from planner import EnergyCost
+    from planner.roadmap import RoadmapMiss
+    from planner.roadmap.search import query
+
+    b = city.bounds
+    ctx = context(city, 1.0, 0.5, disk=False)
+    before = ctx.roadmap
+    # a zone across the whole world below the top plane's height: the roadmap's planes are cut in two
+    top = float(before.heights.max())
+    wall = Prism.polygon([(100, b.ymin - 5), (104, b.ymin - 5), (104, b.ymax + 5), (100, b.ymax + 5)], 0,
+                         top + 1.0, id="cut")
+    grown = replace(city, no_fly=city.no_fly + (wall,))
+    grown_ctx = context(grown, 1.0, 0.5, disk=False)
+    derived = grown_ctx.roadmap
+    assert grown_ctx.loaded_from == "derived"
+    west = np.nonzero(derived.V[:, 0] < 95)[0]
+    east = np.nonzero(derived.V[:, 0] > 110)[0]
+    assert len(west) and len(east)
+    assert np.intersect1d(derived.comp[west], derived.comp[east]).size      # coarse: one label across
+    with pytest.raises(RoadmapMiss, match="different components"):      # searched, not found
+        query(derived, np.array([20.0, 100.0, 10.0]), np.array([190.0, 100.0, 10.0]), EnergyCost(),
+              time.perf_counter() + 30)
+
+
 @pytest.fixture(scope="module")
 def five_heights():
     from planner.environments import thesis_boxes
