@@ -58,6 +58,68 @@ def test_disk_cache_is_reused_and_a_changed_world_rebuilds(city_file):
     assert r3.stats["roadmap"]["vertices"] != r.stats["roadmap"]["vertices"]
 
 
+def test_the_cache_file_keeps_the_components_and_a_load_labels_nothing(city_file):
+    """The components' labels are stored with the graph (cache format 2): the loaded ones are those of a
+    fresh labelling of the loaded graph, so a load needs no graph pass (nor scipy.sparse)."""
+    from planner.roadmap.adjacency import _components
+
+    clear()
+    w = World.load(city_file)
+    built = context(w, 1.0, 0.5).roadmap
+    clear()
+    w2 = World.load(city_file)
+    ctx = context(w2, 1.0, 0.5)
+    loaded = ctx.roadmap
+    assert ctx.loaded_from == str(cache_path(w2, ctx.settings))
+    with np.load(ctx.loaded_from) as z:
+        assert "comp" in z.files
+    assert loaded.comp.dtype == np.int32
+    assert np.array_equal(loaded.comp, built.comp)
+    assert np.array_equal(loaded.comp, _components(loaded.indptr, loaded.indices, len(loaded.V)))
+
+
+def test_nearest_vertices_by_scan_are_the_k_d_tree_s(city, monkeypatch):
+    """A plane's nearest vertices by the scan (small planes) and by the k-d tree (planes above
+    NEAREST_SCAN_MAX) are the same, up to ties at the last distance."""
+    import planner.roadmap.build as build
+
+    r = context(city, 1.0, 0.5, disk=False).roadmap
+    rng = np.random.default_rng(4)
+    b = city.bounds
+    asked = 0
+    for q in range(len(r.heights)):
+        for p in rng.uniform([b.xmin, b.ymin], [b.xmax, b.ymax], size=(20, 2)):
+            for count in (1, 5, 24):
+                monkeypatch.setattr(build, "NEAREST_SCAN_MAX", 10**9)
+                scanned = r.nearest(q, p, count)
+                monkeypatch.setattr(build, "NEAREST_SCAN_MAX", 0)
+                treed = r.nearest(q, p, count)
+                assert len(scanned) == len(treed) == min(count, len(r.plane_ids(q)))
+                d = np.hypot(*(r.V[:, :2] - p).T)
+                assert np.allclose(np.sort(d[scanned]), np.sort(d[treed]))
+                assert np.all(r.layer[scanned] == q)
+                asked += 1
+    assert asked == len(r.heights) * 60
+
+
+def test_the_corner_rings_are_each_footprint_s_hull():
+    """The corner table's rings, hulled in one vectorised call, are what footprint_hull gives one prism at
+    a time (same corners, same order): boxes as they are, an L-shape without its reflex corner."""
+    from planner.layered_graph import footprint_hull
+    from planner.roadmap.build import _rings
+
+    prisms = [Prism.box(0, 0, 0, 10, 10, 20),
+              Prism.polygon([[20, 0], [40, 0], [40, 10], [30, 10], [30, 30], [20, 30]], 0, 25, id="L"),
+              Prism.polygon([[50, 0], [60, 5], [52, 12]], 0, 15),
+              Prism.polygon([[70, 0], [80, 0], [80, 10], [75, 4], [70, 10]], 0, 30)]
+    rings = _rings(prisms)
+    expected = [p.footprint if p.is_box else footprint_hull(p.footprint) for p in prisms]
+    assert len(rings) == len(expected) == 4
+    for got, want in zip(rings, expected, strict=True):
+        assert np.array_equal(got, want)
+    assert len(rings[1]) == 5 and [30, 10] not in rings[1].tolist()
+
+
 @pytest.mark.parametrize("damage", ["garbage", "flipped", "truncated"])
 def test_a_corrupt_cache_file_is_rebuilt_with_a_warning(city_file, damage):
     clear()
@@ -196,6 +258,35 @@ def test_a_new_no_fly_zone_derives_the_roadmap_instead_of_rebuilding(city):
     E = _edges_of(ctx.roadmap.indptr, ctx.roadmap.indices)
     assert ctx.checker.segments_free(ctx.roadmap.V[E[:, 0]], ctx.roadmap.V[E[:, 1]]).all()
     assert not CollisionChecker(ctx.checker.world).segment_free((140, 102, 10), (170, 102, 10))
+
+
+def test_a_zone_that_cuts_the_derived_roadmap_is_a_miss_not_a_path(city):
+    """A derived roadmap keeps the old component labels joined by its new edges (coarse: a zone may cut
+    a component in two without a new label); a query across the cut is searched and misses."""
+    from dataclasses import replace
+
+    from planner import EnergyCost
+    from planner.roadmap import RoadmapMiss
+    from planner.roadmap.search import query
+
+    b = city.bounds
+    ctx = context(city, 1.0, 0.5, disk=False)
+    before = ctx.roadmap
+    # a zone across the whole world below the top plane's height: the roadmap's planes are cut in two
+    top = float(before.heights.max())
+    wall = Prism.polygon([(100, b.ymin - 5), (104, b.ymin - 5), (104, b.ymax + 5), (100, b.ymax + 5)], 0,
+                         top + 1.0, id="cut")
+    grown = replace(city, no_fly=city.no_fly + (wall,))
+    grown_ctx = context(grown, 1.0, 0.5, disk=False)
+    derived = grown_ctx.roadmap
+    assert grown_ctx.loaded_from == "derived"
+    west = np.nonzero(derived.V[:, 0] < 95)[0]
+    east = np.nonzero(derived.V[:, 0] > 110)[0]
+    assert len(west) and len(east)
+    assert np.intersect1d(derived.comp[west], derived.comp[east]).size      # coarse: one label across
+    with pytest.raises(RoadmapMiss, match="different components"):      # searched, not found
+        query(derived, np.array([20.0, 100.0, 10.0]), np.array([190.0, 100.0, 10.0]), EnergyCost(),
+              time.perf_counter() + 30)
 
 
 @pytest.fixture(scope="module")
