@@ -39,7 +39,6 @@ from planner.geo import Origin, geodetic_to_enu
 
 __all__ = ["VehicleState", "VehicleLinks", "VehicleSpec"]
 
-MAV_STATE_CRITICAL, MAV_STATE_EMERGENCY = 5, 6
 
 @dataclass(frozen=True)
 class VehicleSpec:

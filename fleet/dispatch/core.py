@@ -39,6 +39,8 @@ from collections.abc import Sequence
 from dataclasses import asdict, replace
 from typing import Any
 
+from pymavlink.dialects.v20 import common as mavlink
+
 from fleet.dispatch.airspace import AirspaceError, flight_slots
 from fleet.dispatch.assignment import queue_heads
 from fleet.dispatch.departures import Departures
@@ -67,7 +69,6 @@ from fleet.instance import Instance
 from fleet.schedule import Schedule
 from fleet.telemetry import VehicleSpec
 from missions import fence_from_world, rally_items
-from missions.builder import GRIPPER_GRAB, GRIPPER_RELEASE
 from planner import PlanningError, Prism, World
 from planner.cost import EnergyCost
 
@@ -377,8 +378,8 @@ class DispatchCore(Recovery, Departures):
         """(leg, take-off time, what was reserved): planned, and reserved in the airspace when there is one."""
         op = self.op_id(row["job"], row["index"])
         home = self.spots.home(d)
-        stops = [(self.spots.pickup(op, self.store.custody(row["job"])), GRIPPER_GRAB),
-                 (self.spots.dropoff(op), GRIPPER_RELEASE)]
+        stops = [(self.spots.pickup(op, self.store.custody(row["job"])), mavlink.GRIPPER_ACTION_GRAB),
+                 (self.spots.dropoff(op), mavlink.GRIPPER_ACTION_RELEASE)]
 
         build = self.leg_builder(home, stops)
         if self.slots is None:

@@ -32,6 +32,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+from pymavlink.dialects.v20 import common as mavlink
+
 from fleet.dispatch.airspace import AirspaceError
 from fleet.dispatch.assignment import queue_heads
 from fleet.dispatch.events import Action, Notify, Start, Upload
@@ -40,7 +42,6 @@ from fleet.dispatch.operation import Flight, Leg, build_leg, leg_lower_bound_s
 from fleet.dispatch.store import ENDED
 from fleet.dispatch.timetable import Batteries, Key, LinkTimes, Planned, fly_on_paper, release_s, round_trips
 from missions import fence_from_world, rally_items
-from missions.builder import GRIPPER_GRAB, GRIPPER_RELEASE
 
 __all__ = ["Departures"]
 
@@ -70,8 +71,9 @@ class Departures(LateLegs):
     def _builder(self, job: str, index: int, v: str) -> Callable[[float], Leg]:
         op = self.op_id(job, index)
         nxt = self._next_index(job)
-        stops = [(self.spots.pickup(op, self.store.custody(job) if index == nxt else None), GRIPPER_GRAB),
-                 (self.spots.dropoff(op), GRIPPER_RELEASE)]
+        pickup = self.spots.pickup(op, self.store.custody(job) if index == nxt else None)
+        stops = [(pickup, mavlink.GRIPPER_ACTION_GRAB),
+                 (self.spots.dropoff(op), mavlink.GRIPPER_ACTION_RELEASE)]
         return self.leg_builder(self.spots.home(self.drone_of[v]), stops)
 
     def batteries(self, now_s: float) -> Batteries:

@@ -18,6 +18,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from pymavlink.dialects.v20 import common as mavlink
+
 from fleet.jobs import Job
 from missions.items import MissionItem
 from planner import Prism
@@ -25,8 +27,9 @@ from planner import Prism
 __all__ = ["Snapshot", "IoDone", "NewOrder", "NewOrders", "NoFly", "CancelOrder", "Tick",
            "Upload", "ReadBack", "Notify", "Event", "Action"]
 
-LANDED_ON_GROUND, LANDED_IN_AIR, LANDED_TAKEOFF, LANDED_LANDING = 1, 2, 3, 4
-MAV_STATE_EMERGENCY = 6
+#: EXTENDED_SYS_STATE landed states of a vehicle off the ground (taking off and landing count as in the air)
+_IN_AIR_STATES = frozenset({mavlink.MAV_LANDED_STATE_IN_AIR, mavlink.MAV_LANDED_STATE_TAKEOFF,
+                            mavlink.MAV_LANDED_STATE_LANDING})
 
 
 @dataclass(frozen=True)
@@ -66,11 +69,11 @@ class Snapshot:
 
     @property
     def in_air(self) -> bool:
-        return self.landed_state in (LANDED_IN_AIR, LANDED_TAKEOFF, LANDED_LANDING)
+        return self.landed_state in _IN_AIR_STATES
 
     @property
     def on_ground(self) -> bool:
-        return self.landed_state == LANDED_ON_GROUND
+        return self.landed_state == mavlink.MAV_LANDED_STATE_ON_GROUND
 
 
 @dataclass(frozen=True)

@@ -34,22 +34,11 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
+from pymavlink.dialects.v20 import common as mavlink
 
-from fleet.dispatch.events import MAV_STATE_EMERGENCY, Snapshot
+from fleet.dispatch.events import Snapshot
 from fleet.timing import FlightTimeline, flight_energy_j, flight_timeline
-from missions.builder import GRIPPER_GRAB, GRIPPER_RELEASE
-from missions.items import (
-    MAV_CMD_DO_CHANGE_SPEED,
-    MAV_CMD_DO_GRIPPER,
-    MAV_CMD_NAV_LAND,
-    MAV_CMD_NAV_TAKEOFF,
-    MAV_CMD_NAV_WAYPOINT,
-    MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
-    MAV_FRAME_MISSION,
-    MissionItem,
-    enu_positions,
-    renumber,
-)
+from missions.items import MissionItem, enu_positions, renumber
 from missions.thinning import thin_path
 from planner import PlanningError, World, plan
 from planner.cost import EnergyCost
@@ -58,7 +47,6 @@ from planner.kinematics import DEFAULT_KINEMATICS, Kinematics
 
 __all__ = ["Leg", "build_leg", "LegWatch", "LegEvent", "Flight", "FAILURE_WORDS"]
 
-MISSION_STATE_UNKNOWN, MISSION_STATE_ACTIVE, MISSION_STATE_COMPLETE = 0, 3, 5
 FAILURE_WORDS = (("motor", "motor"), ("battery", "battery"), ("fence", "fence-breach"), ("crash", "crash"),
                  ("gps", "gps-loss"))
 GRAB_ALT_M = 1.5
@@ -120,8 +108,8 @@ def build_leg(world: World, start: Sequence[float], home: Sequence[float],
               speed_mps: float, clearance_m: float, cost: EnergyCost, path_cache: dict | None = None,
               kinematics: Kinematics = DEFAULT_KINEMATICS) -> Leg:
     """The mission of a leg, ENU metres: from ``start`` (a ground point, or a point in the air when
-    ``airborne``) through ``stops`` ((ground point, GRIPPER_GRAB or GRIPPER_RELEASE)) to ``home``, land,
-    and its timeline. Raises :class:`planner.PlanningError` when a part cannot be planned, or when the
+    ``airborne``) through ``stops`` ((ground point, GRIPPER_ACTION_GRAB or GRIPPER_ACTION_RELEASE)) to
+    ``home``, land, and its timeline. Raises :class:`planner.PlanningError` when a part cannot be planned, or when the
     whole track as flown (take-off, the planned paths, each descent to a stop and climb back, the
     landing) is not free of the world: :func:`planner.free_space.track_defect`, the last check before
     any mission is uploaded.
@@ -145,30 +133,30 @@ def build_leg(world: World, start: Sequence[float], home: Sequence[float],
     holds: list[tuple[int, float]] = []
     hold_s = kinematics.gripper_hold_s
     if not airborne:
-        items.append((MAV_CMD_NAV_TAKEOFF, here, (0.0, 0.0, 0.0, math.nan)))
-    items.append(MissionItem(0, MAV_FRAME_MISSION, MAV_CMD_DO_CHANGE_SPEED, 1.0, speed_mps, -1.0))
+        items.append((mavlink.MAV_CMD_NAV_TAKEOFF, here, (0.0, 0.0, 0.0, math.nan)))
+    items.append(MissionItem(0, mavlink.MAV_FRAME_MISSION, mavlink.MAV_CMD_DO_CHANGE_SPEED, 1.0, speed_mps, -1.0))
     track = [here[None, :]]
-    seqs = {GRIPPER_GRAB: -1, GRIPPER_RELEASE: -1}
+    seqs = {mavlink.GRIPPER_ACTION_GRAB: -1, mavlink.GRIPPER_ACTION_RELEASE: -1}
     for ground, action in [*[(_ground(g), a) for g, a in stops], (home_g, None)]:
         above = ground + up
         key = (tuple(np.round(here, 2)), tuple(np.round(above, 2)))
         if key not in cache:
             cache[key] = thin_path(plan(world, tuple(here), tuple(above), cost=cost, clearance=clearance_m).path, 0.25)
         path = cache[key]
-        items += [(MAV_CMD_NAV_WAYPOINT, p, wp) for p in path[1:]]
+        items += [(mavlink.MAV_CMD_NAV_WAYPOINT, p, wp) for p in path[1:]]
         track.append(path[1:])
         flown += list(path[1:])
         if action is None:
-            items.append((MAV_CMD_NAV_LAND, ground, (0.0, 0.0, 0.0, math.nan)))
+            items.append((mavlink.MAV_CMD_NAV_LAND, ground, (0.0, 0.0, 0.0, math.nan)))
             flown.append(ground)
             break
         low = ground + np.array([0.0, 0.0, GRAB_ALT_M])
-        items.append((MAV_CMD_NAV_WAYPOINT, low, (hold_s, *wp[1:])))
+        items.append((mavlink.MAV_CMD_NAV_WAYPOINT, low, (hold_s, *wp[1:])))
         holds.append((len(flown), hold_s))
         flown += [low, above]
         seqs[action] = len(items)  # the seq this item gets: items are numbered in list order
-        items.append(MissionItem(0, MAV_FRAME_MISSION, MAV_CMD_DO_GRIPPER, 1.0, float(action)))
-        items.append((MAV_CMD_NAV_WAYPOINT, above, wp))
+        items.append(MissionItem(0, mavlink.MAV_FRAME_MISSION, mavlink.MAV_CMD_DO_GRIPPER, 1.0, float(action)))
+        items.append((mavlink.MAV_CMD_NAV_WAYPOINT, above, wp))
         here = above
     defect = track_defect(world, np.array(flown))
     if defect is not None:  # a descent into a building, a take-off inside a new zone: never uploaded
@@ -177,8 +165,8 @@ def build_leg(world: World, start: Sequence[float], home: Sequence[float],
     pc = cost.path_cost(full)
     kin = replace(kinematics, cruise_mps=min(speed_mps, kinematics.max_hor_mps))  # DO_CHANGE_SPEED, clipped
     tl = flight_timeline(np.array(flown), kin, holds=holds, ground_start=not airborne, ground_end=True, cost=cost)
-    leg = Leg(renumber(_placed(items, world.origin, home_z)), seqs[GRIPPER_GRAB], seqs[GRIPPER_RELEASE], full,
-              float(pc.cost), float(pc.length),
+    leg = Leg(renumber(_placed(items, world.origin, home_z)), seqs[mavlink.GRIPPER_ACTION_GRAB],
+              seqs[mavlink.GRIPPER_ACTION_RELEASE], full, float(pc.cost), float(pc.length),
               tl.duration_s, flight_energy_j(tl, kin), float(cruise_alt_m), tl)
     cache[memo] = leg
     return leg
@@ -214,7 +202,7 @@ def _placed(items: list, origin, home_z_m: float) -> list[MissionItem]:
         if isinstance(it, tuple):
             i = next(where)
             cmd, _, (p1, p2, p3, p4) = it
-            it = MissionItem(0, MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, cmd, p1, p2, p3, p4, lat[i], lon[i], alt[i])
+            it = MissionItem(0, mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, cmd, p1, p2, p3, p4, lat[i], lon[i], alt[i])
         out.append(it)
     return out
 
@@ -260,14 +248,14 @@ class LegWatch:
         text_failure = self._read_texts(s.texts)
         if s.in_air or s.armed:
             self.was_flying = True
-        complete = s.mission_state == MISSION_STATE_COMPLETE or s.mission_ended
+        complete = s.mission_state == mavlink.MISSION_STATE_COMPLETE or s.mission_ended
         if not self.attached:
             # Until the vehicle is seen flying *this* mission (active, and as many items as ours),
             # MISSION_CURRENT may still describe the previous one: read nothing into it yet. PX4 v1.15
             # sends mission_state 0 (not reported) throughout (px4-v1.15.4-sitl-wire.md): then the mode,
             # the arming and the item count alone say it.
             ours = s.mission_total in (0, len(self.leg.items))
-            running = s.mission_state in (MISSION_STATE_ACTIVE, MISSION_STATE_UNKNOWN)
+            running = s.mission_state in (mavlink.MISSION_STATE_ACTIVE, mavlink.MISSION_STATE_UNKNOWN)
             if not (running and s.mode == "mission" and s.armed and ours):
                 failure = text_failure or self._failure(now_s, s, complete=False, flying=False)
                 return [] if failure is None else [LegEvent(failure[0], self.last_position, failure[1])]
@@ -301,7 +289,7 @@ class LegWatch:
     def _failure(self, now: float, s: Snapshot, complete: bool, flying: bool = True) -> tuple[str, str] | None:
         if s.silent_s > self.link_timeout_s:
             return "link-lost", f"nothing heard for {s.silent_s:.1f} s"
-        if self.was_flying and (s.system_status == MAV_STATE_EMERGENCY or -s.climb_mps > self.fall_mps):
+        if self.was_flying and (s.system_status == mavlink.MAV_STATE_EMERGENCY or -s.climb_mps > self.fall_mps):
             return "falling", f"coming down at {-s.climb_mps:.1f} m/s (system status {s.system_status})"
         stall = max(self.min_stall_s, self.stall_factor * self.leg.duration_s)
         if complete:

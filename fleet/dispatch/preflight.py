@@ -25,6 +25,8 @@ from collections.abc import Mapping
 from dataclasses import replace
 from typing import Any
 
+from pymavlink.dialects.v20 import common as mavlink
+
 from fleet.dispatch.airspace import flight_slots
 from fleet.dispatch.operation import Leg, build_leg, leg_lower_bound_s
 from fleet.dispatch.options import DispatchOptions
@@ -33,7 +35,6 @@ from fleet.dispatch.timetable import Batteries, LinkTimes, fly_on_paper, queue_r
 from fleet.instance import Instance
 from fleet.schedule import Schedule
 from fleet.telemetry import VehicleSpec
-from missions.builder import GRIPPER_GRAB, GRIPPER_RELEASE
 from planner import World
 from planner.cost import EnergyCost
 
@@ -58,7 +59,7 @@ def predict(world: World, instance: Instance, schedule: Schedule, vehicles: Mapp
     def builder(job: str, index: int, vehicle: str):
         op = by_key[(job, index)].op
         home = spots.home(drone_of[vehicle])
-        stops = [(spots.pickup(op), GRIPPER_GRAB), (spots.dropoff(op), GRIPPER_RELEASE)]
+        stops = [(spots.pickup(op), mavlink.GRIPPER_ACTION_GRAB), (spots.dropoff(op), mavlink.GRIPPER_ACTION_RELEASE)]
 
         def build(alt: float) -> Leg:
             return build_leg(world, home, home, stops, airborne=False, cruise_alt_m=alt, speed_mps=o.speed_mps,

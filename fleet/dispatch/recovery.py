@@ -10,10 +10,11 @@ import math
 from dataclasses import replace
 from typing import Any
 
+from pymavlink.dialects.v20 import common as mavlink
 from shapely.geometry import LineString
 
 from fleet.dispatch.assignment import replan_queues
-from fleet.dispatch.events import MAV_STATE_EMERGENCY, Action, IoDone, Notify, Snapshot, Upload
+from fleet.dispatch.events import Action, IoDone, Notify, Snapshot, Upload
 from fleet.dispatch.operation import Flight, LegWatch, build_leg
 from fleet.dispatch.options import DispatchError, DispatchOptions
 from fleet.dispatch.parcels import where_it_fell
@@ -23,7 +24,6 @@ from fleet.instance import Instance
 from fleet.jobs import Job, StationGraph, extend_operations
 from fleet.schedule import Schedule
 from fleet.telemetry import VehicleSpec
-from missions.builder import GRIPPER_GRAB, GRIPPER_RELEASE
 from missions.items import items_match
 from planner import PlanningError, Prism, World
 
@@ -111,7 +111,7 @@ class Recovery:
             f.watch.last_position = s.position
         still = abs(s.climb_mps) < 0.2 and not s.in_air
         silent = s.silent_s > self.options.link_timeout_s
-        if s.on_ground or silent or (s.system_status == MAV_STATE_EMERGENCY and still):
+        if s.on_ground or silent or (s.system_status == mavlink.MAV_STATE_EMERGENCY and still):
             return self._place(s.vehicle, now_s)
         return []
 
@@ -218,7 +218,8 @@ class Recovery:
         self.awaiting_readback.discard(v)
         s = self.snaps.get(v)
         same = e.error is None and items_match(e.items, f.watch.leg.items)
-        flown = s is not None and (s.in_air or s.armed or s.mission_state == 5 or s.mission_current > 1)
+        flown = s is not None and (s.in_air or s.armed or s.mission_state == mavlink.MISSION_STATE_COMPLETE
+                                   or s.mission_current > 1)
         if same and flown:
             c = self.store.custody(f.job)
             f.uploading, f.watch.attached = False, True
@@ -306,9 +307,9 @@ class Recovery:
             if here is None:
                 continue
             w = f.watch
-            stops = ([(self.spots.pickup(f.op, self.store.custody(f.job)), GRIPPER_GRAB)]
+            stops = ([(self.spots.pickup(f.op, self.store.custody(f.job)), mavlink.GRIPPER_ACTION_GRAB)]
                      if not (w.grabbed or w.missed_grab) else [])
-            stops += [(self.spots.dropoff(f.op), GRIPPER_RELEASE)] if not w.released else []
+            stops += [(self.spots.dropoff(f.op), mavlink.GRIPPER_ACTION_RELEASE)] if not w.released else []
             home = self.spots.home(self.drone_of[v])
             try:
                 leg = build_leg(self.world, here, home, stops, airborne=True, cruise_alt_m=w.leg.cruise_alt_m,
