@@ -34,7 +34,7 @@ start, which is the schedule's t = 0); ``label`` is ``"job.index"`` (as the plan
 
 def drone_names(schedule: Schedule) -> list[str]:
     """The default name of every drone of the schedule: ``drone1`` for drone 0, as the dispatcher and the
-    demo name their vehicles (``fleet.dispatch_inputs``), so the chart's rows match the report's."""
+    demo name their vehicles (``fleet.dispatch.inputs``), so the chart's rows match the report's."""
     return [f"drone{d + 1}" for d in range(schedule.table.n_drones)]
 
 

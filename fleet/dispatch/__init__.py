@@ -12,6 +12,7 @@ Modules by concern (imports flow down this list, never up):
 * :mod:`~fleet.dispatch.events` - the events in and actions out of the core;
 * :mod:`~fleet.dispatch.store` - SQLite, the one source of truth;
 * :mod:`~fleet.dispatch.options` - options, the vehicle mapping, parcel spots;
+* :mod:`~fleet.dispatch.inputs` - the stations, jobs and vehicles files of ``skyrelay dispatch``;
 * :mod:`~fleet.dispatch.report` - ``report.json`` and the files of ``--out``, from the store alone.
 """
 
@@ -30,6 +31,7 @@ from fleet.dispatch.events import (
     Tick,
     Upload,
 )
+from fleet.dispatch.inputs import read_instance, read_stations, read_vehicles
 from fleet.dispatch.operation import Leg, LegWatch, build_leg
 from fleet.dispatch.options import DispatchError, DispatchOptions, RunFinished, assign_vehicles, parcel_spot
 from fleet.dispatch.parcels import home_pads
@@ -37,7 +39,7 @@ from fleet.dispatch.store import Custody, DispatchStore, StoreError
 
 __all__ = [
     "Dispatcher", "DispatchCore", "DispatchOptions", "DispatchError", "RunFinished", "parcel_spot", "assign_vehicles",
-    "home_pads",
+    "home_pads", "read_instance", "read_stations", "read_vehicles",
     "DispatchStore", "StoreError", "Custody", "Leg", "LegWatch", "build_leg",
     "Snapshot", "Start", "IoDone", "NewOrder", "NewOrders", "CancelOrder", "NoFly", "Tick", "Upload", "ReadBack",
     "Notify",

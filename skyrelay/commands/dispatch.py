@@ -57,13 +57,13 @@ class _InputError(ValueError):
 
 
 def _instance(stations: str, jobs: str):
-    from fleet.dispatch_inputs import read_instance
+    from fleet.dispatch.inputs import read_instance
 
     return read_instance(stations, jobs)
 
 
 def _vehicles(path: str):
-    from fleet.dispatch_inputs import read_vehicles
+    from fleet.dispatch.inputs import read_vehicles
 
     return read_vehicles(path)
 

@@ -65,7 +65,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _pads(args: argparse.Namespace) -> int:
     import json
 
-    from fleet.dispatch_inputs import read_stations
+    from fleet.dispatch.inputs import read_stations
     from planner.world import World
     from skyrelay.demo import fleet_homes
 

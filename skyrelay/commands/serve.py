@@ -79,7 +79,7 @@ def _cells_only(path: str):
 
 def _serve(args: argparse.Namespace) -> int:
     from fleet.dispatch import Dispatcher, DispatchOptions, RunFinished
-    from fleet.dispatch_inputs import read_instance, read_vehicles
+    from fleet.dispatch.inputs import read_instance, read_vehicles
     from planner import World
     from skyrelay.service import Service, load_token
 

@@ -80,7 +80,7 @@ def test_pads_writes_a_homes_file_the_simulator_reads_with_the_dispatchers_pads(
     from pathlib import Path
 
     from fleet.dispatch import home_pads
-    from fleet.dispatch_inputs import read_instance
+    from fleet.dispatch.inputs import read_instance
     from planner import World
     from sim import load_homes
 

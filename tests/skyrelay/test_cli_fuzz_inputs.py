@@ -5,7 +5,7 @@ Random documents alone would stop at the first type check, so most examples star
 replace one or two values anywhere in it (or delete a key, or cut the text short) with random JSON: NaN,
 infinities, 400-digit integers, deep lists, strings, booleans, null. The readers: world files (``world
 validate``), GeoJSON imports (``world import-geojson``), instance files (``schedule``), ``schedule.json``
-(``Schedule.load``), and the vehicles and jobs files of ``dispatch`` (``fleet.dispatch_inputs``).
+(``Schedule.load``), and the vehicles and jobs files of ``dispatch`` (``fleet.dispatch.inputs``).
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from fleet import FleetError, Schedule, solve, thesis_instance
-from fleet.dispatch_inputs import read_instance, read_vehicles
+from fleet.dispatch.inputs import read_instance, read_vehicles
 from planner import World
 from planner.importers import world_to_geojson
 from skyrelay.cli import main
