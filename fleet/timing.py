@@ -175,22 +175,24 @@ def flight_timeline(path: np.ndarray, kinematics: Kinematics = DEFAULT_KINEMATIC
 def _fly(targets, kind, hold, ground_z, land_z, cruise, vmax, acc_h, acc_z, v_up, v_down, v_land, land_alt,
          radius, dz_tol, dt, max_steps, weights, arrive, totals):
     """Integrate the controller through ``targets``; fill ``arrive`` (s) and ``totals`` (airborne s,
-    track cost). Returns -1, or the index of the first target not reached in ``max_steps`` steps."""
+    track cost). Returns -1, or the index of the first target not reached in ``max_steps`` steps.
+
+    Each step: the goal (the next target, or the point held), the velocity setpoint toward it
+    (:func:`_velocity_setpoint`), the velocity after the acceleration limits (:func:`_accelerate`), the
+    position, the energy cost of the step (:func:`_step_cost`), then whether the hold is over or the
+    target reached (:func:`_reached`)."""
     m = targets.shape[0]
     px, py, pz = targets[0, 0], targets[0, 1], targets[0, 2]
     vx = vy = vz = 0.0
     ground = ground_z if kind[0] == _TAKEOFF else -1e9
     arrive[0] = 0.0
     i = 1
-    if hold[0] > 0.0:
-        holding, hold_end = True, hold[0]
-    else:
-        holding, hold_end = False, 0.0
+    holding = hold[0] > 0.0
+    hold_end = hold[0] if holding else 0.0
     t = 0.0
     air_s = 0.0
-    w_len, w_up, w_down, w_turn, thr = weights[0], weights[1], weights[2], weights[3], weights[4]
     cost = 0.0
-    rx = ry = rz = 0.0
+    rx = ry = rz = 0.0  # the direction of travel at the last turn counted (has_ref: there is one)
     has_ref = False
     cruise = min(cruise, vmax)
     for _ in range(max_steps):
@@ -204,26 +206,9 @@ def _fly(targets, kind, hold, ground_z, land_z, cruise, vmax, acc_h, acc_z, v_up
             ground = land_z
         if kind[g] == _TAKEOFF and not holding:
             gx, gy = px, py  # the take-off climbs from where the vehicle is
-        ex, ey, ez = gx - px, gy - py, gz - pz
-        dist = math.sqrt(ex * ex + ey * ey)
-        wx = wy = 0.0
-        if dist > 1e-6:
-            speed = min(cruise, math.sqrt(2.0 * acc_h * dist))
-            wx, wy = ex * speed / dist, ey * speed / dist
-        if pz - ground < 1.0 and ez > 0.5:
-            wx = wy = 0.0
-        wz = math.copysign(math.sqrt(2.0 * acc_z * abs(ez)), ez)
-        down = v_land if (landing and pz - ground < land_alt) else v_down
-        wz = min(max(wz, -down), v_up)
-        wh = math.sqrt(wx * wx + wy * wy)
-        if wh > vmax:
-            wx, wy = wx * vmax / wh, wy * vmax / wh
-        dvx, dvy = wx - vx, wy - vy
-        dvh = math.sqrt(dvx * dvx + dvy * dvy)
-        kk = min(1.0, acc_h * dt / max(dvh, 1e-12))
-        vx += dvx * kk
-        vy += dvy * kk
-        vz += min(max(wz - vz, -acc_z * dt), acc_z * dt)
+        wx, wy, wz = _velocity_setpoint(gx - px, gy - py, gz - pz, pz - ground, landing, cruise, vmax, acc_h,
+                                        acc_z, v_up, v_down, v_land, land_alt)
+        vx, vy, vz = _accelerate(vx, vy, vz, wx, wy, wz, acc_h, acc_z, dt)
         px += vx * dt
         py += vy * dt
         pz += vz * dt
@@ -234,31 +219,16 @@ def _fly(targets, kind, hold, ground_z, land_z, cruise, vmax, acc_h, acc_z, v_up
         in_air = pz - ground > _AIRBORNE_M
         if in_air:
             air_s += dt
-            dx, dy, dzs = vx * dt, vy * dt, vz * dt
-            step = math.sqrt(dx * dx + dy * dy + dzs * dzs)
-            cost += w_len * step + w_up * max(dzs, 0.0) + w_down * max(-dzs, 0.0)
-            if step > _MIN_MOVE_M:
-                ux, uy, uz = dx / step, dy / step, dzs / step
-                if not has_ref:
-                    rx, ry, rz, has_ref = ux, uy, uz, True
-                else:
-                    angle = math.degrees(math.acos(min(1.0, max(-1.0, rx * ux + ry * uy + rz * uz))))
-                    if angle > thr:
-                        cost += w_turn * math.radians(angle)
-                        rx, ry, rz = ux, uy, uz
+            level, turn, rx, ry, rz, has_ref = _step_cost(vx * dt, vy * dt, vz * dt, weights, rx, ry, rz, has_ref)
+            cost += level
+            cost += turn
         else:
             has_ref = False
         if holding:
             if t >= hold_end - 1e-9:
                 holding = False
             continue
-        if landing:
-            reached = not in_air
-        elif kind[i] == _TAKEOFF:
-            reached = abs(gz - pz) <= _TAKEOFF_DZ_M
-        else:
-            reached = math.hypot(gx - px, gy - py) <= radius and abs(gz - pz) <= dz_tol
-        if reached:
+        if _reached(kind[i], landing, in_air, gx - px, gy - py, gz - pz, radius, dz_tol):
             arrive[i] = t
             if hold[i] > 0.0:
                 holding, hold_end = True, t + hold[i]
@@ -267,6 +237,76 @@ def _fly(targets, kind, hold, ground_z, land_z, cruise, vmax, acc_h, acc_z, v_up
     if i >= m and not holding:
         return -1
     return i
+
+
+@njit(cache=True)
+def _velocity_setpoint(ex, ey, ez, height, landing, cruise, vmax, acc_h, acc_z, v_up, v_down, v_land, land_alt):
+    """The velocity (m/s, ENU) the controller asks for toward a goal ``(ex, ey, ez)`` metres away, the
+    vehicle ``height`` m above the ground below it: horizontally ``min(cruise, sqrt(2 a d))`` (none
+    while it is below 1 m and still has to climb more than 0.5 m: a take-off), vertically
+    ``sqrt(2 a_z |dz|)`` within the climb and descent rates (the land speed in the last ``land_alt``
+    metres of a ``landing``), the horizontal speed clipped to ``vmax``."""
+    dist = math.sqrt(ex * ex + ey * ey)
+    wx = wy = 0.0
+    if dist > 1e-6:
+        speed = min(cruise, math.sqrt(2.0 * acc_h * dist))
+        wx, wy = ex * speed / dist, ey * speed / dist
+    if height < 1.0 and ez > 0.5:
+        wx = wy = 0.0
+    wz = math.copysign(math.sqrt(2.0 * acc_z * abs(ez)), ez)
+    down = v_land if (landing and height < land_alt) else v_down
+    wz = min(max(wz, -down), v_up)
+    wh = math.sqrt(wx * wx + wy * wy)
+    if wh > vmax:
+        wx, wy = wx * vmax / wh, wy * vmax / wh
+    return wx, wy, wz
+
+
+@njit(cache=True)
+def _accelerate(vx, vy, vz, wx, wy, wz, acc_h, acc_z, dt):
+    """The velocity (m/s) after one step of ``dt`` s from ``(vx, vy, vz)`` toward the setpoint
+    ``(wx, wy, wz)``: the horizontal change at most ``acc_h * dt`` (its direction kept), the vertical
+    at most ``acc_z * dt``."""
+    dvx, dvy = wx - vx, wy - vy
+    dvh = math.sqrt(dvx * dvx + dvy * dvy)
+    share = min(1.0, acc_h * dt / max(dvh, 1e-12))
+    vx += dvx * share
+    vy += dvy * share
+    vz += min(max(wz - vz, -acc_z * dt), acc_z * dt)
+    return vx, vy, vz
+
+
+@njit(cache=True)
+def _step_cost(dx, dy, dz, weights, rx, ry, rz, has_ref):
+    """The EnergyCost of one airborne step ``(dx, dy, dz)`` m (``weights``: length, climb, descent, turn
+    weights and the turn threshold in degrees): ``(level, turn, rx, ry, rz, has_ref)``, the length and
+    climb part, the turn part (0 unless the direction moved more than the threshold from the last turn
+    counted, ``(rx, ry, rz)`` if ``has_ref``), and that reference direction afterwards. A step under
+    :data:`_MIN_MOVE_M` has no direction and leaves the reference as it is."""
+    step = math.sqrt(dx * dx + dy * dy + dz * dz)
+    level = weights[0] * step + weights[1] * max(dz, 0.0) + weights[2] * max(-dz, 0.0)
+    turn = 0.0
+    if step > _MIN_MOVE_M:
+        ux, uy, uz = dx / step, dy / step, dz / step
+        if not has_ref:
+            return level, turn, ux, uy, uz, True
+        angle = math.degrees(math.acos(min(1.0, max(-1.0, rx * ux + ry * uy + rz * uz))))
+        if angle > weights[4]:
+            turn = weights[3] * math.radians(angle)
+            rx, ry, rz = ux, uy, uz
+    return level, turn, rx, ry, rz, has_ref
+
+
+@njit(cache=True)
+def _reached(kind, landing, in_air, ex, ey, ez, radius, dz_tol):
+    """Whether the target of ``kind``, ``(ex, ey, ez)`` m from the vehicle, is reached: a landing at the
+    touchdown, a take-off within the navigator's altitude tolerance, a waypoint within the acceptance
+    ``radius`` horizontally and ``dz_tol`` vertically."""
+    if landing:
+        return not in_air
+    if kind == _TAKEOFF:
+        return abs(ez) <= _TAKEOFF_DZ_M
+    return math.hypot(ex, ey) <= radius and abs(ez) <= dz_tol
 
 
 def vertical_pass_s(height_m: float, kinematics: Kinematics = DEFAULT_KINEMATICS) -> tuple[float, float]:
