@@ -18,7 +18,7 @@ latest snapshot of each vehicle, and a :class:`~fleet.dispatch.operation.LegWatc
   ``timetable=False`` a drone takes its next leg when it is ready (first come, first served).
 * **Remote ID**: a leg does not take off on a vehicle whose Remote ID is not healthy, where the
   operation requires it (``options.require_remote_id``;
-  :meth:`~fleet.dispatch.departures.Departures.remote_id_refusal`).
+  :meth:`~fleet.dispatch.recovery.Recovery.remote_id_refusal`).
 * **Hand-offs at stations**, hovering low; each parcel has its own spot (:mod:`fleet.dispatch.parcels`).
 * **Failures** (:mod:`fleet.dispatch.operation` says how each is recognised) mark the vehicle out at
   once; a parcel on board is placed where the vehicle last reported itself once it has come to rest
@@ -31,17 +31,28 @@ latest snapshot of each vehicle, and a :class:`~fleet.dispatch.operation.LegWatc
   with time windows (:mod:`fleet.dispatch.zone_windows`) are such zones, added and lifted by the ticks.
 * **Resume**: a store reopened after a kill: each flight that was under way is read back from its
   vehicle; if it still holds the stored leg and flew it, the core follows it on, else flies it anew.
+
+The core is composed of collaborators that own their state, each with a narrow interface:
+
+* :class:`~fleet.dispatch.run_state.RunState` - the run's inputs, snapshots, flights, holds and bookings;
+* :class:`~fleet.dispatch.run_timetable.Timetable` - the timetable's entries, phase and link times;
+* :class:`~fleet.dispatch.leg_planning.LegPlanning` - a leg built and reserved its take-off;
+* :class:`~fleet.dispatch.recovery.Recovery` - failures, lost parcels, re-scheduling, resume, orders,
+  no-fly zones (and the station graph new orders are routed on);
+* :class:`~fleet.dispatch.departures.Departures` (with :class:`~fleet.dispatch.late_legs.LateLegs`) -
+  the take-offs by the timetable; :class:`~fleet.dispatch.first_come.FirstCome` - the first-come path;
+  both take off through :func:`fleet.dispatch.take_off.take_off`.
+
+The core itself routes each event to them and runs the tick; its read-only properties (``store``,
+``world``, ``table``, ...) are what the driver, the service and the tests read of the run.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import asdict, replace
-from typing import Any
 
-from pymavlink.dialects.v20 import common as mavlink
-
-from fleet.dispatch.airspace import AirspaceError, flight_slots
+from fleet.dispatch.airspace import FlightSlots
 from fleet.dispatch.assignment import queue_heads
 from fleet.dispatch.departures import Departures
 from fleet.dispatch.events import (
@@ -56,26 +67,30 @@ from fleet.dispatch.events import (
     ReadBack,
     Snapshot,
     Tick,
-    Upload,
 )
-from fleet.dispatch.operation import Flight, Leg, LegEvent, LegWatch
+from fleet.dispatch.first_come import FirstCome
+from fleet.dispatch.late_legs import LateLegs
+from fleet.dispatch.leg_planning import LegPlanning
+from fleet.dispatch.operation import Flight, Leg, LegEvent
 from fleet.dispatch.options import DispatchOptions, assign_vehicles
 from fleet.dispatch.parcels import Spots
 from fleet.dispatch.recovery import Recovery
-from fleet.dispatch.store import ENDED, DispatchStore
+from fleet.dispatch.run_state import RunState
+from fleet.dispatch.run_timetable import Phase, Timetable
+from fleet.dispatch.store import ENDED, DispatchStore, StoreError
 from fleet.dispatch.timetable import queue_ranks
 from fleet.dispatch.zone_windows import ZoneWindows
+from fleet.errors import FleetError
 from fleet.instance import Instance
+from fleet.jobs import OperationTable
 from fleet.schedule import Schedule
 from fleet.telemetry import VehicleSpec
-from missions import fence_from_world, rally_items
-from planner import PlanningError, Prism, World
-from planner.cost import EnergyCost
+from planner import Prism, World
 
 __all__ = ["DispatchCore", "Flight"]
 
 
-class DispatchCore(Recovery, Departures):
+class DispatchCore:
     """See the module docstring. Build with :meth:`create` (a new run) or :meth:`open` (resume)."""
 
     def __init__(self, store: DispatchStore, world: World, instance: Instance, vehicles: Sequence[VehicleSpec],
@@ -83,33 +98,13 @@ class DispatchCore(Recovery, Departures):
                  timed_zones: Sequence[Prism] = ()) -> None:
         """``world``: the run's world without its windowed zones (those in force, on a resume);
         ``timed_zones``: the windowed zones, applied in their windows (:attr:`zone_windows`)."""
-        self.store, self.world, self.options = store, world, options
-        self.zone_windows = ZoneWindows(timed_zones, options.zone_lead_s,
-                                        store.meta().get("zones_epoch_unix_s") if timed_zones else None)
-        self.specs = list(vehicles)
-        self.vehicles = assign_vehicles(instance, vehicles)
-        self.drone_of = {spec.id: d for d, spec in self.vehicles.items()}
-        self.schedule = schedule
-        self.cost = EnergyCost()
-        self.snaps: dict[str, Snapshot] = {}
-        self.flights: dict[str, Flight] = {}
-        self.settling: dict[str, tuple[Flight, float, str]] = {}  # vehicle -> (flight, since_s, failure kind)
-        self.awaiting_readback: set[str] = set()
-        self.fence_sent: set[str] = set()
-        self.held: dict[str, tuple[float, float]] = {}  # vehicle -> (hold began, start it waits for), s
-        self.paths: dict = {}
-        self.reserved: dict[str, tuple[tuple[str, int], Leg, float]] = {}  # vehicle -> (op, leg, take-off s)
-        self.done = False
-        self.init_departures("new" if options.timetable else "off")
-        self._set_instance(instance)
-        self.slots = flight_slots(world, instance, self.spots, options)
-
-    def _set_instance(self, instance: Instance) -> None:
-        self.instance = instance
-        self.table = instance.table()
-        self.job_index = {j.id: i for i, j in enumerate(self.table.jobs)}
-        self.spots = Spots(self.world, instance, self.table, self.options.pad_spacing_m) if not hasattr(
-            self, "spots") else self.spots.grown(self.world, instance, self.table)
+        self.run = RunState.new(store, world, instance, list(vehicles), options, schedule, tuple(timed_zones))
+        self.timetable = Timetable(self.run, Phase.NEW if options.timetable else Phase.OFF)
+        self.legs = LegPlanning(self.run)
+        self.recovery = Recovery(self.run, self.timetable)
+        late = LateLegs(self.run, self.timetable, self.legs)
+        self.departures = Departures(self.run, self.timetable, self.legs, late, self.recovery)
+        self.first_come = FirstCome(self.run, self.timetable, self.legs, self.recovery)
 
     # ---- construction --------------------------------------------------------------------------------
     @classmethod
@@ -134,285 +129,324 @@ class DispatchCore(Recovery, Departures):
                                      force_new=force_new)
         core = cls(store, world, instance, vehicles, options, schedule, timed)
         if paths is not None:
-            core.paths = paths
+            core.run.paths = paths
         return core
+
+    @classmethod
+    def from_store(cls, store: DispatchStore) -> DispatchCore:
+        """A core over the run recorded in ``store`` (its inputs from ``meta``), nothing read back yet."""
+        meta = store.meta()
+        try:
+            world = World.from_dict(meta["world"], source=f"{store.path}: world")
+            instance = Instance.from_dict(meta["instance"], source=f"{store.path}: instance")
+            vehicles = [VehicleSpec(**v) for v in meta["vehicles"]]
+            options = DispatchOptions(**meta["options"])
+            timed = World.from_dict({**meta["world"], "obstacles": [], "no_fly": meta.get("timed_zones", [])},
+                                    source=f"{store.path}: timed_zones").no_fly
+        except (KeyError, TypeError, AttributeError) as exc:
+            raise StoreError(f"{store.path}: not a complete dispatch run ({exc})") from None
+        try:  # the plan as made (its times may be re-timed ones; orders added later are not in it)
+            schedule = Schedule.from_dict(instance.table(), meta["schedule"], source=f"{store.path}: schedule")
+        except (FleetError, KeyError, TypeError, ValueError):
+            schedule = None
+        return cls(store, world, instance, vehicles, options, schedule, timed)
 
     @classmethod
     def open(cls, store: DispatchStore) -> DispatchCore:
         """The run recorded in ``store``, to resume it: flights under way are read back first."""
         core = cls.from_store(store)
-        core.tt_phase = "running" if core.tt_phase != "off" else "off"  # flights under way: no warm-up
+        run = core.run
+        if core.timetable.on:  # flights under way: no warm-up
+            core.timetable.phase = Phase.RUNNING
         for row in store.operations():
-            if row["status"] == "active" and row["leg"] is not None and row["drone"] in core.drone_of:
-                op = core.op_id(row["job"], row["index"])
+            if row["status"] == "active" and row["leg"] is not None and row["drone"] in run.drone_of:
+                op = run.op_id(row["job"], row["index"])
                 leg = Leg.from_json(row["leg"])
-                home = core.spots.home(core.drone_of[row["drone"]])
-                core.flights[row["drone"]] = Flight(op, row["job"], row["index"], core._watch(leg, home,
-                                                    row["started_at_s"] or 0.0), uploading=True)
-                core.awaiting_readback.add(row["drone"])
-                if core.slots is not None:
-                    core.slots.restore(row["drone"], leg, row["started_at_s"] or 0.0)
+                home = run.spots.home(run.drone_of[row["drone"]])
+                started_s = row["started_at_s"] or 0.0
+                run.flights[row["drone"]] = Flight(op, row["job"], row["index"], run.watch(leg, home, started_s),
+                                                   uploading=True)
+                run.awaiting_readback.add(row["drone"])
+                if run.slots is not None:
+                    run.slots.restore(row["drone"], leg, started_s)
         return core
 
     def start(self, now_s: float) -> list[Action]:
         """The first actions of a run: read back the flights a resumed run was following."""
-        resumed = bool(self.store.events("resumed")) or bool(self.awaiting_readback) or bool(self.store.events(
-            "operation-started"))
+        store = self.run.store
+        waiting = self.run.awaiting_readback
+        resumed = bool(store.events("resumed")) or bool(waiting) or bool(store.events("operation-started"))
         if resumed:
-            self.store.log("resumed", now_s, reattach=sorted(self.awaiting_readback))
-        return [ReadBack(v) for v in sorted(self.awaiting_readback)]
+            store.log("resumed", now_s, reattach=sorted(waiting))
+        return [ReadBack(v) for v in sorted(waiting)]
 
-    def _watch(self, leg: Leg, home, started_s: float) -> LegWatch:
-        return LegWatch(leg, home, started_s, link_timeout_s=self.options.link_timeout_s)
+    # ---- what the driver, the service and the tests read ------------------------------------------------
+    @property
+    def store(self) -> DispatchStore:
+        return self.run.store
+
+    @property
+    def world(self) -> World:
+        """The world in force (no-fly zones added and lifted as the run goes)."""
+        return self.run.world
+
+    @property
+    def instance(self) -> Instance:
+        return self.run.instance
+
+    @property
+    def table(self) -> OperationTable:
+        return self.run.table
+
+    @property
+    def job_index(self) -> dict[str, int]:
+        return self.run.job_index
+
+    @property
+    def options(self) -> DispatchOptions:
+        return self.run.options
+
+    @property
+    def specs(self) -> list[VehicleSpec]:
+        return self.run.specs
+
+    @property
+    def vehicles(self) -> dict[int, VehicleSpec]:
+        """Drone index -> its vehicle."""
+        return self.run.vehicles
+
+    @property
+    def drone_of(self) -> dict[str, int]:
+        """Vehicle id -> its drone index."""
+        return self.run.drone_of
+
+    @property
+    def schedule(self) -> Schedule | None:
+        return self.run.schedule
+
+    @property
+    def spots(self) -> Spots:
+        return self.run.spots
+
+    @property
+    def slots(self) -> FlightSlots | None:
+        return self.run.slots
+
+    @property
+    def zone_windows(self) -> ZoneWindows:
+        return self.run.zone_windows
+
+    @property
+    def flights(self) -> dict[str, Flight]:
+        """Vehicle id -> its flight under way."""
+        return self.run.flights
+
+    @property
+    def done(self) -> bool:
+        """Whether the run has ended (every parcel delivered or lost, nothing flying; never when serving)."""
+        return self.run.done
 
     def op_id(self, job: str, index: int) -> int:
-        return int(self.table.first[self.job_index[job]]) + int(index)
+        return self.run.op_id(job, index)
+
+    def status(self) -> dict[str, int]:
+        """Counts for a live display (:meth:`~fleet.dispatch.run_state.RunState.status`)."""
+        return self.run.status()
+
+    def lose(self, job: str, reason: str, now_s: float) -> list[Action]:
+        """The parcel of ``job`` is lost (the driver's deadline passed before it was delivered)."""
+        return self.recovery.lose(job, reason, now_s)
+
+    def begin_zone_windows(self, epoch_unix_s: float, now_s: float) -> list[Action]:
+        """The windowed zones' clock fixed and the zones due now added
+        (:meth:`~fleet.dispatch.recovery.Recovery.begin_zone_windows`)."""
+        return self.recovery.begin_zone_windows(epoch_unix_s, now_s)
+
+    def apply_zone_windows(self, now_s: float) -> list[Action]:
+        """The windowed zones due added and those ended lifted
+        (:meth:`~fleet.dispatch.recovery.Recovery.apply_zone_windows`)."""
+        return self.recovery.apply_zone_windows(now_s)
 
     # ---- events ---------------------------------------------------------------------------------------
     def handle(self, event: Event, now_s: float) -> list[Action]:
         """Apply one event (module docstring); returns the actions it calls for."""
-        self.clock_s = now_s
+        self.run.clock_s = now_s
         if isinstance(event, Snapshot):
             return self._snapshot(event, now_s)
         if isinstance(event, IoDone):
             return self._io_done(event, now_s)
         if isinstance(event, NewOrder):
-            return self.add_orders((event.job,), now_s)
+            return self.recovery.add_orders((event.job,), now_s)
         if isinstance(event, NewOrders):
-            return self.add_orders(event.jobs, now_s)
+            return self.recovery.add_orders(event.jobs, now_s)
         if isinstance(event, NoFly):
-            return self.lift_no_fly(event.zone.id, now_s) if event.lifted else self.add_no_fly(event.zone, now_s)
+            if event.lifted:
+                return self.recovery.lift_no_fly(event.zone.id, now_s)
+            return self.recovery.add_no_fly(event.zone, now_s)
         if isinstance(event, CancelOrder):
-            return self.cancel_order(event.job, now_s)
+            return self.recovery.cancel_order(event.job, now_s)
         if isinstance(event, Tick):
             return self._tick(now_s)
         raise TypeError(f"not a dispatch event: {event!r}")
 
-    def _snapshot(self, s: Snapshot, now_s: float) -> list[Action]:
-        self.snaps[s.vehicle] = s
-        if s.vehicle in self.settling:
-            return self.settle(s, now_s)
-        f = self.flights.get(s.vehicle)
-        if f is None or s.vehicle in self.awaiting_readback:
+    def _snapshot(self, snap: Snapshot, now_s: float) -> list[Action]:
+        run = self.run
+        run.snaps[snap.vehicle] = snap
+        if snap.vehicle in run.settling:
+            return self.recovery.settle(snap, now_s)
+        flight = run.flights.get(snap.vehicle)
+        if flight is None or snap.vehicle in run.awaiting_readback:
             return []
-        if f.uploading:  # not started yet: only a link loss counts
-            return self._failed(s.vehicle, LegEvent("link-lost", s.position, f"nothing heard for {s.silent_s:.1f} s"),
-                                now_s) if s.silent_s > self.options.link_timeout_s else []
+        if flight.uploading:  # not started yet: only a link loss counts
+            if snap.silent_s > run.options.link_timeout_s:
+                lost = LegEvent("link-lost", snap.position, f"nothing heard for {snap.silent_s:.1f} s")
+                return self._failed(snap.vehicle, lost, now_s)
+            return []
         out: list[Action] = []
-        attached = f.watch.attached
-        events = f.watch.observe(s, now_s)
-        if f.watch.attached and not attached and f.mission_start_s is None:
-            f.mission_start_s = now_s
-            if f.planned_takeoff_s is not None:  # started by a Start: the arm-and-start, measured
-                self.link.starts_s.append(now_s - f.watch.started_s)
-            self.store.log("took-off", now_s, s.vehicle, f.job, index=f.index, planned_s=f.planned_takeoff_s)
-            if self.slots is not None:
-                self.slots.started(s.vehicle, f.watch.leg, now_s)
-        for ev in events:
-            out += self._leg_event(s.vehicle, f, ev, now_s)
-            if s.vehicle not in self.flights:
+        attached = flight.watch.attached
+        events = flight.watch.observe(snap, now_s)
+        if flight.watch.attached and not attached and flight.mission_start_s is None:
+            self._took_off(snap.vehicle, flight, now_s)
+        for leg_event in events:
+            out += self._leg_event(snap.vehicle, flight, leg_event, now_s)
+            if snap.vehicle not in run.flights:
                 break
         return out
 
-    def _leg_event(self, v: str, f: Flight, ev: LegEvent, now_s: float) -> list[Action]:
-        o = self.table.operations[f.op]
-        if ev.kind == "grabbed":
-            self.store.record_custody(f.job, "drone", v, ev.position, now_s, "grabbed")
-            return [self._note("grabbed", v, f.job, index=f.index)]
-        if ev.kind == "released":
-            final = o.dropoff_station is None
-            at = ("destination", f.job) if final else (
-                "station", f"s{self.instance.model.stations[o.dropoff_station].id}")
-            self.store.finish_operation(f.job, f.index, v, now_s, at, self.spots.dropoff(f.op), final)
-            return [self._note("delivered" if final else "handed-off", v, f.job, index=f.index, at=at[1])]
-        if ev.kind == "done":
-            return self._operation_done(v, f, now_s)
-        return self._failed(v, ev, now_s)
+    def _took_off(self, vehicle: str, flight: Flight, now_s: float) -> None:
+        """``vehicle`` is first seen flying ``flight``'s mission at ``now_s``."""
+        run = self.run
+        flight.mission_start_s = now_s
+        if flight.planned_takeoff_s is not None:  # started by a Start: the arm-and-start, measured
+            self.timetable.link.starts_s.append(now_s - flight.watch.started_s)
+        run.store.log("took-off", now_s, vehicle, flight.job, index=flight.index, planned_s=flight.planned_takeoff_s)
+        if run.slots is not None:
+            run.slots.started(vehicle, flight.watch.leg, now_s)
 
-    def _operation_done(self, v: str, f: Flight, now_s: float) -> list[Action]:
-        del self.flights[v]
-        self.tt_dirty = True  # its parcel is down, its drone home: what waited on them can be planned
-        if self.slots is not None:
-            self.slots.end(v, now_s)
-        s = self.snaps.get(v)
-        missed = f.watch.missed_grab
-        energy = None if s is None or s.energy_j is None or f.energy0_j is None else s.energy_j - f.energy0_j
-        flown_from = f.mission_start_s if f.mission_start_s is not None else f.watch.started_s
-        self.store.log("operation-done", now_s, v, f.job, index=f.index, start_s=f.watch.started_s,
-                       battery_pct=s.battery_pct if s else None, energy_used_j=energy, missed_grab=missed,
-                       planned_s=f.watch.leg.duration_s, planned_j=f.watch.leg.energy_j,
-                       mission_start_s=f.mission_start_s, flown_s=now_s - flown_from)
-        out = [self._note("operation-done", v, f.job, index=f.index, missed_grab=missed)]
+    def _leg_event(self, vehicle: str, flight: Flight, leg_event: LegEvent, now_s: float) -> list[Action]:
+        run = self.run
+        operation = run.table.operations[flight.op]
+        if leg_event.kind == "grabbed":
+            run.store.record_custody(flight.job, "drone", vehicle, leg_event.position, now_s, "grabbed")
+            return [run.note("grabbed", vehicle, flight.job, index=flight.index)]
+        if leg_event.kind == "released":
+            final = operation.dropoff_station is None
+            if final:
+                at = ("destination", flight.job)
+            else:
+                at = ("station", f"s{run.instance.model.stations[operation.dropoff_station].id}")
+            run.store.finish_operation(flight.job, flight.index, vehicle, now_s, at, run.spots.dropoff(flight.op),
+                                       final)
+            return [run.note("delivered" if final else "handed-off", vehicle, flight.job, index=flight.index,
+                             at=at[1])]
+        if leg_event.kind == "done":
+            return self._operation_done(vehicle, flight, now_s)
+        return self._failed(vehicle, leg_event, now_s)
+
+    def _operation_done(self, vehicle: str, flight: Flight, now_s: float) -> list[Action]:
+        run = self.run
+        del run.flights[vehicle]
+        self.timetable.dirty = True  # its parcel is down, its drone home: what waited on them can be planned
+        if run.slots is not None:
+            run.slots.end(vehicle, now_s)
+        snap = run.snaps.get(vehicle)
+        missed = flight.watch.missed_grab
+        if snap is None or snap.energy_j is None or flight.energy0_j is None:
+            energy_j = None
+        else:
+            energy_j = snap.energy_j - flight.energy0_j
+        began_s = flight.began_s(otherwise_s=flight.watch.started_s)
+        run.store.log("operation-done", now_s, vehicle, flight.job, index=flight.index, start_s=flight.watch.started_s,
+                      battery_pct=snap.battery_pct if snap else None, energy_used_j=energy_j, missed_grab=missed,
+                      planned_s=flight.watch.leg.duration_s, planned_j=flight.watch.leg.energy_j,
+                      mission_start_s=flight.mission_start_s, flown_s=now_s - began_s)
+        out = [run.note("operation-done", vehicle, flight.job, index=flight.index, missed_grab=missed)]
         if missed:
-            self.store.fail_operation(f.job, f.index, v, now_s, "grab missed: no parcel in reach", keep_drone=True)
-            attempts = sum(1 for e in self.store.events("operation-failed") if e["job"] == f.job
-                           and e["index"] == f.index)
-            if attempts >= self.options.max_attempts:
-                out += self.lose(f.job, f"grab missed {attempts} times", now_s)
+            run.store.fail_operation(flight.job, flight.index, vehicle, now_s, "grab missed: no parcel in reach",
+                                     keep_drone=True)
+            attempts = sum(1 for e in run.store.events("operation-failed")
+                           if e["job"] == flight.job and e["index"] == flight.index)
+            if attempts >= run.options.max_attempts:
+                out += self.recovery.lose(flight.job, f"grab missed {attempts} times", now_s)
         return out
 
-    def _failed(self, v: str, ev: LegEvent, now_s: float) -> list[Action]:
-        return self.vehicle_failed(v, ev.kind, ev.detail, ev.position, now_s)
+    def _failed(self, vehicle: str, leg_event: LegEvent, now_s: float) -> list[Action]:
+        return self.recovery.vehicle_failed(vehicle, leg_event.kind, leg_event.detail, leg_event.position, now_s)
 
-    def _io_done(self, e: IoDone, now_s: float) -> list[Action]:
-        if e.kind == "upload" and e.vehicle in self.uploading:
-            return self.upload_answered(e.vehicle, e.error, now_s)
-        f = self.flights.get(e.vehicle)
-        if f is None:
+    def _io_done(self, done: IoDone, now_s: float) -> list[Action]:
+        run = self.run
+        if done.kind == "upload" and done.vehicle in self.timetable.uploading:
+            return self.departures.upload_answered(done.vehicle, done.error, now_s)
+        flight = run.flights.get(done.vehicle)
+        if flight is None:
             return []
-        if e.kind == "readback":
-            return self.reattach(e, f, now_s)
-        if e.error is not None:
-            return self._failed(e.vehicle, LegEvent("upload-failed", self._position(e.vehicle), e.error), now_s)
-        f.uploading = False
+        if done.kind == "readback":
+            return self.recovery.reattach(done, flight, now_s)
+        if done.error is not None:
+            failed = LegEvent("upload-failed", run.position(done.vehicle), done.error)
+            return self._failed(done.vehicle, failed, now_s)
+        flight.uploading = False
         return []
 
     # ---- dispatching ----------------------------------------------------------------------------------
     def _tick(self, now_s: float) -> list[Action]:
-        if self.done:
+        """Zone windows, carriers at rest, the airspace's progress, the timetable's take-offs, then the
+        vehicles on the ground: a lost link takes one out, the first-come path flies what is left; the
+        run ends when every parcel is delivered or lost and nothing flies (never when serving)."""
+        run = self.run
+        if run.done:
             return []
         out: list[Action] = []
-        out += self.apply_zone_windows(now_s)
-        out += self.settle_timeouts(now_s)
-        if self.slots is not None:
-            for v, f in self.flights.items():
-                if f.mission_start_s is not None:
-                    self.slots.progress(v, now_s, now_s - f.mission_start_s)
-        vehicles = self.store.vehicles()
-        rows = self.store.operations(legs=False)
-        jobs = self.store.jobs()
-        if self.tt_phase != "off":
-            out += self.departures_tick(now_s, vehicles, rows, jobs)
-            rows, jobs = self.store.operations(legs=False), self.store.jobs()
-        heads = queue_heads(rows, jobs)
-        planned = 0  # legs planned (and reserved) this tick: at most one, so the loop keeps turning
-        for v, d in sorted(self.drone_of.items(), key=lambda kv: kv[1]):
-            if vehicles[v]["status"] == "out" or v in self.flights or v in self.settling:
-                continue
-            s = self.snaps.get(v)
-            if s is None:
-                continue
-            if s.silent_s > self.options.link_timeout_s:
-                out += self.vehicle_failed(v, "link-lost", f"nothing heard for {s.silent_s:.1f} s",
-                                               s.position, now_s)
-                rows, jobs = self.store.operations(legs=False), self.store.jobs()
-                heads = queue_heads(rows, jobs)
-                continue
-            if not (s.on_ground and not s.armed):
-                continue
-            head = heads.get(v)
-            if self.tt_phase != "off" and (head is None or (head["job"], head["index"]) not in self.unplannable):
-                continue  # the timetable flies it (departures_tick)
-            if head is not None and self._ready(head, rows) and (planned < 1 or v in self.reserved):
-                planned += v not in self.reserved
-                actions = self._launch(v, d, head, now_s)
-                out += actions
-                if any(isinstance(a, Notify) and a.kind == "failure" for a in actions):  # a leg refused
-                    rows, jobs = self.store.operations(legs=False), self.store.jobs()
-                    heads = queue_heads(rows, jobs)
-        if not self.options.serve and not self.flights and not self.settling and all(
-                j["status"] in ENDED for j in self.store.jobs().values()):
-            self.store.finish(now_s)
-            self.done = True
+        out += self.recovery.apply_zone_windows(now_s)
+        out += self.recovery.settle_timeouts(now_s)
+        if run.slots is not None:
+            for vehicle, flight in run.flights.items():
+                if flight.mission_start_s is not None:
+                    run.slots.progress(vehicle, now_s, now_s - flight.mission_start_s)
+        vehicles = run.store.vehicles()
+        rows = run.store.operations(legs=False)
+        jobs = run.store.jobs()
+        if self.timetable.on:
+            out += self.departures.tick(now_s, vehicles, rows, jobs)
+            rows = run.store.operations(legs=False)
+            jobs = run.store.jobs()
+        out += self._on_the_ground(now_s, vehicles, rows, jobs)
+        if not run.options.serve and not run.flights and not run.settling and all(
+                j["status"] in ENDED for j in run.store.jobs().values()):
+            run.store.finish(now_s)
+            run.done = True
         return out
 
-    def _ready(self, row: dict[str, Any], rows: list[dict[str, Any]]) -> bool:
-        done = sum(1 for r in rows if r["job"] == row["job"] and r["status"] == "done")
-        c = self.store.custody(row["job"])
-        return done == row["index"] and (c is None or c.kind != "drone")
-
-    def _launch(self, v: str, d: int, row: dict[str, Any], now_s: float) -> list[Action]:
-        key = (row["job"], int(row["index"]))
-        booked = self.reserved.get(v)
-        if booked is None and v in self.held and now_s < self.held[v][1]:
-            return []  # the airspace was full: wait before asking again
-        if booked is None or booked[0] != key:
-            if booked is not None and self.slots is not None:  # its queue changed while it was held
-                self.slots.end(v, now_s)
-            try:
-                leg, start_s, note = self._plan_flight(v, d, row, now_s)
-            except PlanningError as exc:  # no one can fly it: the parcel stays where it is
-                return self.lose(row["job"], f"leg {row['index']} cannot be planned: {exc}", now_s)
-            except AirspaceError as exc:  # nothing free within the longest hold: try again later
-                self.held[v] = (self.held.get(v, (now_s, 0.0))[0], now_s + 10.0)
-                return [self._note("airspace-full", v, row["job"], index=row["index"], reason=str(exc))]
-            self.reserved[v] = (key, leg, start_s)
-            if note is not None:
-                self.store.log("intent-reserved", now_s, v, row["job"], index=row["index"], **note)
-        _, leg, start_s = self.reserved[v]
-        charge = self._charge_wait_s(v, leg)
-        if charge > 0:  # the pack is short of the leg and its reserve: charge, then reserve again
-            del self.reserved[v]
-            if self.slots is not None:
-                self.slots.end(v, now_s)
-            self.held[v] = (self.held.get(v, (now_s, 0.0))[0], now_s + charge)
-            return []
-        if start_s > now_s + 1e-6:
-            if v not in self.held:
-                self.held[v] = (now_s, start_s)
-                self.store.log("hold", now_s, v, row["job"], index=row["index"], until_s=start_s)
-                return [self._note("hold", v, row["job"], index=row["index"], until_s=start_s)]
-            return []
-        refused = self.remote_id_refusal(v, row["job"], int(row["index"]), now_s)
-        if refused is not None:
-            return refused
-        del self.reserved[v]
-        hold = self.held.pop(v, None)
-        s = self.snaps[v]
-        op = self.op_id(row["job"], row["index"])
-        home = self.spots.home(d)
-        self.store.start_operation(row["job"], row["index"], v, now_s, leg.to_json(), battery_pct=s.battery_pct,
-                                   energy_j=s.energy_j, planned_j=leg.energy_j, planned_s=leg.duration_s,
-                                   length_m=leg.length_m, hold_s=0.0 if hold is None else now_s - hold[0])
-        self.flights[v] = Flight(op, row["job"], row["index"], self._watch(leg, home, now_s), energy0_j=s.energy_j)
-        fence = rally = None
-        if self.options.upload_fence and v not in self.fence_sent:
-            fence = fence_from_world(self.world)
-            rally = rally_items([st.position for st in self.instance.model.stations], self.world.origin)
-            self.fence_sent.add(v)
-        self.loaded.pop(v, None)  # another mission on board
-        return [self._note("operation-started", v, row["job"], index=row["index"], planned_duration_s=leg.duration_s),
-                Upload(v, leg.items, fence, rally)]
-
-    def _plan_flight(self, v: str, d: int, row: dict[str, Any], now_s: float) -> tuple[Leg, float, dict | None]:
-        """(leg, take-off time, what was reserved): planned, and reserved in the airspace when there is one."""
-        op = self.op_id(row["job"], row["index"])
-        home = self.spots.home(d)
-        stops = [(self.spots.pickup(op, self.store.custody(row["job"])), mavlink.GRIPPER_ACTION_GRAB),
-                 (self.spots.dropoff(op), mavlink.GRIPPER_ACTION_RELEASE)]
-
-        build = self.leg_builder(home, stops)
-        if self.slots is None:
-            leg = build(self.options.cruise_alt_m)
-            return leg, self.reserve(v, leg, now_s), None
-        leg, r = self.slots.reserve(v, f"s{self.instance.model.stations[self.vehicles[d].station].id}", build,
-                                    self.options.cruise_alt_m, now_s)
-        return leg, r.start_s, {"intent": r.intent_id, "start_s": r.start_s, "cruise_alt_m": r.cruise_alt_m,
-                                "resolution": r.resolution, "hold_s": r.hold_s}
-
-    def reserve(self, vehicle: str, leg: Leg, now_s: float) -> float:
-        """Without an airspace model (``options.airspace`` off): when ``vehicle`` may take off with
-        ``leg``, seconds; ``now_s``, at once."""
-        return now_s
-
-    # ---- reading --------------------------------------------------------------------------------------
-    def _position(self, v: str) -> tuple[float, float, float] | None:
-        s = self.snaps.get(v)
-        return None if s is None else s.position
-
-    def _note(self, kind: str, v: str | None, job: str | None, **data: Any) -> Notify:
-        t = data.pop("t_s", None)
-        return Notify(kind, {"t_s": t if t is not None else self.clock_s, "vehicle": v, "job": job, **data})
-
-    clock_s: float = 0.0
-
-    def status(self) -> dict[str, int]:
-        """Counts for a live display: parcels delivered, lost, in a gripper, waiting; drones flying, held, out."""
-        jobs = self.store.jobs()
-        carried = sum(1 for j in jobs if (c := self.store.custody(j)) is not None and c.kind == "drone"
-                      and jobs[j]["status"] == "in_transit")
-        active = [j for j in jobs.values() if j["status"] in ("pending", "in_transit")]
-        return {"delivered": sum(j["status"] == "delivered" for j in jobs.values()),
-                "lost": sum(j["status"] == "lost" for j in jobs.values()), "carried": carried,
-                "waiting": len(active) - carried, "parcels": len(jobs), "flying": len(self.flights),
-                "held": len(self.held), "out": sum(v["status"] == "out" for v in self.store.vehicles().values())}
+    def _on_the_ground(self, now_s: float, vehicles: dict, rows: list[dict], jobs: dict) -> list[Action]:
+        """Each vehicle idle on the ground, in drone order: out if its link is lost, else its next leg by
+        the first-come path (unless the timetable flies it); at most one leg newly planned a tick, so
+        the loop keeps turning."""
+        run = self.run
+        out: list[Action] = []
+        heads = queue_heads(rows, jobs)
+        planned = 0
+        for vehicle in sorted(run.drone_of, key=run.drone_of.get):
+            if vehicles[vehicle]["status"] == "out" or vehicle in run.flights or vehicle in run.settling:
+                continue
+            snap = run.snaps.get(vehicle)
+            if snap is None:
+                continue
+            if snap.silent_s > run.options.link_timeout_s:
+                out += self.recovery.vehicle_failed(vehicle, "link-lost", f"nothing heard for {snap.silent_s:.1f} s",
+                                                    snap.position, now_s)
+                rows, jobs = run.store.operations(legs=False), run.store.jobs()
+                heads = queue_heads(rows, jobs)
+                continue
+            if not (snap.on_ground and not snap.armed):
+                continue
+            head = heads.get(vehicle)
+            if self.timetable.on and (head is None or (head["job"], head["index"]) not in self.timetable.unplannable):
+                continue  # the timetable flies it (Departures.tick)
+            if head is not None and run.ready(head, rows) and (planned < 1 or vehicle in run.reserved):
+                planned += vehicle not in run.reserved
+                actions = self.first_come.launch(vehicle, head, now_s)
+                out += actions
+                if any(isinstance(a, Notify) and a.kind == "failure" for a in actions):  # a leg refused
+                    rows, jobs = run.store.operations(legs=False), run.store.jobs()
+                    heads = queue_heads(rows, jobs)
+        return out

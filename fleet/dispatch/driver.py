@@ -277,11 +277,9 @@ class Dispatcher(Inbox):
                 next_status = time.monotonic() + self.options.status_every_s
             time.sleep(self.poll_s)
         if not core.done and not self._stop.is_set():
-            from fleet.dispatch.recovery import lose
-
             for jid, j in core.store.jobs().items():
                 if j["status"] not in ("delivered", "lost"):
-                    self._execute(lose(core, jid, "the run ended before it was delivered", self.links.clock_s()))
+                    self._execute(core.lose(jid, "the run ended before it was delivered", self.links.clock_s()))
             core.store.finish(self.links.clock_s())
         self._drain_inbox()
         self._save_tracks()

@@ -1,7 +1,8 @@
 """A timetabled leg that cannot take off on time: its new slot, and the later legs that give theirs up.
 
-Methods of :class:`LateLegs`, a base of :class:`~fleet.dispatch.departures.Departures` (the state lives
-on the core). A leg is late when it cannot take off within half of ``intent_slack_s`` of its slot
+:class:`LateLegs`, an object over the run state and the timetable that
+:class:`~fleet.dispatch.departures.Departures` asks when a leg is late. A leg is late when it cannot
+take off within half of ``intent_slack_s`` of its slot
 (every intent carries that early/late margin): its drone landed late, its parcel came late, its upload
 was slow. Its intent is ended and it is reserved again, from the moment it can leave:
 
@@ -26,8 +27,11 @@ from __future__ import annotations
 
 from fleet.airspace import IntentState
 from fleet.dispatch.airspace import AirspaceError
+from fleet.dispatch.leg_planning import LegPlanning
 from fleet.dispatch.operation import Leg
-from fleet.dispatch.timetable import Planned
+from fleet.dispatch.run_state import RunState
+from fleet.dispatch.run_timetable import Timetable
+from fleet.dispatch.timetable import LegSlot, Planned
 
 __all__ = ["LateLegs", "LATE_S"]
 
@@ -35,54 +39,71 @@ LATE_S = 1.0  # a hold shorter than this is not logged as one
 
 
 class LateLegs:
-    """See the module docstring."""
+    """See the module docstring: ``run``, the run; ``timetable``, its entries; ``legs``, how a leg is
+    planned and reserved."""
 
-    def late_take_off(self, v: str, e: Planned, now_s: float, lead: float) -> bool:
-        """Leg ``e`` of ``v``, due to be started ``lead`` seconds before it takes off, is late at
-        ``now_s``: reserve it again (module docstring); True when it may take off at once."""
-        late = now_s + lead - e.start_s
-        if e.intent is not None and self.slots is not None:
-            self.slots.air.end(e.intent, now_s)
+    def __init__(self, run: RunState, timetable: Timetable, legs: LegPlanning) -> None:
+        self.run = run
+        self.timetable = timetable
+        self.legs = legs
+
+    def late_take_off(self, vehicle: str, entry: Planned, now_s: float, lead_s: float) -> bool:
+        """Leg ``entry`` of ``vehicle``, due to be started ``lead_s`` seconds before it takes off, is late
+        at ``now_s``: reserve it again (module docstring); True when it may take off at once."""
+        run = self.run
+        leaves_s = now_s + lead_s
+        late_s = leaves_s - entry.start_s
+        if entry.intent is not None and run.slots is not None:
+            run.slots.air.end(entry.intent, now_s)
             try:
-                leg, start, intent, resolution = self._late_slot(v, e, now_s + lead, now_s)
+                slot = self._late_slot(vehicle, entry, leaves_s, now_s)
             except AirspaceError:  # nothing free within the longest hold: the first-come path retries
-                e.intent = None
-                self.drop_entries([e.key], now_s)
-                self.unplannable.add(e.key)
+                entry.intent = None
+                self.timetable.drop([entry.key], now_s)
+                self.timetable.unplannable.add(entry.key)
                 return False
-            e.intent, e.resolution = intent, resolution
-            if leg.items != e.leg.items:  # another layer: the mission on board is not this one
-                e.leg = leg
-                self.onboard.pop(v, None)
+            entry.intent = slot.intent
+            entry.resolution = slot.resolution
+            if slot.leg.items != entry.leg.items:  # another layer: the mission on board is not this one
+                entry.leg = slot.leg
+                self.timetable.onboard.pop(vehicle, None)
+            start_s = slot.start_s
         else:
-            start = self.reserve(v, e.leg, now_s + lead)
-        e.earliest_s, e.start_s = now_s + lead, start
-        self.store.log("late", now_s, v, e.job, index=e.index, late_s=late, new_start_s=start,
-                       cruise_alt_m=e.leg.cruise_alt_m)
-        return start <= now_s + lead + LATE_S and self.onboard.get(v) == e.key
+            start_s = self.legs.slot_without_airspace(vehicle, entry.leg, leaves_s)
+        entry.earliest_s = leaves_s
+        entry.start_s = start_s
+        run.store.log("late", now_s, vehicle, entry.job, index=entry.index, late_s=late_s, new_start_s=start_s,
+                      cruise_alt_m=entry.leg.cruise_alt_m)
+        return start_s <= leaves_s + LATE_S and self.timetable.onboard.get(vehicle) == entry.key
 
-    def _late_slot(self, v: str, e: Planned, earliest: float, now_s: float) -> tuple[Leg, float, str | None, str]:
-        """A new slot for late leg ``e`` (its intent ended) from ``earliest``: (leg, take-off, intent,
-        resolution), by the module's two rules."""
-        later = self._later_entries(v, e)
-        got = self._reserve(v, lambda alt, leg=e.leg: leg, e.leg.cruise_alt_m, earliest, layers=False,
-                            max_hold_s=self.slots.max_hold_s, ignore=later)
-        if got is None:
-            return self._plan_leg(e.job, e.index, v, earliest + self.link.upload_s())
-        moved = self.slots.air.in_the_way(got[2], later)
+    def _late_slot(self, vehicle: str, entry: Planned, earliest_s: float, now_s: float) -> LegSlot:
+        """A new slot for late leg ``entry`` (its intent ended) from ``earliest_s``, by the module's two rules."""
+        later = self._later_entries(vehicle, entry)
+        on_board = entry.leg
+
+        def the_leg_on_board(cruise_alt_m: float) -> Leg:  # at its own layer only (layers=False)
+            return on_board
+
+        slot = self.legs.reserve(vehicle, the_leg_on_board, on_board.cruise_alt_m, earliest_s, layers=False,
+                                 max_hold_s=self.run.slots.max_hold_s, ignore=later)
+        if slot is None:
+            return self.legs.plan(entry.job, entry.index, vehicle, earliest_s + self.timetable.link.upload_s())
+        moved = self.run.slots.air.in_the_way(slot.intent, later)
         if moved:  # every later leg planned again, in queue order, after this one (module docstring)
-            self.store.log("bumped", now_s, v, e.job, index=e.index, hold_s=got[1] - earliest,
-                           legs=[f"{later[i].job}.{later[i].index}" for i in moved], replanned=len(later))
-            self.drop_entries([x.key for x in later.values()], now_s)
-        return got
+            self.run.store.log("bumped", now_s, vehicle, entry.job, index=entry.index,
+                               hold_s=slot.start_s - earliest_s,
+                               legs=[f"{later[i].job}.{later[i].index}" for i in moved], replanned=len(later))
+            self.timetable.drop([x.key for x in later.values()], now_s)
+        return slot
 
-    def _later_entries(self, v: str, e: Planned) -> dict[str, Planned]:
-        """The timetable's legs of other drones, by intent, that take off after ``e``'s slot and are
+    def _later_entries(self, vehicle: str, entry: Planned) -> dict[str, Planned]:
+        """The timetable's legs of other drones, by intent, that take off after ``entry``'s slot and are
         not flown yet (reserved, Accepted; their drone may be flying its leg before): those a late
-        ``e`` may take the airspace from."""
+        ``entry`` may take the airspace from."""
+        air = self.run.slots.air
         out = {}
-        for x in self.timetable.values():
-            if (x.intent is not None and x.vehicle != v and x.start_s > e.start_s
-                    and self.slots.air.intent(x.intent).state is IntentState.ACCEPTED):
-                out[x.intent] = x
+        for other in self.timetable.entries.values():
+            if (other.intent is not None and other.vehicle != vehicle and other.start_s > entry.start_s
+                    and air.intent(other.intent).state is IntentState.ACCEPTED):
+                out[other.intent] = other
         return out

@@ -45,7 +45,7 @@ from planner.cost import EnergyCost
 from planner.free_space import track_defect
 from planner.kinematics import DEFAULT_KINEMATICS, Kinematics
 
-__all__ = ["Leg", "build_leg", "LegWatch", "LegEvent", "Flight", "FAILURE_WORDS"]
+__all__ = ["Leg", "build_leg", "LegBuilder", "LegWatch", "LegEvent", "Flight", "FAILURE_WORDS"]
 
 FAILURE_WORDS = (("motor", "motor"), ("battery", "battery"), ("fence", "fence-breach"), ("crash", "crash"),
                  ("gps", "gps-loss"))
@@ -170,6 +170,31 @@ def build_leg(world: World, start: Sequence[float], home: Sequence[float],
               tl.duration_s, flight_energy_j(tl, kin), float(cruise_alt_m), tl)
     cache[memo] = leg
     return leg
+
+
+@dataclass(frozen=True, eq=False)
+class LegBuilder:
+    """The leg from the ground at ``home`` through ``stops`` ((ground point, gripper action)) and back
+    to ``home``, as a function of its cruise altitude (ENU metres): what the airspace tries layer by
+    layer (:meth:`fleet.dispatch.airspace.FlightSlots.reserve` calls it and reads :meth:`lower_bound_s`).
+    The other fields are :func:`build_leg`'s; ``path_cache`` the run's planner cache."""
+
+    world: World
+    home: Sequence[float]
+    stops: Sequence[tuple[Sequence[float], int]]
+    speed_mps: float
+    clearance_m: float
+    cost: EnergyCost
+    path_cache: dict | None = None
+
+    def __call__(self, cruise_alt_m: float) -> Leg:
+        return build_leg(self.world, self.home, self.home, self.stops, airborne=False, cruise_alt_m=cruise_alt_m,
+                         speed_mps=self.speed_mps, clearance_m=self.clearance_m, cost=self.cost,
+                         path_cache=self.path_cache)
+
+    def lower_bound_s(self, cruise_alt_m: float) -> float:
+        """Seconds the leg at ``cruise_alt_m`` cannot beat (:func:`leg_lower_bound_s`)."""
+        return leg_lower_bound_s(self.home, self.stops, cruise_alt_m)
 
 
 def leg_lower_bound_s(home: Sequence[float], stops: Sequence[tuple[Sequence[float], int]], cruise_alt_m: float,
@@ -321,3 +346,14 @@ class Flight:
     energy0_j: float | None = None
     mission_start_s: float | None = None  # when the vehicle was first seen flying this mission
     planned_takeoff_s: float | None = None  # its slot in the timetable (started by a Start: upload done ahead)
+
+    def began_s(self, otherwise_s: float) -> float:
+        """When this flight began, seconds on the dispatcher's clock: the moment its vehicle was first
+        seen flying the mission (:attr:`mission_start_s`, 0.0 included); ``otherwise_s`` while it has
+        not been seen flying yet (uploading, or started and not yet off the ground).
+
+        A method and not a property because what a flight not yet flying stands for depends on the
+        question: the timetable plans with its take-off one measured arm-and-start from now, a pack
+        forecast and the timetable's end count it from now, and a leg that ends without ever having been
+        seen flying is counted from its start (``watch.started_s``). Each caller names its own."""
+        return self.mission_start_s if self.mission_start_s is not None else otherwise_s

@@ -29,6 +29,7 @@ from __future__ import annotations
 import statistics
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 from fleet.airspace import AirspaceError
 from fleet.dispatch.operation import Leg
@@ -36,7 +37,7 @@ from fleet.schedule import Schedule
 from planner import PlanningError
 
 __all__ = ["Planned", "LinkTimes", "Batteries", "fly_on_paper", "release_s", "round_trips", "Key", "queue_ranks",
-           "TIE_S"]
+           "TIE_S", "LegSlot"]
 
 Key = tuple[str, int]  # (job id, operation index within the job)
 
@@ -185,9 +186,20 @@ class Batteries:
         self.set(vehicle, self.at(vehicle, start_s) - joules, end_s)
 
 
-#: (job, index, vehicle, earliest take-off s) -> (leg, take-off s, intent id, resolution); raises
+class LegSlot(NamedTuple):
+    """A leg planned and reserved: flown as ``leg``, taking off at ``start_s``; ``intent``: its
+    operational intent (None without an airspace), ``resolution``: how the airspace fitted it in
+    ("none", "altitude", "hold")."""
+
+    leg: Leg
+    start_s: float
+    intent: str | None
+    resolution: str
+
+
+#: (job, index, vehicle, earliest take-off s) -> its LegSlot (or a tuple of the same four); raises
 #: PlanningError (no path) or AirspaceError (no slot)
-PlanLeg = Callable[[str, int, str, float], tuple[Leg, float, str | None, str]]
+PlanLeg = Callable[[str, int, str, float], LegSlot | tuple[Leg, float, str | None, str]]
 
 
 def fly_on_paper(order: Iterable[tuple[str, int, str]], plan_leg: PlanLeg, *, free_s: dict[str, float],

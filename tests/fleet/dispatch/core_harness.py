@@ -160,7 +160,7 @@ class ToyFleet:
         return follow
 
     def _planned_s(self, a: Upload) -> float:
-        legs = [e.leg for e in self.core.timetable.values()] + [f.watch.leg for f in self.core.flights.values()]
+        legs = [e.leg for e in self.core.timetable.entries.values()] + [f.watch.leg for f in self.core.flights.values()]
         return next((leg.duration_s for leg in legs if leg.items == a.items), len(a.items))
 
     def due(self, now_s: float) -> list[IoDone]:

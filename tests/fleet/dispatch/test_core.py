@@ -124,7 +124,7 @@ def test_resume_after_kill_follows_the_flight_under_way(tmp_path):
         if not mid and core.store.jobs()["p1"]["handoffs"] >= 1 and any(
                 (c := core.store.custody(j)) is not None and c.kind == "drone" for j in ("p1", "p2")):
             mid["t"] = now
-            core.done = True  # stop the loop here: nothing else is written (as under kill -9)
+            core.run.done = True  # stop the loop here: nothing else is written (as under kill -9)
 
     t = run(core, fleet, hook=kill_when_carrying)
     flying = {r["drone"] for r in core.store.operations() if r["status"] == "active"}
@@ -178,7 +178,7 @@ def test_a_leg_waits_for_its_parcel_and_for_its_take_off_slot(tmp_path):
     core, fleet = new_core(tmp_path, airspace=False)
     slot = 25.0
     held = next(r for r in core.store.operations() if r["job"] == "p2" and r["index"] == 0)["drone"]
-    core.reserve = lambda v, leg, now: max(now, slot) if v == held else now  # the airspace's answer
+    core.legs.slot_without_airspace = lambda v, leg, now: max(now, slot) if v == held else now  # the airspace's answer
     run(core, fleet)
     _assert_precedence(core)  # hand-off legs waited for the parcel
     holds = _events(core, "hold")
