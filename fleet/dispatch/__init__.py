@@ -4,8 +4,16 @@ Modules by concern (imports flow down this list, never up):
 
 * :mod:`~fleet.dispatch.driver` - :class:`Dispatcher`, the one event loop over the vehicle links, and
   the API (``run``, ``submit``, ``add_no_fly``, ``status``, ``stop``, ``resume``);
-* :mod:`~fleet.dispatch.core` - the sans-I/O core: ``handle(event, now_s) -> actions`` plus store writes;
+* :mod:`~fleet.dispatch.core` - the sans-I/O core: ``handle(event, now_s) -> actions`` plus store writes,
+  composed of the collaborators below;
+* :mod:`~fleet.dispatch.departures` (with :mod:`~fleet.dispatch.late_legs`) - the take-offs by the
+  timetable; :mod:`~fleet.dispatch.first_come` - the first-come path;
+* :mod:`~fleet.dispatch.take_off` - the one take-off of both paths;
 * :mod:`~fleet.dispatch.recovery` - failures, lost parcels, re-scheduling, resume, new orders and zones;
+* :mod:`~fleet.dispatch.leg_planning` - a leg built and reserved its take-off;
+* :mod:`~fleet.dispatch.run_timetable` - the run's timetable (entries, phase, link times);
+* :mod:`~fleet.dispatch.run_state` - the run's state in memory shared by the collaborators;
+* :mod:`~fleet.dispatch.timetable` - the rules the timetable and the prediction are planned by;
 * :mod:`~fleet.dispatch.assignment` - insertion and local search over the drones' queues;
 * :mod:`~fleet.dispatch.operation` - one leg: its mission built once, and :class:`LegWatch`;
 * :mod:`~fleet.dispatch.parcels` - pickup and drop-off spots, where a fallen parcel lies;

@@ -434,8 +434,8 @@ class DispatchCore:
             if snap.silent_s > run.options.link_timeout_s:
                 out += self.recovery.vehicle_failed(vehicle, "link-lost", f"nothing heard for {snap.silent_s:.1f} s",
                                                     snap.position, now_s)
-                rows, jobs = run.store.operations(legs=False), run.store.jobs()
-                heads = queue_heads(rows, jobs)
+                rows = run.store.operations(legs=False)
+                heads = queue_heads(rows, run.store.jobs())
                 continue
             if not (snap.on_ground and not snap.armed):
                 continue
@@ -447,6 +447,6 @@ class DispatchCore:
                 actions = self.first_come.launch(vehicle, head, now_s)
                 out += actions
                 if any(isinstance(a, Notify) and a.kind == "failure" for a in actions):  # a leg refused
-                    rows, jobs = run.store.operations(legs=False), run.store.jobs()
-                    heads = queue_heads(rows, jobs)
+                    rows = run.store.operations(legs=False)
+                    heads = queue_heads(rows, run.store.jobs())
         return out

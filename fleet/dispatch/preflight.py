@@ -28,7 +28,7 @@ from typing import Any
 from pymavlink.dialects.v20 import common as mavlink
 
 from fleet.dispatch.airspace import flight_slots
-from fleet.dispatch.operation import Leg, build_leg, leg_lower_bound_s
+from fleet.dispatch.operation import LegBuilder
 from fleet.dispatch.options import DispatchOptions
 from fleet.dispatch.parcels import Spots
 from fleet.dispatch.timetable import Batteries, LinkTimes, fly_on_paper, queue_ranks
@@ -56,16 +56,12 @@ def predict(world: World, instance: Instance, schedule: Schedule, vehicles: Mapp
     station_of = {spec.id: spec.station for spec in vehicles.values()}
     drone_of = {spec.id: d for d, spec in vehicles.items()}
 
-    def builder(job: str, index: int, vehicle: str):
+    def builder(job: str, index: int, vehicle: str) -> LegBuilder:
         op = by_key[(job, index)].op
         home = spots.home(drone_of[vehicle])
         stops = [(spots.pickup(op), mavlink.GRIPPER_ACTION_GRAB), (spots.dropoff(op), mavlink.GRIPPER_ACTION_RELEASE)]
-
-        def build(alt: float) -> Leg:
-            return build_leg(world, home, home, stops, airborne=False, cruise_alt_m=alt, speed_mps=o.speed_mps,
-                             clearance_m=o.clearance_m, cost=cost, path_cache=paths)
-        build.lower_bound_s = lambda alt: leg_lower_bound_s(home, stops, alt)
-        return build
+        return LegBuilder(world, home, stops, speed_mps=o.speed_mps, clearance_m=o.clearance_m, cost=cost,
+                          path_cache=paths)
 
     def need_j(job: str, index: int, vehicle: str) -> float:
         return builder(job, index, vehicle)(o.cruise_alt_m).energy_j
