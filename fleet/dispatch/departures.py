@@ -4,8 +4,8 @@ take off on time: :class:`Departures`, an object over the run state
 (:class:`~fleet.dispatch.run_timetable.Timetable`), composed into :class:`~fleet.dispatch.core.DispatchCore`.
 
 * **Warm-up.** At the first tick with every vehicle heard, each drone's first leg is planned and
-  reserved in queue order (as the prediction does) with the run's clock at ``t0``, and uploaded, one
-  vehicle at a time (uploads at once share the link and the loop: timed together they would say
+  reserved in queue order (as the prediction does) from the epoch (``Timetable.epoch_s``), and
+  uploaded, one vehicle at a time (uploads at once share the link and the loop: timed together they would say
   nothing of the one upload of a turn-round; 19 together took 65 s of the demo's clock), none
   started. Once every one of those uploads is answered (or ``warmup_s`` has passed) the timetable
   is shifted by the time they took (every intent re-issued: the same flights, later), the

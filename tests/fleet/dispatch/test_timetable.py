@@ -8,6 +8,7 @@ from __future__ import annotations
 from core_harness import new_core, run
 
 from fleet.dispatch.late_legs import LATE_S
+from fleet.dispatch.operation import Flight
 from fleet.dispatch.report import build_report
 from fleet.dispatch.timetable import LinkTimes, fly_on_paper, round_trips
 
@@ -176,3 +177,19 @@ def test_a_drone_short_of_charge_waits_on_its_pad_until_its_pack_holds_the_leg(t
     offs = {(e["job"], e["index"]): e for e in _takeoffs(core)}
     charge_s = (need - 10.0) / 100.0 * o.battery_j / o.charge_w
     assert offs[(first["job"], 0)]["planned_s"] >= charge_s - 2.0
+
+
+def test_a_flight_that_took_off_at_zero_counts_from_zero_in_the_timetables_end(tmp_path):
+    # "when did this flight begin" once read (mission_start_s or now_s): a take-off at 0.0 counted from now
+    core, _ = new_core(tmp_path)
+    row = next(r for r in core.store.operations() if r["index"] == 0)
+    leg = core.legs.builder(row["job"], 0, row["drone"])(core.options.cruise_alt_m)
+    home = core.spots.home(core.drone_of[row["drone"]])
+    flight = Flight(core.op_id(row["job"], 0), row["job"], 0, core.run.watch(leg, home, 0.0), uploading=False,
+                    mission_start_s=0.0)
+    core.run.flights[row["drone"]] = flight
+    now = leg.duration_s / 2
+    assert core.timetable.end_s(now) == leg.duration_s
+    assert flight.began_s(otherwise_s=now) == 0.0
+    flight.mission_start_s = None  # not seen flying yet: counted from now
+    assert core.timetable.end_s(now) == now + leg.duration_s
