@@ -10,6 +10,8 @@ Modules by concern (imports flow down this list, never up):
 * :mod:`~fleet.dispatch.operation` - one leg: its mission built once, and :class:`LegWatch`;
 * :mod:`~fleet.dispatch.parcels` - pickup and drop-off spots, where a fallen parcel lies;
 * :mod:`~fleet.dispatch.events` - the events in and actions out of the core;
+* :mod:`~fleet.dispatch.read_model` - the immutable read model the loop publishes each turn for other
+  threads (the HTTP service);
 * :mod:`~fleet.dispatch.store` - SQLite, the one source of truth;
 * :mod:`~fleet.dispatch.options` - options, the vehicle mapping, parcel spots;
 * :mod:`~fleet.dispatch.report` - ``report.json`` and the files of ``--out``, from the store alone.
@@ -33,11 +35,13 @@ from fleet.dispatch.events import (
 from fleet.dispatch.operation import Leg, LegWatch, build_leg
 from fleet.dispatch.options import DispatchError, DispatchOptions, RunFinished, assign_vehicles, parcel_spot
 from fleet.dispatch.parcels import home_pads
+from fleet.dispatch.read_model import ReadModel, StraightLegs
 from fleet.dispatch.store import Custody, DispatchStore, StoreError
 
 __all__ = [
     "Dispatcher", "DispatchCore", "DispatchOptions", "DispatchError", "RunFinished", "parcel_spot", "assign_vehicles",
     "home_pads",
+    "ReadModel", "StraightLegs",
     "DispatchStore", "StoreError", "Custody", "Leg", "LegWatch", "build_leg",
     "Snapshot", "Start", "IoDone", "NewOrder", "NewOrders", "CancelOrder", "NoFly", "Tick", "Upload", "ReadBack",
     "Notify",

@@ -46,6 +46,7 @@ from fleet.dispatch.inbox import Inbox
 from fleet.dispatch.options import DispatchOptions, RunFinished, assign_vehicles
 from fleet.dispatch.parcels import Spots
 from fleet.dispatch.preflight import predict, predicted_schedule
+from fleet.dispatch.read_model import Publisher, ReadModel
 from fleet.dispatch.store import DispatchStore
 from fleet.dispatch.vehicle_io import (
     BASIC_ID_RATE_HZ,
@@ -91,6 +92,11 @@ class Dispatcher(Inbox):
         self._own_links = links is None
         self._links_lock = threading.Lock()
         self.core: DispatchCore | None = None
+        #: the loop's state as of its last turn, for other threads (:mod:`fleet.dispatch.read_model`);
+        #: None until :meth:`run` has built the core
+        self.read_model: ReadModel | None = None
+        self._publisher = Publisher()
+        self._published = threading.Condition()  # notified at each publication (next_read_model)
         self.schedule: Schedule | None = None
         self._inbox: queue.Queue = queue.Queue()
         self._stop = threading.Event()
@@ -192,6 +198,12 @@ class Dispatcher(Inbox):
         """Where job ``job``'s parcel waits at its depot (ENU metres): place it there."""
         return (self.core.spots if self.core else self._spots).depot_spot(job)
 
+    def order_spot(self, job_id: str) -> tuple[float, float, float]:
+        """Where order ``job_id``'s parcel waits at its depot (ENU metres), by its id. For an ``on_event``
+        callback, which runs in the loop's thread, where an order just added is already known (the turn's
+        read model is published at its end); other threads read :attr:`read_model`'s ``depot_spot``."""
+        return self.core.spots.depot_spot(self.core.job_index[job_id])
+
     def pickup(self, op: int) -> tuple[float, float, float]:
         return (self.core.spots if self.core else self._spots).pickup(op)
 
@@ -247,6 +259,7 @@ class Dispatcher(Inbox):
         core = self.core
         self._loop_thread = threading.get_ident()
         self._epoch_unix_s = time.time() - self.links.clock_s()
+        self._publish()
         self._notify(Notify("schedule", {"t_s": self.links.clock_s(), "vehicle": None, "job": None,
                                          "operations": len(core.store.operations())}))
         self._wait_vehicles()
@@ -275,6 +288,7 @@ class Dispatcher(Inbox):
             if time.monotonic() >= next_status:
                 self._notify(Notify("status", {"t_s": self.links.clock_s(), **core.status()}))
                 next_status = time.monotonic() + self.options.status_every_s
+            self._publish()
             time.sleep(self.poll_s)
         if not core.done and not self._stop.is_set():
             from fleet.dispatch.recovery import lose
@@ -285,7 +299,26 @@ class Dispatcher(Inbox):
             core.store.finish(self.links.clock_s())
         self._drain_inbox()
         self._save_tracks()
+        self._publish()
         return self.summary()
+
+    def _publish(self) -> None:
+        """The turn's read model, swapped in by one assignment: a reader holds either the last or this."""
+        model = self._publisher.publish(self.core, self.links.clock_s(), self._epoch_unix_s)
+        with self._published:
+            self.read_model = model
+            self._published.notify_all()
+
+    def next_read_model(self, timeout_s: float = 10.0) -> ReadModel | None:
+        """The read model of a turn that ends after this call, from any thread but the loop's: where a
+        caller whose change the inbox has answered (a no-fly zone, orders) reads that change, since the
+        loop answers the inbox at the start of a turn and publishes at its end. After ``timeout_s``
+        (the loop busy, or stopped) the last one published."""
+        with self._published:
+            seen = self.read_model.turn if self.read_model is not None else -1
+            self._published.wait_for(lambda: self.read_model is not None and self.read_model.turn > seen,
+                                     timeout=timeout_s)
+            return self.read_model
 
     def _feed_snapshots(self) -> None:
         now = self.links.clock_s()

@@ -22,7 +22,9 @@ from __future__ import annotations
 
 import math
 import threading
+from collections.abc import Callable
 
+from fleet.dispatch import DispatchStore, ReadModel
 from fleet.jobs import Job, StationGraph, operations_for
 
 __all__ = ["QueueEstimate", "order_legs"]
@@ -38,18 +40,18 @@ def order_legs(graph: StationGraph, job: Job) -> tuple[list[float], float]:
 
 class QueueEstimate:
     """When each drone is free in the plan as last read from the store (see the module docstring).
-    ``core``: the running :class:`~fleet.dispatch.core.DispatchCore` (its table and vehicles are only
-    read)."""
+    ``read_model()``: the dispatcher's read model as last published (its table, job index, cells and
+    vehicles); ``store``: a connection of this estimate's own."""
 
-    def __init__(self, core, store) -> None:
-        self.core, self.store = core, store
+    def __init__(self, read_model: Callable[[], ReadModel], store: DispatchStore) -> None:
+        self.read_model, self.store = read_model, store
         self._lock = threading.Lock()
         self.free_s: dict[str, float] = {}  # vehicle -> end of its queue, s
 
     def refresh(self) -> None:
-        core = self.core
-        table, index = core.table, core.job_index
-        station = {spec.id: spec.station for spec in core.specs}
+        rm = self.read_model()
+        table, index = rm.table, rm.job_index
+        station = {spec.id: spec.station for spec in rm.specs}
         free: dict[str, float] = {}
         for o in self.store.operations(legs=False):
             v, j = o["drone"], index.get(o["job"])
@@ -72,9 +74,10 @@ class QueueEstimate:
     def start_s(self, depot_cell: int, now_s: float, ahead: int, slot_s: float) -> float:
         """When the first leg of an order from a depot in ``depot_cell`` may start, with ``ahead``
         orders before it not yet scheduled, each holding a drone ``slot_s`` seconds."""
-        stations = set(self.core.instance.model.cells[depot_cell].stations)
+        rm = self.read_model()
+        stations = set(rm.model.cells[depot_cell].stations)
         with self._lock:
-            free = sorted(max(now_s, self.free_s.get(s.id, now_s)) for s in self.core.specs if s.station in stations)
+            free = sorted(max(now_s, self.free_s.get(s.id, now_s)) for s in rm.specs if s.station in stations)
         if not free:
             return now_s
         rounds, k = divmod(ahead, len(free))

@@ -30,10 +30,9 @@ from collections.abc import Callable
 from concurrent.futures import wait
 from typing import Any
 
-from fleet.dispatch import Dispatcher, DispatchStore
+from fleet.dispatch import Dispatcher, DispatchStore, ReadModel
 from fleet.errors import FleetError
-from fleet.jobs import Job, StationGraph
-from fleet.legs import EuclideanLegs
+from fleet.jobs import Job
 from planner.free_space import ground_defect
 from planner.problem import DEFAULT_DRONE_RADIUS_M
 from skyrelay.service.eta import QueueEstimate, order_legs
@@ -74,11 +73,9 @@ class Intake:
         self._batch_since: float | None = None
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
-        core = dispatcher.core
-        inst = core.instance
-        legs = inst.legs if isinstance(inst.legs, EuclideanLegs) else EuclideanLegs(inst.speed_mps)
-        self.graph = StationGraph(inst.model, legs, inst.capacity_s)  # a planner's legs would take seconds here
-        self.queue = QueueEstimate(core, DispatchStore.open(dispatcher.db_path))
+        rm = dispatcher.read_model
+        self.graph = rm.order_legs.station_graph(rm.model)  # straight legs: a planner's would take seconds here
+        self.queue = QueueEstimate(lambda: dispatcher.read_model, DispatchStore.open(dispatcher.db_path))
         jobs = self.store.jobs()
         self._next = 0
         self._taken = set(jobs)
@@ -124,6 +121,8 @@ class Intake:
                 for oid, f in futures.items():
                     if f.done() and f.exception() is not None:
                         self._close(oid, "order-refused", f"refused by the scheduler: {f.exception()}")
+            if batch and not self._stop.is_set():  # the ETAs below read the turn that added the batch
+                self.d.next_read_model(5.0)
             if batch or time.monotonic() - refreshed > 5.0:  # the drones' queue ends, for the next ETAs
                 self.queue.refresh()
                 refreshed = time.monotonic()
@@ -133,7 +132,7 @@ class Intake:
 
     def job(self, oid: str) -> Job:
         r = self.received[oid]
-        depot = self.d.core.instance.model.depots[r["pickup"]]
+        depot = self.d.read_model.model.depots[r["pickup"]]
         return Job(oid, tuple(r["destination"]), depot.id, int(r["priority"]))
 
     # ---- the API's side ---------------------------------------------------------------------------
@@ -143,13 +142,14 @@ class Intake:
         inside a building or a no-fly zone, with the nearest free drop point; no chain of legs reaches
         it) or :class:`Overloaded`. ``snap``: a covered destination is moved to that nearest free point
         instead of refused (the order keeps the point it is flown to)."""
-        model = self.d.core.instance.model
+        rm = self.d.read_model
+        model = rm.model
         if not 0 <= pickup < len(model.depots):
             raise Refused(f"pickup: no depot {pickup} (the run has {len(model.depots)})")
         self._check_running()
         if len(self.waiting) >= self.max_waiting:
             raise Overloaded(f"{len(self.waiting)} orders are waiting to be scheduled; retry in a few seconds")
-        dest = self._drop_point(destination, snap)
+        dest = self._drop_point(rm, destination, snap)
         try:
             legs_s, slot_s = order_legs(self.graph, Job("new", dest, model.depots[pickup].id, int(priority)))
         except FleetError as exc:
@@ -171,13 +171,14 @@ class Intake:
             self._lock.notify_all()
         return oid
 
-    def _drop_point(self, destination: tuple[float, float], snap: bool) -> tuple[float, float, float]:
+    def _drop_point(self, rm: ReadModel, destination: tuple[float, float], snap: bool
+                    ) -> tuple[float, float, float]:
         """The ground point (ENU metres) the order is flown to: ``destination``, or with ``snap`` the
         nearest free one when a building or no-fly zone of the world in force covers it (grown by the
         drone's radius and the dispatcher's clearance: the margin the planner keeps at the point above
         it). Raises :class:`Refused` naming the prism and that nearest point."""
-        world = self.d.core.world  # replaced whole when a zone is added, never changed in place
-        margin_m = DEFAULT_DRONE_RADIUS_M + self.d.core.options.clearance_m
+        world = rm.world  # the world in force as of the loop's last turn
+        margin_m = DEFAULT_DRONE_RADIUS_M + rm.options.clearance_m
         here = (float(destination[0]), float(destination[1]), 0.0)
         if not world.bounds.contains(here):
             return here  # the cells' check names it ("outside every cell")

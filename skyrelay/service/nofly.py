@@ -34,7 +34,7 @@ class NoFlyWindows:
         self._lock = threading.Lock()
         self.windows: dict[str, dict[str, Any]] = {}  # zone id -> {zone, start_s, end_s, state}
         lifted = {e["zone"] for e in self.store.events("no-fly-lifted")}
-        active = {z.id for z in dispatcher.core.world.no_fly}
+        active = {z.id for z in dispatcher.read_model.world.no_fly}
         for e in self.store.events("no-fly-window"):
             zone = Prism.polygon(e["footprint"], e["floor_m"], e["ceiling_m"], id=e["zone"])
             state = "ended" if e["zone"] in lifted else "active" if e["zone"] in active else "waiting"
@@ -58,8 +58,8 @@ class NoFlyWindows:
         end = math.inf if end_s is None else float(end_s)
         if end <= now:
             raise ValueError(f"end_s: the window ended already (the vehicles' clock reads {now:.1f} s)")
-        core = self.d.core
-        if zone.id in self.windows or any(z.id == zone.id for z in (*core.world.no_fly, *core.zone_windows.zones)):
+        rm = self.d.read_model
+        if zone.id in self.windows or any(z.id == zone.id for z in (*rm.world.no_fly, *rm.timed_zones)):
             raise ValueError(f"id: a no-fly zone {zone.id!r} exists already")
         with self._lock:
             self.store.log("no-fly-window", now, None, None, zone=zone.id, footprint=zone.footprint.tolist(),

@@ -3,7 +3,10 @@
 :class:`Operations` sits between the HTTP layer and :class:`fleet.dispatch.Dispatcher`. Reads come from
 the run's SQLite file (the one source of truth) through a connection of the service's own (WAL lets it
 read while the dispatcher's loop writes), serialised by a lock since HTTP requests run in a thread
-pool; vehicle telemetry comes from the dispatcher's links (thread-safe copies). A new order goes to the
+pool, and from the read model the loop publishes at the end of each turn
+(:class:`fleet.dispatch.ReadModel`: the world in force, the cells, the operation table and job index,
+the vehicles, the options; immutable, taken once per answer), never from the dispatch core's live
+state; vehicle telemetry comes from the dispatcher's links (thread-safe copies). A new order goes to the
 intake (:mod:`skyrelay.service.intake`: in SQLite before the answer, scheduled after, in batches); a
 cancel and a no-fly zone go through the dispatcher's inbox and are applied by its loop.
 
@@ -26,7 +29,7 @@ from typing import Any
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
-from fleet.dispatch import Dispatcher, DispatchError, DispatchStore
+from fleet.dispatch import Dispatcher, DispatchError, DispatchStore, ReadModel
 from fleet.dispatch.report import build_report
 from planner import Prism
 from planner.geo import geodetic_to_enu
@@ -78,6 +81,11 @@ class Operations:
     def now_s(self) -> float:
         return float(self.d.links.clock_s())
 
+    def model(self) -> ReadModel:
+        """The dispatcher's read model as its loop last published it (:mod:`fleet.dispatch.read_model`):
+        an answer takes it once and reads all of the loop's state it needs from that one turn."""
+        return self.d.read_model
+
     # ---- orders -----------------------------------------------------------------------------------
     def submit(self, destination: tuple[float, float], pickup: int, priority: int,
                deadline_s: float | None = None, snap: bool = False) -> dict[str, Any]:
@@ -104,17 +112,19 @@ class Operations:
         return self.order(oid)
 
     def orders(self) -> list[dict[str, Any]]:
+        rm = self.model()
         with self._db:
             jobs, ops = self.store.jobs(), self.store.operations(legs=False)
         by_job: dict[str, list[dict[str, Any]]] = {}
         for o in ops:
             by_job.setdefault(o["job"], []).append(o)
-        out = [self._order(jid, j, by_job.get(jid, []), None) for jid, j in jobs.items()]
+        out = [self._order(rm, jid, j, by_job.get(jid, []), None) for jid, j in jobs.items()]
         return out + [self._received(oid) for oid in list(self.intake.received) if oid not in jobs]
 
     def order(self, oid: str) -> dict[str, Any]:
         if self.intake.state(oid) in ("waiting", "handing", "closed"):
             return self._received(oid)
+        rm = self.model()
         with self._db:
             jobs = self.store.jobs()
             if oid not in jobs:
@@ -123,7 +133,7 @@ class Operations:
                 raise NotFound(f"no order {oid}")
             ops = self.store.operations(legs=False)
             chain = self.store.custody_chain(oid)
-        return self._order(oid, jobs[oid], [o for o in ops if o["job"] == oid], chain)
+        return self._order(rm, oid, jobs[oid], [o for o in ops if o["job"] == oid], chain)
 
     def _received(self, oid: str) -> dict[str, Any]:
         """An order received and not scheduled yet (``pending``, the ETA estimated at its receipt), or
@@ -144,14 +154,18 @@ class Operations:
             out["late"] = out["eta_s"] is not None and out["eta_s"] > r["deadline_s"]
         return out
 
-    def _order(self, oid: str, j: dict[str, Any], mine: list[dict[str, Any]], chain) -> dict[str, Any]:
+    def _order(self, rm: ReadModel, oid: str, j: dict[str, Any], mine: list[dict[str, Any]], chain
+               ) -> dict[str, Any]:
+        """Order ``oid`` from its store rows (``j``, its operations ``mine``, its custody ``chain``) and
+        the read model ``rm`` of one turn (its destination, priority and leg times)."""
+        index = rm.job(oid)
+        if index is None and oid in self.intake.received:
+            return self._received(oid)  # in the store, not yet in a turn the loop has published: as received
         mine = sorted(mine, key=lambda o: o["index"])
         status = {"in_transit": "in_flight"}.get(j["status"], j["status"])
         if status == "pending" and mine and all(o["drone"] and math.isfinite(o["rank"]) for o in mine):
             status = "scheduled"
-        table, index = self.d.core.table, self.d.core.job_index.get(oid)
-        if index is not None and index >= len(table.jobs):
-            index = None  # the loop is adding it right now: its table is not read yet
+        table = rm.table
         job = table.jobs[index] if index is not None else None
         out = {"id": oid, "status": status, "eta_s": self._eta(j, mine, index, table), "handoffs": j["handoffs"],
                "delivered_at_s": j["delivered_at_s"], "destination": list(job.destination[:2]) if job else None,
@@ -206,16 +220,17 @@ class Operations:
             return out
 
     def _read_vehicles(self) -> list[dict[str, Any]]:
+        rm = self.model()
         with self._db:
             rows = self.store.vehicles()
             active = {o["drone"]: o for o in self.store.operations(legs=False, status="active")}
             holding = {o["drone"]: self.store.custody(o["job"]) for o in active.values()}
-        states = [self.d.links.state(spec.id) for spec in self.d.specs]
+        states = [self.d.links.state(spec.id) for spec in rm.specs]
         fixed = [s for s in states if s.lat is not None]
-        enu = iter(self.d.core.world.from_geodetic([[s.lat, s.lon, s.alt_m] for s in fixed]).round(2).tolist()
+        enu = iter(rm.world.from_geodetic([[s.lat, s.lon, s.alt_m] for s in fixed]).round(2).tolist()
                    if fixed else [])  # one conversion for the fleet
         out = []
-        for spec, s in zip(self.d.specs, states, strict=True):
+        for spec, s in zip(rm.specs, states, strict=True):
             x, y, z = next(enu) if s.lat is not None else (None, None, None)
             heading = self._heading(spec.id, x, y)
             op, c = active.get(spec.id), holding.get(spec.id)
@@ -248,9 +263,10 @@ class Operations:
         (the one cached read the live feed and ``GET /vehicles`` share: the links' thread-safe copies and
         the store's active operations) flying a leg, with their track of the last minute from the links
         (:meth:`~fleet.telemetry.VehicleLinks.track_since`, a copy of the tail), in ENU metres, and the
-        serial number each vehicle's Remote ID broadcasts (a copy of its state). Nothing of the core's live
-        state is read but the world's origin, which no change of the world alters, and its options (frozen)."""
-        origin = self.d.core.world.origin
+        serial number each vehicle's Remote ID broadcasts (a copy of its state); the world's origin, the
+        epoch and the options from the read model."""
+        rm = self.model()
+        origin = rm.world.origin
         now_s = self.now_s()
         flights = []
         for v in self.vehicles():
@@ -268,9 +284,9 @@ class Operations:
                                        tuple(v["velocity_mps"]), v["in_air"], v["emergency"], recent, serial))
         with self._db:
             run_id = self.store.run_id()
-        xmin, ymin, _zmin, xmax, ymax, _zmax = self.bounds()
-        operator_id = self.d.core.options.operator_id if self.d.core.options.require_remote_id else None
-        return Snapshot(now_s, self.d.epoch_unix_s, origin, run_id, tuple(flights), self.simulated,
+        xmin, ymin, _zmin, xmax, ymax, _zmax = rm.world.bounds.as_tuple()
+        operator_id = rm.options.operator_id if rm.options.require_remote_id else None
+        return Snapshot(now_s, rm.epoch_unix_s, origin, run_id, tuple(flights), self.simulated,
                         (xmin, ymin, xmax, ymax), operator_id)
 
     def intents(self) -> dict[str, Any]:
@@ -290,23 +306,26 @@ class Operations:
         The outline is checked as a world file's is (:func:`~planner.world_io.parse_outline`: a
         GeoJSON polygon can be simple in degrees and still fold once in ENU metres) and clipped to the
         world's bounds (:func:`~planner.world_io.within_bounds`); a zone wholly outside them is
-        refused (``ValueError``: 422), one that straddles them is kept clipped (``"clipped": true``)."""
+        refused (``ValueError``: 422), one that straddles them is kept clipped (``"clipped": true``). A
+        zone in force at once is in the read model when this returns (the turn that applied it ended)."""
         where = "footprint" if shape_field is None else shape_field
-        world = self.d.core.world
+        world = self.model().world
         n = len(self.nofly.windows) + len(world.no_fly)
         asked = Prism(parse_outline(footprint_enu, where), float(floor_m), float(ceiling_m), name or f"nfz{n + 1}")
         zone = within_bounds(asked, world.bounds, where)
         try:
-            return {**self.nofly.add(zone, start_s, end_s, timeout_s=self.submit_timeout_s),
-                    "clipped": zone is not asked}
+            answer = self.nofly.add(zone, start_s, end_s, timeout_s=self.submit_timeout_s)
         except TimeoutError:
             raise Overloaded("the dispatcher did not answer in time", 503) from None
+        if answer["active"]:
+            self.d.next_read_model(self.submit_timeout_s)  # so that the answer's world holds the zone
+        return {**answer, "clipped": zone is not asked}
 
     def world(self) -> dict[str, Any]:
         """What the live page draws, ENU metres: bounds, buildings, no-fly zones, cells, stations, depots;
         and the geodetic origin (the page maps the intents' lon/lat to the local frame with it)."""
-        core = self.d.core
-        w, model = core.world, core.instance.model
+        rm = self.model()
+        w, model = rm.world, rm.model
         b = w.bounds
         return {"bounds": [b.xmin, b.ymin, b.xmax, b.ymax], "origin": w.origin.to_dict(),
                 "buildings": [{"id": p.id, "footprint": p.footprint.round(2).tolist(), "height_m": p.zmax}
@@ -319,21 +338,22 @@ class Operations:
 
     def bounds(self) -> tuple[float, float, float, float, float, float]:
         """The world's bounds, (xmin, ymin, zmin, xmax, ymax, zmax) in ENU metres."""
-        return self.d.core.world.bounds.as_tuple()
+        return self.model().world.bounds.as_tuple()
 
     def depot_count(self) -> int:
         """How many depots an order's ``pickup`` can name (indices 0 .. count - 1)."""
-        return len(self.d.core.instance.model.depots)
+        return len(self.model().model.depots)
 
     def to_enu(self, lat: float, lon: float) -> tuple[float, float]:
-        e = self.d.core.world.from_geodetic([[lat, lon, self.d.core.world.origin.alt]])[0]
+        world = self.model().world
+        e = world.from_geodetic([[lat, lon, world.origin.alt]])[0]
         return float(e[0]), float(e[1])
 
     def report(self) -> dict[str, Any]:
         """``report.json`` so far, from the store."""
-        core = self.d.core
+        rm = self.model()
         with self._db:
-            return build_report(self.store, core.world, core.table, core.vehicles, core.options)
+            return build_report(self.store, rm.world, rm.table, rm.vehicles, rm.options)
 
     def events_after(self, seq: int) -> list[dict[str, Any]]:
         with self._db:

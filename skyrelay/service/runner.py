@@ -95,11 +95,11 @@ class Service:
         self._run_thread = threading.Thread(target=self._run, name="dispatcher", daemon=True)
         self._run_thread.start()
         deadline = time.monotonic() + timeout_s
-        while self.d.core is None and self.error is None and time.monotonic() < deadline:
+        while self.d.read_model is None and self.error is None and time.monotonic() < deadline:
             time.sleep(0.05)
         if self.error is not None:
             raise self.error
-        if self.d.core is None:
+        if self.d.read_model is None:
             raise TimeoutError("the dispatcher did not start in time")
         self.intake = Intake(self.d, self.d.links.clock_s)
         if self.place_parcel is not None:
@@ -133,19 +133,23 @@ class Service:
         missed its grab three times and the parcel was lost). Placing a parcel that lies on the ground
         moves it to the same spot, so one placed already is unchanged; a parcel that has left its
         pickup is not touched. Read through the intake's own connection, before its thread starts."""
-        store = self.intake.store
+        store, rm = self.intake.store, self.d.read_model
         for oid, job in store.jobs().items():
             c = store.custody(oid)
             if oid not in self.intake.received or job["status"] != "pending" or (c is not None and c.kind != "depot"):
                 continue
+            spot = rm.depot_spot(oid)
+            if spot is None:
+                continue  # not in the loop's first turn: added since, and placed as it was (_hook_parcels)
             try:
-                self.place_parcel(oid, list(self.d.depot_spot(self.d.core.job_index[oid])))
+                self.place_parcel(oid, list(spot))
             except Exception as exc:  # noqa: BLE001 - as for a new order's parcel
                 print(f"skyrelay serve: order {oid}: its parcel was not placed again ({exc})", file=sys.stderr)
 
     def _hook_parcels(self) -> None:
         """Each API order's parcel is put at its pickup spot when the dispatcher adds the order, in the
-        dispatcher's loop before its next turn, so before any drone can fly to it."""
+        dispatcher's loop before its next turn, so before any drone can fly to it (the spot by
+        :meth:`~fleet.dispatch.Dispatcher.order_spot`, which such a callback may ask)."""
         seen, place = self.d.on_event, self.place_parcel
 
         def on_event(kind: str, data: dict) -> None:
@@ -153,7 +157,7 @@ class Service:
             oid = data.get("job")
             if kind == "order-added" and oid in self.intake.received:
                 try:
-                    place(oid, list(self.d.depot_spot(self.d.core.job_index[oid])))
+                    place(oid, list(self.d.order_spot(oid)))
                 except Exception as exc:  # noqa: BLE001 - a drone will miss the grab: the run says so, goes on
                     print(f"skyrelay serve: order {oid}: its parcel was not placed ({exc})", file=sys.stderr)
 
