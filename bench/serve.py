@@ -38,10 +38,10 @@ import httpx  # noqa: E402
 import numpy as np  # noqa: E402
 from websockets.asyncio.client import connect  # noqa: E402
 
-from fleet.dispatch import Dispatcher, DispatchOptions  # noqa: E402
+from fleet.dispatch import Dispatcher, DispatchOptions, charging_pads, fleet_homes  # noqa: E402  # noqa: E402
 from fleet.telemetry import VehicleSpec  # noqa: E402
 from planner import World  # noqa: E402
-from skyrelay.demo import HELSINKI, charging_pads, demo_instance, fleet_homes  # noqa: E402
+from skyrelay.demo import HELSINKI, demo_instance  # noqa: E402
 from skyrelay.service import Service  # noqa: E402
 from skyrelay.sim_process import SimProcess  # noqa: E402
 

@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -32,14 +32,14 @@ from typing import Any
 from shapely.geometry import Point
 
 from fleet import Instance, Job, world_instance
-from fleet.dispatch import Dispatcher, DispatchOptions, home_pads
+from fleet.dispatch import Dispatcher, DispatchOptions, charging_pads, fleet_homes
 from fleet.dispatch.report import write_outputs
 from fleet.telemetry import VehicleSpec
 from planner import World
 from skyrelay.progress import format_event
 from skyrelay.sim_process import SimProcess
 
-__all__ = ["run_demo", "HELSINKI", "demo_instance", "fleet_homes", "charging_pads"]
+__all__ = ["run_demo", "HELSINKI", "demo_instance"]
 
 HELSINKI = Path(__file__).resolve().parents[1] / "data" / "helsinki.json"
 
@@ -52,28 +52,6 @@ def demo_instance(world: World, world_path: str, jobs: int, k: int, seed: int, c
     keep = [j for j in base.jobs if not any(s.contains(Point(j.destination[:2])) for s in shapes)][:jobs]
     chosen = tuple(Job(f"p{i + 1}", j.destination, j.depot) for i, j in enumerate(keep))
     return replace(base, jobs=chosen, _table=None)
-
-
-def fleet_homes(world: World, instance: Instance) -> tuple[list[tuple[float, float, float]], list[VehicleSpec]]:
-    """One vehicle per drone: its home (lat, lon, alt AMSL) on its own pad at its station (the pad the
-    dispatcher flies it from and back to: :func:`fleet.dispatch.home_pads`), and its spec (sysid i + 1).
-    Each home is also a charging pad (:func:`charging_pads`)."""
-    table = instance.table()
-    pads = home_pads(world, instance, DispatchOptions().pad_spacing_m)
-    geo = world.to_geodetic(pads) if pads else []
-    homes, specs = [], []
-    for i in range(table.n_drones):
-        lat, lon, alt = geo[i]
-        homes.append((float(lat), float(lon), float(alt)))
-        specs.append(VehicleSpec(f"drone{i + 1}", "", i + 1, int(table.drone_station[i])))
-    return homes, specs
-
-
-def charging_pads(homes: Sequence[Sequence[float]]) -> list[tuple[float, float]]:
-    """The simulator's charging stations (lat, lon) for vehicles at ``homes``: a charger on every home
-    pad (a vehicle charges landed within the station radius of one, 5 m, and a station's pads are
-    ``pad_spacing_m`` apart)."""
-    return [(float(h[0]), float(h[1])) for h in homes]
 
 
 def run_demo(jobs: int = 12, k: int = 1, seed: int = 1, speedup: float = 16.0, failures: bool = True,

@@ -8,6 +8,7 @@ Modules by concern (imports flow down this list, never up):
 * :mod:`~fleet.dispatch.recovery` - failures, lost parcels, re-scheduling, resume, new orders and zones;
 * :mod:`~fleet.dispatch.assignment` - insertion and local search over the drones' queues;
 * :mod:`~fleet.dispatch.operation` - one leg: its mission built once, and :class:`LegWatch`;
+* :mod:`~fleet.dispatch.homes` - one vehicle per drone on its home pad (for whoever starts the vehicles);
 * :mod:`~fleet.dispatch.parcels` - pickup and drop-off spots, where a fallen parcel lies;
 * :mod:`~fleet.dispatch.events` - the events in and actions out of the core;
 * :mod:`~fleet.dispatch.read_model` - the immutable read model the loop publishes each turn for other
@@ -32,6 +33,7 @@ from fleet.dispatch.events import (
     Tick,
     Upload,
 )
+from fleet.dispatch.homes import charging_pads, fleet_homes
 from fleet.dispatch.operation import Leg, LegWatch, build_leg
 from fleet.dispatch.options import DispatchError, DispatchOptions, RunFinished, assign_vehicles, parcel_spot
 from fleet.dispatch.parcels import home_pads
@@ -40,7 +42,7 @@ from fleet.dispatch.store import Custody, DispatchStore, StoreError
 
 __all__ = [
     "Dispatcher", "DispatchCore", "DispatchOptions", "DispatchError", "RunFinished", "parcel_spot", "assign_vehicles",
-    "home_pads",
+    "home_pads", "fleet_homes", "charging_pads",
     "ReadModel", "StraightLegs",
     "DispatchStore", "StoreError", "Custody", "Leg", "LegWatch", "build_leg",
     "Snapshot", "Start", "IoDone", "NewOrder", "NewOrders", "CancelOrder", "NoFly", "Tick", "Upload", "ReadBack",

@@ -65,9 +65,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _pads(args: argparse.Namespace) -> int:
     import json
 
+    from fleet.dispatch import fleet_homes
     from fleet.dispatch_inputs import read_stations
     from planner.world import World
-    from skyrelay.demo import fleet_homes
 
     world = World.load(args.world)
     homes, specs = fleet_homes(world, read_stations(args.stations))

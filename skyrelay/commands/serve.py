@@ -17,7 +17,7 @@ from pathlib import Path
 
 from skyrelay.argtypes import int_in, utc_time
 
-__all__ = ["register", "serve_until_interrupted"]
+__all__ = ["register"]
 
 SUMMARY = "run the dispatcher as a service: HTTP API, live map, orders any time"
 
@@ -43,23 +43,6 @@ def register(subparsers) -> None:
     p.set_defaults(func=_serve)
 
 
-def serve_until_interrupted(service, token: str, generated: bool, token_file: str | None, print_fn=print) -> None:
-    """Start ``service``, print where it is (and the token, once, if it was generated and not written
-    to a file), serve until Ctrl-C or the loop ends, then stop everything."""
-    service.start()
-    try:
-        if generated and token_file is None:
-            print_fn(f"token (shown once): {token}")
-        elif generated:
-            print_fn(f"token written to {token_file}")
-        print_fn(f"serving on {service.url}/ - live page: {service.url}/#token=<token>, API docs: {service.url}/docs")
-        service.wait()
-    except KeyboardInterrupt:
-        print_fn("stopping")
-    finally:
-        service.stop()
-
-
 class _InputError(ValueError):
     exit_code = 2
 
@@ -81,7 +64,7 @@ def _serve(args: argparse.Namespace) -> int:
     from fleet.dispatch import Dispatcher, DispatchOptions, RunFinished
     from fleet.dispatch_inputs import read_instance, read_vehicles
     from planner import World
-    from skyrelay.service import Service, load_token
+    from skyrelay.service import Service, load_token, serve_until_interrupted
 
     token, generated = load_token(args.token_file)
     if args.resume:

@@ -18,6 +18,7 @@ nothing from the internet).
 
 from skyrelay.service.api import create_app
 from skyrelay.service.operations import Operations
-from skyrelay.service.runner import Service, ServiceFailed, TokenError, load_token
+from skyrelay.service.runner import Service, ServiceFailed, TokenError, load_token, serve_until_interrupted
 
-__all__ = ["Service", "ServiceFailed", "Operations", "create_app", "load_token", "TokenError"]
+__all__ = ["Service", "ServiceFailed", "Operations", "create_app", "load_token", "TokenError",
+           "serve_until_interrupted"]

@@ -11,11 +11,11 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from fleet.dispatch import Dispatcher, DispatchOptions
+from fleet.dispatch import Dispatcher, DispatchOptions, charging_pads, fleet_homes
 from fleet.telemetry import VehicleSpec
 from planner import World
-from skyrelay.demo import HELSINKI, charging_pads, demo_instance, fleet_homes
-from skyrelay.service.runner import Service, load_token
+from skyrelay.demo import HELSINKI, demo_instance
+from skyrelay.service.runner import Service, load_token, serve_until_interrupted
 from skyrelay.sim_process import SimProcess
 
 __all__ = ["serve_demo"]
@@ -27,8 +27,6 @@ def serve_demo(jobs: int = 12, k: int = 1, seed: int = 1, speedup: float = 16.0,
                start_unix_s: float | None = None) -> None:
     """Run the demo as a service until Ctrl-C (module docstring); the run is ``out/run.sqlite``;
     ``start_unix_s``: the UTC time the run starts at, for the world's windowed no-fly zones (default now)."""
-    from skyrelay.commands.serve import serve_until_interrupted
-
     token, generated = load_token(token_file)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -1,8 +1,9 @@
 """The service as a running thing: the dispatcher's loop in one thread, uvicorn in another.
 
 :class:`Service` starts both and stops both (``with Service(...) as s:``); ``s.url`` is the API's
-address. The dispatcher must have been built with ``DispatchOptions(serve=True)`` so that it keeps
-taking orders when every parcel is done. :func:`load_token` handles ``--token-file``.
+address; :func:`serve_until_interrupted` runs one until Ctrl-C (``skyrelay serve``, ``demo --serve``).
+The dispatcher must have been built with ``DispatchOptions(serve=True)`` so that it keeps taking orders
+when every parcel is done. :func:`load_token` handles ``--token-file``.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from skyrelay.service.intake import Intake
 from skyrelay.service.nofly import NoFlyWindows
 from skyrelay.service.operations import Operations
 
-__all__ = ["Service", "ServiceFailed", "load_token", "TokenError"]
+__all__ = ["Service", "ServiceFailed", "load_token", "TokenError", "serve_until_interrupted"]
 
 
 class TokenError(ValueError):
@@ -212,3 +213,21 @@ class Service:
 
     def __exit__(self, *exc) -> None:
         self.stop()
+
+
+def serve_until_interrupted(service: Service, token: str, generated: bool, token_file: str | None,
+                            print_fn: Callable[[str], None] = print) -> None:
+    """Start ``service``, print where it is (and the token, once, if it was generated and not written
+    to a file), serve until Ctrl-C or the loop ends, then stop everything."""
+    service.start()
+    try:
+        if generated and token_file is None:
+            print_fn(f"token (shown once): {token}")
+        elif generated:
+            print_fn(f"token written to {token_file}")
+        print_fn(f"serving on {service.url}/ - live page: {service.url}/#token=<token>, API docs: {service.url}/docs")
+        service.wait()
+    except KeyboardInterrupt:
+        print_fn("stopping")
+    finally:
+        service.stop()

@@ -4,7 +4,7 @@ Optional (the study file's ``fly: {points: N, speedup: X, wall_s: S}``): after t
 the first ``N`` points whose schedule succeeded (grid order) are flown one after the other, in this
 process (the simulator itself takes the machine's cores, so flights are not Ray tasks). A flight is the
 demo's, on the study's instance: ``skyrelay sim`` with one vehicle per drone at its home station
-(:func:`skyrelay.demo.fleet_homes`), the stations as charging pads, collisions on; the parcels placed at
+(:func:`fleet.dispatch.fleet_homes`), the stations as charging pads, collisions on; the parcels placed at
 the depot; :class:`fleet.dispatch.Dispatcher` (airspace on: each take-off waits for its 4D intent)
 flying **the point's own schedule** (the same ``fleet.solve`` call, scheduler, parameters and seed as
 its row) at ``X`` times real time, bounded by ``S`` seconds of wall clock (parcels not delivered by
@@ -49,9 +49,8 @@ def world_file(world: World, directory: Path) -> str:
 def fly_point(world: World, world_path: str, instance: Instance, schedule: Schedule, out: Path,
               speedup: float, wall_s: float, seed: int = 0) -> dict[str, Any]:
     """Fly ``schedule`` of ``instance`` (module docstring); the figures for the point's row."""
-    from fleet.dispatch import Dispatcher, DispatchOptions
+    from fleet.dispatch import Dispatcher, DispatchOptions, charging_pads, fleet_homes
     from fleet.telemetry import VehicleSpec
-    from skyrelay.demo import charging_pads, fleet_homes
     from skyrelay.sim_process import SimProcess
 
     if instance.model.drone_count > MAX_VEHICLES:

@@ -17,8 +17,7 @@ from service_fixtures import TOKEN, running_service
 from fleet.dispatch import DispatchError
 from fleet.dispatch.events import Tick
 from planner import Prism
-from skyrelay.commands.serve import serve_until_interrupted
-from skyrelay.service import ServiceFailed
+from skyrelay.service import ServiceFailed, serve_until_interrupted
 
 pytestmark = pytest.mark.timeout(240)
 AUTH = {"Authorization": f"Bearer {TOKEN}"}

@@ -9,8 +9,8 @@ import numpy as np
 from shapely.geometry import Point
 
 from fleet import CellModel, Instance, Job
+from fleet.dispatch import fleet_homes
 from planner import World
-from skyrelay.demo import fleet_homes
 
 WORLD = {"version": 1, "origin": {"lat": 60.17, "lon": 24.94, "alt": 5.0},
          "bounds": [0, 0, 0, 400, 160, 120],

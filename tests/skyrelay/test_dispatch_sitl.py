@@ -25,10 +25,9 @@ from dataclasses import replace
 import pytest
 
 from fleet import CellModel, Instance, Job
-from fleet.dispatch import Dispatcher, DispatchOptions
+from fleet.dispatch import Dispatcher, DispatchOptions, fleet_homes
 from fleet.telemetry import VehicleSpec
 from planner import World
-from skyrelay.demo import fleet_homes
 from skyrelay.sitl_process import SitlMissing, SitlProcess, free_instance
 
 pytestmark = [pytest.mark.sitl, pytest.mark.timeout(1800)]

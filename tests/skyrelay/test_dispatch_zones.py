@@ -14,12 +14,11 @@ from dispatch_fixtures import WORLD, place_parcels
 from shapely.geometry import LineString, Point
 
 from fleet import CellModel, Instance, Job
-from fleet.dispatch import Dispatcher, DispatchOptions
+from fleet.dispatch import Dispatcher, DispatchOptions, fleet_homes
 from fleet.telemetry import VehicleSpec
 from planner import World
 from planner.time_windows import in_force, parse_rfc3339
 from skyrelay.cli import main
-from skyrelay.demo import fleet_homes
 from skyrelay.sim_process import SimProcess
 
 DATA = Path(__file__).resolve().parents[2] / "data"
