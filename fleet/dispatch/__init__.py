@@ -38,13 +38,14 @@ from fleet.dispatch.operation import Leg, LegWatch, build_leg
 from fleet.dispatch.options import DispatchError, DispatchOptions, RunFinished, assign_vehicles, parcel_spot
 from fleet.dispatch.parcels import home_pads
 from fleet.dispatch.read_model import ReadModel, StraightLegs
-from fleet.dispatch.store import Custody, DispatchStore, StoreError
+from fleet.dispatch.store import Custody, DispatchStore, EventRow, JobRow, OperationRow, StoreError, VehicleRow
 
 __all__ = [
     "Dispatcher", "DispatchCore", "DispatchOptions", "DispatchError", "RunFinished", "parcel_spot", "assign_vehicles",
     "home_pads", "fleet_homes", "charging_pads",
     "ReadModel", "StraightLegs",
-    "DispatchStore", "StoreError", "Custody", "Leg", "LegWatch", "build_leg",
+    "DispatchStore", "StoreError", "Custody", "JobRow", "OperationRow", "VehicleRow", "EventRow",
+    "Leg", "LegWatch", "build_leg",
     "Snapshot", "Start", "IoDone", "NewOrder", "NewOrders", "CancelOrder", "NoFly", "Tick", "Upload", "ReadBack",
     "Notify",
 ]

@@ -27,9 +27,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterable, Mapping
-from typing import Any
 
-from fleet.dispatch.store import ENDED
+from fleet.dispatch.store import ENDED, JobRow, OperationRow
 from fleet.jobs import OperationTable
 
 __all__ = ["replan_queues", "simulate", "op_duration", "queue_heads"]
@@ -187,11 +186,11 @@ def replan_queues(table: OperationTable, assign: Mapping[int, int | None], rank:
     return {op: (d, starts.get(op, ranks.get(op, math.inf))) for op, d in plan.items()}, unplaceable
 
 
-def queue_heads(rows: list[dict[str, Any]], jobs: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
+def queue_heads(rows: list[OperationRow], jobs: Mapping[str, JobRow]) -> dict[str, OperationRow]:
     """Each drone's first pending operation (``rows`` in queue order, the store's) whose job is not
     ended, in one pass (a scan per drone per tick was 15,000 row checks a tick with 126 drones)."""
-    heads: dict[str, dict[str, Any]] = {}
+    heads: dict[str, OperationRow] = {}
     for r in rows:
-        if r["status"] == "pending" and r["drone"] not in heads and jobs[r["job"]]["status"] not in ENDED:
-            heads[r["drone"]] = r
+        if r.status == "pending" and r.drone not in heads and jobs[r.job].status not in ENDED:
+            heads[r.drone] = r
     return heads

@@ -60,7 +60,7 @@ from fleet.dispatch.operation import Flight, Leg, LegEvent, LegWatch
 from fleet.dispatch.options import DispatchOptions, assign_vehicles
 from fleet.dispatch.parcels import Spots
 from fleet.dispatch.recovery import Recovery
-from fleet.dispatch.store import ENDED, DispatchStore
+from fleet.dispatch.store import ENDED, DispatchStore, OperationRow
 from fleet.dispatch.timetable import queue_ranks
 from fleet.dispatch.zone_windows import ZoneWindows
 from fleet.instance import Instance
@@ -142,15 +142,15 @@ class DispatchCore(Recovery, Departures):
         core = cls.from_store(store)
         core.tt_phase = "running" if core.tt_phase != "off" else "off"  # flights under way: no warm-up
         for row in store.operations():
-            if row["status"] == "active" and row["leg"] is not None and row["drone"] in core.drone_of:
-                op = core.op_id(row["job"], row["index"])
-                leg = Leg.from_json(row["leg"])
-                home = core.spots.home(core.drone_of[row["drone"]])
-                core.flights[row["drone"]] = Flight(op, row["job"], row["index"], core._watch(leg, home,
-                                                    row["started_at_s"] or 0.0), uploading=True)
-                core.awaiting_readback.add(row["drone"])
+            if row.status == "active" and row.leg is not None and row.drone in core.drone_of:
+                op = core.op_id(row.job, row.index)
+                leg = Leg.from_json(row.leg)
+                home = core.spots.home(core.drone_of[row.drone])
+                core.flights[row.drone] = Flight(op, row.job, row.index, core._watch(leg, home,
+                                                    row.started_at_s or 0.0), uploading=True)
+                core.awaiting_readback.add(row.drone)
                 if core.slots is not None:
-                    core.slots.restore(row["drone"], leg, row["started_at_s"] or 0.0)
+                    core.slots.restore(row.drone, leg, row.started_at_s or 0.0)
         return core
 
     def start(self, now_s: float) -> list[Action]:
@@ -244,8 +244,8 @@ class DispatchCore(Recovery, Departures):
         out = [self._note("operation-done", v, f.job, index=f.index, missed_grab=missed)]
         if missed:
             self.store.fail_operation(f.job, f.index, v, now_s, "grab missed: no parcel in reach", keep_drone=True)
-            attempts = sum(1 for e in self.store.events("operation-failed") if e["job"] == f.job
-                           and e["index"] == f.index)
+            attempts = sum(1 for e in self.store.events("operation-failed") if e.job == f.job
+                           and e.data["index"] == f.index)
             if attempts >= self.options.max_attempts:
                 out += self.lose(f.job, f"grab missed {attempts} times", now_s)
         return out
@@ -286,7 +286,7 @@ class DispatchCore(Recovery, Departures):
         heads = queue_heads(rows, jobs)
         planned = 0  # legs planned (and reserved) this tick: at most one, so the loop keeps turning
         for v, d in sorted(self.drone_of.items(), key=lambda kv: kv[1]):
-            if vehicles[v]["status"] == "out" or v in self.flights or v in self.settling:
+            if vehicles[v].status == "out" or v in self.flights or v in self.settling:
                 continue
             s = self.snaps.get(v)
             if s is None:
@@ -300,7 +300,7 @@ class DispatchCore(Recovery, Departures):
             if not (s.on_ground and not s.armed):
                 continue
             head = heads.get(v)
-            if self.tt_phase != "off" and (head is None or (head["job"], head["index"]) not in self.unplannable):
+            if self.tt_phase != "off" and (head is None or (head.job, head.index) not in self.unplannable):
                 continue  # the timetable flies it (departures_tick)
             if head is not None and self._ready(head, rows) and (planned < 1 or v in self.reserved):
                 planned += v not in self.reserved
@@ -310,18 +310,18 @@ class DispatchCore(Recovery, Departures):
                     rows, jobs = self.store.operations(legs=False), self.store.jobs()
                     heads = queue_heads(rows, jobs)
         if not self.options.serve and not self.flights and not self.settling and all(
-                j["status"] in ENDED for j in self.store.jobs().values()):
+                j.status in ENDED for j in self.store.jobs().values()):
             self.store.finish(now_s)
             self.done = True
         return out
 
-    def _ready(self, row: dict[str, Any], rows: list[dict[str, Any]]) -> bool:
-        done = sum(1 for r in rows if r["job"] == row["job"] and r["status"] == "done")
-        c = self.store.custody(row["job"])
-        return done == row["index"] and (c is None or c.kind != "drone")
+    def _ready(self, row: OperationRow, rows: list[OperationRow]) -> bool:
+        done = sum(1 for r in rows if r.job == row.job and r.status == "done")
+        c = self.store.custody(row.job)
+        return done == row.index and (c is None or c.kind != "drone")
 
-    def _launch(self, v: str, d: int, row: dict[str, Any], now_s: float) -> list[Action]:
-        key = (row["job"], int(row["index"]))
+    def _launch(self, v: str, d: int, row: OperationRow, now_s: float) -> list[Action]:
+        key = (row.job, int(row.index))
         booked = self.reserved.get(v)
         if booked is None and v in self.held and now_s < self.held[v][1]:
             return []  # the airspace was full: wait before asking again
@@ -331,13 +331,13 @@ class DispatchCore(Recovery, Departures):
             try:
                 leg, start_s, note = self._plan_flight(v, d, row, now_s)
             except PlanningError as exc:  # no one can fly it: the parcel stays where it is
-                return self.lose(row["job"], f"leg {row['index']} cannot be planned: {exc}", now_s)
+                return self.lose(row.job, f"leg {row.index} cannot be planned: {exc}", now_s)
             except AirspaceError as exc:  # nothing free within the longest hold: try again later
                 self.held[v] = (self.held.get(v, (now_s, 0.0))[0], now_s + 10.0)
-                return [self._note("airspace-full", v, row["job"], index=row["index"], reason=str(exc))]
+                return [self._note("airspace-full", v, row.job, index=row.index, reason=str(exc))]
             self.reserved[v] = (key, leg, start_s)
             if note is not None:
-                self.store.log("intent-reserved", now_s, v, row["job"], index=row["index"], **note)
+                self.store.log("intent-reserved", now_s, v, row.job, index=row.index, **note)
         _, leg, start_s = self.reserved[v]
         charge = self._charge_wait_s(v, leg)
         if charge > 0:  # the pack is short of the leg and its reserve: charge, then reserve again
@@ -349,35 +349,35 @@ class DispatchCore(Recovery, Departures):
         if start_s > now_s + 1e-6:
             if v not in self.held:
                 self.held[v] = (now_s, start_s)
-                self.store.log("hold", now_s, v, row["job"], index=row["index"], until_s=start_s)
-                return [self._note("hold", v, row["job"], index=row["index"], until_s=start_s)]
+                self.store.log("hold", now_s, v, row.job, index=row.index, until_s=start_s)
+                return [self._note("hold", v, row.job, index=row.index, until_s=start_s)]
             return []
-        refused = self.remote_id_refusal(v, row["job"], int(row["index"]), now_s)
+        refused = self.remote_id_refusal(v, row.job, int(row.index), now_s)
         if refused is not None:
             return refused
         del self.reserved[v]
         hold = self.held.pop(v, None)
         s = self.snaps[v]
-        op = self.op_id(row["job"], row["index"])
+        op = self.op_id(row.job, row.index)
         home = self.spots.home(d)
-        self.store.start_operation(row["job"], row["index"], v, now_s, leg.to_json(), battery_pct=s.battery_pct,
+        self.store.start_operation(row.job, row.index, v, now_s, leg.to_json(), battery_pct=s.battery_pct,
                                    energy_j=s.energy_j, planned_j=leg.energy_j, planned_s=leg.duration_s,
                                    length_m=leg.length_m, hold_s=0.0 if hold is None else now_s - hold[0])
-        self.flights[v] = Flight(op, row["job"], row["index"], self._watch(leg, home, now_s), energy0_j=s.energy_j)
+        self.flights[v] = Flight(op, row.job, row.index, self._watch(leg, home, now_s), energy0_j=s.energy_j)
         fence = rally = None
         if self.options.upload_fence and v not in self.fence_sent:
             fence = fence_from_world(self.world)
             rally = rally_items([st.position for st in self.instance.model.stations], self.world.origin)
             self.fence_sent.add(v)
         self.loaded.pop(v, None)  # another mission on board
-        return [self._note("operation-started", v, row["job"], index=row["index"], planned_duration_s=leg.duration_s),
+        return [self._note("operation-started", v, row.job, index=row.index, planned_duration_s=leg.duration_s),
                 Upload(v, leg.items, fence, rally)]
 
-    def _plan_flight(self, v: str, d: int, row: dict[str, Any], now_s: float) -> tuple[Leg, float, dict | None]:
+    def _plan_flight(self, v: str, d: int, row: OperationRow, now_s: float) -> tuple[Leg, float, dict | None]:
         """(leg, take-off time, what was reserved): planned, and reserved in the airspace when there is one."""
-        op = self.op_id(row["job"], row["index"])
+        op = self.op_id(row.job, row.index)
         home = self.spots.home(d)
-        stops = [(self.spots.pickup(op, self.store.custody(row["job"])), GRIPPER_GRAB),
+        stops = [(self.spots.pickup(op, self.store.custody(row.job)), GRIPPER_GRAB),
                  (self.spots.dropoff(op), GRIPPER_RELEASE)]
 
         build = self.leg_builder(home, stops)
@@ -409,9 +409,9 @@ class DispatchCore(Recovery, Departures):
         """Counts for a live display: parcels delivered, lost, in a gripper, waiting; drones flying, held, out."""
         jobs = self.store.jobs()
         carried = sum(1 for j in jobs if (c := self.store.custody(j)) is not None and c.kind == "drone"
-                      and jobs[j]["status"] == "in_transit")
-        active = [j for j in jobs.values() if j["status"] in ("pending", "in_transit")]
-        return {"delivered": sum(j["status"] == "delivered" for j in jobs.values()),
-                "lost": sum(j["status"] == "lost" for j in jobs.values()), "carried": carried,
+                      and jobs[j].status == "in_transit")
+        active = [j for j in jobs.values() if j.status in ("pending", "in_transit")]
+        return {"delivered": sum(j.status == "delivered" for j in jobs.values()),
+                "lost": sum(j.status == "lost" for j in jobs.values()), "carried": carried,
                 "waiting": len(active) - carried, "parcels": len(jobs), "flying": len(self.flights),
-                "held": len(self.held), "out": sum(v["status"] == "out" for v in self.store.vehicles().values())}
+                "held": len(self.held), "out": sum(v.status == "out" for v in self.store.vehicles().values())}

@@ -30,14 +30,13 @@ which loses its parcel or holds it as before. Without ``options.timetable`` none
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
 
 from fleet.dispatch.airspace import AirspaceError
 from fleet.dispatch.assignment import queue_heads
 from fleet.dispatch.events import Action, Notify, Start, Upload
 from fleet.dispatch.late_legs import LATE_S, LateLegs
 from fleet.dispatch.operation import Flight, Leg, build_leg, leg_lower_bound_s
-from fleet.dispatch.store import ENDED
+from fleet.dispatch.store import ENDED, JobRow, OperationRow, VehicleRow
 from fleet.dispatch.timetable import Batteries, Key, LinkTimes, Planned, fly_on_paper, release_s, round_trips
 from missions import fence_from_world, rally_items
 from missions.builder import GRIPPER_GRAB, GRIPPER_RELEASE
@@ -120,14 +119,14 @@ class Departures(LateLegs):
         return leg, r.start_s, r.intent_id, r.resolution
 
     def _next_index(self, job: str) -> int:
-        return sum(1 for r in self.store.operations() if r["job"] == job and r["status"] == "done")
+        return sum(1 for r in self.store.operations() if r.job == job and r.status == "done")
 
     def plan_ahead(self, now_s: float, *, first_only: bool = False, limit: int | None = None) -> list[Planned]:
         """Plan every pending operation not in the timetable, in queue order (module docstring)."""
         self._validate(now_s)
         rows = self.store.operations()
         jobs = self.store.jobs()
-        out_v = {v for v, r in self.store.vehicles().items() if r["status"] == "out"}
+        out_v = {v for v, r in self.store.vehicles().items() if r.status == "out"}
         link = self.link
         free: dict[str, float] = {}
         for v in self.drone_of:
@@ -143,10 +142,10 @@ class Departures(LateLegs):
         order: list[tuple[str, int, str]] = []
         packs = self.batteries(now_s)
         for r in rows:
-            job, idx, v = r["job"], int(r["index"]), r["drone"]
-            if jobs[job]["status"] in ENDED:
+            job, idx, v = r.job, int(r.index), r.drone
+            if jobs[job].status in ENDED:
                 continue
-            if r["status"] == "active":
+            if r.status == "active":
                 f = self.flights.get(v)
                 if f is None or f.watch.released:
                     ready[job] = now_s
@@ -154,7 +153,7 @@ class Departures(LateLegs):
                     began = f.mission_start_s if f.mission_start_s is not None else now_s + link.start_s()
                     ready[job] = max(now_s, began + release_s(f.watch.leg))
                 continue
-            if r["status"] != "pending" or v is None:
+            if r.status != "pending" or v is None:
                 continue
             e = self.timetable.get((job, idx))
             if e is not None:
@@ -236,12 +235,12 @@ class Departures(LateLegs):
         comes first: a re-flown leg, a re-schedule), and those whose parcel's previous leg lost its."""
         rows = self.store.operations()
         jobs = self.store.jobs()
-        status = {(r["job"], int(r["index"])): r["status"] for r in rows}
+        status = {(r.job, int(r.index)): r.status for r in rows}
         keep: set[Key] = set()
         queues: dict[str, list[Key]] = {}
         for r in rows:
-            if r["status"] == "pending" and r["drone"] is not None and jobs[r["job"]]["status"] not in ENDED:
-                queues.setdefault(r["drone"], []).append((r["job"], int(r["index"])))
+            if r.status == "pending" and r.drone is not None and jobs[r.job].status not in ENDED:
+                queues.setdefault(r.drone, []).append((r.job, int(r.index)))
         for v, q in queues.items():
             for k in q:
                 e = self.timetable.get(k)
@@ -270,11 +269,12 @@ class Departures(LateLegs):
         build.lower_bound_s = lambda alt: leg_lower_bound_s(home, stops, alt)
         return build
 
-    def departures_tick(self, now_s: float, vehicles: dict, rows: list[dict[str, Any]], jobs: dict) -> list[Action]:
+    def departures_tick(self, now_s: float, vehicles: dict[str, VehicleRow], rows: list[OperationRow],
+                        jobs: dict[str, JobRow]) -> list[Action]:
         """The timetable's part of a tick (before the first-come path, which takes what is left)."""
         out: list[Action] = []
         if self.tt_phase == "new":
-            live = [v for v in self.drone_of if vehicles[v]["status"] != "out"]
+            live = [v for v in self.drone_of if vehicles[v].status != "out"]
             if not all(v in self.snaps for v in live):
                 return out
             self.tt_t0 = now_s
@@ -282,7 +282,7 @@ class Departures(LateLegs):
             self.tt_phase = "warmup"
         elif self.tt_phase == "warmup":
             waiting = [e for e in self.timetable.values() if self.onboard.get(e.vehicle) != e.key
-                       and vehicles[e.vehicle]["status"] != "out"]
+                       and vehicles[e.vehicle].status != "out"]
             if not waiting or now_s - self.tt_t0 > self.options.warmup_s:
                 self._shift(now_s - self.tt_t0, now_s)
                 self.tt_t0 = now_s
@@ -295,13 +295,13 @@ class Departures(LateLegs):
                 self.tt_dirty, self.tt_reason = True, "epoch"
         heads = queue_heads(rows, jobs)
         for v in sorted(self.drone_of, key=lambda x: self.drone_of[x]):
-            if vehicles[v]["status"] == "out" or v in self.flights or v in self.settling:
+            if vehicles[v].status == "out" or v in self.flights or v in self.settling:
                 continue
             s = self.snaps.get(v)
             if s is None or not (s.on_ground and not s.armed):
                 continue
             head = heads.get(v)
-            e = None if head is None else self.timetable.get((head["job"], int(head["index"])))
+            e = None if head is None else self.timetable.get((head.job, int(head.index)))
             if e is None or e.vehicle != v:
                 continue
             actions = self._depart(v, e, head, rows, now_s)
@@ -327,7 +327,7 @@ class Departures(LateLegs):
             if e.intent is not None and self.slots is not None and e.leg.timeline is not None:
                 self.slots.air.reissue(e.intent, e.leg.timeline, e.start_s)
 
-    def _depart(self, v: str, e: Planned, head: dict[str, Any], rows, now_s: float) -> list[Action]:
+    def _depart(self, v: str, e: Planned, head: OperationRow, rows: list[OperationRow], now_s: float) -> list[Action]:
         if self.onboard.get(v) != e.key:
             if v in self.uploading or (self.tt_phase == "warmup" and self.uploading):
                 return []  # the first legs one at a time: each upload timed alone, as a turn-round's is

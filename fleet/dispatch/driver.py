@@ -125,8 +125,8 @@ class Dispatcher(Inbox):
         if store.finished():
             jobs = store.jobs().values()
             store.close()
-            raise RunFinished(f"{db_path}: this run is finished ({sum(j['status'] == 'delivered' for j in jobs)} "
-                                f"delivered, {sum(j['status'] == 'lost' for j in jobs)} lost); nothing to resume")
+            raise RunFinished(f"{db_path}: this run is finished ({sum(j.status == 'delivered' for j in jobs)} "
+                                f"delivered, {sum(j.status == 'lost' for j in jobs)} lost); nothing to resume")
         core = DispatchCore.open(store)
         d = cls(core.world, core.instance, core.specs, db_path, core.options, on_event, links)
         d.core, d.schedule = core, core.schedule
@@ -181,15 +181,16 @@ class Dispatcher(Inbox):
         :meth:`plan_schedule` has flown it on paper, else the schedule as made."""
         if self.schedule is None:
             return None
-        epoch = next((e for e in self.core.store.events("timetable") if e["reason"] == "epoch"),
+        epoch = next((e for e in self.core.store.events("timetable") if e.data["reason"] == "epoch"),
                      None) if self.core is not None else None
-        if epoch is not None and epoch.get("ops"):  # the timetable flown by (the measured uploads in it)
+        if epoch is not None and epoch.data.get("ops"):  # the timetable flown by (the measured uploads in it)
             ops = {}
-            for key, times in epoch["ops"].items():
+            for key, times in epoch.data["ops"].items():
                 job, idx = key.rsplit(".", 1)
                 if job in self.core.job_index:
                     ops[self.core.op_id(job, int(idx))] = tuple(times)
-            return predicted_schedule(self.schedule, {"ops": ops, "makespan_s": epoch["end_s"] - epoch["epoch_s"]})
+            makespan_s = epoch.data["end_s"] - epoch.data["epoch_s"]
+            return predicted_schedule(self.schedule, {"ops": ops, "makespan_s": makespan_s})
         if not self.prediction:
             return self.schedule
         return predicted_schedule(self.schedule, self.prediction)
@@ -294,7 +295,7 @@ class Dispatcher(Inbox):
             from fleet.dispatch.recovery import lose
 
             for jid, j in core.store.jobs().items():
-                if j["status"] not in ("delivered", "lost"):
+                if j.status not in ("delivered", "lost"):
                     self._execute(lose(core, jid, "the run ended before it was delivered", self.links.clock_s()))
             core.store.finish(self.links.clock_s())
         self._drain_inbox()

@@ -83,9 +83,9 @@ class Recovery:
         if f is not None:
             c = self.store.custody(f.job)
             carried = c is not None and c.kind == "drone" and c.holder == v
-            status = self.store.jobs()[f.job]["status"]
-            row = next(r for r in self.store.operations(legs=False) if r["job"] == f.job and r["index"] == f.index)
-            if status not in ("delivered", "lost") and row["status"] == "active":
+            status = self.store.jobs()[f.job].status
+            row = next(r for r in self.store.operations(legs=False) if r.job == f.job and r.index == f.index)
+            if status not in ("delivered", "lost") and row.status == "active":
                 self.store.fail_operation(f.job, f.index, v, now_s, f"{kind}: {detail}")
             where = position or f.watch.last_position
             if carried and kind == "link-lost":
@@ -147,7 +147,7 @@ class Recovery:
 
     def lose(self, job: str, reason: str, now_s: float, position=None) -> list[Action]:
         """The parcel of ``job`` is lost at ``position`` (ENU metres; else where it was last known)."""
-        if self.store.jobs()[job]["status"] in ("delivered", "lost"):
+        if self.store.jobs()[job].status in ("delivered", "lost"):
             return []
         c = self.store.custody(job)
         where = position or (c.position if c is not None else None) or (math.nan, math.nan, math.nan)
@@ -169,7 +169,7 @@ class Recovery:
         t = self.table
         rows = self.store.operations(legs=False)
         jobs = self.store.jobs()
-        out_vehicles = {v for v, r in self.store.vehicles().items() if r["status"] == "out"}
+        out_vehicles = {v for v, r in self.store.vehicles().items() if r.status == "out"}
         live = [d for v, d in self.drone_of.items() if v not in out_vehicles]
         station_of = {d: spec.station for d, spec in self.vehicles.items()}
         free = {d: now_s for d in live}
@@ -178,22 +178,22 @@ class Recovery:
         assign: dict[int, int | None] = {}
         rank: dict[int, float] = {}
         for r in rows:
-            j = self.job_index[r["job"]]
-            if jobs[r["job"]]["status"] in ENDED:
+            j = self.job_index[r.job]
+            if jobs[r.job].status in ENDED:
                 continue
-            op = self.op_id(r["job"], r["index"])
-            if r["status"] == "done":
-                nxt[j] = max(nxt.get(j, 0), r["index"] + 1)
-            elif r["status"] == "active":
-                d = self.drone_of[r["drone"]]
-                f = self.flights.get(r["drone"])
+            op = self.op_id(r.job, r.index)
+            if r.status == "done":
+                nxt[j] = max(nxt.get(j, 0), r.index + 1)
+            elif r.status == "active":
+                d = self.drone_of[r.drone]
+                f = self.flights.get(r.drone)
                 end = now_s + (f.watch.leg.duration_s - (now_s - f.watch.started_s) if f else 0.0)
                 free[d] = max(now_s, end)
-                ready[j], nxt[j] = max(now_s, end), r["index"] + 1
-            elif r["status"] == "pending":
-                d = self.drone_of.get(r["drone"]) if r["drone"] else None
-                assign[op] = d if r["drone"] not in out_vehicles else None
-                rank[op] = r["rank"]
+                ready[j], nxt[j] = max(now_s, end), r.index + 1
+            elif r.status == "pending":
+                d = self.drone_of.get(r.drone) if r.drone else None
+                assign[op] = d if r.drone not in out_vehicles else None
+                rank[op] = r.rank
         if all(d is not None for d in assign.values()):
             self.queues_changed(now_s)
             return []
@@ -264,7 +264,7 @@ class Recovery:
         if job not in self.job_index:
             raise DispatchError(f"order {job}: no such order")
         if not self.store.cancel_job(job, now_s, "cancelled by the operator"):
-            raise DispatchError(f"order {job}: no longer at its pickup ({self.store.jobs()[job]['status']})")
+            raise DispatchError(f"order {job}: no longer at its pickup ({self.store.jobs()[job].status})")
         for v, (key, _leg, _t) in list(self.reserved.items()):
             if key[0] == job:
                 del self.reserved[v]

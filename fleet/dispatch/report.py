@@ -68,14 +68,15 @@ def build_report(store: DispatchStore, world, table, vehicles: dict, options) ->
     events = store.events()
     parcels = []
     for jid, j in jobs.items():
-        parcels.append({"id": jid, "status": "delivered" if j["status"] == "delivered" else "lost",
-                        "handoffs": j["handoffs"], "delivered_at_s": j["delivered_at_s"],
-                        "position": None if j["status"] == "delivered" else j["lost_at"]})
-    handled = {e["vehicle"]: e for e in events if e["kind"] == "failure-handled"}
-    failures = [{"vehicle": e["vehicle"], "kind": e["failure"], "t_s": e["t_s"], "detail": e.get("detail", ""),
-                 "handled_by": handled.get(e["vehicle"], e)["handled_by"],
-                 "position": handled.get(e["vehicle"], {}).get("position") or e.get("position")}
-                for e in events if e["kind"] == "failure"]
+        lost_at = None if j.status == "delivered" or j.lost_at is None else list(j.lost_at)
+        parcels.append({"id": jid, "status": "delivered" if j.status == "delivered" else "lost",
+                        "handoffs": j.handoffs, "delivered_at_s": j.delivered_at_s, "position": lost_at})
+    handled = {e.vehicle: e for e in events if e.kind == "failure-handled"}
+    failures = [{"vehicle": e.vehicle, "kind": e.data["failure"], "t_s": e.t_s, "detail": e.data.get("detail", ""),
+                 "handled_by": handled.get(e.vehicle, e).data["handled_by"],
+                 "position": (handled[e.vehicle].data.get("position") if e.vehicle in handled else None)
+                 or e.data.get("position")}
+                for e in events if e.kind == "failure"]
     started = {}
     took_off: dict[tuple, float] = {}
     flights: dict[str, list[tuple[float, float, str]]] = {}
@@ -83,31 +84,31 @@ def build_report(store: DispatchStore, world, table, vehicles: dict, options) ->
     pct_only = False
     legs = []
     for e in events:
-        key = (e["job"], e.get("index"), e["vehicle"])
-        if e["kind"] == "operation-started":
+        key = (e.job, e.data.get("index"), e.vehicle)
+        if e.kind == "operation-started":
             started[key] = e
             took_off.pop(key, None)
-        elif e["kind"] == "took-off":
-            took_off[key] = e["t_s"]
-        elif e["kind"] in ("operation-done", "failure") and e["vehicle"] is not None:
-            s = started.pop(key, None) if e["kind"] == "operation-done" else _pop_vehicle(started, e["vehicle"])
+        elif e.kind == "took-off":
+            took_off[key] = e.t_s
+        elif e.kind in ("operation-done", "failure") and e.vehicle is not None:
+            s = started.pop(key, None) if e.kind == "operation-done" else _pop_vehicle(started, e.vehicle)
             if s is None:
                 continue
-            up = took_off.get((s["job"], s.get("index"), s["vehicle"]), s["t_s"])  # the take-off, else the start
-            flights.setdefault(e["vehicle"], []).append((up, e["t_s"], f"{s['job']}.{s.get('index')}"))
-            if e["kind"] == "operation-done":
-                ahead = s.get("planned_takeoff_s") is not None  # uploaded ahead, started by the timetable
-                legs.append({"job": e["job"], "index": e.get("index"), "vehicle": e["vehicle"],
-                             "planned_s": s.get("planned_s"), "flown_s": e.get("flown_s", e["t_s"] - s["t_s"]),
-                             "upload_s": s.get("upload_s") if ahead else up - s["t_s"],
-                             "start_s": up - s["t_s"],
-                             "takeoff_planned_s": s.get("planned_takeoff_s"), "takeoff_s": up,
-                             "late_s": (up - s["planned_takeoff_s"]) if ahead else None})
-            b0, b1 = s.get("battery_pct"), e.get("battery_pct")
-            if e["kind"] == "operation-done":  # planned and used over the same legs: those flown to the end
-                planned_j += e.get("planned_j") or s.get("planned_j") or 0.0
-            if e.get("energy_used_j") is not None:
-                used_j += e["energy_used_j"]
+            up = took_off.get((s.job, s.data.get("index"), s.vehicle), s.t_s)  # the take-off, else the start
+            flights.setdefault(e.vehicle, []).append((up, e.t_s, f"{s.job}.{s.data.get('index')}"))
+            if e.kind == "operation-done":
+                ahead = s.data.get("planned_takeoff_s") is not None  # uploaded ahead, started by the timetable
+                legs.append({"job": e.job, "index": e.data.get("index"), "vehicle": e.vehicle,
+                             "planned_s": s.data.get("planned_s"), "flown_s": e.data.get("flown_s", e.t_s - s.t_s),
+                             "upload_s": s.data.get("upload_s") if ahead else up - s.t_s,
+                             "start_s": up - s.t_s,
+                             "takeoff_planned_s": s.data.get("planned_takeoff_s"), "takeoff_s": up,
+                             "late_s": (up - s.data["planned_takeoff_s"]) if ahead else None})
+            b0, b1 = s.data.get("battery_pct"), e.data.get("battery_pct")
+            if e.kind == "operation-done":  # planned and used over the same legs: those flown to the end
+                planned_j += e.data.get("planned_j") or s.data.get("planned_j") or 0.0
+            if e.data.get("energy_used_j") is not None:
+                used_j += e.data["energy_used_j"]
             elif b0 is not None and b1 is not None and b0 > b1:
                 used_pct += b0 - b1
                 pct_only = True
@@ -122,8 +123,8 @@ def build_report(store: DispatchStore, world, table, vehicles: dict, options) ->
                        "flights": [[a, b, label] for a, b, label in fs]})
     schedule = meta.get("schedule", {})
     prediction = (meta.get("prediction") or {}).get("makespan_s", schedule.get("makespan"))
-    tables = [e for e in events if e["kind"] == "timetable"]
-    epoch = next((e for e in tables if e["reason"] == "epoch"), None)
+    tables = [e for e in events if e.kind == "timetable"]
+    epoch = next((e for e in tables if e.data["reason"] == "epoch"), None)
     last = tables[-1] if tables and tables[-1] is not epoch else None
     return {
         "parcels": parcels,
@@ -132,21 +133,21 @@ def build_report(store: DispatchStore, world, table, vehicles: dict, options) ->
         "handoffs": sum(p["handoffs"] for p in parcels),
         "operations_flown": len(all_flights),
         "failures": failures,
-        "makespan_planned_s": (epoch["end_s"] - epoch["epoch_s"]) if epoch else prediction,
+        "makespan_planned_s": (epoch.data["end_s"] - epoch.data["epoch_s"]) if epoch else prediction,
         "makespan_predicted_s": prediction,
-        "makespan_replanned_s": (last["end_s"] - epoch["epoch_s"]) if last and epoch else None,
-        "replanned_at_s": last["t_s"] if last and epoch else None,
+        "makespan_replanned_s": (last.data["end_s"] - epoch.data["epoch_s"]) if last and epoch else None,
+        "replanned_at_s": last.t_s if last and epoch else None,
         "makespan_schedule_s": schedule.get("makespan"),
-        "holds_planned_s": epoch["holds_s"] if epoch else (meta.get("prediction") or {}).get("holds_s"),
+        "holds_planned_s": epoch.data["holds_s"] if epoch else (meta.get("prediction") or {}).get("holds_s"),
         "holds_predicted_s": (meta.get("prediction") or {}).get("holds_s"),
-        "link_s": {"upload": epoch["upload_s"], "start": epoch["start_s"]} if epoch else None,
+        "link_s": {"upload": epoch.data["upload_s"], "start": epoch.data["start_s"]} if epoch else None,
         "makespan_flown_s": flown,
         "energy_planned_j": planned_j,
         "energy_used_j": used_j + used_pct / 100.0 * options.battery_j,
         "energy_source": "battery percentage" if pct_only else "energy_consumed",
         "separation": separation(world, store.tracks()),
-        "holds_s": sum(e.get("hold_s") or 0.0 for e in events if e["kind"] == "operation-started"),
-        "intents": sum(1 for e in events if e["kind"] == "intent-reserved"),
+        "holds_s": sum(e.data.get("hold_s") or 0.0 for e in events if e.kind == "operation-started"),
+        "intents": sum(1 for e in events if e.kind == "intent-reserved"),
         "legs": legs,
         "drones": drones,
         "algorithm": schedule.get("algorithm"),

@@ -25,6 +25,10 @@ Tables:
 Times ``*_s`` are seconds on the vehicles' clock (simulated time against the simulator), positions are
 ENU metres of the world.
 
+Reads return typed rows, one frozen dataclass per table: :class:`JobRow`, :class:`OperationRow`,
+:class:`VehicleRow`, :class:`Custody`, :class:`EventRow` (``meta`` stays a dictionary of its keys'
+JSON values, ``track`` tuples of samples).
+
 Opening is careful with what it is given (issue 16): :meth:`DispatchStore.create` refuses a file that
 exists unless ``force_new``; :meth:`DispatchStore.open` first inspects the file read-only and refuses,
 without writing a byte, a file that is not SQLite, is corrupt, holds other tables than ours, or whose
@@ -36,15 +40,17 @@ from __future__ import annotations
 import json
 import sqlite3
 import uuid
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 from fleet.dispatch.store_inspect import StoreError, inspect_file
 
-__all__ = ["DispatchStore", "Custody", "StoreError", "KIND", "ENDED"]
+__all__ = ["DispatchStore", "Custody", "JobRow", "OperationRow", "VehicleRow", "EventRow", "StoreError", "KIND",
+           "ENDED"]
 
 KIND = "skyrelay-dispatch"
 #: job statuses after which nothing more is flown for the job
@@ -68,6 +74,66 @@ CREATE TABLE IF NOT EXISTS track (
 CREATE TABLE IF NOT EXISTS events (
     seq INTEGER PRIMARY KEY AUTOINCREMENT, t_s REAL, kind TEXT NOT NULL, vehicle TEXT, job TEXT, data TEXT);
 """
+
+
+@dataclass(frozen=True)
+class JobRow:
+    """A ``jobs`` row: ``status`` pending/in_transit/delivered/lost/cancelled, the hand-offs so far, when
+    it was delivered (s) and where it was lost (ENU m), if it was."""
+
+    id: str
+    status: str
+    handoffs: int
+    delivered_at_s: float | None
+    lost_at: tuple[float, float, float] | None
+
+
+@dataclass(frozen=True)
+class OperationRow:
+    """An ``operations`` row: leg ``index`` of ``job``, its ``drone`` (None: unassigned), ``status``
+    pending/active/done/failed, the ``attempt``s started, start and end (s), ``rank`` (its queue's
+    order, the estimated start, s; inf: not placed yet), ``leg_duration_s`` (the planned duration of
+    the leg stored, s; None until it is flown) and ``leg``: the stored leg's JSON, parsed (mission
+    items, grab/release seqs, track, timeline), when read with ``legs=True``, else None. The same
+    parsed leg is handed to every reader until the text changes: never change it."""
+
+    job: str
+    index: int
+    drone: str | None
+    status: str
+    attempt: int
+    started_at_s: float | None
+    ended_at_s: float | None
+    rank: float
+    leg_duration_s: float | None
+    leg: dict[str, Any] | None
+
+
+@dataclass(frozen=True)
+class VehicleRow:
+    """A ``vehicles`` row: ``status`` ok/out and the reason it is out."""
+
+    id: str
+    status: str
+    reason: str | None
+
+
+@dataclass(frozen=True)
+class EventRow:
+    """An ``events`` row: ``seq`` (its order), ``t_s``, ``kind``, the vehicle and job it concerns, and
+    ``data``, the event's own fields (read-only)."""
+
+    seq: int
+    t_s: float | None
+    kind: str
+    vehicle: str | None
+    job: str | None
+    data: Mapping[str, Any]
+
+    def as_dict(self) -> dict[str, Any]:
+        """The event as one flat JSON object, ``data``'s fields beside the columns (the live feed's frames)."""
+        return {"seq": self.seq, "t_s": self.t_s, "kind": self.kind, "vehicle": self.vehicle, "job": self.job,
+                **self.data}
 
 
 @dataclass(frozen=True)
@@ -182,44 +248,43 @@ class DispatchStore:
     def meta(self) -> dict[str, Any]:
         return {k: json.loads(v) for k, v in self._conn.execute("SELECT key, value FROM meta")}
 
-    def jobs(self) -> dict[str, dict[str, Any]]:
-        """Every job: status, hand-offs, delivered time (s), lost position (ENU m). Read-only: the same
-        dicts are returned until the database changes."""
+    def jobs(self) -> dict[str, JobRow]:
+        """Every job by id (:class:`JobRow`). The same rows are returned until the database changes."""
         return dict(self._cached(("jobs",), self._jobs))
 
-    def _jobs(self) -> dict[str, dict[str, Any]]:
+    def _jobs(self) -> dict[str, JobRow]:
         rows = self._conn.execute("SELECT id, status, handoffs, delivered_at_s, lost_x, lost_y, lost_z FROM jobs")
-        return {r[0]: {"status": r[1], "handoffs": r[2], "delivered_at_s": r[3],
-                       "lost_at": None if r[4] is None else [r[4], r[5], r[6]]} for r in rows}
+        return {r[0]: JobRow(r[0], r[1], r[2], r[3], None if r[4] is None else (r[4], r[5], r[6])) for r in rows}
 
-    def operations(self, legs: bool = True, status: str | None = None) -> list[dict[str, Any]]:
-        """Every operation (of ``status`` only, if given), in queue order (rank), ``leg`` parsed (None
-        until it is flown); without ``legs``, ``leg`` is only ``{"duration_s"}`` (a leg holds its mission
-        and track: parsing every one is what a frequent reader cannot afford). Read-only: the same dicts
-        are returned until the database changes."""
+    def operations(self, legs: bool = True, status: str | None = None) -> list[OperationRow]:
+        """Every operation (of ``status`` only, if given), in queue order (rank), its ``leg`` parsed
+        (None until it is flown); without ``legs``, ``leg`` is None and only ``leg_duration_s`` is read
+        (a leg holds its mission and track: parsing every one is what a frequent reader cannot
+        afford). The same rows are returned until the database changes."""
         return list(self._cached(("operations", legs, status), lambda: self._operations(legs, status)))
 
-    def _operations(self, legs: bool, status: str | None) -> list[dict[str, Any]]:
+    def _operations(self, legs: bool, status: str | None) -> list[OperationRow]:
         leg = "leg" if legs else "json_extract(leg, '$.duration_s')"
         where = "" if status is None else " WHERE status = ?"
         rows = self._conn.execute(f"SELECT job, idx, drone, status, attempt, started_at_s, ended_at_s, rank, {leg} "
                                   f"FROM operations{where} ORDER BY rank, job, idx",
-                                  () if status is None else (status,))
-        keys = ("job", "index", "drone", "status", "attempt", "started_at_s", "ended_at_s", "rank", "leg")
-        out = [dict(zip(keys, r, strict=True)) for r in rows]
+                                  () if status is None else (status,)).fetchall()
         # the core reads every operation a few times per loop turn: a leg's JSON (its mission and timeline,
         # tens of kB) is parsed once per text, not each time (read-only: callers never change it)
         cache = self._legs_parsed
-        if len(cache) > 4 * len(out) + 64:
+        if len(cache) > 4 * len(rows) + 64:
             cache.clear()
-        for o in out:
-            raw = o["leg"]
-            if raw is not None and not legs:
-                o["leg"] = {"duration_s": raw}
-            elif raw is not None:
-                if raw not in cache:
-                    cache[raw] = json.loads(raw)
-                o["leg"] = cache[raw]
+        out = []
+        for job, idx, drone, state, attempt, started, ended, rank, stored in rows:
+            parsed = duration = None
+            if stored is not None and legs:
+                if stored not in cache:
+                    cache[stored] = json.loads(stored)
+                parsed = cache[stored]
+                duration = parsed.get("duration_s")
+            elif stored is not None:
+                duration = stored
+            out.append(OperationRow(job, idx, drone, state, attempt, started, ended, rank, duration, parsed))
         return out
 
     def finished(self) -> bool:
@@ -227,11 +292,10 @@ class DispatchStore:
         r = self._conn.execute("SELECT value FROM meta WHERE key = 'finished'").fetchone()
         return bool(r and json.loads(r[0]))
 
-    def vehicles(self) -> dict[str, dict[str, Any]]:
-        """Every vehicle's status (in, out) and the reason it is out. Read-only, as ``jobs``."""
+    def vehicles(self) -> dict[str, VehicleRow]:
+        """Every vehicle by id (:class:`VehicleRow`). The same rows are returned until the database changes."""
         return dict(self._cached(("vehicles",), lambda: {
-            r[0]: {"status": r[1], "reason": r[2]}
-            for r in self._conn.execute("SELECT id, status, reason FROM vehicles")}))
+            r[0]: VehicleRow(r[0], r[1], r[2]) for r in self._conn.execute("SELECT id, status, reason FROM vehicles")}))
 
     def custody(self, parcel: str) -> Custody | None:
         r = self._conn.execute("SELECT holder_kind, holder, x, y, z, t_s FROM custody WHERE parcel = ? "
@@ -245,13 +309,12 @@ class DispatchStore:
                                   "ORDER BY seq", (parcel,))
         return [Custody(r[0], r[1], None if r[2] is None else (r[2], r[3], r[4]), r[5]) for r in rows]
 
-    def events(self, kind: str | None = None, after_seq: int = 0) -> list[dict[str, Any]]:
+    def events(self, kind: str | None = None, after_seq: int = 0) -> list[EventRow]:
         """The events in order; of one ``kind`` only if given; those after ``after_seq`` (a live tail)."""
         sql = "SELECT seq, t_s, kind, vehicle, job, data FROM events WHERE seq > ?"
         rows = self._conn.execute(sql + (" AND kind = ? ORDER BY seq" if kind else " ORDER BY seq"),
                                   (after_seq, kind) if kind else (after_seq,))
-        return [{"seq": r[0], "t_s": r[1], "kind": r[2], "vehicle": r[3], "job": r[4],
-                 **json.loads(r[5] or "{}")} for r in rows]
+        return [EventRow(r[0], r[1], r[2], r[3], r[4], MappingProxyType(json.loads(r[5] or "{}"))) for r in rows]
 
     # ---- state changes: one transaction each --------------------------------------------------------
     def set_meta(self, key: str, value: Any) -> None:

@@ -54,17 +54,17 @@ class QueueEstimate:
         station = {spec.id: spec.station for spec in rm.specs}
         free: dict[str, float] = {}
         for o in self.store.operations(legs=False):
-            v, j = o["drone"], index.get(o["job"])
-            if v not in station or j is None or j >= len(table.jobs) or o["status"] not in ("pending", "active"):
+            v, j = o.drone, index.get(o.job)
+            if v not in station or j is None or j >= len(table.jobs) or o.status not in ("pending", "active"):
                 continue
-            op = int(table.first[j]) + int(o["index"])
+            op = int(table.first[j]) + int(o.index)
             lo, hi = int(table.opt_ptr[op]), int(table.opt_ptr[op + 1])
             times = [float(table.opt_time[k]) for k in range(lo, hi) if int(table.opt_station[k]) == station[v]]
-            if o["status"] == "active":
-                dur = (o["leg"] or {}).get("duration_s") or (times[0] if times else 0.0)
-                end = (o["started_at_s"] or 0.0) + dur
-            elif math.isfinite(o["rank"]):
-                end = o["rank"] + (times[0] if times else 0.0)
+            if o.status == "active":
+                dur = o.leg_duration_s or (times[0] if times else 0.0)
+                end = (o.started_at_s or 0.0) + dur
+            elif math.isfinite(o.rank):
+                end = o.rank + (times[0] if times else 0.0)
             else:
                 continue
             free[v] = max(free.get(v, 0.0), end)

@@ -80,13 +80,13 @@ class Intake:
         self._next = 0
         self._taken = set(jobs)
         for e in self.store.events("order-received"):
-            self.received[e["job"]] = {k: e.get(k) for k in ("destination", "pickup", "priority", "deadline_s",
-                                                              "eta_s", "legs_s")} | {"received_at_s": e["t_s"]}
-            self._taken.add(e["job"])
+            self.received[e.job] = {k: e.data.get(k) for k in ("destination", "pickup", "priority", "deadline_s",
+                                                                "eta_s", "legs_s")} | {"received_at_s": e.t_s}
+            self._taken.add(e.job)
         for kind in ("order-refused", "order-cancelled"):
             for e in self.store.events(kind):
-                if e["job"] in self.received and e["job"] not in jobs:
-                    self.closed[e["job"]] = e.get("reason", kind)
+                if e.job in self.received and e.job not in jobs:
+                    self.closed[e.job] = e.data.get("reason", kind)
         self.waiting.extend(oid for oid in self.received if oid not in jobs and oid not in self.closed)
 
     # ---- the thread -------------------------------------------------------------------------------

@@ -33,12 +33,13 @@ class NoFlyWindows:
         self.store = DispatchStore.open(dispatcher.db_path)
         self._lock = threading.Lock()
         self.windows: dict[str, dict[str, Any]] = {}  # zone id -> {zone, start_s, end_s, state}
-        lifted = {e["zone"] for e in self.store.events("no-fly-lifted")}
+        lifted = {e.data["zone"] for e in self.store.events("no-fly-lifted")}
         active = {z.id for z in dispatcher.read_model.world.no_fly}
         for e in self.store.events("no-fly-window"):
-            zone = Prism.polygon(e["footprint"], e["floor_m"], e["ceiling_m"], id=e["zone"])
-            state = "ended" if e["zone"] in lifted else "active" if e["zone"] in active else "waiting"
-            self.windows[e["zone"]] = {"zone": zone, "start_s": e["start_s"], "end_s": e["end_s"], "state": state}
+            w = e.data
+            zone = Prism.polygon(w["footprint"], w["floor_m"], w["ceiling_m"], id=w["zone"])
+            state = "ended" if w["zone"] in lifted else "active" if w["zone"] in active else "waiting"
+            self.windows[w["zone"]] = {"zone": zone, "start_s": w["start_s"], "end_s": w["end_s"], "state": state}
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="no-fly windows", daemon=True)
 

@@ -29,8 +29,9 @@ from typing import Any
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
-from fleet.dispatch import Dispatcher, DispatchError, DispatchStore, ReadModel
+from fleet.dispatch import Custody, Dispatcher, DispatchError, DispatchStore, JobRow, OperationRow, ReadModel
 from fleet.dispatch.report import build_report
+from fleet.jobs import OperationTable
 from planner import Prism
 from planner.geo import geodetic_to_enu
 from planner.world_io import parse_outline, within_bounds
@@ -115,9 +116,9 @@ class Operations:
         rm = self.model()
         with self._db:
             jobs, ops = self.store.jobs(), self.store.operations(legs=False)
-        by_job: dict[str, list[dict[str, Any]]] = {}
+        by_job: dict[str, list[OperationRow]] = {}
         for o in ops:
-            by_job.setdefault(o["job"], []).append(o)
+            by_job.setdefault(o.job, []).append(o)
         out = [self._order(rm, jid, j, by_job.get(jid, []), None) for jid, j in jobs.items()]
         return out + [self._received(oid) for oid in list(self.intake.received) if oid not in jobs]
 
@@ -133,7 +134,7 @@ class Operations:
                 raise NotFound(f"no order {oid}")
             ops = self.store.operations(legs=False)
             chain = self.store.custody_chain(oid)
-        return self._order(rm, oid, jobs[oid], [o for o in ops if o["job"] == oid], chain)
+        return self._order(rm, oid, jobs[oid], [o for o in ops if o.job == oid], chain)
 
     def _received(self, oid: str) -> dict[str, Any]:
         """An order received and not scheduled yet (``pending``, the ETA estimated at its receipt), or
@@ -154,25 +155,25 @@ class Operations:
             out["late"] = out["eta_s"] is not None and out["eta_s"] > r["deadline_s"]
         return out
 
-    def _order(self, rm: ReadModel, oid: str, j: dict[str, Any], mine: list[dict[str, Any]], chain
+    def _order(self, rm: ReadModel, oid: str, j: JobRow, mine: list[OperationRow], chain: list[Custody] | None
                ) -> dict[str, Any]:
         """Order ``oid`` from its store rows (``j``, its operations ``mine``, its custody ``chain``) and
         the read model ``rm`` of one turn (its destination, priority and leg times)."""
         index = rm.job(oid)
         if index is None and oid in self.intake.received:
             return self._received(oid)  # in the store, not yet in a turn the loop has published: as received
-        mine = sorted(mine, key=lambda o: o["index"])
-        status = {"in_transit": "in_flight"}.get(j["status"], j["status"])
-        if status == "pending" and mine and all(o["drone"] and math.isfinite(o["rank"]) for o in mine):
+        mine = sorted(mine, key=lambda o: o.index)
+        status = {"in_transit": "in_flight"}.get(j.status, j.status)
+        if status == "pending" and mine and all(o.drone and math.isfinite(o.rank) for o in mine):
             status = "scheduled"
         table = rm.table
         job = table.jobs[index] if index is not None else None
-        out = {"id": oid, "status": status, "eta_s": self._eta(j, mine, index, table), "handoffs": j["handoffs"],
-               "delivered_at_s": j["delivered_at_s"], "destination": list(job.destination[:2]) if job else None,
+        out = {"id": oid, "status": status, "eta_s": self._eta(j, mine, index, table), "handoffs": j.handoffs,
+               "delivered_at_s": j.delivered_at_s, "destination": list(job.destination[:2]) if job else None,
                "priority": job.priority if job else 0, "legs": [
-                   {"index": o["index"], "drone": o["drone"], "status": o["status"], "started_at_s": o["started_at_s"],
-                    "ended_at_s": o["ended_at_s"],
-                    "planned_s": o["leg"]["duration_s"] if o["leg"] else None} for o in mine]}
+                   {"index": o.index, "drone": o.drone, "status": o.status, "started_at_s": o.started_at_s,
+                    "ended_at_s": o.ended_at_s,
+                    "planned_s": o.leg_duration_s} for o in mine]}
         r = self.intake.received.get(oid)
         if out["eta_s"] is None and status == "pending" and r is not None:  # a leg without a drone yet
             out["eta_s"] = r["eta_s"]
@@ -182,25 +183,25 @@ class Operations:
                             for c in chain]
         return self._deadline(out)
 
-    def _eta(self, j: dict[str, Any], mine: list[dict[str, Any]], index: int | None, table) -> float | None:
+    def _eta(self, j: JobRow, mine: list[OperationRow], index: int | None, table: OperationTable) -> float | None:
         """When the parcel is (or was) put down at its destination, seconds: the delivery time; else the
         legs in order from now: a flown leg's end, the flight under way's start plus the schedule's time
         from take-off to the drop (the leg's own duration includes the flight home), then each pending
         leg from its queue's estimated start (or the leg before's end, if later) to its drop."""
-        if j["status"] == "delivered":
-            return j["delivered_at_s"]
-        if j["status"] in ("lost", "cancelled") or not mine or index is None:
+        if j.status == "delivered":
+            return j.delivered_at_s
+        if j.status in ("lost", "cancelled") or not mine or index is None:
             return None
         t = self.now_s()
         for o in mine:
-            op = int(table.first[index]) + int(o["index"])
+            op = int(table.first[index]) + int(o.index)
             drop = float(table.opt_drop[int(table.opt_ptr[op]):int(table.opt_ptr[op + 1])].min())
-            if o["status"] == "done":
-                t = max(t, o["ended_at_s"] or t)
-            elif o["status"] == "active":
-                t = max(t, (o["started_at_s"] or t) + drop)
-            elif math.isfinite(o["rank"]):
-                t = max(t, o["rank"]) + drop
+            if o.status == "done":
+                t = max(t, o.ended_at_s or t)
+            elif o.status == "active":
+                t = max(t, (o.started_at_s or t) + drop)
+            elif math.isfinite(o.rank):
+                t = max(t, o.rank) + drop
             else:
                 return None
         return round(t, 1)
@@ -223,8 +224,8 @@ class Operations:
         rm = self.model()
         with self._db:
             rows = self.store.vehicles()
-            active = {o["drone"]: o for o in self.store.operations(legs=False, status="active")}
-            holding = {o["drone"]: self.store.custody(o["job"]) for o in active.values()}
+            active = {o.drone: o for o in self.store.operations(legs=False, status="active")}
+            holding = {o.drone: self.store.custody(o.job) for o in active.values()}
         states = [self.d.links.state(spec.id) for spec in rm.specs]
         fixed = [s for s in states if s.lat is not None]
         enu = iter(rm.world.from_geodetic([[s.lat, s.lon, s.alt_m] for s in fixed]).round(2).tolist()
@@ -234,16 +235,17 @@ class Operations:
             x, y, z = next(enu) if s.lat is not None else (None, None, None)
             heading = self._heading(spec.id, x, y)
             op, c = active.get(spec.id), holding.get(spec.id)
-            out.append({"id": spec.id, "station": spec.station, "status": rows.get(spec.id, {}).get("status"),
+            row = rows.get(spec.id)
+            out.append({"id": spec.id, "station": spec.station, "status": row.status if row else None,
                         "lat": s.lat, "lon": s.lon, "alt_m": s.alt_m, "x": x, "y": y, "z": z,
                         "heading_deg": heading, "time_s": s.time_s,
                         "velocity_mps": [round(s.east_mps, 2), round(s.north_mps, 2), round(s.climb_mps, 2)],
                         "in_air": s.in_air, "emergency": s.system_status in _EMERGENCY_STATES,
                         "mode": s.mode, "armed": s.armed, "battery_pct": s.battery_pct,
-                        "parcel": op["job"] if op and c and c.kind == "drone" and c.holder == spec.id else None,
-                        "leg": None if op is None else {"order": op["job"], "index": op["index"],
-                                                        "started_at_s": op["started_at_s"],
-                                                        "planned_s": op["leg"]["duration_s"] if op["leg"] else None}})
+                        "parcel": op.job if op and c and c.kind == "drone" and c.holder == spec.id else None,
+                        "leg": None if op is None else {"order": op.job, "index": op.index,
+                                                        "started_at_s": op.started_at_s,
+                                                        "planned_s": op.leg_duration_s}})
         return out
 
     def _heading(self, vid: str, x: float | None, y: float | None) -> float | None:
@@ -356,5 +358,6 @@ class Operations:
             return build_report(self.store, rm.world, rm.table, rm.vehicles, rm.options)
 
     def events_after(self, seq: int) -> list[dict[str, Any]]:
+        """The store's events after ``seq``, each as one flat object (:meth:`~fleet.dispatch.EventRow.as_dict`)."""
         with self._db:
-            return self.store.events(after_seq=seq)
+            return [e.as_dict() for e in self.store.events(after_seq=seq)]

@@ -137,7 +137,7 @@ class Service:
         store, rm = self.intake.store, self.d.read_model
         for oid, job in store.jobs().items():
             c = store.custody(oid)
-            if oid not in self.intake.received or job["status"] != "pending" or (c is not None and c.kind != "depot"):
+            if oid not in self.intake.received or job.status != "pending" or (c is not None and c.kind != "depot"):
                 continue
             spot = rm.depot_spot(oid)
             if spot is None:

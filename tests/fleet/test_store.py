@@ -13,7 +13,7 @@ import uuid
 
 import pytest
 
-from fleet.dispatch.store import DispatchStore, StoreError
+from fleet.dispatch.store import DispatchStore, JobRow, StoreError, VehicleRow
 
 
 def _new(tmp_path):
@@ -33,11 +33,11 @@ def test_a_parcel_relayed_then_delivered(tmp_path):
     s.record_custody("p1", "drone", "d2", (5, 5, 0), 12.0)
     s.finish_operation("p1", 1, "d2", 20.0, ("destination", "p1"), (9, 9, 0), final=True)
     jobs = s.jobs()
-    assert jobs["p1"] == {"status": "delivered", "handoffs": 1, "delivered_at_s": 20.0, "lost_at": None}
-    assert jobs["p2"]["status"] == "pending"
+    assert jobs["p1"] == JobRow("p1", "delivered", 1, 20.0, None)
+    assert jobs["p2"].status == "pending"
     assert [c.kind for c in s.custody_chain("p1")] == ["depot", "drone", "station", "drone", "destination"]
     assert s.custody("p1").position == (9, 9, 0)
-    assert [e["kind"] for e in s.events()][-2:] == ["custody", "delivered"]
+    assert [e.kind for e in s.events()][-2:] == ["custody", "delivered"]
 
 
 def test_no_parcel_is_delivered_twice(tmp_path):
@@ -46,7 +46,7 @@ def test_no_parcel_is_delivered_twice(tmp_path):
     with pytest.raises(StoreError, match="p2 would be delivered twice"):
         s.finish_operation("p2", 0, "d1", 6.0, ("destination", "p2"), (1, 1, 0), final=True)
     # the failed transaction left nothing behind
-    assert s.jobs()["p2"]["delivered_at_s"] == 5.0
+    assert s.jobs()["p2"].delivered_at_s == 5.0
     assert len(s.custody_chain("p2")) == 1
 
 
@@ -56,12 +56,12 @@ def test_failure_and_reassignment(tmp_path):
     s.vehicle_out("d1", 3.0, "motor", handled_by="rescheduled")
     s.fail_operation("p1", 0, "d1", 3.0, "motor failure")
     s.assign([("p1", 0, "d2", 4.0), ("p2", 0, "d2", 9.0)], 3.5, "d1 out")
-    ops = {(o["job"], o["index"]): o for o in s.operations()}
-    assert ops[("p1", 0)]["drone"] == "d2" and ops[("p1", 0)]["status"] == "pending"
-    assert ops[("p1", 0)]["attempt"] == 1
-    assert s.vehicles()["d1"] == {"status": "out", "reason": "motor"}
+    ops = {(o.job, o.index): o for o in s.operations()}
+    assert ops[("p1", 0)].drone == "d2" and ops[("p1", 0)].status == "pending"
+    assert ops[("p1", 0)].attempt == 1
+    assert s.vehicles()["d1"] == VehicleRow("d1", "out", "motor")
     s.parcel_lost("p2", 4.0, (3, 4, 0), "fell in a courtyard")
-    assert s.jobs()["p2"]["lost_at"] == [3, 4, 0]
+    assert s.jobs()["p2"].lost_at == (3, 4, 0)
 
 
 def test_reopen_and_bad_files(tmp_path):
@@ -102,7 +102,7 @@ def test_sigkill_mid_write_leaves_a_consistent_file(tmp_path):
         while time.monotonic() < deadline:
             time.sleep(0.3)
             probe = DispatchStore.open(db)
-            n = sum(j["status"] == "delivered" for j in probe.jobs().values())
+            n = sum(j.status == "delivered" for j in probe.jobs().values())
             probe.close()
             if n >= 50:
                 break
@@ -111,8 +111,8 @@ def test_sigkill_mid_write_leaves_a_consistent_file(tmp_path):
         proc.kill()
         proc.wait(timeout=10)
     s = DispatchStore.open(db)
-    delivered = {j for j, v in s.jobs().items() if v["status"] == "delivered"}
-    events = {e["job"] for e in s.events("delivered")}
+    delivered = {j for j, v in s.jobs().items() if v.status == "delivered"}
+    events = {e.job for e in s.events("delivered")}
     assert len(delivered) >= 50
     assert delivered == events  # each delivery and its event landed together, or neither did
     assert all(len(s.custody_chain(j)) == 1 for j in delivered)

@@ -189,10 +189,10 @@ def test_killed_dispatcher_resumes_and_delivers_each_parcel_once(tmp_path):
     assert resumed.returncode == 0, resumed.stdout + resumed.stderr
     store = DispatchStore.open(db)
     jobs = store.jobs()
-    assert {j: v["status"] for j, v in jobs.items()} == {"p1": "delivered", "p2": "delivered"}
+    assert {j: v.status for j, v in jobs.items()} == {"p1": "delivered", "p2": "delivered"}
     assert len(store.events("delivered")) == 2
     resumed_events = store.events("resumed")
-    assert len(resumed_events) == 1 and resumed_events[0]["reattach"]  # a vehicle was still flying its leg
+    assert len(resumed_events) == 1 and resumed_events[0].data["reattach"]  # a vehicle was still flying its leg
     for job in instance.jobs:
         chain = custody[job.id]
         finals = [c for c in chain if c["action"] == "released"

@@ -57,11 +57,11 @@ def test_new_no_fly_zone_replans_the_flight_under_way(tmp_path, autopilot):
         finally:
             d.close()
     assert added and added["hit"] == [added["vehicle"]]
-    assert [e["vehicle"] for e in replans] == [added["vehicle"]]
+    assert [e.vehicle for e in replans] == [added["vehicle"]]
     assert report["delivered"] == 2
     # the vehicle's own track, from the re-plan on, stays out of the zone's footprint
     zone = added["zone"].shape
-    after = [p for p in tracks[added["vehicle"]] if p[0] >= replans[0]["t_s"] + 1.0]
+    after = [p for p in tracks[added["vehicle"]] if p[0] >= replans[0].t_s + 1.0]
     enu = world.from_geodetic(np.array([[p[1], p[2], p[3]] for p in after]))
     assert len(enu) > 10
     assert not any(zone.contains(Point(x, y)) for x, y, _ in enu)

@@ -63,9 +63,9 @@ def test_five_orders_submitted_mid_run_are_all_delivered(tmp_path):
             d.close()
         custody = custody_by_parcel(sim.request("custody"))
     report = result["report"]
-    assert ids == [f"n{k + 1}" for k in range(5)] and [e["job"] for e in added] == ids
+    assert ids == [f"n{k + 1}" for k in range(5)] and [e.job for e in added] == ids
     assert report["delivered"] == 6 and report["lost"] == 0
-    assert max(p["delivered_at_s"] for p in report["parcels"]) > min(e["t_s"] for e in added)
+    assert max(p["delivered_at_s"] for p in report["parcels"]) > min(e.t_s for e in added)
     for k, (x, y) in enumerate(NEW):
         finals = [c for c in custody[f"n{k + 1}"]
                   if c["action"] == "released" and math.dist((c["x"], c["y"]), (x, y)) < 3.0]

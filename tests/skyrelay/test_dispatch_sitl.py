@@ -96,7 +96,7 @@ def test_a_relay_is_flown_on_three_real_autopilots(tmp_path, family):
           "min 3D separation", report["separation"]["min_3d_m"], "m")  # shown by make test-sitl (-rA)
     assert report["delivered"] == 2 and report["lost"] == 0 and not report["failures"], (report, consoles)
     assert report["operations_flown"] == 4 and report["handoffs"] == 2
-    assert sorted(e["at"][0] for e in handed) == ["station", "station"]
-    assert sorted(e["at"] for e in delivered) == [["destination", "p1"], ["destination", "p2"]]
+    assert sorted(e.data["at"][0] for e in handed) == ["station", "station"]
+    assert sorted(e.data["at"] for e in delivered) == [["destination", "p1"], ["destination", "p2"]]
     assert report["separation"]["losses"] == 0, report["separation"]
     assert all(leg["flown_s"] > 0 for leg in report["legs"])

@@ -74,7 +74,7 @@ def test_dispatch_flies_around_the_imported_zones_in_force(tmp_path, capsys):
         finally:
             d.close()
     assert report["delivered"] == 2
-    assert [e["zone"]["id"] for e in added] == ["HEL-WKD"] and not lifted  # HEL-OLD's week is over
+    assert [e.data["zone"]["id"] for e in added] == ["HEL-WKD"] and not lifted  # HEL-OLD's week is over
     flown = 0
     for vid, samples in tracks.items():
         if not samples:

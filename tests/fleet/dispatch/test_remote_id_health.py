@@ -72,31 +72,31 @@ def test_the_operator_is_at_the_depot_and_the_area_holds_every_station(tmp_path)
 
 def test_a_vehicle_with_remote_id_failed_is_refused_its_leg_with_the_reason(tmp_path):
     core, fleet = new_core(tmp_path)
-    first = next(r for r in core.store.operations() if r["job"] == "p1" and r["index"] == 0)["drone"]
+    first = next(r for r in core.store.operations() if r.job == "p1" and r.index == 0).drone
     fleet.vehicles[first].remote_id_fault = "Remote ID module not ready: transmitter failure"
     run(core, fleet)
     failures = core.store.events("failure")
-    assert [(e["vehicle"], e["failure"]) for e in failures] == [(first, "remote-id")]
-    assert failures[0]["detail"] == "leg p1.0 refused: Remote ID module not ready: transmitter failure"
-    assert not any(e["vehicle"] == first for e in core.store.events("operation-started"))  # never took off
+    assert [(e.vehicle, e.data["failure"]) for e in failures] == [(first, "remote-id")]
+    assert failures[0].data["detail"] == "leg p1.0 refused: Remote ID module not ready: transmitter failure"
+    assert not any(e.vehicle == first for e in core.store.events("operation-started"))  # never took off
     assert fleet.vehicles[first].armed is False and not any(s.vehicle == first for s in fleet.starts)
-    assert core.store.vehicles()[first]["status"] == "out"
+    assert core.store.vehicles()[first].status == "out"
     report = build_report(core.store, core.world, core.table, core.vehicles, core.options)
     assert [(f["vehicle"], f["kind"], f["detail"]) for f in report["failures"]] == [
         (first, "remote-id", "leg p1.0 refused: Remote ID module not ready: transmitter failure")]
     # the depot's only drone is out: p1's first leg has no other drone in reach (the instance's 30 s legs),
     # which the re-schedule says; p2 is flown by the others
     assert {p["id"]: p["status"] for p in report["parcels"]} == {"p1": "lost", "p2": "delivered"}
-    assert [e["reason"] for e in core.store.events("parcel-lost")] == ["no drone left can fly its next leg"]
+    assert [e.data["reason"] for e in core.store.events("parcel-lost")] == ["no drone left can fly its next leg"]
 
 
 def test_an_operation_that_does_not_require_remote_id_flies_anyway(tmp_path):
     core, fleet = new_core(tmp_path, require_remote_id=False)
-    first = next(r for r in core.store.operations() if r["job"] == "p1" and r["index"] == 0)["drone"]
+    first = next(r for r in core.store.operations() if r.job == "p1" and r.index == 0).drone
     fleet.vehicles[first].remote_id_fault = "no OPEN_DRONE_ID_LOCATION received"
     run(core, fleet)
     assert core.store.events("failure") == []
-    assert {j: v["status"] for j, v in core.store.jobs().items()} == {"p1": "delivered", "p2": "delivered"}
+    assert {j: v.status for j, v in core.store.jobs().items()} == {"p1": "delivered", "p2": "delivered"}
 
 
 def test_a_remote_id_never_heard_is_not_judged_in_the_first_seconds_and_the_leg_waits(tmp_path):
@@ -107,7 +107,7 @@ def test_a_remote_id_never_heard_is_not_judged_in_the_first_seconds_and_the_leg_
     seen.basic_id = "SKYR70000000"
     assert not remote_id_pending(seen, 2.0)
     core, fleet = new_core(tmp_path)
-    first = next(r for r in core.store.operations() if r["job"] == "p1" and r["index"] == 0)["drone"]
+    first = next(r for r in core.store.operations() if r.job == "p1" and r.index == 0).drone
     toy = fleet.vehicles[first]
     toy.remote_id_pending = True
     run(core, fleet, until_s=30.0)

@@ -31,11 +31,11 @@ def test_orders_together_are_added_at_once_and_a_cancelled_one_is_not_flown(tmp_
 
     run(core, fleet, hook=hook)
     jobs = core.store.jobs()
-    assert {j: v["status"] for j, v in jobs.items()} == {"p1": "delivered", "p2": "delivered", "p3": "delivered",
+    assert {j: v.status for j, v in jobs.items()} == {"p1": "delivered", "p2": "delivered", "p3": "delivered",
                                                          "p4": "delivered", "p5": "cancelled"}
-    assert [e["job"] for e in _events(core, "order-added")] == ["p3", "p4", "p5"]
-    assert [e["reason"] for e in _events(core, "rescheduled")].count("3 orders") == 1
-    assert not [e for e in _events(core, "operation-started") if e["job"] == "p5"]
+    assert [e.job for e in _events(core, "order-added")] == ["p3", "p4", "p5"]
+    assert [e.data["reason"] for e in _events(core, "rescheduled")].count("3 orders") == 1
+    assert not [e for e in _events(core, "operation-started") if e.job == "p5"]
     assert core.done and core.store.finished()  # a cancelled order ends like a delivered one
 
 
@@ -51,5 +51,5 @@ def test_a_batch_with_a_duplicate_is_refused_whole(tmp_path):
 def test_a_serving_core_keeps_running_when_every_parcel_is_done(tmp_path):
     core, fleet = new_core(tmp_path, serve=True)
     end = run(core, fleet, until_s=600.0)
-    assert {v["status"] for v in core.store.jobs().values()} == {"delivered"}
+    assert {v.status for v in core.store.jobs().values()} == {"delivered"}
     assert not core.done and not core.store.finished() and end >= 600.0

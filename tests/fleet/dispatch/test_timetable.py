@@ -19,23 +19,23 @@ def _report(core):
 
 
 def _takeoffs(core):
-    return [e for e in core.store.events("took-off") if e["planned_s"] is not None]
+    return [e for e in core.store.events("took-off") if e.data["planned_s"] is not None]
 
 
 def test_the_flight_takes_off_when_the_timetable_says_and_lands_when_it_predicted(tmp_path):
     core, fleet = new_core(tmp_path, paced=True)
     fleet.upload_s = {v: 4.0 for v in core.drone_of}
     run(core, fleet, step_s=STEP_S)
-    assert {j: v["status"] for j, v in core.store.jobs().items()} == {"p1": "delivered", "p2": "delivered"}
-    epoch = [e for e in core.store.events("timetable") if e["reason"] == "epoch"]
+    assert {j: v.status for j, v in core.store.jobs().items()} == {"p1": "delivered", "p2": "delivered"}
+    epoch = [e for e in core.store.events("timetable") if e.data["reason"] == "epoch"]
     # measured on the first legs' uploads (the toys answer in 4 s whatever the size: about 4 s a mission)
-    assert len(epoch) == 1 and abs(epoch[0]["upload_s"] - 4.0) < 0.5
+    assert len(epoch) == 1 and abs(epoch[0].data["upload_s"] - 4.0) < 0.5
     ups = _takeoffs(core)
     assert len(ups) == len(core.store.operations())
     slack = core.options.intent_slack_s
     for e in ups:  # every leg left at its planned take-off, within the half slack its intent allows it
         # (a step of the toy's clock more), else it would have been reserved again
-        assert abs(e["t_s"] - e["planned_s"]) <= max(LATE_S, slack / 2) + STEP_S, e
+        assert abs(e.t_s - e.data["planned_s"]) <= max(LATE_S, slack / 2) + STEP_S, e
     # each mission was on board before it was started, and uploaded only while its drone was down
     assert len(fleet.uploads) == len(fleet.starts) == len(ups)
     assert all(not a.start for a in fleet.uploads)
@@ -54,28 +54,28 @@ def test_holds_are_granted_in_the_timetable_order_not_to_the_first_drone_ready(t
     # planned hold and the late one is reserved again behind it
     core, fleet = new_core(tmp_path, paced=True, warmup_s=5.0)
     first = core.store.operations()[0]
-    fleet.upload_s = {first["drone"]: 30.0}
+    fleet.upload_s = {first.drone: 30.0}
     run(core, fleet, step_s=STEP_S)
-    assert {j: v["status"] for j, v in core.store.jobs().items()} == {"p1": "delivered", "p2": "delivered"}
+    assert {j: v.status for j, v in core.store.jobs().items()} == {"p1": "delivered", "p2": "delivered"}
     late = core.store.events("late")
-    assert late and late[0]["vehicle"] == first["drone"] and late[0]["job"] == first["job"]
-    assert late[0]["new_start_s"] >= late[0]["t_s"]
-    others = [e for e in _takeoffs(core) if e["job"] != first["job"]]
-    assert others and abs(others[0]["t_s"] - others[0]["planned_s"]) <= LATE_S + STEP_S
-    reserved = {(e["job"], e["index"]): e for e in core.store.events("intent-reserved")}
+    assert late and late[0].vehicle == first.drone and late[0].job == first.job
+    assert late[0].data["new_start_s"] >= late[0].t_s
+    others = [e for e in _takeoffs(core) if e.job != first.job]
+    assert others and abs(others[0].t_s - others[0].data["planned_s"]) <= LATE_S + STEP_S
+    reserved = {(e.job, e.data["index"]): e for e in core.store.events("intent-reserved")}
     # (late again if its new slot needed a new upload: it is the last re-reservation that it flies)
-    last = [e for e in late if (e["job"], e["index"]) == (first["job"], first["index"])][-1]
-    assert reserved[(first["job"], first["index"])]["start_s"] == last["new_start_s"]
+    last = [e for e in late if (e.job, e.data["index"]) == (first.job, first.index)][-1]
+    assert reserved[(first.job, first.index)].data["start_s"] == last.data["new_start_s"]
     # the late leg flew the mission on board: the last one uploaded to its drone before its take-off
     # (re-uploaded when its new slot is at another altitude layer)
-    flown = next(r for r in core.store.operations() if (r["job"], r["index"]) == (first["job"], first["index"]))
-    assert flown["leg"]["cruise_alt_m"] == last["cruise_alt_m"]
-    key = (first["job"], first["index"])
-    took_off = next(e for e in core.store.events("took-off") if (e["job"], e["index"]) == key)
+    flown = next(r for r in core.store.operations() if (r.job, r.index) == (first.job, first.index))
+    assert flown.leg["cruise_alt_m"] == last.data["cruise_alt_m"]
+    key = (first.job, first.index)
+    took_off = next(e for e in core.store.events("took-off") if (e.job, e.data["index"]) == key)
     before = [a for a, t in zip(fleet.uploads, fleet.upload_times, strict=True)
-              if a.vehicle == first["drone"] and t <= took_off["t_s"]]
+              if a.vehicle == first.drone and t <= took_off.t_s]
     assert [(it.command, it.x, it.y, it.z) for it in before[-1].items] == [
-        (row[2], row[7], row[8], row[9]) for row in flown["leg"]["items"]]
+        (row[2], row[7], row[8], row[9]) for row in flown.leg["items"]]
 
 
 def test_a_late_leg_keeps_its_place_and_the_later_leg_in_its_way_is_planned_again(tmp_path):
@@ -84,20 +84,20 @@ def test_a_late_leg_keeps_its_place_and_the_later_leg_in_its_way_is_planned_agai
     # takes off with the mission on board at once; the later one gives its slot up and is planned again
     core, fleet = new_core(tmp_path, paced=True, warmup_s=5.0)
     first, second = core.store.operations()[:2]
-    fleet.upload_s = {first["drone"]: 8.0}
+    fleet.upload_s = {first.drone: 8.0}
     run(core, fleet, step_s=STEP_S)
-    assert {j: v["status"] for j, v in core.store.jobs().items()} == {"p1": "delivered", "p2": "delivered"}
+    assert {j: v.status for j, v in core.store.jobs().items()} == {"p1": "delivered", "p2": "delivered"}
     late = core.store.events("late")[0]
-    assert (late["vehicle"], late["job"], late["index"]) == (first["drone"], first["job"], 0)
-    assert late["late_s"] > core.options.intent_slack_s / 2 and late["new_start_s"] - late["t_s"] <= LATE_S
+    assert (late.vehicle, late.job, late.data["index"]) == (first.drone, first.job, 0)
+    assert late.data["late_s"] > core.options.intent_slack_s / 2 and late.data["new_start_s"] - late.t_s <= LATE_S
     bumped = core.store.events("bumped")[0]
-    assert bumped["vehicle"] == first["drone"] and bumped["legs"] == [f"{second['job']}.0"]
-    offs = {(e["job"], e["index"]): e for e in _takeoffs(core)}
-    assert offs[(first["job"], 0)]["t_s"] < offs[(second["job"], 0)]["t_s"]
-    assert offs[(second["job"], 0)]["planned_s"] > late["new_start_s"]
+    assert bumped.vehicle == first.drone and bumped.data["legs"] == [f"{second.job}.0"]
+    offs = {(e.job, e.data["index"]): e for e in _takeoffs(core)}
+    assert offs[(first.job, 0)].t_s < offs[(second.job, 0)].t_s
+    assert offs[(second.job, 0)].data["planned_s"] > late.data["new_start_s"]
     # it flew what was on board: one upload to its drone before that take-off
     assert sum(1 for a, t in zip(fleet.uploads, fleet.upload_times, strict=True)
-               if a.vehicle == first["drone"] and t <= offs[(first["job"], 0)]["t_s"]) == 1
+               if a.vehicle == first.drone and t <= offs[(first.job, 0)].t_s) == 1
 
 
 def test_a_motor_failure_replans_the_timetable_and_the_report_keeps_both_predictions(tmp_path):
@@ -105,15 +105,15 @@ def test_a_motor_failure_replans_the_timetable_and_the_report_keeps_both_predict
     hit: dict = {}
 
     def fail(now):
-        ops = {(r["job"], r["index"]): r for r in core.store.operations()}
-        if not hit and len(core.store.events("grabbed")) >= 3 and ops[("p1", 1)]["status"] == "active":
-            hit["v"] = ops[("p1", 1)]["drone"]
+        ops = {(r.job, r.index): r for r in core.store.operations()}
+        if not hit and len(core.store.events("grabbed")) >= 3 and ops[("p1", 1)].status == "active":
+            hit["v"] = ops[("p1", 1)].drone
             fleet.vehicles[hit["v"]].motor_failed_s = now
 
     run(core, fleet, step_s=STEP_S, hook=fail)
-    assert hit and core.store.jobs()["p1"]["status"] == "delivered"
-    replans = [e for e in core.store.events("timetable") if e["reason"] == "replanned"]
-    assert replans and replans[-1]["t_s"] >= core.store.events("failure")[0]["t_s"]
+    assert hit and core.store.jobs()["p1"].status == "delivered"
+    replans = [e for e in core.store.events("timetable") if e.data["reason"] == "replanned"]
+    assert replans and replans[-1].t_s >= core.store.events("failure")[0].t_s
     r = _report(core)
     assert r["makespan_replanned_s"] > r["makespan_planned_s"]  # the recovery leg was not in the plan
     assert abs(r["makespan_flown_s"] / r["makespan_replanned_s"] - 1) < 0.05
@@ -164,15 +164,15 @@ def test_fly_on_paper_charges_a_pack_short_of_a_leg_and_its_reserve():
 def test_a_drone_short_of_charge_waits_on_its_pad_until_its_pack_holds_the_leg(tmp_path):
     core, fleet = new_core(tmp_path, paced=True, charge_w=2000.0)
     first = core.store.operations()[0]
-    toy = fleet.vehicles[first["drone"]]
+    toy = fleet.vehicles[first.drone]
     toy.battery_pct, toy.charge_w, toy.battery_j = 10.0, 2000.0, core.options.battery_j
     run(core, fleet, step_s=STEP_S)
-    assert {j: v["status"] for j, v in core.store.jobs().items()} == {"p1": "delivered", "p2": "delivered"}
-    start = next(e for e in core.store.events("operation-started") if (e["job"], e["index"]) == (first["job"], 0))
+    assert {j: v.status for j, v in core.store.jobs().items()} == {"p1": "delivered", "p2": "delivered"}
+    start = next(e for e in core.store.events("operation-started") if (e.job, e.data["index"]) == (first.job, 0))
     o = core.options
-    need = (start["planned_j"] + o.battery_reserve * o.battery_j) / o.battery_j * 100.0
-    assert start["battery_pct"] >= need - 1.0  # took off charged (to the toy's 1 % steps)
+    need = (start.data["planned_j"] + o.battery_reserve * o.battery_j) / o.battery_j * 100.0
+    assert start.data["battery_pct"] >= need - 1.0  # took off charged (to the toy's 1 % steps)
     # and the timetable knew: its take-off was planned after the charge it needed from 10 %
-    offs = {(e["job"], e["index"]): e for e in _takeoffs(core)}
+    offs = {(e.job, e.data["index"]): e for e in _takeoffs(core)}
     charge_s = (need - 10.0) / 100.0 * o.battery_j / o.charge_w
-    assert offs[(first["job"], 0)]["planned_s"] >= charge_s - 2.0
+    assert offs[(first.job, 0)].data["planned_s"] >= charge_s - 2.0

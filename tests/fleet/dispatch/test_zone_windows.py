@@ -51,8 +51,8 @@ def test_the_core_adds_and_lifts_a_windowed_world_zone_on_the_vehicles_clock(tmp
     run(core, fleet, t0=5.0, until_s=3000.0, hook=hook)
     assert core.done
     added, lifted = core.store.events("no-fly-added"), core.store.events("no-fly-lifted")
-    assert [(e["zone"]["id"], e["t_s"]) for e in added] == [("event", 15.0)]  # 25 s on its clock, less the lead
-    assert [(e["zone"], e["t_s"]) for e in lifted] == [("event", 65.0)]
+    assert [(e.data["zone"]["id"], e.t_s) for e in added] == [("event", 15.0)]  # 25 s on its clock, less the lead
+    assert [(e.data["zone"], e.t_s) for e in lifted] == [("event", 65.0)]
     assert not seen["14.5"] and seen["15.0"] and seen["64.5"] and not seen["65.0"]
     # a resume reads the same zones on the same clock
     again = DispatchCore.open(DispatchStore.open(tmp_path / "run.sqlite"))
