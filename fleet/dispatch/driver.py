@@ -93,7 +93,7 @@ class Dispatcher(Inbox):
         self._links_lock = threading.Lock()
         self.core: DispatchCore | None = None
         #: the loop's state as of its last turn, for other threads (:mod:`fleet.dispatch.read_model`);
-        #: None until :meth:`run` has built the core
+        #: None until the core is built (by :meth:`run`, or :meth:`resume`)
         self.read_model: ReadModel | None = None
         self._publisher = Publisher()
         self._published = threading.Condition()  # notified at each publication (next_read_model)
@@ -130,6 +130,7 @@ class Dispatcher(Inbox):
         core = DispatchCore.open(store)
         d = cls(core.world, core.instance, core.specs, db_path, core.options, on_event, links)
         d.core, d.schedule = core, core.schedule
+        d._publish()  # readable before it runs (the service's intake on a resumed run)
         return d
 
     # ---- the API ----------------------------------------------------------------------------------
@@ -305,7 +306,7 @@ class Dispatcher(Inbox):
 
     def _publish(self) -> None:
         """The turn's read model, swapped in by one assignment: a reader holds either the last or this."""
-        model = self._publisher.publish(self.core, self.links.clock_s(), self._epoch_unix_s)
+        model = self._publisher.publish(self.core, self._epoch_unix_s)
         with self._published:
             self.read_model = model
             self._published.notify_all()

@@ -17,7 +17,8 @@ frozen; the core replaces its table whole, never writes into it), so publishing 
 nothing costs one small object: the derived parts (the table's copy, job index, depot spots) are rebuilt
 only when the core's table is another object than the one the previous model was built from.
 
-Units: ENU metres of the world, seconds on the vehicles' clock (``now_s``), Unix seconds (``epoch_unix_s``).
+Units: ENU metres of the world, Unix seconds (``epoch_unix_s``). The vehicles' clock is not in it: the
+links read it (:meth:`fleet.telemetry.VehicleLinks.clock_s`), thread-safe.
 """
 
 from __future__ import annotations
@@ -99,16 +100,15 @@ class ReadModel:
     """The loop's state as of the end of one turn (module docstring).
 
     ``turn``: how many models the run has published before this one (increasing by one per turn);
-    ``now_s``: the vehicles' clock when it was published; ``epoch_unix_s``: the Unix time at which that
-    clock read 0; ``world``: the world in force (the windowed zones due included); ``timed_zones``: the
-    run's own windowed zones (:mod:`fleet.dispatch.zone_windows`), in force or not; ``model``: cells,
-    stations and depots; ``table``: the operation table (its jobs in the order of ``job_index``,
-    arrays read-only); ``depot_spots[j]``: where job ``j``'s parcel waits at its depot (ENU m);
-    ``specs``: the vehicles in the run's order; ``vehicles``: schedule drone index -> vehicle;
-    ``order_legs``: how a new order is timed before it is scheduled."""
+    ``epoch_unix_s``: the Unix time at which the vehicles' clock read 0; ``world``: the world in force
+    (the windowed zones due included); ``timed_zones``: the run's own windowed zones
+    (:mod:`fleet.dispatch.zone_windows`), in force or not; ``model``: cells, stations and depots;
+    ``table``: the operation table (its jobs in the order of ``job_index``, arrays read-only);
+    ``depot_spots[j]``: where job ``j``'s parcel waits at its depot (ENU m); ``specs``: the vehicles in
+    the run's order; ``vehicles``: schedule drone index -> vehicle; ``order_legs``: how a new order is
+    timed before it is scheduled."""
 
     turn: int
-    now_s: float
     epoch_unix_s: float
     world: World
     timed_zones: tuple[Prism, ...]
@@ -153,8 +153,8 @@ class Publisher:
         self.last: ReadModel | None = None
         self._source_table: OperationTable | None = None  # the core's, never handed to a reader
 
-    def publish(self, core: CoreView, now_s: float, epoch_unix_s: float) -> ReadModel:
-        """The read model of ``core`` at ``now_s`` (vehicles' clock, s). A new table's depot spots are
+    def publish(self, core: CoreView, epoch_unix_s: float) -> ReadModel:
+        """The read model of ``core`` as it is now. A new table's depot spots are
         the previous model's plus those of the jobs added (the core's spots keep the ones handed out:
         parcels lie on them)."""
         previous, table = self.last, core.table
@@ -169,7 +169,6 @@ class Publisher:
             spots = known + tuple(core.spots.depot_spot(j) for j in range(len(known), len(table.jobs)))
         model = ReadModel(
             turn=0 if previous is None else previous.turn + 1,
-            now_s=float(now_s),
             epoch_unix_s=float(epoch_unix_s),
             world=core.world,
             timed_zones=tuple(core.zone_windows.zones),
