@@ -16,8 +16,11 @@ Modules by concern (imports flow down this list, never up):
 * :mod:`~fleet.dispatch.timetable` - the rules the timetable and the prediction are planned by;
 * :mod:`~fleet.dispatch.assignment` - insertion and local search over the drones' queues;
 * :mod:`~fleet.dispatch.operation` - one leg: its mission built once, and :class:`LegWatch`;
+* :mod:`~fleet.dispatch.homes` - one vehicle per drone on its home pad (for whoever starts the vehicles);
 * :mod:`~fleet.dispatch.parcels` - pickup and drop-off spots, where a fallen parcel lies;
 * :mod:`~fleet.dispatch.events` - the events in and actions out of the core;
+* :mod:`~fleet.dispatch.read_model` - the immutable read model the loop publishes each turn for other
+  threads (the HTTP service);
 * :mod:`~fleet.dispatch.store` - SQLite, the one source of truth;
 * :mod:`~fleet.dispatch.options` - options, the vehicle mapping, parcel spots;
 * :mod:`~fleet.dispatch.inputs` - the stations, jobs and vehicles files of ``skyrelay dispatch``;
@@ -39,16 +42,20 @@ from fleet.dispatch.events import (
     Tick,
     Upload,
 )
+from fleet.dispatch.homes import charging_pads, fleet_homes
 from fleet.dispatch.inputs import read_instance, read_stations, read_vehicles
 from fleet.dispatch.operation import Leg, LegWatch, build_leg
 from fleet.dispatch.options import DispatchError, DispatchOptions, RunFinished, assign_vehicles, parcel_spot
 from fleet.dispatch.parcels import home_pads
-from fleet.dispatch.store import Custody, DispatchStore, StoreError
+from fleet.dispatch.read_model import ReadModel, StraightLegs
+from fleet.dispatch.store import Custody, DispatchStore, EventRow, JobRow, OperationRow, StoreError, VehicleRow
 
 __all__ = [
     "Dispatcher", "DispatchCore", "DispatchOptions", "DispatchError", "RunFinished", "parcel_spot", "assign_vehicles",
-    "home_pads", "read_instance", "read_stations", "read_vehicles",
-    "DispatchStore", "StoreError", "Custody", "Leg", "LegWatch", "build_leg",
+    "home_pads", "fleet_homes", "charging_pads", "read_instance", "read_stations", "read_vehicles",
+    "ReadModel", "StraightLegs",
+    "DispatchStore", "StoreError", "Custody", "JobRow", "OperationRow", "VehicleRow", "EventRow",
+    "Leg", "LegWatch", "build_leg",
     "Snapshot", "Start", "IoDone", "NewOrder", "NewOrders", "CancelOrder", "NoFly", "Tick", "Upload", "ReadBack",
     "Notify",
 ]

@@ -77,7 +77,7 @@ from fleet.dispatch.parcels import Spots
 from fleet.dispatch.recovery import Recovery
 from fleet.dispatch.run_state import RunState
 from fleet.dispatch.run_timetable import Phase, Timetable
-from fleet.dispatch.store import ENDED, DispatchStore, StoreError
+from fleet.dispatch.store import ENDED, DispatchStore, JobRow, OperationRow, StoreError, VehicleRow
 from fleet.dispatch.timetable import queue_ranks
 from fleet.dispatch.zone_windows import ZoneWindows
 from fleet.errors import FleetError
@@ -159,16 +159,16 @@ class DispatchCore:
         if core.timetable.on:  # flights under way: no warm-up
             core.timetable.phase = Phase.RUNNING
         for row in store.operations():
-            if row["status"] == "active" and row["leg"] is not None and row["drone"] in run.drone_of:
-                op = run.op_id(row["job"], row["index"])
-                leg = Leg.from_json(row["leg"])
-                home = run.spots.home(run.drone_of[row["drone"]])
-                started_s = row["started_at_s"] or 0.0
-                run.flights[row["drone"]] = Flight(op, row["job"], row["index"], run.watch(leg, home, started_s),
+            if row.status == "active" and row.leg is not None and row.drone in run.drone_of:
+                op = run.op_id(row.job, row.index)
+                leg = Leg.from_json(row.leg)
+                home = run.spots.home(run.drone_of[row.drone])
+                started_s = row.started_at_s or 0.0
+                run.flights[row.drone] = Flight(op, row.job, row.index, run.watch(leg, home, started_s),
                                                    uploading=True)
-                run.awaiting_readback.add(row["drone"])
+                run.awaiting_readback.add(row.drone)
                 if run.slots is not None:
-                    run.slots.restore(row["drone"], leg, started_s)
+                    run.slots.restore(row.drone, leg, started_s)
         return core
 
     def start(self, now_s: float) -> list[Action]:
@@ -365,7 +365,7 @@ class DispatchCore:
             run.store.fail_operation(flight.job, flight.index, vehicle, now_s, "grab missed: no parcel in reach",
                                      keep_drone=True)
             attempts = sum(1 for e in run.store.events("operation-failed")
-                           if e["job"] == flight.job and e["index"] == flight.index)
+                           if e.job == flight.job and e.data["index"] == flight.index)
             if attempts >= run.options.max_attempts:
                 out += self.recovery.lose(flight.job, f"grab missed {attempts} times", now_s)
         return out
@@ -412,12 +412,13 @@ class DispatchCore:
             jobs = run.store.jobs()
         out += self._on_the_ground(now_s, vehicles, rows, jobs)
         if not run.options.serve and not run.flights and not run.settling and all(
-                j["status"] in ENDED for j in run.store.jobs().values()):
+                j.status in ENDED for j in run.store.jobs().values()):
             run.store.finish(now_s)
             run.done = True
         return out
 
-    def _on_the_ground(self, now_s: float, vehicles: dict, rows: list[dict], jobs: dict) -> list[Action]:
+    def _on_the_ground(self, now_s: float, vehicles: dict[str, VehicleRow], rows: list[OperationRow],
+                       jobs: dict[str, JobRow]) -> list[Action]:
         """Each vehicle idle on the ground, in drone order: out if its link is lost, else its next leg by
         the first-come path (unless the timetable flies it); at most one leg newly planned a tick, so
         the loop keeps turning."""
@@ -426,7 +427,7 @@ class DispatchCore:
         heads = queue_heads(rows, jobs)
         planned = 0
         for vehicle in sorted(run.drone_of, key=run.drone_of.get):
-            if vehicles[vehicle]["status"] == "out" or vehicle in run.flights or vehicle in run.settling:
+            if vehicles[vehicle].status == "out" or vehicle in run.flights or vehicle in run.settling:
                 continue
             snap = run.snaps.get(vehicle)
             if snap is None:
@@ -440,7 +441,7 @@ class DispatchCore:
             if not (snap.on_ground and not snap.armed):
                 continue
             head = heads.get(vehicle)
-            if self.timetable.on and (head is None or (head["job"], head["index"]) not in self.timetable.unplannable):
+            if self.timetable.on and (head is None or (head.job, head.index) not in self.timetable.unplannable):
                 continue  # the timetable flies it (Departures.tick)
             if head is not None and run.ready(head, rows) and (planned < 1 or vehicle in run.reserved):
                 planned += vehicle not in run.reserved

@@ -34,7 +34,6 @@ An operation that cannot be planned (no path, no slot) is left to the first-come
 from __future__ import annotations
 
 import functools
-from typing import Any
 
 from fleet.dispatch.assignment import queue_heads
 from fleet.dispatch.events import Action, Notify, Upload
@@ -44,7 +43,7 @@ from fleet.dispatch.operation import LegBuilder
 from fleet.dispatch.recovery import Recovery
 from fleet.dispatch.run_state import Hold, RunState
 from fleet.dispatch.run_timetable import Phase, Reason, Timetable, UploadUnderWay
-from fleet.dispatch.store import ENDED
+from fleet.dispatch.store import ENDED, JobRow, OperationRow, VehicleRow
 from fleet.dispatch.take_off import take_off
 from fleet.dispatch.timetable import Batteries, LegSlot, Planned, fly_on_paper, release_s, round_trips
 
@@ -118,7 +117,7 @@ class Departures:
         (``first_only``: the warm-up's first legs, uploaded before the epoch, need none)."""
         run = self.run
         link = self.timetable.link
-        out_vehicles = {v for v, r in run.store.vehicles().items() if r["status"] == "out"}
+        out_vehicles = {v for v, r in run.store.vehicles().items() if r.status == "out"}
         free_s: dict[str, float] = {}
         for vehicle in run.drone_of:
             if vehicle in out_vehicles or vehicle in run.settling:
@@ -143,13 +142,13 @@ class Departures:
         ready_s: dict[str, float] = {}
         order: list[tuple[str, int, str]] = []
         for row in run.store.operations():
-            job, index, vehicle = row["job"], int(row["index"]), row["drone"]
-            if jobs[job]["status"] in ENDED:
+            job, index, vehicle = row.job, int(row.index), row.drone
+            if jobs[job].status in ENDED:
                 continue
-            if row["status"] == "active":
+            if row.status == "active":
                 ready_s[job] = self._released_s(vehicle, now_s)
                 continue
-            if row["status"] != "pending" or vehicle is None:
+            if row.status != "pending" or vehicle is None:
                 continue
             entry = timetable.entries.get((job, index))
             if entry is not None:
@@ -175,7 +174,8 @@ class Departures:
         return max(now_s, began_s + release_s(flight.watch.leg))
 
     # ---- the warm-up and the take-offs ----------------------------------------------------------
-    def tick(self, now_s: float, vehicles: dict, rows: list[dict[str, Any]], jobs: dict) -> list[Action]:
+    def tick(self, now_s: float, vehicles: dict[str, VehicleRow], rows: list[OperationRow],
+             jobs: dict[str, JobRow]) -> list[Action]:
         """The timetable's part of a tick (before the first-come path, which takes what is left):
         the phase moves on, the legs due take off (or upload ahead, or wait), then a few legs are
         planned. ``vehicles``, ``rows``, ``jobs``: the store's, read this tick."""
@@ -185,13 +185,13 @@ class Departures:
             return out
         heads = queue_heads(rows, jobs)
         for vehicle in sorted(run.drone_of, key=run.drone_of.get):
-            if vehicles[vehicle]["status"] == "out" or vehicle in run.flights or vehicle in run.settling:
+            if vehicles[vehicle].status == "out" or vehicle in run.flights or vehicle in run.settling:
                 continue
             snap = run.snaps.get(vehicle)
             if snap is None or not (snap.on_ground and not snap.armed):
                 continue
             head = heads.get(vehicle)
-            entry = None if head is None else self.timetable.entries.get((head["job"], int(head["index"])))
+            entry = None if head is None else self.timetable.entries.get((head.job, int(head.index)))
             if entry is None or entry.vehicle != vehicle:
                 continue
             actions = self._depart(vehicle, entry, head, rows, now_s)
@@ -206,7 +206,7 @@ class Departures:
         run = self.run
         timetable = self.timetable
         if timetable.phase is Phase.NEW:
-            live = [v for v in run.drone_of if vehicles[v]["status"] != "out"]
+            live = [v for v in run.drone_of if vehicles[v].status != "out"]
             if not all(v in run.snaps for v in live):
                 return False
             timetable.epoch_s = now_s
@@ -214,7 +214,7 @@ class Departures:
             timetable.phase = Phase.WARMUP
         elif timetable.phase is Phase.WARMUP:
             waiting = [e for e in timetable.entries.values() if timetable.onboard.get(e.vehicle) != e.key
-                       and vehicles[e.vehicle]["status"] != "out"]
+                       and vehicles[e.vehicle].status != "out"]
             if not waiting or now_s - timetable.epoch_s > run.options.warmup_s:
                 timetable.shift(now_s - timetable.epoch_s)
                 timetable.epoch_s = now_s
@@ -243,7 +243,8 @@ class Departures:
             timetable.round = []
             timetable.reason = Reason.REPLANNED
 
-    def _depart(self, vehicle: str, entry: Planned, head: dict[str, Any], rows, now_s: float) -> list[Action]:
+    def _depart(self, vehicle: str, entry: Planned, head: OperationRow, rows: list[OperationRow],
+                now_s: float) -> list[Action]:
         """``vehicle`` on the ground with ``entry`` next: upload it ahead, hold, reserve it again if late,
         charge, or take off (module docstring)."""
         run = self.run

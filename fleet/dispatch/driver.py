@@ -46,6 +46,7 @@ from fleet.dispatch.inbox import Inbox
 from fleet.dispatch.options import DispatchOptions, RunFinished, assign_vehicles
 from fleet.dispatch.parcels import Spots
 from fleet.dispatch.preflight import predict, predicted_schedule
+from fleet.dispatch.read_model import Publisher, ReadModel
 from fleet.dispatch.store import DispatchStore
 from fleet.dispatch.vehicle_io import (
     BASIC_ID_RATE_HZ,
@@ -91,6 +92,11 @@ class Dispatcher(Inbox):
         self._own_links = links is None
         self._links_lock = threading.Lock()
         self.core: DispatchCore | None = None
+        #: the loop's state as of its last turn, for other threads (:mod:`fleet.dispatch.read_model`);
+        #: None until the core is built (by :meth:`run`, or :meth:`resume`)
+        self.read_model: ReadModel | None = None
+        self._publisher = Publisher()
+        self._published = threading.Condition()  # notified at each publication (next_read_model)
         self.schedule: Schedule | None = None
         self._inbox: queue.Queue = queue.Queue()
         self._stop = threading.Event()
@@ -119,11 +125,12 @@ class Dispatcher(Inbox):
         if store.finished():
             jobs = store.jobs().values()
             store.close()
-            raise RunFinished(f"{db_path}: this run is finished ({sum(j['status'] == 'delivered' for j in jobs)} "
-                                f"delivered, {sum(j['status'] == 'lost' for j in jobs)} lost); nothing to resume")
+            raise RunFinished(f"{db_path}: this run is finished ({sum(j.status == 'delivered' for j in jobs)} "
+                                f"delivered, {sum(j.status == 'lost' for j in jobs)} lost); nothing to resume")
         core = DispatchCore.open(store)
         d = cls(core.world, core.instance, core.specs, db_path, core.options, on_event, links)
         d.core, d.schedule = core, core.schedule
+        d._publish()  # readable before it runs (the service's intake on a resumed run)
         return d
 
     # ---- the API ----------------------------------------------------------------------------------
@@ -175,15 +182,16 @@ class Dispatcher(Inbox):
         :meth:`plan_schedule` has flown it on paper, else the schedule as made."""
         if self.schedule is None:
             return None
-        epoch = next((e for e in self.core.store.events("timetable") if e["reason"] == "epoch"),
+        epoch = next((e for e in self.core.store.events("timetable") if e.data["reason"] == "epoch"),
                      None) if self.core is not None else None
-        if epoch is not None and epoch.get("ops"):  # the timetable flown by (the measured uploads in it)
+        if epoch is not None and epoch.data.get("ops"):  # the timetable flown by (the measured uploads in it)
             ops = {}
-            for key, times in epoch["ops"].items():
+            for key, times in epoch.data["ops"].items():
                 job, idx = key.rsplit(".", 1)
                 if job in self.core.job_index:
                     ops[self.core.op_id(job, int(idx))] = tuple(times)
-            return predicted_schedule(self.schedule, {"ops": ops, "makespan_s": epoch["end_s"] - epoch["epoch_s"]})
+            makespan_s = epoch.data["end_s"] - epoch.data["epoch_s"]
+            return predicted_schedule(self.schedule, {"ops": ops, "makespan_s": makespan_s})
         if not self.prediction:
             return self.schedule
         return predicted_schedule(self.schedule, self.prediction)
@@ -191,6 +199,12 @@ class Dispatcher(Inbox):
     def depot_spot(self, job: int) -> tuple[float, float, float]:
         """Where job ``job``'s parcel waits at its depot (ENU metres): place it there."""
         return (self.core.spots if self.core else self._spots).depot_spot(job)
+
+    def order_spot(self, job_id: str) -> tuple[float, float, float]:
+        """Where order ``job_id``'s parcel waits at its depot (ENU metres), by its id. For an ``on_event``
+        callback, which runs in the loop's thread, where an order just added is already known (the turn's
+        read model is published at its end); other threads read :attr:`read_model`'s ``depot_spot``."""
+        return self.core.spots.depot_spot(self.core.job_index[job_id])
 
     def pickup(self, op: int) -> tuple[float, float, float]:
         return (self.core.spots if self.core else self._spots).pickup(op)
@@ -247,6 +261,7 @@ class Dispatcher(Inbox):
         core = self.core
         self._loop_thread = threading.get_ident()
         self._epoch_unix_s = time.time() - self.links.clock_s()
+        self._publish()
         self._notify(Notify("schedule", {"t_s": self.links.clock_s(), "vehicle": None, "job": None,
                                          "operations": len(core.store.operations())}))
         self._wait_vehicles()
@@ -275,15 +290,35 @@ class Dispatcher(Inbox):
             if time.monotonic() >= next_status:
                 self._notify(Notify("status", {"t_s": self.links.clock_s(), **core.status()}))
                 next_status = time.monotonic() + self.options.status_every_s
+            self._publish()
             time.sleep(self.poll_s)
         if not core.done and not self._stop.is_set():
             for jid, j in core.store.jobs().items():
-                if j["status"] not in ("delivered", "lost"):
+                if j.status not in ("delivered", "lost"):
                     self._execute(core.lose(jid, "the run ended before it was delivered", self.links.clock_s()))
             core.store.finish(self.links.clock_s())
         self._drain_inbox()
         self._save_tracks()
+        self._publish()
         return self.summary()
+
+    def _publish(self) -> None:
+        """The turn's read model, swapped in by one assignment: a reader holds either the last or this."""
+        model = self._publisher.publish(self.core, self._epoch_unix_s)
+        with self._published:
+            self.read_model = model
+            self._published.notify_all()
+
+    def next_read_model(self, timeout_s: float = 10.0) -> ReadModel | None:
+        """The read model of a turn that ends after this call, from any thread but the loop's: where a
+        caller whose change the inbox has answered (a no-fly zone, orders) reads that change, since the
+        loop answers the inbox at the start of a turn and publishes at its end. After ``timeout_s``
+        (the loop busy, or stopped) the last one published."""
+        with self._published:
+            seen = self.read_model.turn if self.read_model is not None else -1
+            self._published.wait_for(lambda: self.read_model is not None and self.read_model.turn > seen,
+                                     timeout=timeout_s)
+            return self.read_model
 
     def _feed_snapshots(self) -> None:
         now = self.links.clock_s()

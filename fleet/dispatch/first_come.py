@@ -22,6 +22,7 @@ from fleet.dispatch.leg_planning import LegPlanning
 from fleet.dispatch.recovery import Recovery
 from fleet.dispatch.run_state import Booking, Hold, RunState
 from fleet.dispatch.run_timetable import Timetable
+from fleet.dispatch.store import OperationRow
 from fleet.dispatch.take_off import take_off
 from planner import PlanningError
 
@@ -42,11 +43,11 @@ class FirstCome:
         self.legs = legs
         self.recovery = recovery
 
-    def launch(self, vehicle: str, row: dict[str, Any], now_s: float) -> list[Action]:
+    def launch(self, vehicle: str, row: OperationRow, now_s: float) -> list[Action]:
         """``vehicle``, on the ground and ready, with operation ``row`` (a store row) at the head of its
         queue: book it, wait for its slot or its charge, or take off (module docstring)."""
         run = self.run
-        key = (row["job"], int(row["index"]))
+        key = (row.job, int(row.index))
         booking = run.reserved.get(vehicle)
         if booking is None and vehicle in run.held and now_s < run.held[vehicle].until_s:
             return []  # the airspace was full, or the pack short: wait before asking again
@@ -67,30 +68,30 @@ class FirstCome:
         if booking.takeoff_s > now_s + 1e-6:
             if vehicle not in run.held:
                 run.held[vehicle] = Hold(now_s, booking.takeoff_s)
-                run.store.log("hold", now_s, vehicle, row["job"], index=row["index"], until_s=booking.takeoff_s)
-                return [run.note("hold", vehicle, row["job"], index=row["index"], until_s=booking.takeoff_s)]
+                run.store.log("hold", now_s, vehicle, row.job, index=row.index, until_s=booking.takeoff_s)
+                return [run.note("hold", vehicle, row.job, index=row.index, until_s=booking.takeoff_s)]
             return []
-        refused = self.recovery.remote_id_refusal(vehicle, row["job"], int(row["index"]), now_s)
+        refused = self.recovery.remote_id_refusal(vehicle, row.job, int(row.index), now_s)
         if refused is not None:
             return refused
         del run.reserved[vehicle]
         self.timetable.loaded.pop(vehicle, None)  # another mission goes on board
-        return take_off(run, vehicle, row["job"], row["index"], booking.leg, now_s)
+        return take_off(run, vehicle, row.job, row.index, booking.leg, now_s)
 
-    def _book(self, vehicle: str, row: dict[str, Any], now_s: float) -> list[Action] | None:
+    def _book(self, vehicle: str, row: OperationRow, now_s: float) -> list[Action] | None:
         """Plan ``row``'s leg for ``vehicle`` and reserve its take-off (``RunState.reserved``); None when
         booked, else what happened instead (the parcel lost, or the airspace full)."""
         run = self.run
         try:
             booking, reserved = self._plan(vehicle, row, now_s)
         except PlanningError as exc:  # no one can fly it: the parcel stays where it is
-            return self.recovery.lose(row["job"], f"leg {row['index']} cannot be planned: {exc}", now_s)
+            return self.recovery.lose(row.job, f"leg {row.index} cannot be planned: {exc}", now_s)
         except AirspaceError as exc:  # nothing free within the longest hold: try again later
             self._wait(vehicle, now_s + AIRSPACE_RETRY_S, now_s)
-            return [run.note("airspace-full", vehicle, row["job"], index=row["index"], reason=str(exc))]
+            return [run.note("airspace-full", vehicle, row.job, index=row.index, reason=str(exc))]
         run.reserved[vehicle] = booking
         if reserved is not None:
-            run.store.log("intent-reserved", now_s, vehicle, row["job"], index=row["index"], **reserved)
+            run.store.log("intent-reserved", now_s, vehicle, row.job, index=row.index, **reserved)
         return None
 
     def _wait(self, vehicle: str, until_s: float, now_s: float) -> None:
@@ -98,14 +99,14 @@ class FirstCome:
         hold = self.run.held.get(vehicle)
         self.run.held[vehicle] = Hold(now_s if hold is None else hold.began_s, until_s)
 
-    def _plan(self, vehicle: str, row: dict[str, Any], now_s: float) -> tuple[Booking, dict[str, Any] | None]:
+    def _plan(self, vehicle: str, row: OperationRow, now_s: float) -> tuple[Booking, dict[str, Any] | None]:
         """(the booking, what was reserved in the airspace: None without one) of ``row``'s leg for
         ``vehicle`` from ``now_s``: the pickup where its parcel is, the drop-off spot."""
         run = self.run
-        key = (row["job"], int(row["index"]))
-        op = run.op_id(row["job"], row["index"])
+        key = (row.job, int(row.index))
+        op = run.op_id(row.job, row.index)
         home = run.spots.home(run.drone_of[vehicle])
-        stops = [(run.spots.pickup(op, run.store.custody(row["job"])), mavlink.GRIPPER_ACTION_GRAB),
+        stops = [(run.spots.pickup(op, run.store.custody(row.job)), mavlink.GRIPPER_ACTION_GRAB),
                  (run.spots.dropoff(op), mavlink.GRIPPER_ACTION_RELEASE)]
         build = run.leg_builder(home, stops)
         cruise_alt_m = run.options.cruise_alt_m

@@ -60,10 +60,10 @@ class Recovery:
         if flight is not None:
             custody = run.store.custody(flight.job)
             carried = custody is not None and custody.kind == "drone" and custody.holder == vehicle
-            status = run.store.jobs()[flight.job]["status"]
+            status = run.store.jobs()[flight.job].status
             row = next(r for r in run.store.operations(legs=False)
-                       if r["job"] == flight.job and r["index"] == flight.index)
-            if status not in ("delivered", "lost") and row["status"] == "active":
+                       if r.job == flight.job and r.index == flight.index)
+            if status not in ("delivered", "lost") and row.status == "active":
                 run.store.fail_operation(flight.job, flight.index, vehicle, now_s, f"{kind}: {detail}")
             where = position or flight.watch.last_position
             if carried and kind == "link-lost":
@@ -144,7 +144,7 @@ class Recovery:
     def lose(self, job: str, reason: str, now_s: float, position=None) -> list[Action]:
         """The parcel of ``job`` is lost at ``position`` (ENU metres; else where it was last known)."""
         run = self.run
-        if run.store.jobs()[job]["status"] in ("delivered", "lost"):
+        if run.store.jobs()[job].status in ("delivered", "lost"):
             return []
         custody = run.store.custody(job)
         where = position or (custody.position if custody is not None else None) or (math.nan, math.nan, math.nan)
@@ -162,7 +162,7 @@ class Recovery:
         table = run.table
         rows = run.store.operations(legs=False)
         jobs = run.store.jobs()
-        out_vehicles = {v for v, r in run.store.vehicles().items() if r["status"] == "out"}
+        out_vehicles = {v for v, r in run.store.vehicles().items() if r.status == "out"}
         live = [d for v, d in run.drone_of.items() if v not in out_vehicles]
         station_of = {d: spec.station for d, spec in run.vehicles.items()}
         free = {d: now_s for d in live}
@@ -171,23 +171,23 @@ class Recovery:
         assign: dict[int, int | None] = {}
         rank: dict[int, float] = {}
         for r in rows:
-            j = run.job_index[r["job"]]
-            if jobs[r["job"]]["status"] in ENDED:
+            j = run.job_index[r.job]
+            if jobs[r.job].status in ENDED:
                 continue
-            op = run.op_id(r["job"], r["index"])
-            if r["status"] == "done":
-                next_leg[j] = max(next_leg.get(j, 0), r["index"] + 1)
-            elif r["status"] == "active":
-                d = run.drone_of[r["drone"]]
-                flight = run.flights.get(r["drone"])
+            op = run.op_id(r.job, r.index)
+            if r.status == "done":
+                next_leg[j] = max(next_leg.get(j, 0), r.index + 1)
+            elif r.status == "active":
+                d = run.drone_of[r.drone]
+                flight = run.flights.get(r.drone)
                 end = now_s + (flight.watch.leg.duration_s - (now_s - flight.watch.started_s) if flight else 0.0)
                 free[d] = max(now_s, end)
                 ready[j] = max(now_s, end)
-                next_leg[j] = r["index"] + 1
-            elif r["status"] == "pending":
-                d = run.drone_of.get(r["drone"]) if r["drone"] else None
-                assign[op] = d if r["drone"] not in out_vehicles else None
-                rank[op] = r["rank"]
+                next_leg[j] = r.index + 1
+            elif r.status == "pending":
+                d = run.drone_of.get(r.drone) if r.drone else None
+                assign[op] = d if r.drone not in out_vehicles else None
+                rank[op] = r.rank
         if all(d is not None for d in assign.values()):
             self.timetable.queues_changed(now_s)
             return []
@@ -261,7 +261,7 @@ class Recovery:
         if job not in run.job_index:
             raise DispatchError(f"order {job}: no such order")
         if not run.store.cancel_job(job, now_s, "cancelled by the operator"):
-            raise DispatchError(f"order {job}: no longer at its pickup ({run.store.jobs()[job]['status']})")
+            raise DispatchError(f"order {job}: no longer at its pickup ({run.store.jobs()[job].status})")
         run.release_bookings(now_s, job)
         self.timetable.queues_changed(now_s)
         return [run.note_at("order-cancelled", None, job, now_s)]

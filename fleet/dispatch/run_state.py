@@ -139,14 +139,14 @@ class RunState:
 
     def next_index(self, job: str) -> int:
         """The index of job ``job``'s next leg to fly: the count of its legs done."""
-        return sum(1 for r in self.store.operations() if r["job"] == job and r["status"] == "done")
+        return sum(1 for r in self.store.operations() if r.job == job and r.status == "done")
 
     def ready(self, row: dict[str, Any], rows: list[dict[str, Any]]) -> bool:
         """Whether operation ``row`` may fly now: its job's earlier legs are done and its parcel is not
         in a gripper."""
-        done = sum(1 for r in rows if r["job"] == row["job"] and r["status"] == "done")
-        custody = self.store.custody(row["job"])
-        return done == row["index"] and (custody is None or custody.kind != "drone")
+        done = sum(1 for r in rows if r.job == row.job and r.status == "done")
+        custody = self.store.custody(row.job)
+        return done == row.index and (custody is None or custody.kind != "drone")
 
     def charge_wait_s(self, vehicle: str, leg: Leg) -> float:
         """Seconds of charging before ``vehicle``'s pack holds ``leg``'s energy and the reserve (0: it does)."""
@@ -161,12 +161,12 @@ class RunState:
         """Counts for a live display: parcels delivered, lost, in a gripper, waiting; drones flying, held, out."""
         jobs = self.store.jobs()
         carried = sum(1 for j in jobs if (c := self.store.custody(j)) is not None and c.kind == "drone"
-                      and jobs[j]["status"] == "in_transit")
-        active = [j for j in jobs.values() if j["status"] in ("pending", "in_transit")]
-        return {"delivered": sum(j["status"] == "delivered" for j in jobs.values()),
-                "lost": sum(j["status"] == "lost" for j in jobs.values()), "carried": carried,
+                      and jobs[j].status == "in_transit")
+        active = [j for j in jobs.values() if j.status in ("pending", "in_transit")]
+        return {"delivered": sum(j.status == "delivered" for j in jobs.values()),
+                "lost": sum(j.status == "lost" for j in jobs.values()), "carried": carried,
                 "waiting": len(active) - carried, "parcels": len(jobs), "flying": len(self.flights),
-                "held": len(self.held), "out": sum(v["status"] == "out" for v in self.store.vehicles().values())}
+                "held": len(self.held), "out": sum(v.status == "out" for v in self.store.vehicles().values())}
 
     # ---- what the collaborators build from it -----------------------------------------------------------
     def watch(self, leg: Leg, home: tuple[float, float, float], started_s: float) -> LegWatch:

@@ -153,11 +153,11 @@ class Timetable:
         comes first: a re-flown leg, a re-schedule), and those whose parcel's previous leg lost its."""
         rows = self.run.store.operations()
         jobs = self.run.store.jobs()
-        status = {(r["job"], int(r["index"])): r["status"] for r in rows}
+        status = {(r.job, int(r.index)): r.status for r in rows}
         queues: dict[str, list[Key]] = {}
         for r in rows:
-            if r["status"] == "pending" and r["drone"] is not None and jobs[r["job"]]["status"] not in ENDED:
-                queues.setdefault(r["drone"], []).append((r["job"], int(r["index"])))
+            if r.status == "pending" and r.drone is not None and jobs[r.job].status not in ENDED:
+                queues.setdefault(r.drone, []).append((r.job, int(r.index)))
         keep: set[Key] = set()
         for vehicle, queue in queues.items():
             for key in queue:

@@ -1,8 +1,9 @@
 """The service as a running thing: the dispatcher's loop in one thread, uvicorn in another.
 
 :class:`Service` starts both and stops both (``with Service(...) as s:``); ``s.url`` is the API's
-address. The dispatcher must have been built with ``DispatchOptions(serve=True)`` so that it keeps
-taking orders when every parcel is done. :func:`load_token` handles ``--token-file``.
+address; :func:`serve_until_interrupted` runs one until Ctrl-C (``skyrelay serve``, ``demo --serve``).
+The dispatcher must have been built with ``DispatchOptions(serve=True)`` so that it keeps taking orders
+when every parcel is done. :func:`load_token` handles ``--token-file``.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from skyrelay.service.intake import Intake
 from skyrelay.service.nofly import NoFlyWindows
 from skyrelay.service.operations import Operations
 
-__all__ = ["Service", "ServiceFailed", "load_token", "TokenError"]
+__all__ = ["Service", "ServiceFailed", "load_token", "TokenError", "serve_until_interrupted"]
 
 
 class TokenError(ValueError):
@@ -95,11 +96,11 @@ class Service:
         self._run_thread = threading.Thread(target=self._run, name="dispatcher", daemon=True)
         self._run_thread.start()
         deadline = time.monotonic() + timeout_s
-        while self.d.core is None and self.error is None and time.monotonic() < deadline:
+        while self.d.read_model is None and self.error is None and time.monotonic() < deadline:
             time.sleep(0.05)
         if self.error is not None:
             raise self.error
-        if self.d.core is None:
+        if self.d.read_model is None:
             raise TimeoutError("the dispatcher did not start in time")
         self.intake = Intake(self.d, self.d.links.clock_s)
         if self.place_parcel is not None:
@@ -133,19 +134,23 @@ class Service:
         missed its grab three times and the parcel was lost). Placing a parcel that lies on the ground
         moves it to the same spot, so one placed already is unchanged; a parcel that has left its
         pickup is not touched. Read through the intake's own connection, before its thread starts."""
-        store = self.intake.store
+        store, rm = self.intake.store, self.d.read_model
         for oid, job in store.jobs().items():
             c = store.custody(oid)
-            if oid not in self.intake.received or job["status"] != "pending" or (c is not None and c.kind != "depot"):
+            if oid not in self.intake.received or job.status != "pending" or (c is not None and c.kind != "depot"):
                 continue
+            spot = rm.depot_spot(oid)
+            if spot is None:
+                continue  # not in the loop's first turn: added since, and placed as it was (_hook_parcels)
             try:
-                self.place_parcel(oid, list(self.d.depot_spot(self.d.core.job_index[oid])))
+                self.place_parcel(oid, list(spot))
             except Exception as exc:  # noqa: BLE001 - as for a new order's parcel
                 print(f"skyrelay serve: order {oid}: its parcel was not placed again ({exc})", file=sys.stderr)
 
     def _hook_parcels(self) -> None:
         """Each API order's parcel is put at its pickup spot when the dispatcher adds the order, in the
-        dispatcher's loop before its next turn, so before any drone can fly to it."""
+        dispatcher's loop before its next turn, so before any drone can fly to it (the spot by
+        :meth:`~fleet.dispatch.Dispatcher.order_spot`, which such a callback may ask)."""
         seen, place = self.d.on_event, self.place_parcel
 
         def on_event(kind: str, data: dict) -> None:
@@ -153,7 +158,7 @@ class Service:
             oid = data.get("job")
             if kind == "order-added" and oid in self.intake.received:
                 try:
-                    place(oid, list(self.d.depot_spot(self.d.core.job_index[oid])))
+                    place(oid, list(self.d.order_spot(oid)))
                 except Exception as exc:  # noqa: BLE001 - a drone will miss the grab: the run says so, goes on
                     print(f"skyrelay serve: order {oid}: its parcel was not placed ({exc})", file=sys.stderr)
 
@@ -208,3 +213,21 @@ class Service:
 
     def __exit__(self, *exc) -> None:
         self.stop()
+
+
+def serve_until_interrupted(service: Service, token: str, generated: bool, token_file: str | None,
+                            print_fn: Callable[[str], None] = print) -> None:
+    """Start ``service``, print where it is (and the token, once, if it was generated and not written
+    to a file), serve until Ctrl-C or the loop ends, then stop everything."""
+    service.start()
+    try:
+        if generated and token_file is None:
+            print_fn(f"token (shown once): {token}")
+        elif generated:
+            print_fn(f"token written to {token_file}")
+        print_fn(f"serving on {service.url}/ - live page: {service.url}/#token=<token>, API docs: {service.url}/docs")
+        service.wait()
+    except KeyboardInterrupt:
+        print_fn("stopping")
+    finally:
+        service.stop()
