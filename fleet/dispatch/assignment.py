@@ -103,87 +103,123 @@ def replan_queues(table: OperationTable, assign: Mapping[int, int | None], rank:
     """Insertion then local search (module docstring) over the pending operations ``assign`` (op ->
     drone, None: to place); the search tries at most ``max_trials`` moves (None: no bound but
     ``passes``). Returns ({op: (drone, new rank)}, operations no live drone can fly)."""
-    live = sorted(set(live))
-    plan = {op: d for op, d in assign.items() if d is not None and d in live}
-    ranks = dict(rank)
-    unplaceable: list[int] = []
-    jobs_of = (table.op_job.tolist(), table.op_index.tolist())
-    durations: dict[tuple[int, int], float | None] = {}
+    replan = _Replanning(table, assign, rank, station_of, live, free_s, job_ready_s, next_index)
+    unplaceable = replan.insert_unassigned(assign)
+    moving = [o for o in set(movable) | {o for o, d in assign.items() if d is None} if o in replan.plan]
+    replan.improve(moving, passes, max_trials)
+    starts = replan.run(replan.plan)[1]
+    return ({op: (d, starts.get(op, replan.ranks.get(op, math.inf))) for op, d in replan.plan.items()},
+            unplaceable)
 
-    def duration(op: int, station: int) -> float | None:
+
+class _Replanning:
+    """One :func:`replan_queues` call's state: the plan (op -> drone), the ranks (op -> start, seconds),
+    the operations' durations per station (cached), and the fixed inputs they are simulated with."""
+
+    def __init__(self, table: OperationTable, assign: Mapping[int, int | None], rank: Mapping[int, float],
+                 station_of: Mapping[int, int], live: Iterable[int], free_s: Mapping[int, float],
+                 job_ready_s: Mapping[int, float], next_index: Mapping[int, int]) -> None:
+        self.table = table
+        self.live = sorted(set(live))
+        self.plan = {op: d for op, d in assign.items() if d is not None and d in self.live}
+        self.ranks = dict(rank)
+        self.station_of = station_of
+        self.free_s = free_s
+        self.job_ready_s = job_ready_s
+        self.next_index = next_index
+        self.jobs_of = (table.op_job.tolist(), table.op_index.tolist())
+        self._durations: dict[tuple[int, int], float | None] = {}
+
+    def duration(self, op: int, station: int) -> float | None:
         key = (op, station)
-        if key not in durations:
-            durations[key] = op_duration(table, op, station)
-        return durations[key]
+        if key not in self._durations:
+            self._durations[key] = op_duration(self.table, op, station)
+        return self._durations[key]
 
-    def run(p: Mapping[int, int]):
-        return _simulate(jobs_of, p, ranks, station_of, free_s, job_ready_s, next_index, duration)
+    def run(self, plan: Mapping[int, int]):
+        return _simulate(self.jobs_of, plan, self.ranks, self.station_of, self.free_s, self.job_ready_s,
+                         self.next_index, self.duration)
 
-    def cost(p: Mapping[int, int]) -> tuple[float, float]:
+    def cost(self, plan: Mapping[int, int]) -> tuple[float, float]:
         """Makespan first; the sum of the ends breaks ties (else, with one long flight under way, every
         new operation would pile onto the first drone at no cost to the makespan)."""
-        m, _, total, _, _ = run(p)
+        m, _, total, _, _ = self.run(plan)
         return m, total
 
-    def candidates(op: int) -> list[int]:
-        return [d for d in live if duration(op, station_of[d]) is not None]
+    def candidates(self, op: int) -> list[int]:
+        return [d for d in self.live if self.duration(op, self.station_of[d]) is not None]
 
-    last_index: dict[int, int] = {}  # job -> highest index of its operations in the plan
-    for o in plan:
-        last_index[jobs_of[0][o]] = max(last_index.get(jobs_of[0][o], -1), jobs_of[1][o])
-    state = run(plan)
-    if math.isfinite(state[0]):  # the ranks as the starts (the same order): a new one is then comparable
-        ranks.update(state[1])
-    for op in sorted((o for o, d in assign.items() if d is None or d not in live),
-                     key=lambda o: (jobs_of[0][o], jobs_of[1][o])):
-        best, best_cost = None, (math.inf, math.inf)
-        ranks[op] = math.inf  # at the end of whichever queue it joins
-        j, idx = jobs_of[0][op], jobs_of[1][op]
+    def insert_unassigned(self, assign: Mapping[int, int | None]) -> list[int]:
+        """Put each operation without a live drone, in job order, where it costs least; returns those no
+        live drone can fly."""
+        jobs, indices = self.jobs_of
+        last_index: dict[int, int] = {}  # job -> highest index of its operations in the plan
+        for o in self.plan:
+            last_index[jobs[o]] = max(last_index.get(jobs[o], -1), indices[o])
+        state = self.run(self.plan)
+        if math.isfinite(state[0]):  # the ranks as the starts (the same order): a new one is then comparable
+            self.ranks.update(state[1])
+        unplaceable: list[int] = []
+        for op in sorted((o for o, d in assign.items() if d is None or d not in self.live),
+                         key=lambda o: (jobs[o], indices[o])):
+            placed = self._insert(op, state, last_index)
+            if placed is None:
+                unplaceable.append(op)
+            else:
+                state = placed
+        return unplaceable
+
+    def _insert(self, op: int, state, last_index: dict[int, int]):
+        """Insert ``op`` at its cheapest drone; returns the plan's new state (None: no drone can fly it)."""
+        self.ranks[op] = math.inf  # at the end of whichever queue it joins
+        j, idx = self.jobs_of[0][op], self.jobs_of[1][op]
         m, _, total, free, ready = state
         # at the end of a queue, with nothing in the plan after it in its job, the operation delays no
         # other: its start is its drone's and its parcel's readiness, as simulate() would find it
         alone = math.isfinite(m) and last_index.get(j, -1) < idx and (
-            idx == next_index.get(j, 0) if last_index.get(j, -1) < 0 else last_index[j] == idx - 1)
-        for d in candidates(op):
+            idx == self.next_index.get(j, 0) if last_index.get(j, -1) < 0 else last_index[j] == idx - 1)
+        best, best_cost = None, (math.inf, math.inf)
+        for d in self.candidates(op):
             if alone:
-                s = max(free.get(d, float(free_s.get(d, 0.0))), ready.get(j, 0.0))
-                e = s + duration(op, station_of[d])
-                c = (max(m, e), total + e)
+                start = max(free.get(d, float(self.free_s.get(d, 0.0))), ready.get(j, 0.0))
+                end = start + self.duration(op, self.station_of[d])
+                c = (max(m, end), total + end)
             else:
-                c = cost({**plan, op: d})
+                c = self.cost({**self.plan, op: d})
             if c < best_cost:
                 best, best_cost = d, c
         if best is None:
-            unplaceable.append(op)
-            continue
-        plan[op] = best
+            return None
+        self.plan[op] = best
         last_index[j] = max(last_index.get(j, -1), idx)
         if alone:  # the plan's state with it, without simulating it all again
-            s = max(free.get(best, float(free_s.get(best, 0.0))), ready.get(j, 0.0))
-            free[best] = ready[j] = e = s + duration(op, station_of[best])
-            state[1][op] = ranks[op] = s
-            state = (max(m, e), state[1], total + e, free, ready)
-        else:
-            state = run(plan)
-            ranks.update(state[1])
-    moving = [o for o in set(movable) | {o for o, d in assign.items() if d is None} if o in plan]
-    current = cost(plan)
-    trials = 0
-    for _ in range(passes):
-        improved = False
-        for op in sorted(moving):
-            for d in candidates(op):
-                if d == plan[op] or (max_trials is not None and trials >= max_trials):
-                    continue
-                trials += 1
-                trial = {**plan, op: d}
-                c = cost(trial)
-                if c[0] < current[0] - 1e-6 or (c[0] <= current[0] + 1e-6 and c[1] < current[1] - 1e-6):
-                    plan, current, improved = trial, c, True
-        if not improved:
-            break
-    starts = run(plan)[1]
-    return {op: (d, starts.get(op, ranks.get(op, math.inf))) for op, d in plan.items()}, unplaceable
+            start = max(free.get(best, float(self.free_s.get(best, 0.0))), ready.get(j, 0.0))
+            end = start + self.duration(op, self.station_of[best])
+            free[best] = ready[j] = end
+            state[1][op] = self.ranks[op] = start
+            return (max(m, end), state[1], total + end, free, ready)
+        state = self.run(self.plan)
+        self.ranks.update(state[1])
+        return state
+
+    def improve(self, moving: list[int], passes: int, max_trials: int | None) -> None:
+        """Local search: move one operation of ``moving`` to another drone while that lowers the cost,
+        at most ``passes`` rounds and ``max_trials`` moves tried (None: no bound)."""
+        current = self.cost(self.plan)
+        trials = 0
+        for _ in range(passes):
+            improved = False
+            for op in sorted(moving):
+                for d in self.candidates(op):
+                    if d == self.plan[op] or (max_trials is not None and trials >= max_trials):
+                        continue
+                    trials += 1
+                    trial = {**self.plan, op: d}
+                    c = self.cost(trial)
+                    if c[0] < current[0] - 1e-6 or (c[0] <= current[0] + 1e-6 and c[1] < current[1] - 1e-6):
+                        self.plan, current, improved = trial, c, True
+            if not improved:
+                break
 
 
 def queue_heads(rows: list[OperationRow], jobs: Mapping[str, JobRow]) -> dict[str, OperationRow]:

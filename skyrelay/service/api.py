@@ -142,7 +142,7 @@ class _OneLineErrors:
             await body(scope, receive, send)
 
 
-def create_app(ops: Operations, token: str, ws_period_s: float = 0.5) -> FastAPI:  # noqa: C901 every route is a closure over ops and the feed, each counted here; the service's read-model rework (issue 24 item 4) splits them
+def create_app(ops: Operations, token: str, ws_period_s: float = 0.5) -> FastAPI:  # noqa: C901 every route is a closure over ops and the feed, each counted here (FastAPI declares routes so)
     """The ASGI app over ``ops`` with bearer ``token``."""
     feed = LiveFeed(ops, ws_period_s)
 
