@@ -22,7 +22,7 @@ demo: $(STAMP)
 # faster than real time, each wanting a core; the slowest tests are listed at the end.
 TEST_WORKERS ?= 2
 test: $(STAMP)
-	$(PY) -m pytest -n $(TEST_WORKERS) --dist worksteal --durations=15
+	$(PY) -m pytest -n $(TEST_WORKERS) --dist worksteal --durations=15 -rs
 
 # The tests that start no simulator, SITL, browser or subprocess (tests/conftest.py marks the others
 # `slow`; with SKYRELAY_TEST_FAST=1 a test not marked that starts one fails, naming it).
