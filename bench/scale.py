@@ -9,7 +9,7 @@ A city of ``--buildings`` (planner.citygen, ``--seed``) is generated, or ``--wor
 file keeps its roadmap beside it, so a second run does not build it again); ``--region S`` crops it to
 the central S x S metres (default 0: the whole city). Cells of ``--cell-side`` are laid over it
 (fleet.world_instance, 20 jobs) and the first ``--legs`` legs of its matrix (fleet.needed_legs: station
-pairs first) are planned with ``planner.plan`` (through fleet.PlannedLegs, altitude 30 m) four times,
+pairs first) are planned with ``planner.plan`` (through fleet.PathLegs, altitude 30 m) four times,
 each into a fresh cache: serially in this process, on a local Ray with 1 CPU and with 2 CPUs, and on a
 local cluster of two 1-CPU nodes.
 
@@ -46,7 +46,7 @@ os.environ.setdefault("PYTHONPATH", str(Path(__file__).resolve().parents[1]))  #
 # else while the serial run (in this process) does not: run them at this process's priority
 os.environ.setdefault("RAY_worker_niceness", "0")
 
-from fleet import PlannedLegs, needed_legs, plan_legs, world_instance  # noqa: E402
+from fleet import PathLegs, needed_legs, plan_legs, world_instance  # noqa: E402
 from fleet.leg_matrix_context import prepare  # noqa: E402
 from planner import World  # noqa: E402
 from planner.citygen import generate_city  # noqa: E402
@@ -59,7 +59,7 @@ SPEED_MPS, ALTITUDE_M = 10.0, 30.0
 def _warm(x: int) -> int:
     """Start a worker, import what a leg needs and plan a few legs of a small city, so that the
     planner's numba kernels are compiled (or loaded from their cache) before the clock starts."""
-    from fleet import PlannedLegs as Legs
+    from fleet import PathLegs as Legs
 
     w = crop(World.from_dict(city_world_dict(generate_city(60, x))), [-300, -300, 300, 300])
     src = Legs(w, SPEED_MPS, ALTITUDE_M)
@@ -105,7 +105,7 @@ class CpuCounting:
 def run(pairs, world, executor=None) -> tuple[float, float, float, dict]:
     """(wall s, CPU s of the tasks, s spent sharing the context, every leg's answer) of planning
     ``pairs`` into a fresh cache."""
-    source = PlannedLegs(world, SPEED_MPS, ALTITUDE_M)
+    source = PathLegs(world, SPEED_MPS, ALTITUDE_M)
     counting = CpuCounting(executor) if executor is not None else None
     t0, c0 = time.perf_counter(), time.process_time()
     report = plan_legs(source, pairs, counting)
@@ -132,7 +132,7 @@ def replan_under_new_zone(pairs, world) -> dict:
     from planner import plan
     from planner.prism import Prism
 
-    source = PlannedLegs(world, SPEED_MPS, ALTITUDE_M)
+    source = PathLegs(world, SPEED_MPS, ALTITUDE_M)
     a, b = max(pairs, key=lambda ab: (ab[0][0] - ab[1][0]) ** 2 + (ab[0][1] - ab[1][1]) ** 2)
     a, b = (a[0], a[1], ALTITUDE_M), (b[0], b[1], ALTITUDE_M)
     first = plan(world, a, b, cost=source.cost, **source.plan_options)
@@ -227,7 +227,7 @@ def main() -> int:
           f"stations, matrix {len(matrix)} legs, planning {len(pairs)} ({time.perf_counter() - t0:.1f} s to "
           f"set up)", flush=True)
     t1, c1 = time.perf_counter(), time.process_time()
-    ctx = prepare(PlannedLegs(world, SPEED_MPS, ALTITUDE_M), pairs)
+    ctx = prepare(PathLegs(world, SPEED_MPS, ALTITUDE_M), pairs)
     build_s, build_cpu = time.perf_counter() - t1, time.process_time() - c1
     rm = ctx.roadmap.summary()
     print(f"planning context: {build_s:.1f} s ({build_cpu:.1f} CPU-s, {ctx.loaded_from or 'built'}), roadmap "

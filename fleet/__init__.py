@@ -15,7 +15,7 @@ from fleet.errors import FleetError, FleetWarning, InstanceError, ScheduleError
 from fleet.instance import Instance, random_jobs, thesis_instance, world_instance
 from fleet.jobs import Job, Operation, OperationOption, OperationTable, StationGraph, build_operations, retime
 from fleet.leg_matrix import LegFailure, LegMatrixReport, MatrixLegs, needed_legs, plan_leg_matrix, plan_legs
-from fleet.legs import CachedLegSource, EuclideanLegs, Leg, LegSource, PlannedLegs, Trip, battery_seconds
+from fleet.legs import CachedLegSource, EuclideanLegs, LegEstimate, LegSource, PathLegs, Trip, battery_seconds
 from fleet.remote_id import OperatorBroadcast, OperatorInfo, RemoteIdSeen, remote_id_fault
 from fleet.schedule import Schedule, ScheduledOperation, from_decoded
 from fleet.schedulers import ALGORITHMS, lower_bound, reschedule, retime_schedule, solve, solve_decoder
@@ -27,7 +27,7 @@ __all__ = [
     "FleetError", "FleetWarning", "InstanceError", "ScheduleError",
     "Instance", "random_jobs", "thesis_instance", "world_instance",
     "Job", "Operation", "OperationOption", "OperationTable", "StationGraph", "build_operations", "retime",
-    "Leg", "Trip", "LegSource", "CachedLegSource", "EuclideanLegs", "PlannedLegs", "battery_seconds",
+    "LegEstimate", "Trip", "LegSource", "CachedLegSource", "EuclideanLegs", "PathLegs", "battery_seconds",
     "FlightTimeline", "flight_timeline", "flight_energy_j", "delivery_timeline",
     "plan_leg_matrix", "plan_legs", "needed_legs", "LegFailure", "LegMatrixReport", "MatrixLegs",
     "Schedule", "ScheduledOperation", "from_decoded",

@@ -36,7 +36,7 @@ from fleet import input_fields as F
 from fleet.cells import CellModel
 from fleet.errors import InstanceError
 from fleet.jobs import Job, OperationTable, build_operations
-from fleet.legs import EuclideanLegs, LegSource, PlannedLegs
+from fleet.legs import EuclideanLegs, LegSource, PathLegs
 from planner.json_input import read_json
 
 __all__ = ["Instance", "thesis_instance", "random_jobs", "world_instance"]
@@ -190,7 +190,7 @@ def _legs_from(spec: Any, speed: float, source: str, base: Path | None) -> LegSo
         wpath = Path(spec["world"])
         if base is not None and not wpath.is_absolute():
             wpath = base / wpath
-        return PlannedLegs(World.load(wpath), speed, spec.get("altitude"), world_path=str(spec["world"]), **timing)
+        return PathLegs(World.load(wpath), speed, spec.get("altitude"), world_path=str(spec["world"]), **timing)
     raise InstanceError(f"{source}: legs: source must be 'euclidean' or 'planner', got {kind!r}")
 
 
@@ -269,6 +269,6 @@ def world_instance(world, world_path: str | None, side_m: float, n_jobs: int, k:
         if len(jobs) == n_jobs:
             break
     timing: dict[str, Any] = {} if kinematics is None else {"kinematics": kinematics, "cruise_alt_m": cruise_alt_m}
-    legs = (PlannedLegs(world, speed_mps, altitude_m, world_path=world_path, **timing) if planned
+    legs = (PathLegs(world, speed_mps, altitude_m, world_path=world_path, **timing) if planned
             else EuclideanLegs(speed_mps, **timing) if timing else None)
     return Instance(model, tuple(jobs), speed_mps, capacity, charge_rate, "home", legs, world_path)

@@ -1,6 +1,6 @@
 """The leg matrix: plan every leg an instance needs up front, in parallel, into the instance's cache.
 
-:class:`~fleet.legs.PlannedLegs` plans a leg the first time the operation builder asks for it, one at a
+:class:`~fleet.legs.PathLegs` plans a leg the first time the operation builder asks for it, one at a
 time. On a metro-size instance that is thousands of legs of seconds each, so :func:`plan_leg_matrix`
 lists them all (:func:`needed_legs`) and plans them as tasks on an **executor**: anything with
 ``submit(fn, *args)`` returning a future (``concurrent.futures`` executors, or the Ray executor of
@@ -41,7 +41,7 @@ from typing import Any
 from fleet.errors import InstanceError, LegError
 from fleet.instance import Instance
 from fleet.leg_matrix_context import SharedLegs, prepare
-from fleet.legs import CachedLegSource, Leg
+from fleet.legs import CachedLegSource, LegEstimate
 
 __all__ = ["LegFailure", "LegMatrixReport", "MatrixLegs", "needed_legs", "plan_legs", "plan_leg_matrix", "plan_chunk"]
 
@@ -177,7 +177,7 @@ def plan_legs(source: CachedLegSource, pairs: Iterable[Pair], executor: Any = No
                     source.remember(a, b, LegError(msg))
                 report.failures.append(LegFailure(a, b, msg, kind == "leg"))
             else:
-                source.remember(a, b, Leg(*ans))
+                source.remember(a, b, LegEstimate(*ans))
                 report.planned += 1
         done += len(chunk)
         if progress:
@@ -230,7 +230,7 @@ class MatrixLegs(CachedLegSource):
                 except LegError as exc:
                     self.remember(a, b, exc)
 
-    def compute(self, a, b) -> Leg:
+    def compute(self, a, b) -> LegEstimate:
         raise LegError(f"leg ({a[0]:.1f}, {a[1]:.1f}) -> ({b[0]:.1f}, {b[1]:.1f}) is not in the leg matrix")
 
     def describe(self) -> dict[str, Any]:

@@ -2,7 +2,7 @@
 
 ``planner.plan`` keeps a world's inflated copy, collision checker, enclosure proof and roadmap per
 :class:`~planner.world.World` *object* (:mod:`planner.roadmap.cache`). A copy of a
-:class:`~fleet.legs.PlannedLegs` sent to a worker holds a new World object, so every worker would build
+:class:`~fleet.legs.PathLegs` sent to a worker holds a new World object, so every worker would build
 all of that again; on the 50,000-building city that is ~14 CPU-s for the checker and ~190 CPU-s and
 1.6 GB for the roadmap (675,560 vertices, 6.4 million edges), against tens of milliseconds a leg.
 
@@ -28,7 +28,7 @@ import warnings
 from collections.abc import Sequence
 from typing import Any
 
-from fleet.legs import CachedLegSource, PlannedLegs
+from fleet.legs import CachedLegSource, PathLegs
 
 __all__ = ["SharedLegs", "prepare", "adopt", "leg_heights"]
 
@@ -54,7 +54,7 @@ class SharedLegs:
                           RuntimeWarning, stacklevel=2)
 
 
-def leg_heights(source: PlannedLegs, pairs: Sequence[tuple[Point3, Point3]]) -> list[float]:
+def leg_heights(source: PathLegs, pairs: Sequence[tuple[Point3, Point3]]) -> list[float]:
     """The heights (ENU metres) at which ``source`` plans the legs ``pairs``, ascending: each end point
     lifted to ``altitude_m`` (untimed legs), or ``cruise_alt_m`` above it (timed legs)."""
     if source.kinematics is not None:
@@ -70,7 +70,7 @@ def leg_heights(source: PlannedLegs, pairs: Sequence[tuple[Point3, Point3]]) -> 
 def prepare(source: CachedLegSource, pairs: Sequence[tuple[Point3, Point3]]) -> Any:
     """Build ``source``'s planning context in this process (module docstring) and return it; None for
     a source that does not plan (straight legs) or whose margins ``plan()`` would refuse anyway."""
-    if not isinstance(source, PlannedLegs):
+    if not isinstance(source, PathLegs):
         return None
     from planner.problem import DEFAULT_CLEARANCE_M, DEFAULT_DRONE_RADIUS_M
     from planner.roadmap import options_context

@@ -1,13 +1,13 @@
 """Where leg durations come from: straight lines at a speed (the thesis) or planned paths through a world.
 
 A *leg* is one straight-or-planned flight between two points (ENU metres). A leg source answers
-:meth:`LegSource.leg` with a :class:`Leg`: the flight time in seconds and the energy in
+:meth:`LegSource.leg` with a :class:`LegEstimate`: the flight time in seconds and the energy in
 **seconds of flight** (the battery is measured the way the thesis measures it, as flight time: a full
 charge is ``capacity`` seconds of level cruise). Sources cache every answer by the ordered pair of points
 (rounded to the millimetre), so a leg is computed once per instance whatever the scheduler does.
 
 * :class:`EuclideanLegs` (thesis assumption 6): time = distance / speed, energy = time.
-* :class:`PlannedLegs` (the thesis' future work): time = planned path length / cruise speed, energy =
+* :class:`PathLegs` (the thesis' future work): time = planned path length / cruise speed, energy =
   the path's ``EnergyCost`` cost (level-metre equivalents) ``/ (w_length * speed)``, i.e. the planner's
   energy expressed as seconds of level flight, so climbs and turns drain the battery more than their
   duration alone. Take-off and
@@ -47,13 +47,13 @@ from planner.kinematics import Kinematics
 if TYPE_CHECKING:
     from planner.world import World
 
-__all__ = ["Leg", "Trip", "LegSource", "CachedLegSource", "EuclideanLegs", "PlannedLegs", "battery_seconds"]
+__all__ = ["LegEstimate", "Trip", "LegSource", "CachedLegSource", "EuclideanLegs", "PathLegs", "battery_seconds"]
 
 Point = Sequence[float]
 
 
 @dataclass(frozen=True)
-class Leg:
+class LegEstimate:
     """One flight: ``time_s`` seconds, ``energy_s`` seconds of level flight drained from the battery."""
 
     time_s: float
@@ -75,7 +75,7 @@ class LegSource(Protocol):
     """Anything that can say how long and how costly a flight from ``a`` to ``b`` (ENU m) is, and a whole
     operation home -> pickup -> drop-off -> home."""
 
-    def leg(self, a: Point, b: Point) -> Leg: ...
+    def leg(self, a: Point, b: Point) -> LegEstimate: ...
 
     def trip(self, home: Point, pickup: Point, dropoff: Point) -> Trip: ...
 
@@ -90,7 +90,7 @@ class CachedLegSource:
 
     def __init__(self, kinematics: Kinematics | None = None, speed_mps: float | None = None, *,
                  cruise_alt_m: float = 40.0, grab_alt_m: float = 1.5, cost: EnergyCost | None = None) -> None:
-        self._cache: dict[tuple[tuple[float, ...], tuple[float, ...]], Leg | LegError] = {}
+        self._cache: dict[tuple[tuple[float, ...], tuple[float, ...]], LegEstimate | LegError] = {}
         self._parts: dict[tuple, tuple[FlightTimeline, float] | LegError] = {}
         self.computed = 0
         self.kinematics = kinematics.at_speed(speed_mps) if kinematics is not None else None
@@ -100,8 +100,8 @@ class CachedLegSource:
         self.grab_alt_m = float(grab_alt_m)
         self.cost = cost if cost is not None else EnergyCost()
 
-    def leg(self, a: Point, b: Point) -> Leg:
-        def compute() -> Leg:
+    def leg(self, a: Point, b: Point) -> LegEstimate:
+        def compute() -> LegEstimate:
             self.computed += 1
             return self.compute(_point3(a), _point3(b)) if self.kinematics is None else self._timed_leg(a, b)
 
@@ -142,9 +142,9 @@ class CachedLegSource:
                              cost=self.cost)
         return tl, flight_energy_j(tl, k)
 
-    def _timed_leg(self, a: Point, b: Point) -> Leg:
+    def _timed_leg(self, a: Point, b: Point) -> LegEstimate:
         tl, joules = self.part(a, b)
-        return Leg(tl.duration_s, self._seconds(joules))
+        return LegEstimate(tl.duration_s, self._seconds(joules))
 
     def _seconds(self, joules: float) -> float:
         return battery_seconds(joules, self.kinematics, self.cost)
@@ -156,11 +156,11 @@ class CachedLegSource:
         """Whether the leg ``a -> b`` (or its failure) is in the cache already."""
         return (_key(a), _key(b)) in self._cache
 
-    def remember(self, a: Point, b: Point, leg: Leg | LegError) -> None:
+    def remember(self, a: Point, b: Point, leg: LegEstimate | LegError) -> None:
         """Put a leg (or its failure) computed elsewhere, e.g. by :mod:`fleet.leg_matrix`, in the cache."""
         self._cache[(_key(a), _key(b))] = leg
 
-    def compute(self, a: tuple[float, float, float], b: tuple[float, float, float]) -> Leg:
+    def compute(self, a: tuple[float, float, float], b: tuple[float, float, float]) -> LegEstimate:
         raise NotImplementedError
 
     def describe(self) -> dict[str, Any]:
@@ -190,15 +190,15 @@ class EuclideanLegs(CachedLegSource):
         super().__init__(kinematics, speed_mps, **timing)
         self.speed_mps = float(speed_mps)
 
-    def compute(self, a, b) -> Leg:
+    def compute(self, a, b) -> LegEstimate:
         t = math.dist(a, b) / self.speed_mps
-        return Leg(t, t)
+        return LegEstimate(t, t)
 
     def describe(self) -> dict[str, Any]:
         return {"source": "euclidean", **self._describe_timing()}
 
 
-class PlannedLegs(CachedLegSource):
+class PathLegs(CachedLegSource):
     """Legs planned through ``world`` with ``planner.plan`` at ``speed_mps`` (see module docstring).
 
     ``plan_options`` go to ``planner.plan`` unchanged (algorithm, clearance, ...); ``cost`` defaults to
@@ -229,12 +229,12 @@ class PlannedLegs(CachedLegSource):
         self.plan_options = plan_options
         self._air: dict[tuple, np.ndarray | LegError] = {}
 
-    def compute(self, a, b) -> Leg:
+    def compute(self, a, b) -> LegEstimate:
         if self.altitude_m is not None:
             a = (a[0], a[1], max(a[2], self.altitude_m))
             b = (b[0], b[1], max(b[2], self.altitude_m))
         if math.dist(a, b) < 1e-9:
-            return Leg(0.0, 0.0)
+            return LegEstimate(0.0, 0.0)
         result = self._planned(a, b)
         time_s = float(result.length) / self.speed_mps
         w_length = float(getattr(self.cost, "w_length", 1.0)) or 1.0
@@ -242,7 +242,7 @@ class PlannedLegs(CachedLegSource):
         if cost is None:
             cost = getattr(self.cost.path_cost(result.path), "cost", 0.0)
         energy_s = float(cost) / (w_length * self.speed_mps)
-        return Leg(time_s, max(energy_s, 0.0))
+        return LegEstimate(time_s, max(energy_s, 0.0))
 
     def _planned(self, a, b):
         from planner.errors import PlanningError

@@ -49,7 +49,7 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from missions.autopilot import AutopilotProfile, profile_for
 from missions.client_flight import FlightCommands
-from missions.client_state import TransferProgressCallback, VehicleState
+from missions.client_state import TransferProgressCallback, VehicleSession
 from missions.connection import MavlinkConnection
 from missions.errors import (
     MissionConnectionError,
@@ -95,7 +95,7 @@ class MissionClient(FlightCommands):
         self.timeouts = timeouts or TransferTimeouts()
         self.target_component = target_component
         self.command_timeout_s, self.command_retries = command_timeout_s, command_retries
-        self._vehicles: dict[int, VehicleState] = {}
+        self._vehicles: dict[int, VehicleSession] = {}
         self.conn.subscribe(self._on_message)
         self.conn.add_ticker(self._on_tick)
         self.conn.on_failure(self._on_failure)
@@ -114,7 +114,7 @@ class MissionClient(FlightCommands):
         if self._owns_conn:
             self.conn.close()
 
-    def _fail_pending(self, v: VehicleState, exc: MissionError) -> None:
+    def _fail_pending(self, v: VehicleSession, exc: MissionError) -> None:
         """Fail every operation pending on a vehicle (transfer, command, retry, followers); lock held."""
         fut, v.future, v.progress, v.retry, v.watch = v.future, None, None, None, None
         command, v.command = v.command, None
@@ -248,19 +248,19 @@ class MissionClient(FlightCommands):
             raise MissionError(f"several vehicles ({sorted(known)}) on {self.conn.url}: say which system")
         return self.wait_vehicle()
 
-    def _vehicle(self, system: int) -> VehicleState:
+    def _vehicle(self, system: int) -> VehicleSession:
         with self.conn.lock:
             v = self._vehicles.get(system)
             if v is None:
                 t = MissionClientTransfer(system, self.target_component, own_system=self.conn.source_system,
                                           own_component=self.conn.source_component, timeouts=self.timeouts)
-                v = self._vehicles[system] = VehicleState(system, t)
+                v = self._vehicles[system] = VehicleSession(system, t)
             seen = self.conn.systems.get(system)
             if seen is not None and seen.heartbeat is not None:
                 v.profile = profile_for(seen.heartbeat.autopilot)
             return v
 
-    def _transfer(self, v: VehicleState, start: Callable[[MissionClientTransfer, float], Step],
+    def _transfer(self, v: VehicleSession, start: Callable[[MissionClientTransfer, float], Step],
                   progress: TransferProgressCallback | None) -> Future:
         with self.conn.lock:
             if v.future is not None:
@@ -274,10 +274,10 @@ class MissionClient(FlightCommands):
                 self._fail_pending(v, MissionError(f"system {v.system}: cannot send ({type(exc).__name__}: {exc})"))
         return fut
 
-    def _send(self, v: VehicleState, msg) -> None:
+    def _send(self, v: VehicleSession, msg) -> None:
         self.conn.send(msg, v.system)
 
-    def _apply(self, v: VehicleState, step: Step) -> None:
+    def _apply(self, v: VehicleSession, step: Step) -> None:
         for msg in step.messages:
             self._send(v, msg)
         for ev in step.events:
@@ -345,7 +345,7 @@ class _Upload:
     with what the vehicle stores (``profile.as_stored``). ``outer`` resolves to None or the named error.
     Runs on the client's reader thread, as the transfers' callbacks do."""
 
-    def __init__(self, client: MissionClient, v: VehicleState, sysid: int, items: tuple[MissionItem, ...],
+    def __init__(self, client: MissionClient, v: VehicleSession, sysid: int, items: tuple[MissionItem, ...],
                  mtype: int, home: tuple[float, float, float] | None, verify: bool,
                  progress: TransferProgressCallback | None, ready_deadline: float, ready_timeout_s: float,
                  ready_retry_s: float, waiting: Callable[[str, float], None] | None) -> None:

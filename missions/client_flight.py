@@ -14,7 +14,7 @@ from concurrent.futures import Future
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from missions.client_state import VehicleState
+from missions.client_state import VehicleSession
 from missions.errors import MissionCommandError, MissionError, MissionFlightError, MissionTimeoutError
 from missions.flight_watch import FlightWatch
 from missions.modes import ARDUPILOT, FlightMode, Meaning, decode, decode_mode, mode_command
@@ -163,14 +163,14 @@ class FlightCommands:
             raise MissionTimeoutError(f"mission of system {who} not finished in {timeout_s:g} s") from None
 
     # -- internals used by the client's reader callbacks --------------------------------------
-    def _send_command(self, v: VehicleState, now: float) -> None:
+    def _send_command(self, v: VehicleSession, now: float) -> None:
         c = v.command
         c["tries"] += 1
         c["next_s"] = now + self.command_timeout_s
         self._send(v, mavlink.MAVLink_command_long_message(v.system, self.target_component, c["command"],
                                                            c["tries"] - 1, *c["params"]))
 
-    def _tick_command(self, v: VehicleState, now: float) -> None:
+    def _tick_command(self, v: VehicleSession, now: float) -> None:
         c = v.command
         if c is not None and "refused" in c:
             if now >= c["refused"]["until_s"]:
@@ -185,7 +185,7 @@ class FlightCommands:
             else:
                 self._send_command(v, now)
 
-    def _on_command_ack(self, v: VehicleState, msg) -> None:
+    def _on_command_ack(self, v: VehicleSession, msg) -> None:
         """A refusal names the command and the result by pymavlink's enum names and the vehicle's own
         words: the STATUSTEXTs heard from sending the command until :data:`REFUSAL_TEXT_S` after the
         refusing ACK. ArduCopter 4.5.7 sends its reason just after the ACK ("Arm: Need Position
@@ -207,14 +207,14 @@ class FlightCommands:
         else:
             c["refused"] = {"result": int(msg.result), "until_s": now + REFUSAL_TEXT_S}
 
-    def _refuse(self, v: VehicleState, c: dict) -> None:
+    def _refuse(self, v: VehicleSession, c: dict) -> None:
         result, texts = c["refused"]["result"], list(dict.fromkeys(c["texts"]))  # each text once
         said = f": {'; '.join(texts)}" if texts else ""
         c["future"].set_exception(MissionCommandError(
             f"system {v.system} refused command {c['command']} ({_enum_name('MAV_CMD', c['command'])}): "
             f"MAV_RESULT {result} ({_enum_name('MAV_RESULT', result)}){said}", result))
 
-    def _feed_watch(self, v: VehicleState, msg) -> None:
+    def _feed_watch(self, v: VehicleSession, msg) -> None:
         if msg.get_type() == "MISSION_CURRENT":
             v.watch.on_current(v.profile.mission_seq(msg.seq))
         problem = v.watch.on_message(msg)

@@ -10,12 +10,12 @@ from missions.flight_watch import FlightWatch
 from missions.progress import ProgressTracker
 from missions.transfer import MissionClientTransfer
 
-__all__ = ["VehicleState", "TransferProgressCallback"]
+__all__ = ["VehicleSession", "TransferProgressCallback"]
 
 TransferProgressCallback = Callable[[int, int], None]
 
 
-class VehicleState:
+class VehicleSession:
     """One vehicle of a client: its transfer state machine, profile, pending operations, progress."""
 
     def __init__(self, system: int, transfer: MissionClientTransfer) -> None:

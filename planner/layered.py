@@ -58,7 +58,7 @@ from planner.problem import Budget, PeakMemory, PlanningProblem, PlanResult
 from planner.prune import prune
 from planner.search_region import ellipse_region, exit_bound, initial_region, widened
 
-__all__ = ["solve_layered", "SearchOutcome", "astar", "DEFAULT_WEIGHTS"]
+__all__ = ["solve_layered", "AStarOutcome", "astar", "DEFAULT_WEIGHTS"]
 
 DEFAULT_WEIGHTS = (3.0, 1.5, 1.2, 1.05)
 DEFAULT_IMPROVE_EXPANSIONS = 20000
@@ -67,7 +67,7 @@ DEFAULT_IMPROVE_FLOOR = 3000
 
 
 @dataclass
-class SearchOutcome:
+class AStarOutcome:
     """One A* run: the node path (or None), expansions and whether an open region side was reached."""
 
     path: np.ndarray | None
@@ -78,7 +78,7 @@ class SearchOutcome:
 
 def astar(graph: LayeredGraph, checker: CollisionChecker, cost: EnergyCost, source: int, target: int,  # noqa: C901 the planner's hot loop, one expansion read at once; a call per step would cost the bench
           deadline: float, max_expansions: int | None = None, heuristic: str = "admissible",
-          any_angle: bool = True, weight: float = 1.0, stop_on_open_side: bool = False) -> SearchOutcome:
+          any_angle: bool = True, weight: float = 1.0, stop_on_open_side: bool = False) -> AStarOutcome:
     """A* (Theta* relaxation when ``any_angle``) from ``source`` to ``target`` over ``graph``.
 
     Raises :class:`NoPathError` when ``deadline`` (perf_counter seconds) or ``max_expansions`` is hit.
@@ -108,7 +108,7 @@ def astar(graph: LayeredGraph, checker: CollisionChecker, cost: EnergyCost, sour
             continue
         closed.add(u)
         if u == target:
-            return SearchOutcome(_trace(parent, pos, u), expanded, touched, generated)
+            return AStarOutcome(_trace(parent, pos, u), expanded, touched, generated)
         expanded += 1
         if expanded & 255 == 0 and time.perf_counter() > deadline:
             raise NoPathError(f"layered planner: time budget ran out after {expanded} expansions")
@@ -117,7 +117,7 @@ def astar(graph: LayeredGraph, checker: CollisionChecker, cost: EnergyCost, sour
         if not touched and graph.on_open_side(u):
             touched = True
             if stop_on_open_side:
-                return SearchOutcome(None, expanded, touched, generated)
+                return AStarOutcome(None, expanded, touched, generated)
         nb = [v for v in graph.neighbours(u).tolist() if v not in closed]
         if not nb:
             continue
@@ -164,7 +164,7 @@ def astar(graph: LayeredGraph, checker: CollisionChecker, cost: EnergyCost, sour
                 pos[v] = V[idx]
                 heapq.heappush(heap, (g[v] + float(hv[r]), float(hv[r]), v))
                 generated += 1
-    return SearchOutcome(None, expanded, touched, generated)
+    return AStarOutcome(None, expanded, touched, generated)
 
 
 def _turns(cost: EnergyCost, d_in: np.ndarray, D: np.ndarray) -> np.ndarray:
@@ -287,7 +287,7 @@ def _improve_by_weights(problem: PlanningProblem, graph: LayeredGraph, best: np.
 
 
 def _search_region(problem: PlanningProblem, region, deadline: float, budget: Budget, max_planes: int,
-                   kw: dict, stats: dict, limit: int | None = None) -> tuple[SearchOutcome, LayeredGraph]:
+                   kw: dict, stats: dict, limit: int | None = None) -> tuple[AStarOutcome, LayeredGraph]:
     jumps = tuple(problem.options.get("jumps", DEFAULT_JUMPS))
     graph = LayeredGraph(problem.checker, region, problem.start, problem.goal, max_planes, jumps)
     cap = _remaining(budget, stats)
@@ -313,7 +313,7 @@ def _remaining(budget: Budget, stats: dict) -> int | None:
     return max(budget.max_expansions - stats["expanded"], 0)
 
 
-def _raise_if_walled_in(problem: PlanningProblem, graph: LayeredGraph, out: SearchOutcome, deadline: float,
+def _raise_if_walled_in(problem: PlanningProblem, graph: LayeredGraph, out: AStarOutcome, deadline: float,
                         budget: Budget, kw: dict, stats: dict) -> None:
     """No path in this region: is the start or the goal enclosed (then no region can help)?"""
     if not graph.region.open_sides():

@@ -36,7 +36,7 @@ from fleet.dispatch import Dispatcher, DispatchOptions, charging_pads, fleet_hom
 from fleet.dispatch.report import write_outputs
 from fleet.telemetry import VehicleSpec
 from planner import World
-from skyrelay.progress import format_event
+from skyrelay.event_lines import format_event
 from skyrelay.sim_process import SimProcess
 
 __all__ = ["run_demo", "HELSINKI", "demo_instance"]

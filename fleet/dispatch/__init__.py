@@ -44,7 +44,7 @@ from fleet.dispatch.events import (
 )
 from fleet.dispatch.homes import charging_pads, fleet_homes
 from fleet.dispatch.inputs import read_instance, read_stations, read_vehicles
-from fleet.dispatch.operation import Leg, LegWatch, build_leg
+from fleet.dispatch.operation import LegWatch, PlannedLeg, build_leg
 from fleet.dispatch.options import DispatchError, DispatchOptions, RunFinished, assign_vehicles, parcel_spot
 from fleet.dispatch.parcels import home_pads
 from fleet.dispatch.read_model import ReadModel, StraightLegs
@@ -55,7 +55,7 @@ __all__ = [
     "home_pads", "fleet_homes", "charging_pads", "read_instance", "read_stations", "read_vehicles",
     "ReadModel", "StraightLegs",
     "DispatchStore", "StoreError", "Custody", "JobRow", "OperationRow", "VehicleRow", "EventRow",
-    "Leg", "LegWatch", "build_leg",
+    "PlannedLeg", "LegWatch", "build_leg",
     "Snapshot", "Start", "IoDone", "NewOrder", "NewOrders", "CancelOrder", "NoFly", "Tick", "Upload", "ReadBack",
     "Notify",
 ]

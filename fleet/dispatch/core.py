@@ -52,7 +52,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import asdict, replace
 
-from fleet.dispatch.airspace import FlightSlots
 from fleet.dispatch.assignment import queue_heads
 from fleet.dispatch.departures import Departures
 from fleet.dispatch.events import (
@@ -69,9 +68,10 @@ from fleet.dispatch.events import (
     Tick,
 )
 from fleet.dispatch.first_come import FirstCome
+from fleet.dispatch.flight_slots import FlightSlots
 from fleet.dispatch.late_legs import LateLegs
 from fleet.dispatch.leg_planning import LegPlanning
-from fleet.dispatch.operation import Flight, Leg, LegEvent
+from fleet.dispatch.operation import Flight, LegEvent, PlannedLeg
 from fleet.dispatch.options import DispatchOptions, assign_vehicles
 from fleet.dispatch.parcels import Spots
 from fleet.dispatch.recovery import Recovery
@@ -161,7 +161,7 @@ class DispatchCore:
         for row in store.operations():
             if row.status == "active" and row.leg is not None and row.drone in run.drone_of:
                 op = run.op_id(row.job, row.index)
-                leg = Leg.from_json(row.leg)
+                leg = PlannedLeg.from_json(row.leg)
                 home = run.spots.home(run.drone_of[row.drone])
                 started_s = row.started_at_s or 0.0
                 run.flights[row.drone] = Flight(op, row.job, row.index, run.watch(leg, home, started_s),

@@ -45,7 +45,7 @@ from fleet.dispatch.run_state import Hold, RunState
 from fleet.dispatch.run_timetable import Phase, Reason, Timetable, UploadUnderWay
 from fleet.dispatch.store import ENDED, JobRow, OperationRow, VehicleRow
 from fleet.dispatch.take_off import take_off
-from fleet.dispatch.timetable import Batteries, LegSlot, Planned, fly_on_paper, release_s, round_trips
+from fleet.dispatch.timetable import LegSlot, PackForecast, Planned, fly_on_paper, release_s, round_trips
 
 __all__ = ["Departures", "PLAN_PER_TICK"]
 
@@ -66,11 +66,11 @@ class Departures:
         self.recovery = recovery
 
     # ---- planning -------------------------------------------------------------------------------
-    def batteries(self, now_s: float) -> Batteries:
+    def batteries(self, now_s: float) -> PackForecast:
         """Each drone's pack as the vehicles report it: now for those on the ground, at the end of its
         leg (less the energy still to fly) for those flying."""
         options = self.run.options
-        packs = Batteries.of(options)
+        packs = PackForecast.of(options)
         for vehicle, snap in self.run.snaps.items():
             if snap.battery_pct is None:
                 continue
@@ -130,7 +130,7 @@ class Departures:
                 free_s[vehicle] = now_s + (0.0 if first_only else link.turnaround_s())
         return free_s
 
-    def _queue_order(self, now_s: float, free_s: dict[str, float], packs: Batteries
+    def _queue_order(self, now_s: float, free_s: dict[str, float], packs: PackForecast
                      ) -> tuple[list[tuple[str, int, str]], dict[str, float]]:
         """The pending operations without an entry, as (job, index, vehicle) in queue order, and when
         each job's parcel is down at its next pickup. The entries in force are booked on their drones

@@ -1,10 +1,11 @@
 """The driver: one loop, in one thread, that runs the dispatch core over the vehicle links.
 
 :class:`Dispatcher` is the API the command line, the demo and the HTTP service use: ``run()`` (until
-every parcel is delivered or lost, or ``stop()``), ``submit(job)``, ``cancel(id)`` and ``add_no_fly(zone)`` from any
-thread while it runs (they go through an inbox the loop drains), ``status()``, ``resume(db)``.
+every parcel is delivered or lost, or ``stop()``), ``submit(job)``, ``cancel(id)`` and
+``add_no_fly(zone)`` from any thread while it runs (they go through its
+:class:`~fleet.dispatch.requests.RequestQueue`, which the loop drains), ``status()``, ``resume(db)``.
 
-Every ``poll_s`` (50 ms) the loop drains the inbox, hands the core a
+Every ``poll_s`` (50 ms) the loop carries out the queued requests, hands the core a
 :class:`~fleet.dispatch.events.Snapshot` of each vehicle (:class:`fleet.telemetry.VehicleLinks` keeps
 them up to date from the links' reader threads) and a tick, and carries out the actions it returns. The
 MAVLink work of an action (fence, rally and mission upload with read-back, arm, start; a read-back on
@@ -19,7 +20,6 @@ for its BASIC_ID until one is heard, and gives each snapshot its Remote ID verdi
 from __future__ import annotations
 
 import math
-import queue
 import threading
 import time
 from collections.abc import Callable, Sequence
@@ -42,11 +42,11 @@ from fleet.dispatch.events import (
     Tick,
     Upload,
 )
-from fleet.dispatch.inbox import Inbox
 from fleet.dispatch.options import DispatchOptions, RunFinished, assign_vehicles
 from fleet.dispatch.parcels import Spots
 from fleet.dispatch.preflight import predict, predicted_schedule
 from fleet.dispatch.read_model import Publisher, ReadModel
+from fleet.dispatch.requests import RequestHandler, RequestKind, RequestQueue
 from fleet.dispatch.store import DispatchStore
 from fleet.dispatch.vehicle_io import (
     BASIC_ID_RATE_HZ,
@@ -58,7 +58,8 @@ from fleet.dispatch.vehicle_io import (
 )
 from fleet.dispatch.zone_windows import world_at
 from fleet.instance import Instance
-from fleet.legs import PlannedLegs
+from fleet.jobs import Job
+from fleet.legs import PathLegs
 from fleet.remote_id import OperatorBroadcast, remote_id_fault, remote_id_pending
 from fleet.schedule import Schedule
 from fleet.schedulers import solve
@@ -66,12 +67,12 @@ from fleet.schedulers.retime import retime_schedule
 from fleet.telemetry import VehicleLinks, VehicleSpec
 from missions.errors import MissionError
 from missions.modes import ARDUPILOT, Meaning
-from planner import World
+from planner import Prism, World
 from planner.kinematics import DEFAULT_KINEMATICS
 
 __all__ = ["Dispatcher"]
 
-class Dispatcher(Inbox):
+class Dispatcher:
     """See the module docstring. ``on_event(kind, data)`` sees every notification (progress display, the
     demo's fault injection); it runs in the loop's thread: keep it short.
 
@@ -98,12 +99,12 @@ class Dispatcher(Inbox):
         self._publisher = Publisher()
         self._published = threading.Condition()  # notified at each publication (next_read_model)
         self.schedule: Schedule | None = None
-        self._inbox: queue.Queue = queue.Queue()
+        #: what other threads ask of the loop (:mod:`fleet.dispatch.requests`)
+        self.requests = RequestQueue()
         self._stop = threading.Event()
         self._io: dict[str, IoChain] = {}
         self._texts_seen: dict[str, int] = {}
         self._track_saved: dict[str, int] = {}
-        self._loop_thread: int | None = None
         self._paths: dict = {}  # the planner cache: filled by the prediction, used by the core's legs
         self.prediction: dict[str, Any] | None = None
         self._epoch_unix_s = time.time()
@@ -166,7 +167,7 @@ class Dispatcher(Inbox):
         o = self.options
         schedule = solve(self.instance, o.algorithm, seed=o.seed)
         if o.retime:
-            legs = PlannedLegs(self._start_world, o.speed_mps, kinematics=DEFAULT_KINEMATICS,
+            legs = PathLegs(self._start_world, o.speed_mps, kinematics=DEFAULT_KINEMATICS,
                                cruise_alt_m=o.cruise_alt_m, clearance=o.clearance_m)
             schedule = retime_schedule(replace(schedule, handoff="dropped"), legs, capacity_s=1e9)
         self.schedule = schedule
@@ -222,15 +223,48 @@ class Dispatcher(Inbox):
         if self.core is not None:
             self.core.store.close()
 
+    # ---- requests from other threads (carried out by the loop: fleet.dispatch.requests) ----------------
+    def submit(self, job: Job, timeout_s: float = 30.0) -> str:
+        """Add an order to the running plan (from any thread); returns its id once it is scheduled.
+        Raises the core's error (duplicate id, destination outside the cells)."""
+        return self.requests.ask(RequestKind.ORDER, job, timeout_s)
+
+    def submit_all(self, jobs: Sequence[Job]) -> list[Future]:
+        """Add orders to the running plan together, without waiting (from any thread): one future per
+        job, its id once it is scheduled or the core's error. Orders waiting together are added in one go
+        (one table extension and one re-schedule)."""
+        return [self.requests.put(RequestKind.ORDER, job) for job in jobs]
+
+    def add_no_fly(self, zone: Prism, timeout_s: float = 30.0) -> list[str]:
+        """A new no-fly zone, now; returns the vehicles asked to re-plan their flight under way."""
+        return self.requests.ask(RequestKind.NO_FLY, zone, timeout_s)
+
+    def lift_no_fly(self, zone: Prism, timeout_s: float = 30.0) -> str:
+        """The no-fly zone of ``zone.id`` applies no more (from now on legs are planned without it)."""
+        return self.requests.ask(RequestKind.NO_FLY_LIFTED, zone, timeout_s)
+
+    def cancel(self, job_id: str, timeout_s: float = 30.0) -> str:
+        """Withdraw an order still at its pickup (from any thread); raises
+        :class:`~fleet.dispatch.options.DispatchError` for an unknown id or a parcel that has left."""
+        return self.requests.ask(RequestKind.CANCEL, job_id, timeout_s)
+
+    def status(self) -> dict[str, int]:
+        """Counts for a live display (:meth:`DispatchCore.status`); empty before the core is built."""
+        if self.core is None:
+            return {}
+        if self.requests.on_loop_thread():
+            return self.core.status()
+        return self.requests.ask(RequestKind.STATUS, None, 10.0)
+
     def intents_geojson(self) -> dict[str, Any] | None:
         """``intents.geojson``: the run's operational intents (ASTM F3548 Volume4D shape, lon/lat, WGS84
         altitudes, ISO 8601 times from the wall time at which the vehicles' clock read 0); None without
         an airspace."""
         if self.core is None or self.core.slots is None:
             return None
-        if self._loop_thread is None or threading.get_ident() == self._loop_thread or self._stop.is_set():
+        if not self.requests.loop_started or self.requests.on_loop_thread() or self._stop.is_set():
             return self._intents_document()
-        return self._ask("intents", None, 10.0)  # the loop changes the reservations: read them there
+        return self.requests.ask(RequestKind.INTENTS, None, 10.0)  # the loop changes the reservations: read them there
 
     def _intents_document(self) -> dict[str, Any]:
         """:meth:`intents_geojson` where the reservations may be read (the loop's thread, or no loop)."""
@@ -259,7 +293,8 @@ class Dispatcher(Inbox):
                                             self.schedule, force_new=self.force_new, paths=self._paths,
                                             prediction=self.prediction)
         core = self.core
-        self._loop_thread = threading.get_ident()
+        self.requests.serve_from_this_thread()
+        handler = RequestHandler(core, self._execute, self.links.clock_s, self._intents_document)
         self._epoch_unix_s = time.time() - self.links.clock_s()
         self._publish()
         self._notify(Notify("schedule", {"t_s": self.links.clock_s(), "vehicle": None, "job": None,
@@ -279,7 +314,7 @@ class Dispatcher(Inbox):
         deadline = math.inf if self.options.serve else time.monotonic() + self.options.deadline_wall_s
         next_save = next_status = 0.0
         while not core.done and not self._stop.is_set() and time.monotonic() < deadline:
-            self._drain_inbox()
+            handler.carry_out(self.requests.take_all())
             self._send_remote_id()
             self._feed_snapshots()
             self._poll_io()
@@ -297,7 +332,7 @@ class Dispatcher(Inbox):
                 if j.status not in ("delivered", "lost"):
                     self._execute(core.lose(jid, "the run ended before it was delivered", self.links.clock_s()))
             core.store.finish(self.links.clock_s())
-        self._drain_inbox()
+        handler.carry_out(self.requests.take_all())
         self._save_tracks()
         self._publish()
         return self.summary()
@@ -311,8 +346,8 @@ class Dispatcher(Inbox):
 
     def next_read_model(self, timeout_s: float = 10.0) -> ReadModel | None:
         """The read model of a turn that ends after this call, from any thread but the loop's: where a
-        caller whose change the inbox has answered (a no-fly zone, orders) reads that change, since the
-        loop answers the inbox at the start of a turn and publishes at its end. After ``timeout_s``
+        caller whose request the loop has answered (a no-fly zone, orders) reads that change, since the
+        loop carries out the queued requests at the start of a turn and publishes at its end. After ``timeout_s``
         (the loop busy, or stopped) the last one published."""
         with self._published:
             seen = self.read_model.turn if self.read_model is not None else -1

@@ -16,7 +16,7 @@ from typing import Any
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from fleet.dispatch.airspace import AirspaceError
+from fleet.airspace import AirspaceError
 from fleet.dispatch.events import Action
 from fleet.dispatch.leg_planning import LegPlanning
 from fleet.dispatch.recovery import Recovery

@@ -25,10 +25,9 @@ Times are seconds on the dispatcher's clock.
 
 from __future__ import annotations
 
-from fleet.airspace import IntentState
-from fleet.dispatch.airspace import AirspaceError
+from fleet.airspace import AirspaceError, IntentState
 from fleet.dispatch.leg_planning import LegPlanning
-from fleet.dispatch.operation import Leg
+from fleet.dispatch.operation import PlannedLeg
 from fleet.dispatch.run_state import RunState
 from fleet.dispatch.run_timetable import Timetable
 from fleet.dispatch.timetable import LegSlot, Planned
@@ -81,7 +80,7 @@ class LateLegs:
         later = self._later_entries(vehicle, entry)
         on_board = entry.leg
 
-        def the_leg_on_board(cruise_alt_m: float) -> Leg:  # at its own layer only (layers=False)
+        def the_leg_on_board(cruise_alt_m: float) -> PlannedLeg:  # at its own layer only (layers=False)
             return on_board
 
         slot = self.legs.reserve(vehicle, the_leg_on_board, on_board.cruise_alt_m, earliest_s, layers=False,

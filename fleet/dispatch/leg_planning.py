@@ -2,7 +2,7 @@
 
 A leg is built for the drone that flies it (its home pad, the parcel's pickup and drop-off spots) by
 a :class:`~fleet.dispatch.operation.LegBuilder`, and reserved in the airspace
-(:class:`~fleet.dispatch.airspace.FlightSlots`: the cruise layer, another layer or a ground hold).
+(:class:`~fleet.dispatch.flight_slots.FlightSlots`: the cruise layer, another layer or a ground hold).
 Without an airspace (``options.airspace`` off) a leg takes off when it is ready:
 :attr:`LegPlanning.slot_without_airspace`, a function of (vehicle, leg, earliest take-off) so that a
 test can stand in for an airspace's answer. Times are seconds on the dispatcher's clock.
@@ -14,15 +14,15 @@ from collections.abc import Callable, Collection
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from fleet.dispatch.airspace import AirspaceError
-from fleet.dispatch.operation import Leg, LegBuilder
+from fleet.airspace import AirspaceError
+from fleet.dispatch.operation import LegBuilder, PlannedLeg
 from fleet.dispatch.run_state import RunState
 from fleet.dispatch.timetable import LegSlot
 
 __all__ = ["LegPlanning", "at_once"]
 
 
-def at_once(vehicle: str, leg: Leg, earliest_s: float) -> float:
+def at_once(vehicle: str, leg: PlannedLeg, earliest_s: float) -> float:
     """The take-off of ``leg`` without an airspace model: as early as it may (``earliest_s``)."""
     return earliest_s
 
@@ -32,7 +32,7 @@ class LegPlanning:
 
     def __init__(self, run: RunState) -> None:
         self.run = run
-        self.slot_without_airspace: Callable[[str, Leg, float], float] = at_once
+        self.slot_without_airspace: Callable[[str, PlannedLeg, float], float] = at_once
 
     def builder(self, job: str, index: int, vehicle: str) -> LegBuilder:
         """Leg ``index`` of ``job`` flown by ``vehicle`` from its home pad: the pickup where the parcel
@@ -45,7 +45,7 @@ class LegPlanning:
         return run.leg_builder(run.spots.home(run.drone_of[vehicle]), stops)
 
     def plan(self, job: str, index: int, vehicle: str, earliest_s: float,
-             build: Callable[[float], Leg] | None = None) -> LegSlot:
+             build: Callable[[float], PlannedLeg] | None = None) -> LegSlot:
         """Leg ``index`` of ``job`` (built by ``build``, default :meth:`builder`) reserved for ``vehicle``
         from ``earliest_s`` at any layer or hold; raises PlanningError or AirspaceError."""
         build = build or self.builder(job, index, vehicle)
@@ -55,7 +55,7 @@ class LegPlanning:
             return LegSlot(leg, self.slot_without_airspace(vehicle, leg, earliest_s), None, "none")
         return self.reserve(vehicle, build, cruise_alt_m, earliest_s)
 
-    def reserve(self, vehicle: str, build: Callable[[float], Leg], cruise_alt_m: float, earliest_s: float, *,
+    def reserve(self, vehicle: str, build: Callable[[float], PlannedLeg], cruise_alt_m: float, earliest_s: float, *,
                 max_hold_s: float | None = None, layers: bool = True, ignore: Collection[str] = ()) -> LegSlot | None:
         """``build``'s leg reserved for ``vehicle`` from ``earliest_s`` (at ``cruise_alt_m`` only unless
         ``layers``; the intents in ``ignore`` as if absent). Without ``max_hold_s`` the slots' longest

@@ -45,7 +45,7 @@ from planner.cost import EnergyCost
 from planner.free_space import track_defect
 from planner.kinematics import DEFAULT_KINEMATICS, Kinematics
 
-__all__ = ["Leg", "build_leg", "LegBuilder", "LegWatch", "LegEvent", "Flight", "FAILURE_WORDS"]
+__all__ = ["PlannedLeg", "build_leg", "LegBuilder", "LegWatch", "LegEvent", "Flight", "FAILURE_WORDS"]
 
 FAILURE_WORDS = (("motor", "motor"), ("battery", "battery"), ("fence", "fence-breach"), ("crash", "crash"),
                  ("gps", "gps-loss"))
@@ -53,7 +53,7 @@ GRAB_ALT_M = 1.5
 
 
 @dataclass(frozen=True)
-class Leg:
+class PlannedLeg:
     """A planned operation: mission items, grab / release seqs (-1: not in this leg), the planned track
     (ENU metres, cruise part), its planner cost, length (m), planned duration (s, the timeline's) and
     energy (J), its cruise altitude (ENU z above the home ground, m) and the timeline itself (stored with
@@ -82,7 +82,7 @@ class Leg:
                     "cost_m": tl.cost_m}}
 
     @classmethod
-    def from_json(cls, d: dict[str, Any]) -> Leg:
+    def from_json(cls, d: dict[str, Any]) -> PlannedLeg:
         items = tuple(MissionItem(*[_nan(v) for v in it]) for it in d["items"])
         t = d.get("timeline")
         tl = None if t is None else FlightTimeline(np.asarray(t["points"], dtype=float), np.asarray(t["times_s"]),
@@ -106,7 +106,7 @@ def _nan(v):
 def build_leg(world: World, start: Sequence[float], home: Sequence[float],
               stops: Sequence[tuple[Sequence[float], int]], *, airborne: bool, cruise_alt_m: float,
               speed_mps: float, clearance_m: float, cost: EnergyCost, path_cache: dict | None = None,
-              kinematics: Kinematics = DEFAULT_KINEMATICS) -> Leg:
+              kinematics: Kinematics = DEFAULT_KINEMATICS) -> PlannedLeg:
     """The mission of a leg, ENU metres: from ``start`` (a ground point, or a point in the air when
     ``airborne``) through ``stops`` ((ground point, GRIPPER_ACTION_GRAB or GRIPPER_ACTION_RELEASE)) to
     ``home``, land, and its timeline. Raises :class:`planner.PlanningError` when a part cannot be planned, or when the
@@ -165,7 +165,7 @@ def build_leg(world: World, start: Sequence[float], home: Sequence[float],
     pc = cost.path_cost(full)
     kin = replace(kinematics, cruise_mps=min(speed_mps, kinematics.max_hor_mps))  # DO_CHANGE_SPEED, clipped
     tl = flight_timeline(np.array(flown), kin, holds=holds, ground_start=not airborne, ground_end=True, cost=cost)
-    leg = Leg(renumber(_placed(items, world.origin, home_z)), seqs[mavlink.GRIPPER_ACTION_GRAB],
+    leg = PlannedLeg(renumber(_placed(items, world.origin, home_z)), seqs[mavlink.GRIPPER_ACTION_GRAB],
               seqs[mavlink.GRIPPER_ACTION_RELEASE], full, float(pc.cost), float(pc.length),
               tl.duration_s, flight_energy_j(tl, kin), float(cruise_alt_m), tl)
     cache[memo] = leg
@@ -176,7 +176,7 @@ def build_leg(world: World, start: Sequence[float], home: Sequence[float],
 class LegBuilder:
     """The leg from the ground at ``home`` through ``stops`` ((ground point, gripper action)) and back
     to ``home``, as a function of its cruise altitude (ENU metres): what the airspace tries layer by
-    layer (:meth:`fleet.dispatch.airspace.FlightSlots.reserve` calls it and reads :meth:`lower_bound_s`).
+    layer (:meth:`fleet.dispatch.flight_slots.FlightSlots.reserve` calls it and reads :meth:`lower_bound_s`).
     The other fields are :func:`build_leg`'s; ``path_cache`` the run's planner cache."""
 
     world: World
@@ -187,7 +187,7 @@ class LegBuilder:
     cost: EnergyCost
     path_cache: dict | None = None
 
-    def __call__(self, cruise_alt_m: float) -> Leg:
+    def __call__(self, cruise_alt_m: float) -> PlannedLeg:
         return build_leg(self.world, self.home, self.home, self.stops, airborne=False, cruise_alt_m=cruise_alt_m,
                          speed_mps=self.speed_mps, clearance_m=self.clearance_m, cost=self.cost,
                          path_cache=self.path_cache)
@@ -252,7 +252,7 @@ class LegWatch:
     """Follows one vehicle's mission from its snapshots; see the module docstring for what it reports.
     ``started_s`` is when the leg was started (the dispatcher's clock)."""
 
-    leg: Leg
+    leg: PlannedLeg
     home: tuple[float, float, float]
     started_s: float
     grabbed: bool = False

@@ -47,7 +47,7 @@ class DispatchOptions:
     deadline_wall_s: float = 1800.0
     status_every_s: float = 10.0
     upload_fence: bool = True
-    airspace: bool = True  # reserve each leg's 4D intent before its upload (fleet.dispatch.airspace)
+    airspace: bool = True  # reserve each leg's 4D intent before its upload (fleet.dispatch.flight_slots)
     separation_h_m: float = 10.0
     separation_v_m: float = 5.0
     # how early/late a flight may be against its intent at take-off, s; a leg later than half of it is
@@ -73,7 +73,7 @@ class DispatchOptions:
     # a leg takes off only with its planned energy plus this fraction of the pack left over (above PX4's
     # BAT_LOW_THR 0.15, so that the low-battery warning and the RTL at BAT_CRIT_THR are never reached),
     # else its drone charges on its pad first, at charge_w (the simulator's SIM_CHARGE_W; a real
-    # charger's figure goes here); the timetable counts that charging (fleet.dispatch.timetable.Batteries)
+    # charger's figure goes here); the timetable counts that charging (fleet.dispatch.timetable.PackForecast)
     battery_reserve: float = 0.2
     charge_w: float = 500.0
     # the world's no-fly zones with time windows (fleet.dispatch.zone_windows): the UTC instant (Unix s)

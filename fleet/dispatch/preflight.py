@@ -27,11 +27,11 @@ from typing import Any
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from fleet.dispatch.airspace import flight_slots
+from fleet.dispatch.flight_slots import flight_slots
 from fleet.dispatch.operation import LegBuilder
 from fleet.dispatch.options import DispatchOptions
 from fleet.dispatch.parcels import Spots
-from fleet.dispatch.timetable import Batteries, LinkTimes, fly_on_paper, queue_ranks
+from fleet.dispatch.timetable import LinkTimes, PackForecast, fly_on_paper, queue_ranks
 from fleet.instance import Instance
 from fleet.schedule import Schedule
 from fleet.telemetry import VehicleSpec
@@ -81,7 +81,7 @@ def predict(world: World, instance: Instance, schedule: Schedule, vehicles: Mapp
     free = {v.id: first for v in vehicles.values()}
     ready = {j.id: 0.0 for j in table.jobs}
     # the legs that can be uploaded at once (each drone's first) are reserved first, then the rest
-    packs = Batteries.of(o)  # every pack full at the start
+    packs = PackForecast.of(o)  # every pack full at the start
     heads, failed = fly_on_paper(order, plan_leg, free_s=free, ready_s=ready, turnaround_s=link.turnaround_s(),
                                  first_only=True, batteries=packs, need_j=need_j)
     done = {p.key for p in heads} | {k for k, _ in failed}

@@ -16,7 +16,7 @@ from shapely.geometry import LineString
 
 from fleet.dispatch.assignment import replan_queues
 from fleet.dispatch.events import Action, IoDone, Snapshot, Upload
-from fleet.dispatch.operation import Flight, Leg, LegWatch, build_leg
+from fleet.dispatch.operation import Flight, LegWatch, PlannedLeg, build_leg
 from fleet.dispatch.options import DispatchError
 from fleet.dispatch.parcels import where_it_fell
 from fleet.dispatch.run_state import RunState, Settling
@@ -310,7 +310,7 @@ class Recovery:
         return [run.note_at("no-fly-added", None, None, now_s, zone=zone.id, replanning=hit), *out]
 
     def _replanned_in_the_air(self, flight: Flight, here: tuple[float, float, float],
-                              home: tuple[float, float, float]) -> Leg:
+                              home: tuple[float, float, float]) -> PlannedLeg:
         """The rest of ``flight``'s leg from ``here`` (in the air), in the world in force: the stops it
         has not made yet, then ``home``."""
         run = self.run

@@ -18,13 +18,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
-from fleet.dispatch.airspace import FlightSlots, flight_slots
 from fleet.dispatch.events import Notify, Snapshot
-from fleet.dispatch.operation import Flight, Leg, LegBuilder, LegWatch
+from fleet.dispatch.flight_slots import FlightSlots, flight_slots
+from fleet.dispatch.operation import Flight, LegBuilder, LegWatch, PlannedLeg
 from fleet.dispatch.options import DispatchOptions, assign_vehicles
 from fleet.dispatch.parcels import Spots
 from fleet.dispatch.store import DispatchStore
-from fleet.dispatch.timetable import Batteries, Key
+from fleet.dispatch.timetable import Key, PackForecast
 from fleet.dispatch.zone_windows import ZoneWindows
 from fleet.instance import Instance
 from fleet.jobs import OperationTable
@@ -49,7 +49,7 @@ class Booking(NamedTuple):
     at ``takeoff_s``."""
 
     key: Key
-    leg: Leg
+    leg: PlannedLeg
     takeoff_s: float
 
 
@@ -148,12 +148,12 @@ class RunState:
         custody = self.store.custody(row.job)
         return done == row.index and (custody is None or custody.kind != "drone")
 
-    def charge_wait_s(self, vehicle: str, leg: Leg) -> float:
+    def charge_wait_s(self, vehicle: str, leg: PlannedLeg) -> float:
         """Seconds of charging before ``vehicle``'s pack holds ``leg``'s energy and the reserve (0: it does)."""
         snap = self.snaps.get(vehicle)
         if snap is None or snap.battery_pct is None:
             return 0.0
-        pack = Batteries.of(self.options)
+        pack = PackForecast.of(self.options)
         pack.set(vehicle, snap.battery_pct / 100.0 * self.options.battery_j, 0.0)
         return pack.ready_s(vehicle, 0.0, leg.energy_j)
 
@@ -169,7 +169,7 @@ class RunState:
                 "held": len(self.held), "out": sum(v.status == "out" for v in self.store.vehicles().values())}
 
     # ---- what the collaborators build from it -----------------------------------------------------------
-    def watch(self, leg: Leg, home: tuple[float, float, float], started_s: float) -> LegWatch:
+    def watch(self, leg: PlannedLeg, home: tuple[float, float, float], started_s: float) -> LegWatch:
         """A watch over ``leg`` flown from ``home``, started at ``started_s``."""
         return LegWatch(leg, home, started_s, link_timeout_s=self.options.link_timeout_s)
 

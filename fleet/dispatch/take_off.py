@@ -10,14 +10,14 @@ is told to upload-and-start or to start. Times are seconds on the dispatcher's c
 from __future__ import annotations
 
 from fleet.dispatch.events import Action, Start, Upload
-from fleet.dispatch.operation import Flight, Leg
+from fleet.dispatch.operation import Flight, PlannedLeg
 from fleet.dispatch.run_state import RunState
 from fleet.dispatch.timetable import Planned
 
 __all__ = ["take_off"]
 
 
-def take_off(run: RunState, vehicle: str, job: str, index: int, leg: Leg, now_s: float, *,
+def take_off(run: RunState, vehicle: str, job: str, index: int, leg: PlannedLeg, now_s: float, *,
              timetabled: Planned | None = None, upload_s: float | None = None) -> list[Action]:
     """``vehicle`` takes off on leg ``index`` of ``job`` flown as ``leg`` at ``now_s``.
 

@@ -32,11 +32,12 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 from fleet.airspace import AirspaceError
-from fleet.dispatch.operation import Leg
+from fleet.dispatch.operation import PlannedLeg
+from fleet.dispatch.options import DispatchOptions
 from fleet.schedule import Schedule
 from planner import PlanningError
 
-__all__ = ["Planned", "LinkTimes", "Batteries", "fly_on_paper", "release_s", "round_trips", "Key", "queue_ranks",
+__all__ = ["Planned", "LinkTimes", "PackForecast", "fly_on_paper", "release_s", "round_trips", "Key", "queue_ranks",
            "TIE_S", "LegSlot"]
 
 Key = tuple[str, int]  # (job id, operation index within the job)
@@ -68,7 +69,7 @@ def queue_ranks(schedule: Schedule) -> dict[int, float]:
     return {o.op: float(o.start_s) - TIE_S * tail[o.op] / top for o in ops}
 
 
-def release_s(leg: Leg) -> float:
+def release_s(leg: PlannedLeg) -> float:
     """Seconds from take-off until the parcel is down (the end of the last hover: the release)."""
     tl = leg.timeline
     if tl is None or not tl.holds:
@@ -86,7 +87,7 @@ class Planned:
     job: str
     index: int
     vehicle: str
-    leg: Leg
+    leg: PlannedLeg
     earliest_s: float
     start_s: float
     intent: str | None = None
@@ -147,7 +148,7 @@ class LinkTimes:
         return self.upload_s() + self.start_s()
 
 
-class Batteries:
+class PackForecast:
     """Each drone's energy as the timetable flies it on paper: joules left at a time (on the ground from
     then on, charging at ``charge_w`` up to ``capacity_j``). A leg needing ``need_j`` leaves once the
     pack holds ``need_j + reserve_j``: :meth:`ready_s` is when that is; :meth:`spend` books the leg.
@@ -162,7 +163,7 @@ class Batteries:
         self.state: dict[str, tuple[float, float]] = {}  # vehicle -> (joules, at s)
 
     @classmethod
-    def of(cls, options) -> Batteries:
+    def of(cls, options: DispatchOptions) -> PackForecast:
         """Empty (every pack full) for a run's :class:`~fleet.dispatch.options.DispatchOptions`: its
         ``battery_j``, ``battery_reserve`` (a fraction of it) and ``charge_w``."""
         return cls(options.battery_j, options.battery_reserve * options.battery_j, options.charge_w)
@@ -191,7 +192,7 @@ class LegSlot(NamedTuple):
     operational intent (None without an airspace), ``resolution``: how the airspace fitted it in
     ("none", "altitude", "hold")."""
 
-    leg: Leg
+    leg: PlannedLeg
     start_s: float
     intent: str | None
     resolution: str
@@ -199,12 +200,12 @@ class LegSlot(NamedTuple):
 
 #: (job, index, vehicle, earliest take-off s) -> its LegSlot (or a tuple of the same four); raises
 #: PlanningError (no path) or AirspaceError (no slot)
-PlanLeg = Callable[[str, int, str, float], LegSlot | tuple[Leg, float, str | None, str]]
+PlanLeg = Callable[[str, int, str, float], LegSlot | tuple[PlannedLeg, float, str | None, str]]
 
 
 def fly_on_paper(order: Iterable[tuple[str, int, str]], plan_leg: PlanLeg, *, free_s: dict[str, float],
                  ready_s: dict[str, float], turnaround_s: float, blocked: Iterable[str] = (),
-                 first_only: bool = False, limit: int | None = None, batteries: Batteries | None = None,
+                 first_only: bool = False, limit: int | None = None, batteries: PackForecast | None = None,
                  need_j: Callable[[str, int, str], float] | None = None
                  ) -> tuple[list[Planned], list[tuple[Key, str]]]:
     """Plan ``order`` ((job, index, vehicle) in queue order) by the module's rules.
@@ -216,7 +217,7 @@ def fly_on_paper(order: Iterable[tuple[str, int, str]], plan_leg: PlanLeg, *, fr
     that can be uploaded now); ``limit``: stop after that many are planned (the rest another time, in
     the same order: the core spreads planning over its loop turns). With ``batteries`` and ``need_j``
     (the energy a leg needs, J), a leg also waits for its drone's pack to hold that and the reserve,
-    and its energy is spent (:class:`Batteries`). Returns (planned, [(key, why) for
+    and its energy is spent (:class:`PackForecast`). Returns (planned, [(key, why) for
     those that could not be planned]); an operation that cannot be planned blocks its vehicle and job
     for the rest."""
     stop = set(blocked)

@@ -11,7 +11,7 @@ before any lookup.
 """
 
 from planner.sampling.birrt_star_ab import BiRRTStarAB
-from planner.sampling.driver import SamplingPlanner, SearchOutcome
+from planner.sampling.driver import SamplingOutcome, SamplingPlanner
 from planner.sampling.ib_rrt_star import IBRRTStar
 from planner.sampling.neighbours import NearIndex
 from planner.sampling.rrt import RRT
@@ -36,7 +36,7 @@ __all__ = [
     "RRTStarAB",
     "BiRRTStarAB",
     "SamplingPlanner",
-    "SearchOutcome",
+    "SamplingOutcome",
     "SamplingSettings",
     "NearIndex",
     "gamma_lower_bound",

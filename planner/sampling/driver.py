@@ -1,7 +1,7 @@
 """What every sampling planner does around its search: settings, budget, memory, pruning, the result.
 
 A planner subclasses :class:`SamplingPlanner`, names itself, sets its default settings and implements
-``search(space, term) -> SearchOutcome``. :meth:`SamplingPlanner.solve` is the
+``search(space, term) -> SamplingOutcome``. :meth:`SamplingPlanner.solve` is the
 ``solve(problem, budget) -> PlanResult`` every planner of the package offers.
 
 Settings come from the algorithm's defaults, then ``problem.options["sampling"]`` (a
@@ -33,13 +33,13 @@ from planner.sampling.settings import SamplingSettings
 from planner.sampling.space import SamplingSpace
 from planner.sampling.termination import Termination
 
-__all__ = ["SamplingPlanner", "SearchOutcome", "settings_for"]
+__all__ = ["SamplingPlanner", "SamplingOutcome", "settings_for"]
 
 _FIELDS = {f.name for f in fields(SamplingSettings)}
 
 
 @dataclass
-class SearchOutcome:
+class SamplingOutcome:
     """What a search hands back: the raw (unpruned) path or None, and planner-specific figures."""
 
     path: np.ndarray | None
@@ -73,7 +73,7 @@ class SamplingPlanner:
         if settings is not None:
             self.defaults = settings
 
-    def search(self, space: SamplingSpace, term: Termination) -> SearchOutcome:  # pragma: no cover
+    def search(self, space: SamplingSpace, term: Termination) -> SamplingOutcome:  # pragma: no cover
         raise NotImplementedError
 
     def solve(self, problem: PlanningProblem, budget: Budget | None = None) -> PlanResult:

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from planner.sampling.driver import SamplingPlanner, SearchOutcome
+from planner.sampling.driver import SamplingOutcome, SamplingPlanner
 from planner.sampling.goal_links import Links
 from planner.sampling.region import ConnectivityRegion
 from planner.sampling.settings import SamplingSettings
@@ -48,7 +48,7 @@ class BidirectionalPlanner(SamplingPlanner):
     reject = False
     region_default_m: float | None = None
 
-    def search(self, space: SamplingSpace, term: Termination) -> SearchOutcome:  # noqa: C901 Algorithm 7's iteration as the thesis writes it, its three rejections each a `continue` of this loop
+    def search(self, space: SamplingSpace, term: Termination) -> SamplingOutcome:  # noqa: C901 Algorithm 7's iteration as the thesis writes it, its three rejections each a `continue` of this loop
         trees = (Tree(space.start, space.energy), Tree(space.goal, space.energy, reverse=True))
         links = Links(trees[0], trees[1])
         m = space.settings.region_m or self.region_default_m
@@ -119,7 +119,7 @@ class BidirectionalPlanner(SamplingPlanner):
                  "best_tree_cost": best if best_k >= 0 else None, **counts}
         if region is not None:
             stats.update({"region_expansions": region.expansions, "region_m_final": region.m})
-        return SearchOutcome(links.path(best_k) if best_k >= 0 else None, stats)
+        return SamplingOutcome(links.path(best_k) if best_k >= 0 else None, stats)
 
     @staticmethod
     def _near_lists(space: SamplingSpace, trees: tuple[Tree, Tree], p: np.ndarray):

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from planner.sampling.driver import SamplingPlanner, SearchOutcome
+from planner.sampling.driver import SamplingOutcome, SamplingPlanner
 from planner.sampling.goal_links import Links
 from planner.sampling.region import ConnectivityRegion
 from planner.sampling.settings import SamplingSettings
@@ -39,7 +39,7 @@ class SingleTreePlanner(SamplingPlanner):
     reject = False
     region_default_m: float | None = None
 
-    def search(self, space: SamplingSpace, term: Termination) -> SearchOutcome:
+    def search(self, space: SamplingSpace, term: Termination) -> SamplingOutcome:
         tree = Tree(space.start, space.energy)
         links = Links(tree, None, space.goal)
         m = space.settings.region_m or self.region_default_m
@@ -91,7 +91,7 @@ class SingleTreePlanner(SamplingPlanner):
                  "best_tree_cost": best if best_k >= 0 else None}
         if region is not None:
             stats.update({"region_expansions": region.expansions, "region_m_final": region.m})
-        return SearchOutcome(links.path(best_k) if best_k >= 0 else None, stats)
+        return SamplingOutcome(links.path(best_k) if best_k >= 0 else None, stats)
 
     def _choose_parent(self, space: SamplingSpace, tree: Tree, i_near: int, p_new: np.ndarray, h: float,
                        best: float):

@@ -13,7 +13,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from sim.errors import ControlError
-from sim.vehicle.battery import Batteries
+from sim.vehicle.battery import BatteryArray
 from sim.vehicle.vehicle import Vehicle
 
 __all__ = ["vehicle_state", "remote_id_state", "vehicle_ports", "set_link_faults", "set_vehicle_faults", "LINKS"]
@@ -32,7 +32,7 @@ def vehicle_ports(v: Vehicle) -> dict[str, int]:
     return out
 
 
-def vehicle_state(v: Vehicle, t_s: float, geo: np.ndarray, airborne: bool, batteries: Batteries) -> dict:
+def vehicle_state(v: Vehicle, t_s: float, geo: np.ndarray, airborne: bool, batteries: BatteryArray) -> dict:
     """A snapshot of ``v`` at simulated time ``t_s``: mode, armed, position (``geo``: its lat, lon deg,
     alt m AMSL now), battery, mission progress, faults, Remote ID."""
     lat, lon, alt = (float(x) for x in geo)
@@ -77,7 +77,7 @@ def set_link_faults(vehicles: Iterable[Vehicle], link: str | None, faults: dict)
                 ln.faults.update(**faults)
 
 
-def set_vehicle_faults(v: Vehicle, batteries: Batteries, battery_failure: bool | None = None,
+def set_vehicle_faults(v: Vehicle, batteries: BatteryArray, battery_failure: bool | None = None,
                        motor_failure: bool | None = None, gps_loss: bool | None = None,
                        remote_id_failure: bool | None = None) -> None:
     """Switch vehicle faults on (or off) for ``v`` (None: leave it as it is). A battery failure drops

@@ -18,7 +18,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from sim.vehicle.physics import Kinematics
+from sim.vehicle.physics import KinematicArray
 from sim.vehicle.vehicle import Vehicle
 
 __all__ = ["FaultIsolation"]
@@ -27,7 +27,7 @@ __all__ = ["FaultIsolation"]
 class FaultIsolation:
     """Guards, error reports, faulting one vehicle (row ``i`` of ``kin``; ``homes``: (n, 3) ENU metres)."""
 
-    def __init__(self, vehicles: Sequence[Vehicle], kin: Kinematics, homes: np.ndarray,
+    def __init__(self, vehicles: Sequence[Vehicle], kin: KinematicArray, homes: np.ndarray,
                  unwatch: Callable[[int], None], record_event: Callable[[int, str, int], None]) -> None:
         self._vehicles = vehicles
         self._kin = kin

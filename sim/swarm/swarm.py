@@ -50,10 +50,10 @@ from sim.swarm.proximity import ProximityMonitor
 from sim.swarm.sockets import SwarmSockets
 from sim.swarm.streams import StreamClock
 from sim.vehicle.ardupilot import ArduCopter
-from sim.vehicle.battery import Batteries, capacity_j
+from sim.vehicle.battery import BatteryArray, capacity_j
 from sim.vehicle.custody import ParcelLedger
 from sim.vehicle.personality import Px4
-from sim.vehicle.physics import Kinematics
+from sim.vehicle.physics import KinematicArray
 from sim.vehicle.vehicle import Vehicle
 from sim.wire.telemetry_fast import StreamFrame
 
@@ -90,9 +90,9 @@ class Swarm:
         homes = self._homes()
         self.origin = cfg.world.origin if cfg.world is not None else Origin(*homes[0])
         self.home_enu = self.to_enu(np.array(homes))  # (n, 3) ENU metres; row i is vehicle i's home
-        self.kin = Kinematics(n, self.home_enu)
+        self.kin = KinematicArray(n, self.home_enu)
         self.kin.wind[:2] = cfg.wind_en
-        self.batteries = Batteries(n, np.zeros(n), cfg.cost)
+        self.batteries = BatteryArray(n, np.zeros(n), cfg.cost)
         self.airborne = np.zeros(n, dtype=bool)  # updated in place: the vehicles hold this array
         self.custody_ledger = ParcelLedger()
         self.buildings = BuildingChecker(cfg.world)

@@ -14,13 +14,13 @@ nothing above it.
 """
 
 from sim.vehicle.ardupilot import ArduCopter
-from sim.vehicle.battery import Batteries, capacity_j
+from sim.vehicle.battery import BatteryArray, capacity_j
 from sim.vehicle.custody import CustodyEvent, ParcelLedger
-from sim.vehicle.fence import Fence
+from sim.vehicle.fence import FenceMonitor
 from sim.vehicle.host import VehicleHost
 from sim.vehicle.navigator import Navigator
 from sim.vehicle.personality import Px4
-from sim.vehicle.physics import Kinematics
+from sim.vehicle.physics import KinematicArray
 from sim.vehicle.remote_id import RemoteId, RemoteIdState, serial_number
 from sim.vehicle.telemetry import DEFAULT_RATES_HZ, build_message
 from sim.vehicle.vehicle import MAX_UNIQUE_SYSIDS, SEVERITY, Vehicle, system_id
@@ -34,10 +34,10 @@ __all__ = [
     "Navigator",
     "Px4",
     "ArduCopter",
-    "Kinematics",
-    "Batteries",
+    "KinematicArray",
+    "BatteryArray",
     "capacity_j",
-    "Fence",
+    "FenceMonitor",
     "CustodyEvent",
     "ParcelLedger",
     "RemoteId",

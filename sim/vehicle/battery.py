@@ -1,4 +1,4 @@
-"""Batteries of every vehicle, drained by the planner's :class:`~planner.cost.EnergyCost`.
+"""The batteries of every vehicle (:class:`BatteryArray`), drained by the planner's :class:`~planner.cost.EnergyCost`.
 
 Energy per step, joules::
 
@@ -26,7 +26,7 @@ import numpy as np
 
 from planner.cost import EnergyCost
 
-__all__ = ["Batteries", "capacity_j"]
+__all__ = ["BatteryArray", "capacity_j"]
 
 _MIN_MOVE_M = 1e-3
 
@@ -36,7 +36,7 @@ def capacity_j(n_cells: float, capacity_mah: float) -> float:
     return float(n_cells) * 3.7 * float(capacity_mah) * 3.6
 
 
-class Batteries:
+class BatteryArray:
     """Energy state of ``n`` batteries plus the split of what was used (move, turn, hover), joules."""
 
     def __init__(self, n: int, capacity: np.ndarray, cost: EnergyCost | None = None) -> None:

@@ -27,7 +27,7 @@ from sim.vehicle.gripper import Gripper
 from sim.vehicle.host import EventSink, VehicleHost
 from sim.vehicle.navigator import Navigator
 from sim.vehicle.personality import Px4
-from sim.vehicle.physics import Kinematics
+from sim.vehicle.physics import KinematicArray
 from sim.vehicle.remote_id import MESSAGE_IDS as REMOTE_ID_MESSAGES
 from sim.vehicle.remote_id import RemoteId
 from sim.vehicle.telemetry import PRODUCIBLE, build_message
@@ -47,7 +47,7 @@ class CommandedVehicle(Protocol):
 
     i: int
     host: VehicleHost
-    kin: Kinematics
+    kin: KinematicArray
     params: ParameterTable
     links: list[Link]
     nav: Navigator

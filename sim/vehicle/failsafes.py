@@ -14,7 +14,7 @@ from typing import Protocol
 from sim.vehicle.gripper import Gripper
 from sim.vehicle.host import EventSink, VehicleHost
 from sim.vehicle.personality import Px4
-from sim.vehicle.physics import Kinematics
+from sim.vehicle.physics import KinematicArray
 from sim.wire import modes
 from sim.wire.params import ParameterTable
 
@@ -27,7 +27,7 @@ class FailsafeVehicle(Protocol):
     i: int
     sysid: int
     host: VehicleHost
-    kin: Kinematics
+    kin: KinematicArray
     params: ParameterTable
     personality: Px4
     gripper: Gripper

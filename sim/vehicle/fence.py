@@ -19,7 +19,7 @@ from shapely.geometry import LineString, Point, Polygon
 
 from planner.geo import Origin, geodetic_to_enu
 
-__all__ = ["Fence"]
+__all__ = ["FenceMonitor"]
 
 _POLY_IN = mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION
 _POLY_OUT = mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION
@@ -28,8 +28,8 @@ _CIRCLE_OUT = mavlink.MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION
 _RETURN = mavlink.MAV_CMD_NAV_FENCE_RETURN_POINT
 
 
-class Fence:
-    """Inclusion groups and exclusion zones in the swarm's ENU frame (metres)."""
+class FenceMonitor:
+    """A vehicle's geofence as it checks it: inclusion groups and exclusion zones in the swarm's ENU frame (metres)."""
 
     def __init__(self, inclusion: dict[int, list] | None = None, exclusion: list | None = None) -> None:
         self.inclusion = inclusion or {}
@@ -47,7 +47,7 @@ class Fence:
         return not self.inclusion and not self.exclusion
 
     @classmethod
-    def from_items(cls, items, origin: Origin) -> Fence:
+    def from_items(cls, items, origin: Origin) -> FenceMonitor:
         """Build from fence plan items (MissionItem, degE7 x/y)."""
         inclusion: dict[int, list] = defaultdict(list)
         exclusion: list = []

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from sim.vehicle.host import EventSink, VehicleHost
-from sim.vehicle.physics import Kinematics
+from sim.vehicle.physics import KinematicArray
 from sim.wire.params import ParameterTable
 
 __all__ = ["Gripper"]
@@ -21,7 +21,7 @@ __all__ = ["Gripper"]
 class Gripper:
     """One parcel at a time, for system ``sysid`` at row ``i`` of ``kin`` (ENU metres)."""
 
-    def __init__(self, host: VehicleHost, kin: Kinematics, i: int, sysid: int, params: ParameterTable,
+    def __init__(self, host: VehicleHost, kin: KinematicArray, i: int, sysid: int, params: ParameterTable,
                  event: EventSink) -> None:
         self._host = host
         self._kin = kin

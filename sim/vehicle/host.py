@@ -13,7 +13,7 @@ as a protocol of only what it uses (``NavigatedVehicle`` in :mod:`sim.vehicle.na
 ``InboxVehicle`` in :mod:`sim.vehicle.inbox`, ``FailsafeVehicle`` in :mod:`sim.vehicle.failsafes`),
 or is handed the state objects it needs (:class:`~sim.vehicle.gripper.Gripper`).
 The vehicle's motion is not behind a protocol either: it is row ``i`` of the swarm's arrays
-(:class:`~sim.vehicle.physics.Kinematics`, :class:`~sim.vehicle.battery.Batteries`, ``airborne``: a
+(:class:`~sim.vehicle.physics.KinematicArray`, :class:`~sim.vehicle.battery.BatteryArray`, ``airborne``: a
 boolean array updated in place), which the vehicle is given when it is made.
 """
 

@@ -22,17 +22,17 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from missions.transfer import MissionTransferServer, PlanAccepted, PlanCleared, SetCurrentRequested
 from sim.vehicle.ardupilot import WireParameters
-from sim.vehicle.fence import Fence
+from sim.vehicle.fence import FenceMonitor
 from sim.vehicle.host import EventSink, VehicleHost
 from sim.vehicle.navigator import DO_COMMANDS, NAV_COMMANDS, Navigator
 from sim.vehicle.personality import Px4
-from sim.vehicle.physics import Kinematics
+from sim.vehicle.physics import KinematicArray
 from sim.vehicle.remote_id import RemoteId
 from sim.wire import modes
 from sim.wire.link import Address, Link
 from sim.wire.params import ParameterTable, decode_value, encode_value
 
-__all__ = ["Inbox", "InboxVehicle", "SUPPORTED_MISSION_COMMANDS"]
+__all__ = ["VehicleInbox", "InboxVehicle", "SUPPORTED_MISSION_COMMANDS"]
 
 #: the mission items the navigator flies: its NAV and DO commands
 SUPPORTED_MISSION_COMMANDS = NAV_COMMANDS | DO_COMMANDS
@@ -46,7 +46,7 @@ class InboxVehicle(Protocol):
     i: int
     sysid: int
     host: VehicleHost
-    kin: Kinematics
+    kin: KinematicArray
     params: ParameterTable
     wire_params: ParameterTable | WireParameters
     personality: Px4
@@ -55,7 +55,7 @@ class InboxVehicle(Protocol):
     mode: modes.Mode
     home_geo: tuple[float, float, float]
     home_enu: np.ndarray
-    fence: Fence
+    fence: FenceMonitor
     rally: np.ndarray
     offboard_seen_s: float
     event: EventSink
@@ -89,7 +89,7 @@ class _Capacity(Mapping):
         return 3
 
 
-class Inbox:
+class VehicleInbox:
     """Message dispatch, parameters and mission storage of one vehicle. ``command`` handles the
     vehicle's commands (:func:`sim.vehicle.commands.handle_command` bound to the vehicle)."""
 
@@ -228,7 +228,7 @@ class Inbox:
             v.nav.load(tuple(items))
             v.personality.mission_stored(v, v.nav.items)
         elif mission_type == 1:
-            v.fence = Fence.from_items(items, v.host.origin)
+            v.fence = FenceMonitor.from_items(items, v.host.origin)
         elif mission_type == 2:
             pts = [(it.x / 1e7, it.y / 1e7, v.home_geo[2] + it.z) for it in items]
             v.rally = v.host.to_enu(np.array(pts)) if pts else np.zeros((0, 3))

@@ -1,6 +1,6 @@
 """What a vehicle does in each AUTO mode, and how it runs a mission, PX4's way.
 
-The navigator sets the position controller's target (``Kinematics.target``) and asks the swarm to tell
+The navigator sets the position controller's target (``KinematicArray.target``) and asks the swarm to tell
 it when the vehicle arrives (``Swarm.watch``), touches down, or when a timer ends; it never loops over
 time itself. Every mode change bumps ``_epoch`` so that stale arrivals and timers are ignored.
 
@@ -43,7 +43,7 @@ from missions.items import MissionItem
 from planner.geo import geodetic_to_enu
 from sim.vehicle.gripper import Gripper
 from sim.vehicle.host import EventSink, VehicleHost
-from sim.vehicle.physics import Kinematics
+from sim.vehicle.physics import KinematicArray
 from sim.wire import modes
 from sim.wire.params import ParameterTable
 
@@ -77,7 +77,7 @@ class NavigatedVehicle(Protocol):
 
     i: int
     host: VehicleHost
-    kin: Kinematics
+    kin: KinematicArray
     params: ParameterTable
     personality: MissionHooks
     gripper: Gripper

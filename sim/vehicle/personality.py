@@ -17,7 +17,7 @@ from typing import Protocol
 from pymavlink.dialects.v20 import common as mavlink
 
 from missions import px4_storage
-from sim.vehicle.battery import Batteries
+from sim.vehicle.battery import BatteryArray
 from sim.vehicle.host import EventSink, VehicleHost
 from sim.vehicle.navigator import Navigator
 from sim.vehicle.remote_id import RemoteId
@@ -56,7 +56,7 @@ class PersonalityVehicle(Protocol):
     i: int
     host: VehicleHost
     params: ParameterTable
-    batteries: Batteries
+    batteries: BatteryArray
     faults: VehicleFaults
     remote_id: RemoteId
     nav: Navigator

@@ -1,4 +1,4 @@
-"""Kinematics of every vehicle at once: numpy arrays, one row per vehicle.
+"""The kinematics of every vehicle at once (:class:`KinematicArray`): numpy arrays, one row per vehicle.
 
 The model, honestly simple: each vehicle is a point mass whose velocity follows a position controller.
 
@@ -16,7 +16,7 @@ The model, honestly simple: each vehicle is a point mass whose velocity follows 
 * A vehicle with ``falling`` set has no thrust: gravity, drag to a 20 m/s terminal speed, no control.
 * Inactive vehicles (disarmed or landed) sit still.
 
-:meth:`Kinematics.step` advances all rows by ``dt`` seconds and returns the air-relative displacement
+:meth:`KinematicArray.step` advances all rows by ``dt`` seconds and returns the air-relative displacement
 of each vehicle over the step (for the battery).
 """
 
@@ -24,13 +24,13 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["Kinematics", "GRAVITY"]
+__all__ = ["KinematicArray", "GRAVITY"]
 
 GRAVITY = 9.81
 _TERMINAL_FALL = 20.0
 
 
-class Kinematics:
+class KinematicArray:
     """State and limits of ``n`` vehicles; every field is an array with one row per vehicle."""
 
     def __init__(self, n: int, start: np.ndarray) -> None:

@@ -18,11 +18,11 @@ from typing import Protocol
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
-from sim.vehicle.battery import Batteries
-from sim.vehicle.fence import Fence
+from sim.vehicle.battery import BatteryArray
+from sim.vehicle.fence import FenceMonitor
 from sim.vehicle.host import VehicleHost
 from sim.vehicle.personality import Px4
-from sim.vehicle.physics import Kinematics
+from sim.vehicle.physics import KinematicArray
 from sim.wire.faults import VehicleFaults
 
 __all__ = ["ReportedVehicle", "DEFAULT_RATES_HZ", "PRODUCIBLE", "build_message"]
@@ -68,10 +68,10 @@ class ReportedVehicle(Protocol):
     i: int
     sysid: int
     host: VehicleHost
-    kin: Kinematics
-    batteries: Batteries
+    kin: KinematicArray
+    batteries: BatteryArray
     faults: VehicleFaults
-    fence: Fence
+    fence: FenceMonitor
     fence_enabled: bool
     home_enu: np.ndarray
     home_geo: tuple[float, float, float]

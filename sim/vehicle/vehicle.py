@@ -23,16 +23,16 @@ from functools import partial
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
-from sim.vehicle.battery import Batteries
+from sim.vehicle.battery import BatteryArray
 from sim.vehicle.commands import handle_command
 from sim.vehicle.failsafes import Failsafes
-from sim.vehicle.fence import Fence
+from sim.vehicle.fence import FenceMonitor
 from sim.vehicle.gripper import Gripper
 from sim.vehicle.host import VehicleHost
-from sim.vehicle.inbox import Inbox
+from sim.vehicle.inbox import VehicleInbox
 from sim.vehicle.navigator import Navigator
 from sim.vehicle.personality import Px4
-from sim.vehicle.physics import Kinematics
+from sim.vehicle.physics import KinematicArray
 from sim.vehicle.remote_id import RemoteId, RemoteIdState, serial_number
 from sim.vehicle.telemetry import build_message
 from sim.wire import modes
@@ -61,8 +61,8 @@ class Vehicle:
     :func:`system_id` (``i + first_sysid``). ``homes`` is the host's (n, 3) ENU array of homes (metres), of
     which this vehicle owns row ``i``."""
 
-    def __init__(self, host: VehicleHost, i: int, home_geo: tuple[float, float, float], *, kin: Kinematics,
-                 batteries: Batteries, airborne: np.ndarray, homes: np.ndarray,
+    def __init__(self, host: VehicleHost, i: int, home_geo: tuple[float, float, float], *, kin: KinematicArray,
+                 batteries: BatteryArray, airborne: np.ndarray, homes: np.ndarray,
                  params: dict[str, float] | None = None, first_sysid: int = 1, personality: Px4 | None = None,
                  global_index: int | None = None) -> None:
         self.host = host
@@ -84,13 +84,13 @@ class Vehicle:
         self.crashed = False
         self.faults = VehicleFaults()
         self.takeoff_alt = self.params["MIS_TAKEOFF_ALT"]
-        self.fence = Fence()
+        self.fence = FenceMonitor()
         self.fence_enabled = True
         self.rally: np.ndarray = np.zeros((0, 3))
         self.offboard_seen_s = -math.inf
         self.nav = Navigator(self)
         #: what it does with each message; owns the mission server (``inbox.missions``)
-        self.inbox = Inbox(self, command=partial(handle_command, self))
+        self.inbox = VehicleInbox(self, command=partial(handle_command, self))
         self.failsafes = Failsafes(self)
         #: the parcel gripper; owns the parcel held (``gripper.parcel``)
         self.gripper = Gripper(host, kin, i, self.sysid, self.params, self.event)

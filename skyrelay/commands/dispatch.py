@@ -69,7 +69,7 @@ def _vehicles(path: str):
 
 
 def _printer(quiet: bool):
-    from skyrelay.progress import format_event
+    from skyrelay.event_lines import format_event
 
     def on_event(kind: str, data: dict[str, Any]) -> None:
         line = None if quiet else format_event(kind, data)

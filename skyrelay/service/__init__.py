@@ -9,7 +9,7 @@ Modules by concern (imports flow down this list):
 * :mod:`~skyrelay.service.metrics` - ``GET /metrics``: the report's counters for Prometheus;
 * :mod:`~skyrelay.service.models` - request bodies;
 * :mod:`~skyrelay.service.operations` - reads from the run's store and the links, changes through the
-  dispatcher's inbox;
+  dispatcher's request queue;
 * :mod:`~skyrelay.service.remote_id` - network Remote ID (ASTM F3411-22a display answers), pure.
 
 The live page is ``static/`` (a canvas drawn by ``live.js`` in one animation loop: no library, no tiles,

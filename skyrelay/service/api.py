@@ -35,7 +35,7 @@ from fastapi.staticfiles import StaticFiles
 from skyrelay.service.live import LiveFeed
 from skyrelay.service.metrics import CONTENT_TYPE_LATEST, RequestMetrics, exposition, service_registry
 from skyrelay.service.models import NoFlyIn, OrderIn
-from skyrelay.service.operations import Conflict, NotFound, Operations, Overloaded
+from skyrelay.service.operations import NotCancellable, NotFound, Operations, Overloaded
 from skyrelay.service.remote_id import (
     RemoteIdRefusal,
     flight_details,
@@ -189,8 +189,8 @@ def create_app(ops: Operations, token: str, ws_period_s: float = 0.5) -> FastAPI
     async def _404(request: Request, exc: NotFound):
         return JSONResponse({"detail": str(exc)}, 404)
 
-    @app.exception_handler(Conflict)
-    async def _409(request: Request, exc: Conflict):
+    @app.exception_handler(NotCancellable)
+    async def _409(request: Request, exc: NotCancellable):
         return JSONResponse({"detail": str(exc)}, 409)
 
     @app.exception_handler(RemoteIdRefusal)

@@ -8,7 +8,7 @@ pool, and from the read model the loop publishes at the end of each turn
 the vehicles, the options; immutable, taken once per answer), never from the dispatch core's live
 state; vehicle telemetry comes from the dispatcher's links (thread-safe copies). A new order goes to the
 intake (:mod:`skyrelay.service.intake`: in SQLite before the answer, scheduled after, in batches); a
-cancel and a no-fly zone go through the dispatcher's inbox and are applied by its loop.
+cancel and a no-fly zone go through the dispatcher's request queue and are applied by its loop.
 
 Times ``*_s`` are seconds on the vehicles' clock (the simulated time against the simulator; ``now_s``
 in each answer says where that clock is); positions are ENU metres of the world, or degrees.
@@ -39,7 +39,7 @@ from skyrelay.service.intake import Intake, Overloaded
 from skyrelay.service.nofly import NoFlyWindows
 from skyrelay.service.remote_id import NET_MAX_NEAR_REAL_TIME_DATA_PERIOD_S, FlightState, Snapshot
 
-__all__ = ["Operations", "Overloaded", "NotFound", "Conflict", "ALERT_KINDS"]
+__all__ = ["Operations", "Overloaded", "NotFound", "NotCancellable", "ALERT_KINDS"]
 
 #: store events the live page lists as alerts
 ALERT_KINDS = frozenset({"failure", "parcel-lost", "hold", "airspace-full", "replan-failed", "operation-failed",
@@ -54,7 +54,7 @@ class NotFound(Exception):
     """An unknown order id (HTTP 404)."""
 
 
-class Conflict(Exception):
+class NotCancellable(Exception):
     """An order that can no longer be cancelled (HTTP 409)."""
 
 
@@ -102,14 +102,14 @@ class Operations:
         if self.intake.cancel(oid):  # not yet handed to the dispatcher: withdrawn here
             return self.order(oid)
         if self.intake.state(oid) == "closed":
-            raise Conflict(f"order {oid}: no longer at its pickup (cancelled)")
+            raise NotCancellable(f"order {oid}: no longer at its pickup (cancelled)")
         self.intake.wait_scheduled(oid, self.submit_timeout_s)
         try:
             self.d.cancel(oid, timeout_s=self.submit_timeout_s)
         except TimeoutError:
             raise Overloaded("the dispatcher did not answer in time", 503) from None
         except DispatchError as exc:
-            raise Conflict(str(exc)) from None
+            raise NotCancellable(str(exc)) from None
         return self.order(oid)
 
     def orders(self) -> list[dict[str, Any]]:

@@ -39,7 +39,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from fleet import FleetError, Instance, MatrixLegs, PlannedLegs, needed_legs, plan_legs, solve, world_instance
+from fleet import FleetError, Instance, MatrixLegs, PathLegs, needed_legs, plan_legs, solve, world_instance
 from fleet.errors import LegError
 from fleet.legs import EuclideanLegs
 from planner import World
@@ -74,7 +74,7 @@ def run_study(spec: StudySpec, executor: Any = None, show_progress: bool = True,
     sources: dict[float, Any] = {}
     for side in sorted({p.cell_side for p in points}):
         insts = [inst for key, inst in bases.items() if key[0] == side and isinstance(inst, Instance)]
-        source = (PlannedLegs(world, spec.speed, spec.altitude) if spec.legs == "planned"
+        source = (PathLegs(world, spec.speed, spec.altitude) if spec.legs == "planned"
                   else EuclideanLegs(spec.speed))
         sources[side] = source
         pairs = list(dict.fromkeys(p for inst in insts for p in needed_legs(inst)))

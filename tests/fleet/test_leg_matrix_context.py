@@ -9,7 +9,7 @@ import warnings
 import numpy as np
 import pytest
 
-from fleet import PlannedLegs, needed_legs, plan_legs, world_instance
+from fleet import PathLegs, needed_legs, plan_legs, world_instance
 from fleet.leg_matrix import plan_chunk
 from fleet.leg_matrix_context import SharedLegs, leg_heights, prepare
 from planner import World, roadmap
@@ -34,7 +34,7 @@ def world_and_pairs():
 
 def test_prepare_adds_the_legs_planes_once_and_plan_uses_that_context(world_and_pairs):
     world, pairs = world_and_pairs
-    source = PlannedLegs(world, 10.0, 30.0)
+    source = PathLegs(world, 10.0, 30.0)
     assert leg_heights(source, pairs) == [30.0, 37.0]
     ctx = prepare(source, pairs)
     heights = ctx.roadmap.heights
@@ -49,7 +49,7 @@ def test_prepare_adds_the_legs_planes_once_and_plan_uses_that_context(world_and_
 
 def test_an_unpickled_copy_plans_on_the_shipped_roadmap_with_the_same_answers(world_and_pairs):
     world, pairs = world_and_pairs
-    source = PlannedLegs(world, 10.0, 30.0)
+    source = PathLegs(world, 10.0, 30.0)
     ctx = prepare(source, pairs)
     here = plan_chunk(source, pairs)
     copy = pickle.loads(pickle.dumps(SharedLegs(source, ctx)))

@@ -6,7 +6,7 @@ import pytest
 from feasibility import violations
 from fleet_budgets import SMALL_GA
 
-from fleet import EuclideanLegs, FleetWarning, LegSource, PlannedLegs, solve, world_instance
+from fleet import EuclideanLegs, FleetWarning, LegSource, PathLegs, solve, world_instance
 from planner.geo import Origin
 from planner.world import Bounds, Prism, World
 
@@ -26,7 +26,7 @@ def test_euclidean_legs_are_cached_and_symmetric():
 
 
 def test_planned_leg_goes_around_a_building_and_costs_at_least_its_time():
-    legs = PlannedLegs(_world(), 5.0, altitude_m=10.0)
+    legs = PathLegs(_world(), 5.0, altitude_m=10.0)
     a, b = (40.0, 76.0, 0.0), (72.0, 76.0, 0.0)  # straight line through b1
     leg = legs.leg(a, b)
     assert leg.time_s > math.dist(a, b) / 5.0 + 1e-6
@@ -63,7 +63,7 @@ def test_timed_trip_is_the_delivery_timeline_of_the_same_paths():
     from planner.kinematics import DEFAULT_KINEMATICS
 
     k = DEFAULT_KINEMATICS
-    legs = PlannedLegs(_world(), 5.0, kinematics=k, cruise_alt_m=45.0)
+    legs = PathLegs(_world(), 5.0, kinematics=k, cruise_alt_m=45.0)
     home, pickup, dropoff = (10.0, 10.0, 0.0), (40.0, 76.0, 0.0), (100.0, 76.0, 0.0)
     trip = legs.trip(home, pickup, dropoff)
     up = np.array([0, 0, 45.0])
@@ -104,7 +104,7 @@ def test_a_schedule_retimed_with_planned_timed_legs_is_feasible_and_as_long_as_t
         warnings.simplefilter("ignore", FleetWarning)
         straight = world_instance(_world(), None, 15.0, 6, 1, seed=0, speed_mps=5.0, capacity_s=2000.0)
     s = solve(straight, "ga", seed=0, **SMALL_GA)
-    timed = PlannedLegs(_world(), 5.0, kinematics=DEFAULT_KINEMATICS, cruise_alt_m=45.0)
+    timed = PathLegs(_world(), 5.0, kinematics=DEFAULT_KINEMATICS, cruise_alt_m=45.0)
     r = retime_schedule(s, timed)
     d = r.to_dict()
     assert violations(d, straight=False) == []

@@ -144,12 +144,12 @@ def test_fly_on_paper_waits_for_drone_and_parcel_and_counts_the_turnaround():
 def test_fly_on_paper_charges_a_pack_short_of_a_leg_and_its_reserve():
     from types import SimpleNamespace
 
-    from fleet.dispatch.timetable import Batteries
+    from fleet.dispatch.timetable import PackForecast
 
     def plan_leg(job, index, vehicle, earliest):  # 100 s legs of 40 kJ
         return SimpleNamespace(duration_s=100.0, timeline=None, energy_j=40_000.0), earliest, None, "none"
 
-    packs = Batteries(capacity_j=100_000.0, reserve_j=20_000.0, charge_w=500.0)
+    packs = PackForecast(capacity_j=100_000.0, reserve_j=20_000.0, charge_w=500.0)
     packs.set("a", 70_000.0, 0.0)
     order = [("p1", 0, "a"), ("p2", 0, "a"), ("p3", 0, "a")]
     planned, _ = fly_on_paper(order, plan_leg, free_s={"a": 0.0}, ready_s={"p1": 0.0, "p2": 0.0, "p3": 0.0},

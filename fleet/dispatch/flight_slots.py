@@ -25,15 +25,15 @@ from __future__ import annotations
 
 from collections.abc import Callable, Collection, Mapping, Sequence
 
-from fleet.airspace import Airspace, AirspaceError, IntentState, Reservation, SeparationMinima, Vertiport
-from fleet.dispatch.operation import Leg
+from fleet.airspace import Airspace, IntentState, Reservation, SeparationMinima, Vertiport
+from fleet.dispatch.operation import PlannedLeg
 from fleet.dispatch.options import DispatchOptions
 from fleet.dispatch.parcels import Spots
 from fleet.instance import Instance
 from fleet.timing import vertical_pass_s
 from planner import World
 
-__all__ = ["FlightSlots", "AirspaceError", "flight_slots", "APPROACH_TOP_M"]
+__all__ = ["FlightSlots", "flight_slots", "APPROACH_TOP_M"]
 
 #: top of a station's approach volume, m above its ground (the radius is Vertiport's default, 20 m)
 APPROACH_TOP_M = 15.0
@@ -74,15 +74,15 @@ class FlightSlots:
         self.max_hold_s = max_hold_s
         self.intent_of: dict[str, str] = {}
 
-    def reserve(self, vehicle: str, station: str, build: Callable[[float], Leg], cruise_alt_m: float,
+    def reserve(self, vehicle: str, station: str, build: Callable[[float], PlannedLeg], cruise_alt_m: float,
                 now_s: float, *, max_hold_s: float | None = None, layers: bool = True,
-                ignore: Collection[str] = ()) -> tuple[Leg, Reservation]:
+                ignore: Collection[str] = ()) -> tuple[PlannedLeg, Reservation]:
         """The leg to fly (built by ``build(cruise_alt_m)``, or at another layer unless ``layers`` is
         False) and its reservation, held at most ``max_hold_s`` (default the slots'), the intents in
         ``ignore`` as if they were not there (:meth:`fleet.airspace.Airspace.reserve`; so is
         ``build.lower_bound_s``, the seconds a layer's leg cannot beat, when ``build`` has one); raises
         AirspaceError."""
-        built: dict[float, Leg] = {}
+        built: dict[float, PlannedLeg] = {}
 
         def candidates(alt: float):
             if alt not in built:
@@ -97,7 +97,7 @@ class FlightSlots:
         self.intent_of[vehicle] = r.intent_id
         return built[r.cruise_alt_m], r
 
-    def restore(self, vehicle: str, leg: Leg, start_s: float) -> None:
+    def restore(self, vehicle: str, leg: PlannedLeg, start_s: float) -> None:
         """A flight under way found on resume: its intent, as flown (from ``start_s``), active."""
         if leg.timeline is None:
             return
@@ -107,7 +107,7 @@ class FlightSlots:
         self.air.activate(r.intent_id, start_s)
         self.intent_of[vehicle] = r.intent_id
 
-    def started(self, vehicle: str, leg: Leg, start_s: float) -> None:
+    def started(self, vehicle: str, leg: PlannedLeg, start_s: float) -> None:
         intent = self.intent_of.get(vehicle)
         if intent is None:
             return
@@ -121,7 +121,7 @@ class FlightSlots:
         if intent is not None:
             self.air.progress(intent, now_s, flown_s=flown_s)
 
-    def reissue(self, vehicle: str, leg: Leg, start_s: float) -> int:
+    def reissue(self, vehicle: str, leg: PlannedLeg, start_s: float) -> int:
         """A re-planned flight (from the air at ``start_s``); returns the intents it now meets."""
         intent = self.intent_of.get(vehicle)
         if intent is None or leg.timeline is None:
