@@ -168,7 +168,7 @@ class Dispatcher:
         schedule = solve(self.instance, o.algorithm, seed=o.seed)
         if o.retime:
             legs = PathLegs(self._start_world, o.speed_mps, kinematics=DEFAULT_KINEMATICS,
-                               cruise_alt_m=o.cruise_alt_m, clearance=o.clearance_m)
+                            cruise_alt_m=o.cruise_alt_m, clearance=o.clearance_m)
             schedule = retime_schedule(replace(schedule, handoff="dropped"), legs, capacity_s=1e9)
         self.schedule = schedule
         self.prediction = predict(self._start_world, self.instance, schedule,

@@ -166,8 +166,8 @@ def build_leg(world: World, start: Sequence[float], home: Sequence[float],
     kin = replace(kinematics, cruise_mps=min(speed_mps, kinematics.max_hor_mps))  # DO_CHANGE_SPEED, clipped
     tl = flight_timeline(np.array(flown), kin, holds=holds, ground_start=not airborne, ground_end=True, cost=cost)
     leg = PlannedLeg(renumber(_placed(items, world.origin, home_z)), seqs[mavlink.GRIPPER_ACTION_GRAB],
-              seqs[mavlink.GRIPPER_ACTION_RELEASE], full, float(pc.cost), float(pc.length),
-              tl.duration_s, flight_energy_j(tl, kin), float(cruise_alt_m), tl)
+                     seqs[mavlink.GRIPPER_ACTION_RELEASE], full, float(pc.cost), float(pc.length),
+                     tl.duration_s, flight_energy_j(tl, kin), float(cruise_alt_m), tl)
     cache[memo] = leg
     return leg
 
