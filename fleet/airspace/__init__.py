@@ -39,7 +39,7 @@ from fleet.airspace.index import SpaceTimeIndex, segment_distances_2d
 from fleet.airspace.intents import Conflict, IntentState, OperationalIntent, Reservation
 from fleet.airspace.reservations import DEFAULT_LAYERS_M, DEFAULT_MAX_HOLD_S, Airspace
 from fleet.airspace.resolve import as_no_fly, first_free_shift, heading_deg, layers_for_heading
-from fleet.airspace.vertiports import Booking, Vertiport, first_free_for_all
+from fleet.airspace.vertiports import ApproachVolume, Booking, Vertiport, first_free_for_all
 from fleet.airspace.volumes import (
     DEFAULT_MINIMA,
     DEFAULT_PIECE_S,
@@ -61,6 +61,6 @@ __all__ = [
     "DEFAULT_PIECE_S", "DEFAULT_MINIMA",
     "SpaceTimeIndex", "segment_distances_2d",
     "heading_deg", "layers_for_heading", "first_free_shift", "as_no_fly",
-    "Vertiport", "Booking", "first_free_for_all",
+    "Vertiport", "ApproachVolume", "Booking", "first_free_for_all",
     "intents_geojson", "rfc3339", "entity_uuid", "DEFAULT_USS_BASE_URL",
 ]

@@ -15,7 +15,7 @@ from fleet.airspace.geojson import DEFAULT_USS_BASE_URL, intents_geojson
 from fleet.airspace.index import SpaceTimeIndex
 from fleet.airspace.intents import Conflict, OperationalIntent, Reservation
 from fleet.airspace.resolve import first_free_shift, heading_deg, layers_for_heading
-from fleet.airspace.vertiports import MAX_SLOT_ROUNDS, Booking, Vertiport, first_free_for_all
+from fleet.airspace.vertiports import MAX_SLOT_ROUNDS, ApproachVolume, Booking, Vertiport, first_free_for_all
 from fleet.airspace.volumes import (
     DEFAULT_MINIMA,
     DEFAULT_PIECE_S,
@@ -36,7 +36,7 @@ DEFAULT_MAX_HOLD_S = 600.0
 
 Candidates = Callable[[float], FlightTimelineLike]
 Replan = Callable[[list[Volume4D]], FlightTimelineLike | None]
-Need = tuple[Vertiport, float, float]      # (vertiport, seconds after take-off, seconds in its approach volume)
+Need = tuple[ApproachVolume, float, float]  # (approach volume, seconds after take-off, seconds in it)
 
 
 class Airspace:
@@ -57,7 +57,7 @@ class Airspace:
         self.piece_s = piece_s
         self.n_directions = n_directions
         self._intents: dict[str, OperationalIntent] = {}
-        self._bookings: dict[str, list[tuple[Vertiport, Booking]]] = {}     # intent id -> vertiport slots
+        self._bookings: dict[str, list[tuple[ApproachVolume, Booking]]] = {}  # intent id -> its slots
         self._ports: dict[str, tuple[Vertiport | None, Vertiport | None]] = {}   # intent id -> (from, to)
         self._index = SpaceTimeIndex(minima.horizontal_m)
         self._serial = 0
@@ -198,9 +198,9 @@ class Airspace:
         """The flight landed or was cancelled: nothing of it is reserved any more (its vertiport slots
         that start after ``now_s`` are given back)."""
         self._put(self.intent(intent_id).ended())
-        for port, booking in self._bookings.pop(intent_id, []):
+        for volume, booking in self._bookings.pop(intent_id, []):
             if booking.start_s > now_s:
-                port.unbook(booking)
+                volume.unbook(booking)
 
     # --- output ------------------------------------------------------------------------------------------
 
@@ -273,10 +273,10 @@ class Airspace:
         return Reservation(intent_id, vehicle, start_s, alt_m, timeline, resolution, earliest_s)
 
     def _book(self, intent_id: str, vehicle: str, start_s: float, needs: list[Need]) -> None:
-        for port, booking in self._bookings.pop(intent_id, []):
-            port.unbook(booking)
-        self._bookings[intent_id] = [(port, port.book(vehicle, start_s + offset, occupy))
-                                     for port, offset, occupy in needs]
+        for volume, booking in self._bookings.pop(intent_id, []):
+            volume.unbook(booking)
+        self._bookings[intent_id] = [(volume, volume.book(vehicle, start_s + offset, occupy))
+                                     for volume, offset, occupy in needs]
 
     def _put(self, intent: OperationalIntent) -> None:
         self._intents[intent.intent_id] = intent
@@ -290,11 +290,17 @@ def _flight_s(timeline: FlightTimelineLike) -> float:
 
 
 def _needs(timeline: FlightTimelineLike, departure: Vertiport | None, arrival: Vertiport | None) -> list[Need]:
-    """The approach-volume slots a flight needs: its take-off at ``departure``, its landing at ``arrival``."""
+    """The approach-volume slots a flight needs: its take-off at ``departure`` (the volume over its first
+    point), its landing at ``arrival`` (over its last)."""
     needs: list[Need] = []
+    if departure is None and arrival is None:
+        return needs
+    points, times = knots(timeline)
     if departure is not None:
-        needs.append((departure, 0.0, departure.occupancy_s(timeline)))
+        up = departure.approach_at(points[0])
+        needs.append((up, 0.0, up.occupancy_s(timeline)))
     if arrival is not None:
-        occupy = arrival.occupancy_s(timeline, landing=True)
-        needs.append((arrival, float(knots(timeline)[1][-1]) - occupy, occupy))
+        down = arrival.approach_at(points[-1])
+        occupy = down.occupancy_s(timeline, landing=True)
+        needs.append((down, float(times[-1]) - occupy, occupy))
     return needs

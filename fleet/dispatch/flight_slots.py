@@ -4,13 +4,20 @@ before it is uploaded, and the intent follows the flight.
 :class:`FlightSlots` wraps one :class:`fleet.airspace.Airspace` (4D volumes of each leg's timeline,
 separation minima ``separation_h_m`` / ``separation_v_m``, reserved with a 1 m buffer for the
 vehicles' tracking error) and one :class:`fleet.airspace.Vertiport`
-per station (its approach volume, one vehicle at a time):
+per station, each of its home pads with an approach volume of its own (one vehicle at a time in each;
+the radius half the distance to the nearest other pad, at most half ``pad_spacing_m``), so take-offs
+and landings at different pads of a station proceed in parallel, kept apart by the separation minima
+as every flight is. Choice: per pad rather than the station-wide volume of earlier rounds, which passed
+a station's take-offs one at a time (issue 23 item 2). On ``bench/dispatch.py``'s instance (40
+parcels, 126 drones; the prediction before the run, no simulator) deconfliction added 88 s to the
+predicted makespan (868 s without the airspace, 956 s with station-wide volumes), 29 s of it the
+volumes (927 s without any); per-pad volumes predict 940 s, and 3,839 s of holds against 4,227 s:
 
 * :meth:`reserve` before the upload: the leg at the cruise altitude, else at another altitude layer (the
   leg is planned again at that altitude; layers from 30 m, one reserved vertical minimum apart), else a
   ground hold until the first free take-off (the core keeps the vehicle landed on its pad until then),
-  each checked against the active intents and both approach volumes of the vehicle's home station (it
-  takes off from and lands at home);
+  each checked against the active intents and the approach volume of the vehicle's home pad at its
+  take-off and at its landing (it takes off from and lands at home);
 * :meth:`started` when the vehicle is seen flying the mission: the intent is activated, and re-issued at
   the real take-off time when the upload made it late (``intent_slack_s`` is the early/late margin every
   intent carries for that);
@@ -23,7 +30,10 @@ resumed run re-reserves the flights under way (:meth:`restore`). Times are dispa
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Collection, Mapping, Sequence
+
+import numpy as np
 
 from fleet.airspace import Airspace, IntentState, Reservation, SeparationMinima, Vertiport
 from fleet.dispatch.operation import PlannedLeg
@@ -51,17 +61,19 @@ def flight_slots(world: World, instance: Instance, spots: Spots, options: Dispat
     o = options
     return FlightSlots(world, [(f"s{st.id}", st.position) for st in stations], pads=pads,
                        horizontal_m=o.separation_h_m, vertical_m=o.separation_v_m, slack_s=o.intent_slack_s,
-                       max_hold_s=o.max_hold_s)
+                       max_hold_s=o.max_hold_s, pad_radius_m=o.pad_spacing_m / 2.0)
 
 
 class FlightSlots:
     """See the module docstring. ``stations``: (name, (x, y, z) ENU m) of every station; ``pads``: the
-    home pads (x, y ENU m) by station name (default: its centre)."""
+    home pads (x, y ENU m) by station name (default: its centre); ``pad_radius_m``: the largest radius
+    of a pad's approach volume (None: one volume of 20 m for the whole station)."""
 
     def __init__(self, world: World, stations: Sequence[tuple[str, Sequence[float]]], *, horizontal_m: float,
                  vertical_m: float, slack_s: float, max_hold_s: float, buffer_m: float = 1.0,
                  lowest_layer_m: float = 30.0, n_layers: int = 8,
-                 pads: Mapping[str, Sequence[Sequence[float]]] | None = None) -> None:
+                 pads: Mapping[str, Sequence[Sequence[float]]] | None = None,
+                 pad_radius_m: float | None = None) -> None:
         # the minima reserved carry a buffer for the vehicles' tracking error (measured separation must
         # hold, not only the planned one), and the altitude layers are that far apart
         minima = SeparationMinima(horizontal_m + buffer_m, vertical_m + buffer_m)
@@ -69,8 +81,12 @@ class FlightSlots:
         self.layers_m = tuple(lowest_layer_m + k * minima.vertical_m for k in range(n_layers))
         vertical = vertical_pass_s(APPROACH_TOP_M)
         pads = pads or {}
-        self.ports = {name: Vertiport(name, pos, pads.get(name) or [tuple(pos[:2])], approach_top_m=APPROACH_TOP_M,
-                                      vertical_s=vertical) for name, pos in stations}
+        self.ports: dict[str, Vertiport] = {}
+        for name, pos in stations:
+            at = pads.get(name) or [tuple(pos[:2])]
+            radius = None if pad_radius_m is None else min(pad_radius_m, _nearest_gap_m(at) / 2.0)
+            self.ports[name] = Vertiport(name, pos, at, approach_top_m=APPROACH_TOP_M, vertical_s=vertical,
+                                         pad_radius_m=radius)
         self.max_hold_s = max_hold_s
         self.intent_of: dict[str, str] = {}
 
@@ -138,3 +154,13 @@ class FlightSlots:
         """``intents.geojson`` (ASTM F3548 operational intents, :mod:`fleet.airspace.geojson`);
         ``epoch_unix_s``: Unix time of clock 0; ``run_id``: the run's id; ``uss_base_url``: the service's."""
         return self.air.to_geojson(epoch_unix_s, run_id=run_id, uss_base_url=uss_base_url)
+
+
+def _nearest_gap_m(pads: Sequence[Sequence[float]]) -> float:
+    """The smallest distance between two of ``pads`` (x, y m); infinite for one pad."""
+    xy = np.asarray(pads, dtype=float)[:, :2]
+    if len(xy) < 2:
+        return math.inf
+    d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
+    np.fill_diagonal(d, math.inf)
+    return float(d.min())

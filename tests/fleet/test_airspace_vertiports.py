@@ -1,4 +1,5 @@
-"""Stations as vertiports: pads, and one vehicle at a time in the approach volume."""
+"""Stations as vertiports: pads, and one vehicle at a time in each approach volume (the station's one, or
+each pad's)."""
 
 from __future__ import annotations
 
@@ -18,10 +19,12 @@ def test_a_vertiport_sequences_three_take_offs_and_their_landings():
     with pytest.raises(AirspaceError, match="vertiport s1: all 3 pads are taken"):
         port.assign_pad("d4")
 
-    occupy = {v: port.occupancy_s(t) for v, t in flights.items()}
+    volume = port.approach_at(STATION)
+    assert port.approaches == (volume,)                                  # one for the whole station
+    occupy = {v: volume.occupancy_s(t) for v, t in flights.items()}
     # climbing 40 m at 3 m/s leaves the 15 m approach volume at the top of the climb, then 2 s to 20 m out
     assert all(10.0 < o < 20.0 for o in occupy.values())
-    starts = {v: port.slot(v, 0.0, occupy[v]) for v in flights}
+    starts = {v: volume.slot(v, 0.0, occupy[v]) for v in flights}
     order = sorted(starts, key=starts.get)
     assert starts[order[0]] == 0.0
     for first, second in zip(order, order[1:], strict=False):
@@ -31,21 +34,22 @@ def test_a_vertiport_sequences_three_take_offs_and_their_landings():
 
     # landings back at the station, all due at 100 s: sequenced in turn after each other
     back = leg((400.0, 50.0), PADS[0], 40.0)
-    land = port.occupancy_s(back, landing=True)
+    land = volume.occupancy_s(back, landing=True)
     assert land > 0
-    landings = [port.slot(v, 100.0 - land, land) for v in ("d1", "d2", "d3")]
+    landings = [volume.slot(v, 100.0 - land, land) for v in ("d1", "d2", "d3")]
     assert landings == pytest.approx([100.0 - land, 100.0, 100.0 + land])
-    assert not port.is_free(100.0, 100.5)
+    assert not volume.is_free(100.0, 100.5)
     port.cancel("d2")
-    assert port.is_free(100.0, 100.0 + land - 0.01)
+    assert volume.is_free(100.0, 100.0 + land - 0.01)
 
 
 def test_slot_fits_a_short_occupancy_into_a_gap():
     port = Vertiport("s2", STATION, PADS)
-    port.slot("a", 0.0, 10.0)
-    port.slot("b", 30.0, 10.0)
-    assert port.slot("c", 0.0, 15.0) == 10.0         # the gap 10..30 holds 15 s
-    assert port.slot("d", 0.0, 15.0) == 40.0         # no gap left before b ends
+    volume = port.approach_at(PADS[1])
+    volume.slot("a", 0.0, 10.0)
+    volume.slot("b", 30.0, 10.0)
+    assert volume.slot("c", 0.0, 15.0) == 10.0         # the gap 10..30 holds 15 s
+    assert volume.slot("d", 0.0, 15.0) == 40.0         # no gap left before b ends
     port.expire(26.0)
     assert [b.vehicle for b in port.bookings()] == ["b", "d"]
     port.release_pad("a")
@@ -53,7 +57,8 @@ def test_slot_fits_a_short_occupancy_into_a_gap():
 
 def test_inside_the_approach_volume():
     port = Vertiport("s3", STATION, PADS, approach_radius_m=20.0, approach_top_m=15.0)
-    inside = port.contains([(100.0, 50.0, 0.0), (119.0, 50.0, 14.0), (121.0, 50.0, 1.0), (100.0, 50.0, 16.0)])
+    points = [(100.0, 50.0, 0.0), (119.0, 50.0, 14.0), (121.0, 50.0, 1.0), (100.0, 50.0, 16.0)]
+    inside = port.approach_at(STATION).contains(points)
     assert inside.tolist() == [True, True, False, False]
 
 
@@ -105,8 +110,8 @@ def test_a_vertical_take_off_and_landing_take_the_approach_volume_only_below_its
     path = [(*pad, 0.0), (*pad, 40.0), (400.0, 50.0, 40.0), (400.0, 50.0, 0.0), ]
     out = flight_timeline(path)
     back = flight_timeline(path[::-1])
-    by_knots = Vertiport("k", STATION, PADS, approach_top_m=15.0)
-    timed = Vertiport("t", STATION, PADS, approach_top_m=15.0, vertical_s=vertical_pass_s(15.0))
+    by_knots = Vertiport("k", STATION, PADS, approach_top_m=15.0).approach_at(pad)
+    timed = Vertiport("t", STATION, PADS, approach_top_m=15.0, vertical_s=vertical_pass_s(15.0)).approach_at(pad)
     up, down = timed.occupancy_s(out), timed.occupancy_s(back, landing=True)
     assert up < by_knots.occupancy_s(out) and down < by_knots.occupancy_s(back, landing=True)
     assert up >= 15.0 / K.up_mps
@@ -137,3 +142,48 @@ def test_reserve_ignoring_intents_takes_their_slots_and_names_those_it_meets():
     assert west.start_s == pytest.approx(25.0) and booked["d3"].start_s >= booked["d1"].end_s
     assert air.in_the_way(west.intent_id, [north.intent_id, east.intent_id]) == [north.intent_id]
     assert air.in_the_way(east.intent_id, [west.intent_id]) == []
+
+
+APART = [(112.0, 50.0), (100.0, 62.0), (88.0, 50.0)]       # 17-24 m apart: more than the minima
+
+
+def test_pads_with_their_own_approach_volumes_take_off_at_once():
+    """Issue 23 item 2: a station whose pads each have an approach volume lets take-offs from different
+    pads proceed in parallel; what keeps them apart is the airspace's separation, as anywhere."""
+    port = Vertiport("s1", STATION, APART, approach_top_m=15.0, pad_radius_m=6.0)
+    assert [a.name for a in port.approaches] == ["s1 pad 0", "s1 pad 1", "s1 pad 2"]
+    assert port.approach_at((111.0, 51.0)) is port.approaches[0]
+    air = Airspace()
+    goals = {"d1": (400.0, 50.0), "d2": (100.0, 400.0), "d3": (-300.0, 50.0)}    # east, north, west
+    granted = {}
+    for (v, goal), pad in zip(goals.items(), APART, strict=True):
+        granted[v] = air.reserve(v, lambda alt, p=pad, g=goal: leg(p, g, alt), earliest_s=0.0,
+                                 cruise_alt_m=40.0, layers_m=(40.0,), departure=port)
+    assert {v: r.start_s for v, r in granted.items()} == {"d1": 0.0, "d2": 0.0, "d3": 0.0}
+    assert [[b.vehicle for b in a.bookings()] for a in port.approaches] == [["d1"], ["d2"], ["d3"]]
+
+    # the same three from one station-wide volume: one at a time
+    shared = Vertiport("s2", STATION, APART, approach_top_m=15.0)
+    air = Airspace()
+    starts = [air.reserve(v, lambda alt, p=pad, g=goal: leg(p, g, alt), earliest_s=0.0, cruise_alt_m=40.0,
+                          layers_m=(40.0,), departure=shared).start_s
+              for (v, goal), pad in zip(goals.items(), APART, strict=True)]
+    assert starts[0] == 0.0 and 0.0 < starts[1] < starts[2]
+
+
+def test_pads_closer_than_the_minimum_are_kept_apart_by_the_intents():
+    # PADS are 8.5-12 m apart: each its own 4 m volume, but d1 east from pad 0 and d2 north from pad 1
+    # climb 8.5 m apart, inside the 10 m horizontal minimum: d2 waits for d1 to leave
+    port = Vertiport("s1", STATION, PADS, approach_top_m=15.0, pad_radius_m=4.0)
+    air = Airspace()
+    east = air.reserve("d1", lambda alt: leg(PADS[0], (400.0, 50.0), alt), earliest_s=0.0, cruise_alt_m=40.0,
+                       layers_m=(40.0,), departure=port)
+    north = air.reserve("d2", lambda alt: leg(PADS[1], (100.0, 400.0), alt), earliest_s=0.0, cruise_alt_m=40.0,
+                        layers_m=(40.0,), departure=port)
+    assert east.start_s == 0.0 and north.start_s > 0.0
+    assert [b.vehicle for b in port.approaches[1].bookings()] == ["d2"]     # its own pad's volume
+
+
+def test_pad_volumes_that_would_overlap_are_refused_naming_the_pads():
+    with pytest.raises(AirspaceError, match=r"vertiport s4: pads 0 and 1 are 8\.5 m apart, less than the 12 m"):
+        Vertiport("s4", STATION, PADS, pad_radius_m=6.0)
