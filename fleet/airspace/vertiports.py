@@ -162,6 +162,7 @@ class Vertiport:
         self.center = tuple(float(c) for c in center) + (0.0,) * (3 - len(center))
         self.pads: list[tuple[float, float]] = [(float(p[0]), float(p[1])) for p in pads]
         ground = self.center[2]
+        self.approaches: tuple[ApproachVolume, ...]
         if pad_radius_m is None:
             self.approaches = (ApproachVolume(name, self.center, approach_radius_m, approach_top_m, vertical_s),)
         else:
