@@ -171,6 +171,15 @@ def _print_summary(report: dict[str, Any], files, print_fn) -> None:
     flying = [d for d in report["drones"] if d["operations"]]
     print_fn(f"drones              {len(flying)} of {len(report['drones'])} flew; flight time "
              f"{sum(d['flight_s'] for d in flying):.0f} s in all")
+    rate = report.get("throughput") or {}
+    if rate.get("parcels_per_hour"):
+        print_fn(f"throughput          {rate['parcels_per_hour']:.0f} parcels an hour; delivery p50 "
+                 f"{rate['delivery_s_p50']:.0f} s, p95 {rate['delivery_s_p95']:.0f} s; drones busy "
+                 f"{rate['drone_busy'] or 0:.0%}")
+    eta = report.get("eta")
+    if eta and eta["error_p50"] is not None:
+        print_fn(f"ETAs                {eta['orders']} orders: error p50 {eta['error_p50']:.2f}, p95 "
+                 f"{eta['error_p95']:.2f}; late p95 {eta['late_s_p95']:.0f} s")
     for f in report["failures"]:
         print_fn(f"failure             {f['vehicle']} {f['kind']} at t={f['t_s']:.0f}s: {f['handled_by']}")
     for p in report["parcels"]:

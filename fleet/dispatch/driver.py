@@ -47,6 +47,7 @@ from fleet.dispatch.parcels import Spots
 from fleet.dispatch.preflight import predict, predicted_schedule
 from fleet.dispatch.read_model import Publisher, ReadModel
 from fleet.dispatch.requests import RequestHandler, RequestKind, RequestQueue
+from fleet.dispatch.run_timetable import Reason
 from fleet.dispatch.store import DispatchStore
 from fleet.dispatch.vehicle_io import (
     BASIC_ID_RATE_HZ,
@@ -183,7 +184,7 @@ class Dispatcher:
         :meth:`plan_schedule` has flown it on paper, else the schedule as made."""
         if self.schedule is None:
             return None
-        epoch = next((e for e in self.core.store.events("timetable") if e.data["reason"] == "epoch"),
+        epoch = next((e for e in self.core.store.events("timetable") if e.data["reason"] == Reason.EPOCH.value),
                      None) if self.core is not None else None
         if epoch is not None and epoch.data.get("ops"):  # the timetable flown by (the measured uploads in it)
             ops = {}

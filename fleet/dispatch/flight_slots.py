@@ -45,7 +45,7 @@ from planner import World
 
 __all__ = ["FlightSlots", "flight_slots", "APPROACH_TOP_M"]
 
-#: top of a station's approach volume, m above its ground (the radius is Vertiport's default, 20 m)
+#: top of each approach volume, m above its station's ground (the radius: see the module docstring)
 APPROACH_TOP_M = 15.0
 
 

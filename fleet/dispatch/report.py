@@ -33,7 +33,10 @@
   flown take-off and how late it was (all on the vehicles' clock);
 * ``drones``: ``[{id, station, operations, flight_s, idle_s, flights}]``, idle being the run's flown
   makespan less the drone's flight time, ``flights`` ``[[start_s, end_s, "job.index"]]``; ``handoffs``:
-  total; ``operations_flown``.
+  total; ``operations_flown``;
+* ``throughput`` ``{parcels_per_hour, window_s, delivery_s_p50, delivery_s_p95, drones, drones_flown,
+  drone_busy, holds_s}`` and ``eta`` ``{orders, error_p50, error_p95, late_s_p50, late_s_p95}`` (None
+  without orders through the service): :mod:`fleet.dispatch.delivery_figures`.
 
 Other files: ``intents.geojson`` (the operational intents the run reserved, each Feature's properties
 an ASTM F3548-21 ``OperationalIntent``: Volume4D extents with outline polygons in lat/lng, altitudes in
@@ -53,6 +56,8 @@ from typing import Any
 
 import numpy as np
 
+from fleet.dispatch.delivery_figures import arrivals, eta_figures, throughput_figures
+from fleet.dispatch.run_timetable import Reason
 from fleet.dispatch.separation import separation
 from fleet.dispatch.store import DispatchStore
 from fleet.flight_map import marks_from_report, write_map_html, write_map_png
@@ -121,10 +126,12 @@ def build_report(store: DispatchStore, world, table, vehicles: dict, options) ->
         drones.append({"id": spec.id, "station": spec.station, "operations": len(fs), "flight_s": flight_s,
                        "idle_s": (flown - flight_s) if flown is not None else None,
                        "flights": [[a, b, label] for a, b, label in fs]})
+    holds_s = sum(e.data.get("hold_s") or 0.0 for e in events if e.kind == "operation-started")
+    arrived = arrivals(jobs, events, min((f[0] for f in all_flights), default=None))
     schedule = meta.get("schedule", {})
     prediction = (meta.get("prediction") or {}).get("makespan_s", schedule.get("makespan"))
     tables = [e for e in events if e.kind == "timetable"]
-    epoch = next((e for e in tables if e.data["reason"] == "epoch"), None)
+    epoch = next((e for e in tables if e.data["reason"] == Reason.EPOCH.value), None)
     last = tables[-1] if tables and tables[-1] is not epoch else None
     return {
         "parcels": parcels,
@@ -146,10 +153,12 @@ def build_report(store: DispatchStore, world, table, vehicles: dict, options) ->
         "energy_used_j": used_j + used_pct / 100.0 * options.battery_j,
         "energy_source": "battery percentage" if pct_only else "energy_consumed",
         "separation": separation(world, store.tracks()),
-        "holds_s": sum(e.data.get("hold_s") or 0.0 for e in events if e.kind == "operation-started"),
+        "holds_s": holds_s,
         "intents": sum(1 for e in events if e.kind == "intent-reserved"),
         "legs": legs,
         "drones": drones,
+        "throughput": throughput_figures(jobs, arrived, flights, len(vehicles), flown, holds_s),
+        "eta": eta_figures(jobs, events),
         "algorithm": schedule.get("algorithm"),
         "database": store.path,
     }
