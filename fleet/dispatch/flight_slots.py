@@ -5,7 +5,9 @@ before it is uploaded, and the intent follows the flight.
 separation minima ``separation_h_m`` / ``separation_v_m``, reserved with a 1 m buffer for the
 vehicles' tracking error) and one :class:`fleet.airspace.Vertiport`
 per station, each of its home pads with an approach volume of its own (one vehicle at a time in each;
-the radius half the distance to the nearest other pad, at most half ``pad_spacing_m``), so take-offs
+the radius half the smallest distance between two of the station's pads, at most half
+``pad_spacing_m``; where two pads are closer than twice :data:`MIN_PAD_RADIUS_M`, the
+station keeps one volume for all its pads, as pads that close cannot work in parallel), so take-offs
 and landings at different pads of a station proceed in parallel, kept apart by the separation minima
 as every flight is. Choice: per pad rather than the station-wide volume of earlier rounds, which passed
 a station's take-offs one at a time (issue 23 item 2). On ``bench/dispatch.py``'s instance (40
@@ -43,10 +45,12 @@ from fleet.instance import Instance
 from fleet.timing import vertical_pass_s
 from planner import World
 
-__all__ = ["FlightSlots", "flight_slots", "APPROACH_TOP_M"]
+__all__ = ["FlightSlots", "flight_slots", "APPROACH_TOP_M", "MIN_PAD_RADIUS_M"]
 
 #: top of each approach volume, m above its station's ground (the radius: see the module docstring)
 APPROACH_TOP_M = 15.0
+#: the smallest radius of a pad's own approach volume, m; closer pads share the station's one
+MIN_PAD_RADIUS_M = 1.0
 
 
 def flight_slots(world: World, instance: Instance, spots: Spots, options: DispatchOptions) -> FlightSlots | None:
@@ -85,6 +89,8 @@ class FlightSlots:
         for name, pos in stations:
             at = pads.get(name) or [tuple(pos[:2])]
             radius = None if pad_radius_m is None else min(pad_radius_m, _nearest_gap_m(at) / 2.0)
+            if radius is not None and radius < MIN_PAD_RADIUS_M:
+                radius = None  # pads (nearly) on top of each other: one volume for the station
             self.ports[name] = Vertiport(name, pos, at, approach_top_m=APPROACH_TOP_M, vertical_s=vertical,
                                          pad_radius_m=radius)
         self.max_hold_s = max_hold_s
