@@ -12,8 +12,8 @@ and landings at different pads of a station proceed in parallel, kept apart by t
 as every flight is. Choice: per pad rather than the station-wide volume of earlier rounds, which passed
 a station's take-offs one at a time (issue 23 item 2). On ``bench/dispatch.py``'s instance (40
 parcels, 126 drones; the prediction before the run, no simulator) deconfliction added 88 s to the
-predicted makespan (868 s without the airspace, 956 s with station-wide volumes), 29 s of it the
-volumes (927 s without any); per-pad volumes predict 940 s, and 3,839 s of holds against 4,227 s:
+predicted makespan (868 s without the airspace, 956 s with station-wide volumes), 21 s of it the
+volumes (935 s without any); per-pad volumes predict 940 s, and 3,839 s of holds against 4,227 s:
 
 * :meth:`reserve` before the upload: the leg at the cruise altitude, else at another altitude layer (the
   leg is planned again at that altitude; layers from 30 m, one reserved vertical minimum apart), else a
