@@ -95,6 +95,7 @@ class Vehicle:
         #: the parcel gripper; owns the parcel held (``gripper.parcel``)
         self.gripper = Gripper(host, kin, i, self.sysid, self.params, self.event)
         self._reached_repeats = 0
+        self._reached_t = -1.0  # when the last item was reached (simulated s)
         self._disarm_epoch = 0
         #: the Remote ID (its own object: serial number from the global index, health, what the ground sent)
         self.remote_id = RemoteId(self.personality.name, serial_number(i if global_index is None else global_index),
@@ -194,11 +195,15 @@ class Vehicle:
 
     def item_reached(self, seq: int) -> None:
         self._reached_repeats = self.personality.reached_repeats
+        self._reached_t = self.host.t
         self.broadcast(mavlink.MAVLink_mission_item_reached_message(seq))
 
     def slow_tick(self) -> None:
-        """Once a second: the last MISSION_ITEM_REACHED again, as many times as the personality repeats it."""
-        if self._reached_repeats > 0 and self.nav.reached >= 0:
+        """Once a second: the last MISSION_ITEM_REACHED again, as many times as the personality repeats it,
+        never in the tick that sent it first: PX4's ``MavlinkMissionManager::send`` repeats it in the
+        ``else if`` of its 1 Hz ``_slow_rate_limiter``, after the branch that sends a new one
+        (``mavlink_mission.cpp``, v1.15.4), so the first repeat comes 0-1 s after the reach."""
+        if self._reached_repeats > 0 and self.nav.reached >= 0 and self.host.t > self._reached_t:
             self._reached_repeats -= 1
             self.broadcast(mavlink.MAVLink_mission_item_reached_message(self.nav.reached))
 

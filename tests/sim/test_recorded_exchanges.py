@@ -170,7 +170,11 @@ def test_px4_flies_a_mission_as_recorded(recorder):
         times = [r.t_s for r in reached if r.msg.seq == seq]
         gaps = [b - a for a, b in zip(times, times[1:], strict=False)]
         assert len(times) == 11, (seq, times)  # once, then another 10 times
-        assert max(gaps) <= 1.2 and 9.0 <= times[-1] - times[0] <= 11.0, (seq, times)
+        # the repeats go out at the 1 Hz rate limiter of PX4's MavlinkMissionManager::send, whose phase
+        # does not depend on the reach, never in the cycle that sent the first: 0-1 s after it (once
+        # the same instant here, 3.98, 3.98, 4.979, ..., before the simulator kept that rule), then a
+        # second apart
+        assert 0.0 < gaps[0] <= 1.05 and all(0.95 <= g <= 1.2 for g in gaps[1:]), (seq, times)
 
 
 @pytest.mark.parametrize("recorder", ["ardupilot"], indirect=True)
